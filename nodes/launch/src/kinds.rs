@@ -1,0 +1,40 @@
+//! The built-in node kinds and the ports they declare.
+
+use brash_schemas::MessageType;
+
+/// How a node kind declares its ports.
+#[derive(Debug, Clone, Copy)]
+pub enum KindPorts {
+    /// Fixed input and output channels with their types.
+    Fixed {
+        /// Input channel names and types.
+        inputs: &'static [(&'static str, MessageType)],
+        /// Output channel names and types.
+        outputs: &'static [(&'static str, MessageType)],
+    },
+    /// Outputs are whatever channels the launch file gives it, of their declared types; no inputs.
+    OutputsFromChannels,
+}
+
+/// A built-in node kind: run as `brash node KIND`.
+#[derive(Debug, Clone, Copy)]
+pub struct KindSpec {
+    /// The name used in `kind = "…"`.
+    pub name: &'static str,
+    /// Its ports.
+    pub ports: KindPorts,
+    /// One line for `--help`.
+    pub doc: &'static str,
+}
+
+/// Every built-in kind a launch file may name. (The recorder is added by the planner.)
+pub const BUILTIN_KINDS: &[KindSpec] = &[KindSpec {
+    name: "player",
+    ports: KindPorts::OutputsFromChannels,
+    doc: "plays channels of a recording into the run (params: recording, from_s, to_s, speed)",
+}];
+
+/// The built-in kind of that name.
+pub fn builtin_kind(name: &str) -> Option<&'static KindSpec> {
+    BUILTIN_KINDS.iter().find(|k| k.name == name)
+}

@@ -1,0 +1,149 @@
+//! The resolved run plan: what every process of a run is told.
+
+use std::path::PathBuf;
+
+use brash_schemas::MessageType;
+use serde::{Deserialize, Serialize};
+
+/// Name of the recorder node the planner adds when any channel is recorded.
+pub const RECORDER_NODE: &str = "recorder";
+
+/// A validated, resolved launch file.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Plan {
+    /// The launch file it came from.
+    pub launch_path: PathBuf,
+    /// The launch file's text, as read (recorded in the MCAP metadata).
+    pub launch_text: String,
+    /// Scene name.
+    pub name: String,
+    /// Seed.
+    pub seed: u64,
+    /// Simulated duration, s.
+    pub duration_s: f64,
+    /// Output recording path (absolute), if anything is recorded.
+    pub output: Option<PathBuf>,
+    /// Run id: a hash of the resolved plan, the same for the same scene and seed.
+    pub run_id: u64,
+    /// The nodes, in a fixed order; the index is the node's id in status messages.
+    pub nodes: Vec<NodePlan>,
+    /// The channels, sorted by name.
+    pub channels: Vec<ChannelPlan>,
+}
+
+/// How a node process is started.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum NodeLaunch {
+    /// `brash node KIND`.
+    Builtin(String),
+    /// An external program (absolute path).
+    Program(PathBuf),
+}
+
+/// One node of the plan.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct NodePlan {
+    /// Instance name.
+    pub name: String,
+    /// How it is started.
+    pub launch: NodeLaunch,
+    /// Channels it consumes.
+    pub inputs: Vec<String>,
+    /// Channels it produces.
+    pub outputs: Vec<String>,
+    /// Its parameters (from the launch file's `params` table), as JSON.
+    pub params: serde_json::Value,
+}
+
+/// Overflow policy of a channel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Overflow {
+    /// Lossless: a producer waits for its slowest consumer.
+    Block,
+    /// A full consumer misses messages.
+    Discard,
+}
+
+/// What the recorder keeps of a channel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum RecordMode {
+    /// Every kept message exactly, as JSON.
+    Exact,
+    /// A Foxglove 3D view of it (SceneUpdate / FrameTransform).
+    View,
+    /// Nothing.
+    Off,
+}
+
+/// Record policy of a channel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct RecordPlan {
+    /// Exact, view or off.
+    pub mode: RecordMode,
+    /// Keep every N-th message (1 = all).
+    pub decimate: u32,
+    /// For views: at most this many objects per message.
+    pub view_max_objects: u32,
+}
+
+impl RecordPlan {
+    /// True when every message is kept exactly, so a replay can use this channel.
+    pub fn is_complete(&self) -> bool {
+        self.mode == RecordMode::Exact && self.decimate == 1
+    }
+}
+
+/// One channel of the plan.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ChannelPlan {
+    /// Channel name.
+    pub name: String,
+    /// Element type.
+    #[serde(with = "message_type_by_name")]
+    pub message: MessageType,
+    /// Producing node.
+    pub producer: String,
+    /// Consuming nodes (the recorder included when recorded).
+    pub consumers: Vec<String>,
+    /// Consumer buffer, messages.
+    pub buffer: u32,
+    /// History kept for late consumers, messages.
+    pub history: u32,
+    /// Overflow policy.
+    pub overflow: Overflow,
+    /// Record policy.
+    pub record: RecordPlan,
+    /// Items per message reserved up front.
+    pub max_items: u32,
+}
+
+impl Plan {
+    /// The node of that name.
+    pub fn node(&self, name: &str) -> Option<&NodePlan> {
+        self.nodes.iter().find(|n| n.name == name)
+    }
+
+    /// Index of the node of that name.
+    pub fn node_index(&self, name: &str) -> Option<usize> {
+        self.nodes.iter().position(|n| n.name == name)
+    }
+
+    /// The channel of that name.
+    pub fn channel(&self, name: &str) -> Option<&ChannelPlan> {
+        self.channels.iter().find(|c| c.name == name)
+    }
+}
+
+mod message_type_by_name {
+    use brash_schemas::MessageType;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(t: &MessageType, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(t.name())
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<MessageType, D::Error> {
+        let name = String::deserialize(d)?;
+        MessageType::from_name(&name).map_err(serde::de::Error::custom)
+    }
+}

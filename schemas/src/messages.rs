@@ -1,0 +1,251 @@
+//! Element types of the pipeline's channels.
+//!
+//! Each is `#[repr(C)]` plain data (fixed-size arrays, no pointers), so that a message — header plus
+//! a slice of these — can be written straight into iceoryx2 shared memory. Vectors are `[x, y, z]`
+//! in the world frame (x forward along the channel, y to port, z up, origin on the undisturbed water
+//! surface) unless a field says otherwise; quaternions are `[w, x, y, z]`.
+//!
+//! The `#[type_name]` of each is `"<schema name>.v<version>"` and must match
+//! [`MessageType`](crate::MessageType) — a unit test checks it.
+
+use iceoryx2::prelude::ZeroCopySend;
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+/// Flow at one point of the fluid node's evaluation grid (§2.1): what the coupler interpolates.
+#[repr(C)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+)]
+#[type_name("brash.FlowFieldNode.v1")]
+#[serde(deny_unknown_fields)]
+pub struct FlowFieldNode {
+    /// Grid point, m.
+    pub position_m: [f64; 3],
+    /// Water velocity, m/s.
+    pub velocity_m_s: [f64; 3],
+    /// Velocity gradient ∂u_i/∂x_j (row i, column j), 1/s.
+    pub velocity_gradient_1_s: [[f64; 3]; 3],
+    /// Free-surface elevation above z = 0 at this (x, y), m.
+    pub surface_elevation_m: f64,
+}
+
+/// State of one ice piece (a rigid clump of spheres) at a coupling step.
+#[repr(C)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+)]
+#[type_name("brash.ParticleState.v1")]
+#[serde(deny_unknown_fields)]
+pub struct ParticleState {
+    /// Stable id of the piece for its whole life in the run.
+    pub particle_id: u64,
+    /// Index of the piece's shape in the DEM shape table.
+    pub shape_id: u32,
+    /// Reserved, zero (keeps the layout free of implicit padding).
+    pub reserved: u32,
+    /// Centre of mass, m.
+    pub position_m: [f64; 3],
+    /// Orientation, unit quaternion [w, x, y, z].
+    pub orientation_wxyz: [f64; 4],
+    /// Centre-of-mass velocity, m/s.
+    pub velocity_m_s: [f64; 3],
+    /// Angular velocity (world frame), rad/s.
+    pub angular_velocity_rad_s: [f64; 3],
+    /// Radius of the sphere of equal volume (for display and quick estimates), m.
+    pub equivalent_radius_m: f64,
+}
+
+/// Hydrodynamic force and torque on one ice piece for one coupling step (§2.3, Eq. 14–16).
+#[repr(C)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+)]
+#[type_name("brash.HydroForce.v1")]
+#[serde(deny_unknown_fields)]
+pub struct HydroForce {
+    /// The piece this force acts on.
+    pub particle_id: u64,
+    /// Force at the centre of mass (buoyancy, drag, lift, added mass), N.
+    pub force_n: [f64; 3],
+    /// Torque about the centre of mass, N·m.
+    pub torque_nm: [f64; 3],
+}
+
+/// Ice contact load summed over one hull panel during one DEM step.
+#[repr(C)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+)]
+#[type_name("brash.HullPanelLoad.v1")]
+#[serde(deny_unknown_fields)]
+pub struct HullPanelLoad {
+    /// Panel index in the hull geometry.
+    pub panel_id: u32,
+    /// Number of ice contacts on the panel.
+    pub contact_count: u32,
+    /// Contact force on the hull, N.
+    pub force_n: [f64; 3],
+    /// Moment of the contact forces about the panel centroid, N·m.
+    pub moment_nm: [f64; 3],
+}
+
+/// Total ice load at one step (§4.3): on the bow high-pressure area and on the whole hull.
+#[repr(C)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+)]
+#[type_name("brash.IceLoad.v1")]
+#[serde(deny_unknown_fields)]
+pub struct IceLoad {
+    /// Force on the bow area, N.
+    pub bow_force_n: [f64; 3],
+    /// |bow_force_n| — the paper's synthesized x, y, z load, N.
+    pub bow_resultant_n: f64,
+    /// Force on the whole hull, N.
+    pub hull_force_n: [f64; 3],
+    /// |hull_force_n|, N.
+    pub hull_resultant_n: f64,
+    /// Moment of the hull force about the hull reference point, N·m.
+    pub hull_moment_nm: [f64; 3],
+}
+
+/// Ice load on one panel of the bow area at one step: the FEM node's load input.
+#[repr(C)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+)]
+#[type_name("brash.PanelIceLoad.v1")]
+#[serde(deny_unknown_fields)]
+pub struct PanelIceLoad {
+    /// Panel index in the hull geometry.
+    pub panel_id: u32,
+    /// Reserved, zero.
+    pub reserved: u32,
+    /// Force on the panel, N.
+    pub force_n: [f64; 3],
+    /// Moment about the panel centroid, N·m.
+    pub moment_nm: [f64; 3],
+    /// Mean normal pressure on the panel (force normal component / panel area), Pa.
+    pub pressure_pa: f64,
+}
+
+/// Stress at one structural hot spot at one time (§5.2): FEM output, fatigue input.
+#[repr(C)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+)]
+#[type_name("brash.HotSpotStress.v1")]
+#[serde(deny_unknown_fields)]
+pub struct HotSpotStress {
+    /// Hot-spot index (HS1 = 1 …).
+    pub hot_spot_id: u32,
+    /// Reserved, zero.
+    pub reserved: u32,
+    /// Hot-spot stress (structural stress extrapolated to the weld toe), Pa.
+    pub stress_pa: f64,
+}
+
+/// Fatigue damage of one hot spot in one sub-condition (§6, Eq. 20–23).
+#[repr(C)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+)]
+#[type_name("brash.DamageSummary.v1")]
+#[serde(deny_unknown_fields)]
+pub struct DamageSummary {
+    /// Hot-spot index.
+    pub hot_spot_id: u32,
+    /// Sub-condition number (Table 1), 0 when not part of a study plan.
+    pub sub_condition: u32,
+    /// Miner sum over the counted window, Eq. 21.
+    pub window_damage: f64,
+    /// Life scale factor S/L of Eq. 22.
+    pub life_scale: f64,
+    /// Damage over the ship's life in this sub-condition, Eq. 22.
+    pub life_damage: f64,
+    /// Number of cycles counted (half cycles count ½).
+    pub cycle_count: f64,
+    /// Largest stress range counted, Pa.
+    pub max_range_pa: f64,
+}
+
+/// Pose of the hull (rigid body) in the world frame.
+#[repr(C)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+)]
+#[type_name("brash.HullPose.v1")]
+#[serde(deny_unknown_fields)]
+pub struct HullPose {
+    /// Position of the hull reference point (midship, keel, centreline), m.
+    pub position_m: [f64; 3],
+    /// Orientation, unit quaternion [w, x, y, z].
+    pub orientation_wxyz: [f64; 4],
+    /// Velocity of the reference point, m/s.
+    pub velocity_m_s: [f64; 3],
+}
+
+/// One triangle of the hull surface, in the hull frame.
+#[repr(C)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+)]
+#[type_name("brash.HullTriangle.v1")]
+#[serde(deny_unknown_fields)]
+pub struct HullTriangle {
+    /// Panel this triangle belongs to.
+    pub panel_id: u32,
+    /// Reserved, zero.
+    pub reserved: u32,
+    /// Vertices, m, counter-clockwise seen from outside the hull.
+    pub vertices_m: [[f64; 3]; 3],
+}
+
+/// Launcher command: start the run, or stop it early.
+#[repr(C)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+)]
+#[type_name("brash.RunControl.v1")]
+#[serde(deny_unknown_fields)]
+pub struct RunControl {
+    /// [`RunControl::START`] or [`RunControl::STOP`].
+    pub command: u32,
+    /// Reserved, zero.
+    pub reserved: u32,
+}
+
+impl RunControl {
+    /// Every node is ready: producers may start sending.
+    pub const START: u32 = 1;
+    /// Stop now: finish the current step, close outputs, exit.
+    pub const STOP: u32 = 2;
+}
+
+/// A node's state and progress, published to the launcher.
+#[repr(C)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+)]
+#[type_name("brash.NodeStatus.v1")]
+#[serde(deny_unknown_fields)]
+pub struct NodeStatus {
+    /// Index of the node in the run plan.
+    pub node_index: u32,
+    /// [`NodeStatus::READY`], [`NodeStatus::RUNNING`] or [`NodeStatus::FINISHED`].
+    pub state: u32,
+    /// Last step the node produced or consumed.
+    pub step: u64,
+    /// Simulated time reached, s.
+    pub sim_time_s: f64,
+}
+
+impl NodeStatus {
+    /// All ports are open; waiting for the start command.
+    pub const READY: u32 = 1;
+    /// Working; `sim_time_s` is its progress.
+    pub const RUNNING: u32 = 2;
+    /// Done: every output closed with an end-of-stream marker.
+    pub const FINISHED: u32 = 3;
+}
