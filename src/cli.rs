@@ -1,0 +1,207 @@
+//! Command-line definition and dispatch.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use crate::error::CliError;
+
+/// The default scene, run by `brash` (and `cargo run --release`) without a subcommand.
+pub const DEFAULT_SCENE: &str = "launch/default.toml";
+
+#[derive(Parser)]
+#[command(
+    name = "brash",
+    version,
+    about = "Ice-induced fatigue damage of ships in brash ice channels (Zhang et al. 2024), as a recorded multi-process dataflow",
+    long_about = "brash runs the stages of the method (fluid, DEM ice, coupler, FEM hull, fatigue) as separate \
+processes that stream typed messages over iceoryx2 shared memory. Every recorded channel goes into one MCAP file \
+per run, which Foxglove opens and any stage can be replayed from.\n\n\
+Without a subcommand, brash runs the default scene (launch/default.toml).\n\n\
+Exit codes: 0 success; 1 the run or the check failed; 2 bad input (nothing was started or overwritten)."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scene: start every node and the recorder as separate processes.
+    ///
+    /// Shows progress (simulated time, real-time factor, ETA). Ctrl-C stops every process; the
+    /// recording is kept as NAME.incomplete.mcap. If a node dies, brash stops the others within
+    /// 2 s, names the node and exits with 1; a good recording from an earlier run is never
+    /// overwritten by a failed one.
+    Run {
+        /// The launch file (TOML).
+        #[arg(default_value = DEFAULT_SCENE)]
+        launch: PathBuf,
+        /// Write the recording here instead of the launch file's run.output.
+        #[arg(long)]
+        output: Option<PathBuf>,
+        /// Print each node's process id as it starts.
+        #[arg(long)]
+        verbose: bool,
+    },
+    /// Replay a recording into one node: the unchanged node is fed its recorded inputs.
+    ///
+    /// The node's inputs must have been recorded exactly (record = "exact", decimate = 1). With
+    /// --check, the node's fresh outputs are compared bit for bit with the recorded ones, step by
+    /// step, and the first divergence is reported (channel, step, field, both values).
+    Replay {
+        /// The recording (MCAP).
+        recording: PathBuf,
+        /// The node to replay into (its name in the recorded run).
+        #[arg(long)]
+        into: String,
+        /// Start of the replayed window, simulated seconds.
+        #[arg(long)]
+        from: Option<f64>,
+        /// End of the replayed window, simulated seconds.
+        #[arg(long)]
+        to: Option<f64>,
+        /// 0: as fast as possible (lossless); X: X times real time.
+        #[arg(long, default_value_t = 0.0)]
+        speed: f64,
+        /// Compare the node's outputs with the recorded ones.
+        #[arg(long)]
+        check: bool,
+        /// Record the replayed node's outputs here (default: a temporary file, removed).
+        #[arg(long)]
+        output: Option<PathBuf>,
+    },
+    /// Show what a recording holds: channels, types, message counts, time range, metadata.
+    Inspect {
+        /// The recording (MCAP).
+        recording: PathBuf,
+        /// Export this channel as CSV (one row per item; header fields first).
+        #[arg(long, value_name = "CHANNEL")]
+        csv: Option<String>,
+        /// Write the CSV to this file instead of standard output.
+        #[arg(long, requires = "csv")]
+        out: Option<PathBuf>,
+    },
+    /// Import a measured time series (CSV) into a recording, to replay it into a node.
+    ///
+    /// The CSV has a header row; one column is time (s), the others are one hot spot each
+    /// (hot spots numbered 1, 2, … in column order). Each row becomes one message on the channel.
+    Import {
+        /// The CSV file.
+        csv: PathBuf,
+        /// The recording to write.
+        #[arg(long)]
+        output: PathBuf,
+        /// The channel to write (a HotSpotStress channel).
+        #[arg(long, default_value = "hot_spot_stress")]
+        channel: String,
+        /// Name of the time column, seconds.
+        #[arg(long, default_value = "time")]
+        time_column: String,
+        /// Unit of the value columns.
+        #[arg(long, default_value = "MPa", value_parser = ["Pa", "kPa", "MPa"])]
+        unit: String,
+    },
+    /// List the channel catalogue: every channel of the pipeline, its type and record policy.
+    Channels,
+    /// Run a built-in node process (used by `brash run`; not for direct use).
+    #[command(hide = true)]
+    Node {
+        /// The node kind.
+        kind: String,
+        /// --plan PLAN --node NAME --session TOKEN
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        args: Vec<String>,
+    },
+}
+
+/// Parses the command line and runs it.
+pub fn run() -> Result<ExitCode, CliError> {
+    let cli = Cli::parse();
+    match cli.command.unwrap_or(Command::Run {
+        launch: DEFAULT_SCENE.into(),
+        output: None,
+        verbose: false,
+    }) {
+        Command::Run {
+            launch,
+            output,
+            verbose,
+        } => {
+            let mut plan = brash_launch::load(&launch)?;
+            if let Some(out) = output {
+                if plan.output.is_none() {
+                    return Err(CliError::Input(format!(
+                        "{}: --output given, but the scene records nothing",
+                        launch.display()
+                    )));
+                }
+                plan.output = Some(std::path::absolute(&out).unwrap_or(out));
+            }
+            let outcome = crate::launcher::run_plan(
+                &plan,
+                &crate::launcher::Options {
+                    verbose,
+                    progress: true,
+                },
+            )?;
+            eprintln!("brash: {}", outcome.summary());
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Replay {
+            recording,
+            into,
+            from,
+            to,
+            speed,
+            check,
+            output,
+        } => crate::replay::replay(&crate::replay::ReplayRequest {
+            recording,
+            into,
+            from,
+            to,
+            speed,
+            check,
+            output,
+        }),
+        Command::Inspect {
+            recording,
+            csv,
+            out,
+        } => crate::inspect::inspect(&recording, csv.as_deref(), out.as_deref()),
+        Command::Import {
+            csv,
+            output,
+            channel,
+            time_column,
+            unit,
+        } => crate::import::import(&crate::import::ImportRequest {
+            csv,
+            output,
+            channel,
+            time_column,
+            unit,
+        }),
+        Command::Channels => {
+            println!(
+                "{:<18} {:<15} {:<10} {:<22} {:<7} what",
+                "channel", "type", "producer", "consumers", "record"
+            );
+            for c in brash_schemas::CATALOGUE {
+                println!(
+                    "{:<18} {:<15} {:<10} {:<22} {:<7} {}",
+                    c.name,
+                    c.message.name(),
+                    c.producer,
+                    c.consumers.join(","),
+                    format!("{:?}", c.record).to_lowercase(),
+                    c.doc
+                );
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Node { kind, args } => Ok(crate::node::run(&kind, args)),
+    }
+}

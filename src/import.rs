@@ -1,0 +1,218 @@
+//! `brash import`: a measured time series (CSV) into a recording, replayable into a node.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use brash_launch::{ChannelPlan, NodeLaunch, NodePlan, Overflow, Plan, RecordMode, RecordPlan};
+use brash_recording::{Completion, RUN_METADATA, RecordingWriter};
+use brash_schemas::messages::HotSpotStress;
+use brash_schemas::{MessageHeader, MessageType, catalogue_entry, envelope};
+
+use crate::error::CliError;
+
+/// What to import.
+pub struct ImportRequest {
+    /// The CSV file.
+    pub csv: PathBuf,
+    /// The recording to write.
+    pub output: PathBuf,
+    /// The channel.
+    pub channel: String,
+    /// The time column.
+    pub time_column: String,
+    /// Unit of the values: Pa, kPa or MPa.
+    pub unit: String,
+}
+
+/// Name of the node that stands for the measurement in the recording's plan.
+const SOURCE_NODE: &str = "measurement";
+
+/// Imports the series.
+pub fn import(req: &ImportRequest) -> Result<ExitCode, CliError> {
+    let file = req.csv.display().to_string();
+    let bad = |m: String| CliError::Input(format!("{file}: {m}"));
+    if let Some(c) = catalogue_entry(&req.channel) {
+        if c.message != MessageType::HotSpotStress {
+            return Err(bad(format!(
+                "--channel {}: carries {}, but import writes HotSpotStress (measured stresses)",
+                req.channel, c.message
+            )));
+        }
+    }
+    let scale = match req.unit.as_str() {
+        "Pa" => 1.0,
+        "kPa" => 1e3,
+        "MPa" => 1e6,
+        other => return Err(bad(format!("--unit {other}: allowed Pa, kPa, MPa"))),
+    };
+    let text = std::fs::read_to_string(&req.csv).map_err(|e| bad(e.to_string()))?;
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty() && !l.starts_with('#'));
+    let (_, head) = lines
+        .next()
+        .ok_or_else(|| bad("empty file: no header row".into()))?;
+    let names: Vec<&str> = head.split(',').map(str::trim).collect();
+    let time_col = names
+        .iter()
+        .position(|n| *n == req.time_column)
+        .ok_or_else(|| {
+            bad(format!(
+                "no time column '{}' (columns: {}); name it with --time-column",
+                req.time_column,
+                names.join(", ")
+            ))
+        })?;
+    let value_cols: Vec<usize> = (0..names.len()).filter(|&i| i != time_col).collect();
+    if value_cols.is_empty() {
+        return Err(bad("no value columns besides the time column".into()));
+    }
+
+    let mut rows: Vec<(f64, Vec<HotSpotStress>)> = Vec::new();
+    for (i, line) in lines {
+        let row = i + 1;
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        if cells.len() != names.len() {
+            return Err(bad(format!(
+                "row {row}: {} cells, the header has {}",
+                cells.len(),
+                names.len()
+            )));
+        }
+        let num = |c: usize| -> Result<f64, CliError> {
+            let v: f64 = cells[c].parse().map_err(|_| {
+                bad(format!(
+                    "row {row}, column '{}': '{}' is not a number",
+                    names[c], cells[c]
+                ))
+            })?;
+            if !v.is_finite() {
+                return Err(bad(format!(
+                    "row {row}, column '{}': {} is not finite",
+                    names[c], cells[c]
+                )));
+            }
+            Ok(v)
+        };
+        let t = num(time_col)?;
+        if let Some((prev, _)) = rows.last() {
+            if t <= *prev {
+                return Err(bad(format!(
+                    "row {row}: time {t} s does not increase (previous row: {prev} s)"
+                )));
+            }
+        }
+        let items = value_cols
+            .iter()
+            .enumerate()
+            .map(|(k, &c)| {
+                Ok(HotSpotStress {
+                    hot_spot_id: k as u32 + 1,
+                    reserved: 0,
+                    stress_pa: num(c)? * scale,
+                })
+            })
+            .collect::<Result<Vec<_>, CliError>>()?;
+        rows.push((t, items));
+    }
+    if rows.is_empty() {
+        return Err(bad("no data rows".into()));
+    }
+
+    let plan = import_plan(
+        req,
+        &text,
+        value_cols.len(),
+        rows.last().map(|r| r.0).unwrap_or(0.0),
+    );
+    let out = std::path::absolute(&req.output).unwrap_or_else(|_| req.output.clone());
+    let fail = |e: brash_recording::WriterError| CliError::Failed(e.to_string());
+    let mut writer = RecordingWriter::create(&out).map_err(fail)?;
+    let mut meta = BTreeMap::new();
+    meta.insert(
+        "plan".into(),
+        serde_json::to_string(&plan).expect("serializes"),
+    );
+    meta.insert("scene".into(), plan.name.clone());
+    meta.insert("imported_from".into(), file.clone());
+    meta.insert(
+        "columns".into(),
+        value_cols
+            .iter()
+            .enumerate()
+            .map(|(k, &c)| format!("HS{} = {}", k + 1, names[c]))
+            .collect::<Vec<_>>()
+            .join(", "),
+    );
+    meta.insert("unit".into(), format!("{} (stored in Pa)", req.unit));
+    meta.insert("git_revision".into(), env!("BRASH_GIT_REVISION").into());
+    writer.write_metadata(RUN_METADATA, meta).map_err(fail)?;
+    let id = writer
+        .add_exact_channel(&req.channel, MessageType::HotSpotStress, 1)
+        .map_err(fail)?;
+    for (step, (t, items)) in rows.iter().enumerate() {
+        let header = MessageHeader {
+            run_id: plan.run_id,
+            step: step as u64,
+            sim_time_s: *t,
+            end_of_stream: false,
+        };
+        let data = envelope::encode(&header, items).map_err(|e| CliError::Failed(e.to_string()))?;
+        writer.write(id, &header, &data).map_err(fail)?;
+    }
+    let path = writer.finish(Completion::Complete).map_err(fail)?;
+    eprintln!(
+        "brash: imported {} rows x {} hot spots ({} .. {} s) into {} on channel '{}'",
+        rows.len(),
+        value_cols.len(),
+        rows[0].0,
+        rows.last().unwrap().0,
+        path.display(),
+        req.channel
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn import_plan(req: &ImportRequest, text: &str, hot_spots: usize, end_s: f64) -> Plan {
+    let mut plan = Plan {
+        launch_path: std::path::absolute(&req.csv).unwrap_or_else(|_| req.csv.clone()),
+        launch_text: String::new(),
+        name: "import".into(),
+        seed: 0,
+        duration_s: end_s.max(f64::MIN_POSITIVE),
+        output: None,
+        run_id: 0,
+        nodes: vec![NodePlan {
+            name: SOURCE_NODE.into(),
+            launch: NodeLaunch::Builtin("player".into()),
+            inputs: vec![],
+            outputs: vec![req.channel.clone()],
+            params: serde_json::json!({}),
+        }],
+        channels: vec![ChannelPlan {
+            name: req.channel.clone(),
+            message: MessageType::HotSpotStress,
+            producer: SOURCE_NODE.into(),
+            consumers: vec![],
+            buffer: 64,
+            history: 0,
+            overflow: Overflow::Block,
+            record: RecordPlan {
+                mode: RecordMode::Exact,
+                decimate: 1,
+                view_max_objects: 1,
+            },
+            max_items: hot_spots as u32,
+        }],
+    };
+    // The run id of an import is a hash of the imported text, so re-importing gives the same id.
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    plan.run_id = h;
+    plan
+}

@@ -1,0 +1,180 @@
+//! `brash inspect`: what a recording holds, and CSV export of a channel.
+
+use std::io::Write;
+use std::path::Path;
+use std::process::ExitCode;
+
+use brash_recording::{RUN_METADATA, Recording};
+use serde_json::Value;
+
+use crate::error::CliError;
+
+/// Prints the summary of `path`, or exports `csv_channel` as CSV.
+pub fn inspect(
+    path: &Path,
+    csv_channel: Option<&str>,
+    out: Option<&Path>,
+) -> Result<ExitCode, CliError> {
+    let rec = Recording::open(path)?;
+    match csv_channel {
+        Some(channel) => export_csv(&rec, channel, out),
+        None => {
+            print_summary(&rec);
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}
+
+fn print_summary(rec: &Recording) {
+    let size = std::fs::metadata(rec.path()).map(|m| m.len()).unwrap_or(0);
+    println!(
+        "recording  {} ({:.1} KiB)",
+        rec.path().display(),
+        size as f64 / 1024.0
+    );
+    if let Some(run) = rec.metadata().get(RUN_METADATA) {
+        for key in [
+            "scene",
+            "seed",
+            "run_id",
+            "duration_s",
+            "launch_path",
+            "git_revision",
+            "crate_versions",
+        ] {
+            if let Some(v) = run.get(key) {
+                println!("{key:<10} {v}");
+            }
+        }
+    }
+    let all: Vec<_> = rec
+        .channels()
+        .iter()
+        .filter_map(|c| c.time_range_ns)
+        .collect();
+    if let (Some(lo), Some(hi)) = (all.iter().map(|r| r.0).min(), all.iter().map(|r| r.1).max()) {
+        println!(
+            "time       {:.6} .. {:.6} s (simulated)",
+            lo as f64 * 1e-9,
+            hi as f64 * 1e-9
+        );
+    }
+    println!();
+    println!(
+        "{:<22} {:<24} {:>9} {:>14} {:>14}  record",
+        "topic", "schema", "messages", "first (s)", "last (s)"
+    );
+    for c in rec.channels() {
+        let (a, b) = c
+            .time_range_ns
+            .map(|(a, b)| (a as f64 * 1e-9, b as f64 * 1e-9))
+            .unwrap_or((0.0, 0.0));
+        let record = match (
+            c.metadata.get("brash.record"),
+            c.metadata.get("brash.decimate"),
+        ) {
+            (Some(m), Some(d)) if d != "1" => format!("{m}, every {d}"),
+            (Some(m), _) => m.clone(),
+            _ => "-".into(),
+        };
+        println!(
+            "{:<22} {:<24} {:>9} {:>14.6} {:>14.6}  {record}",
+            c.topic, c.schema_name, c.message_count, a, b
+        );
+    }
+    let other: Vec<_> = rec
+        .metadata()
+        .keys()
+        .filter(|k| k.as_str() != RUN_METADATA)
+        .collect();
+    if !other.is_empty() {
+        println!(
+            "\nmetadata records: {}",
+            other
+                .iter()
+                .map(|s| s.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+}
+
+fn export_csv(rec: &Recording, channel: &str, out: Option<&Path>) -> Result<ExitCode, CliError> {
+    let info = rec.channel(channel).ok_or_else(|| {
+        let names: Vec<_> = rec
+            .channels()
+            .iter()
+            .map(|c| c.name().to_string())
+            .collect();
+        CliError::Input(format!(
+            "{}: no channel '{channel}' (channels: {})",
+            rec.path().display(),
+            names.join(", ")
+        ))
+    })?;
+    if !info.schema_name.starts_with("brash.") {
+        return Err(CliError::Input(format!(
+            "{}: '{channel}' is a 3D view ({}); CSV export is for brash channels",
+            rec.path().display(),
+            info.schema_name
+        )));
+    }
+    let mut sink: Box<dyn Write> = match out {
+        Some(p) => Box::new(std::io::BufWriter::new(
+            std::fs::File::create(p)
+                .map_err(|e| CliError::Input(format!("{}: {e}", p.display())))?,
+        )),
+        None => Box::new(std::io::BufWriter::new(std::io::stdout().lock())),
+    };
+    let io = |e: std::io::Error| CliError::Failed(format!("writing CSV: {e}"));
+    let mut columns: Option<Vec<String>> = None;
+    for m in rec.messages().filter(|m| m.channel_id == info.id) {
+        let v: Value =
+            serde_json::from_slice(&m.data).map_err(|e| CliError::Failed(e.to_string()))?;
+        let header = &v["header"];
+        for (index, item) in v["items"].as_array().into_iter().flatten().enumerate() {
+            let mut fields = Vec::new();
+            flatten(item, String::new(), &mut fields);
+            if columns.is_none() {
+                let names: Vec<String> = fields.iter().map(|(k, _)| k.clone()).collect();
+                writeln!(sink, "sim_time_s,step,item,{}", names.join(",")).map_err(io)?;
+                columns = Some(names);
+            }
+            let values: Vec<&str> = fields.iter().map(|(_, v)| v.as_str()).collect();
+            writeln!(
+                sink,
+                "{},{},{index},{}",
+                header["sim_time_s"],
+                header["step"],
+                values.join(",")
+            )
+            .map_err(io)?;
+        }
+    }
+    sink.flush().map_err(io)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn flatten(v: &Value, path: String, out: &mut Vec<(String, String)>) {
+    match v {
+        Value::Object(map) => {
+            for (k, x) in map {
+                flatten(
+                    x,
+                    if path.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{path}.{k}")
+                    },
+                    out,
+                );
+            }
+        }
+        Value::Array(items) => {
+            for (i, x) in items.iter().enumerate() {
+                flatten(x, format!("{path}[{i}]"), out);
+            }
+        }
+        other => out.push((path, other.to_string())),
+    }
+}

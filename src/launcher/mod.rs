@@ -1,0 +1,281 @@
+//! `brash run`: starts every node of a plan as its own process, watches them, stops them.
+//!
+//! Sequence: open run control → start every process → wait until each reports ready (so no
+//! consumer misses a first message) → start → watch (status, exits, Ctrl-C) → on a failure stop
+//! the rest within 2 s → remove everything of the run from shared memory.
+
+mod process;
+mod progress;
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use brash_launch::{Plan, RECORDER_NODE};
+use brash_runtime::{LauncherLink, Session};
+use brash_schemas::messages::NodeStatus;
+
+use crate::error::CliError;
+use process::NodeProcess;
+use progress::Progress;
+
+/// How long nodes may take to open their ports and report ready.
+const READY_TIMEOUT: Duration = Duration::from_secs(60);
+/// How long stopping nodes get before they are killed.
+const STOP_GRACE: Duration = Duration::from_millis(1500);
+/// How often the launcher looks at its children.
+const POLL: Duration = Duration::from_millis(25);
+
+/// Options of a launch.
+#[derive(Debug, Clone, Default)]
+pub struct Options {
+    /// Print each node's pid.
+    pub verbose: bool,
+    /// Show a progress bar (only on a terminal).
+    pub progress: bool,
+}
+
+/// A run that ended well.
+#[derive(Debug)]
+pub struct Outcome {
+    /// Scene name.
+    pub scene: String,
+    /// Simulated duration reached, s.
+    pub sim_time_s: f64,
+    /// Wall time, s.
+    pub wall_s: f64,
+    /// The recording, if the scene records.
+    pub recording: Option<PathBuf>,
+}
+
+impl Outcome {
+    /// One line for the user.
+    pub fn summary(&self) -> String {
+        let rtf = if self.wall_s > 0.0 {
+            self.sim_time_s / self.wall_s
+        } else {
+            0.0
+        };
+        let rec = match &self.recording {
+            Some(p) => format!("; recording {}", p.display()),
+            None => String::new(),
+        };
+        format!(
+            "run '{}' finished: {:.3} s simulated in {:.2} s wall ({rtf:.2}x real time){rec}",
+            self.scene, self.sim_time_s, self.wall_s
+        )
+    }
+}
+
+/// Runs `plan` to its end. Errors: [`CliError::Input`] when nothing could be started,
+/// [`CliError::Failed`] when the run failed or was interrupted.
+pub fn run_plan(plan: &Plan, options: &Options) -> Result<Outcome, CliError> {
+    let session = Session::new_unique();
+    let run_dir = std::env::temp_dir()
+        .join("brash-runs")
+        .join(session.token());
+    std::fs::create_dir_all(&run_dir).map_err(|e| {
+        CliError::Failed(format!(
+            "cannot create run directory {}: {e}",
+            run_dir.display()
+        ))
+    })?;
+    let plan_path = run_dir.join("plan.json");
+    std::fs::write(
+        &plan_path,
+        serde_json::to_vec_pretty(plan).expect("plan serializes"),
+    )
+    .map_err(|e| CliError::Failed(format!("cannot write {}: {e}", plan_path.display())))?;
+
+    let interrupted = Arc::new(AtomicBool::new(false));
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        let _ = signal_hook::flag::register(sig, Arc::clone(&interrupted));
+    }
+
+    let result = (|| {
+        let link =
+            LauncherLink::open(plan, &session).map_err(|e| CliError::Failed(e.to_string()))?;
+        let mut children = Vec::new();
+        for node in &plan.nodes {
+            let child =
+                NodeProcess::spawn(node, &plan_path, &session, &run_dir).map_err(CliError::Failed);
+            match child {
+                Ok(c) => {
+                    if options.verbose {
+                        eprintln!("brash: node '{}' started (pid {})", node.name, c.pid());
+                    }
+                    children.push(c);
+                }
+                Err(e) => {
+                    stop_all(&link, &mut children);
+                    return Err(e);
+                }
+            }
+        }
+        let watch = Watch {
+            plan,
+            link: &link,
+            interrupted: &interrupted,
+        };
+        let outcome = watch.run(&mut children, options);
+        if outcome.is_err() {
+            stop_all(&link, &mut children);
+        }
+        drop(link);
+        outcome
+    })();
+
+    let _ = session.remove_leftovers();
+    if result.is_ok() {
+        let _ = std::fs::remove_dir_all(&run_dir);
+    }
+    result
+}
+
+fn stop_all(link: &LauncherLink, children: &mut [NodeProcess]) {
+    let _ = link.stop();
+    for c in children.iter_mut() {
+        c.terminate();
+    }
+    let deadline = Instant::now() + STOP_GRACE;
+    while Instant::now() < deadline && children.iter_mut().any(|c| c.poll().is_none()) {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    for c in children.iter_mut() {
+        if c.poll().is_none() {
+            c.kill();
+        }
+    }
+}
+
+struct Watch<'a> {
+    plan: &'a Plan,
+    link: &'a LauncherLink,
+    interrupted: &'a AtomicBool,
+}
+
+impl Watch<'_> {
+    fn run(&self, children: &mut [NodeProcess], options: &Options) -> Result<Outcome, CliError> {
+        let n = self.plan.nodes.len();
+        let mut state = vec![0u32; n];
+        let mut sim_time = vec![0.0f64; n];
+
+        // 1. Every node ready.
+        let t0 = Instant::now();
+        while state.iter().any(|&s| s < NodeStatus::READY) {
+            self.link.wait(POLL);
+            self.take_status(&mut state, &mut sim_time)?;
+            self.check_children(children)?;
+            self.check_interrupt()?;
+            if t0.elapsed() > READY_TIMEOUT {
+                let late: Vec<_> = (0..n)
+                    .filter(|&i| state[i] < NodeStatus::READY)
+                    .map(|i| self.plan.nodes[i].name.as_str())
+                    .collect();
+                return Err(CliError::Failed(format!(
+                    "nodes did not get ready within {READY_TIMEOUT:?}: {}",
+                    late.join(", ")
+                )));
+            }
+        }
+
+        // 2. Start and watch.
+        self.link
+            .start()
+            .map_err(|e| CliError::Failed(e.to_string()))?;
+        let started = Instant::now();
+        let mut bar = Progress::new(self.plan, options.progress);
+        loop {
+            self.link.wait(POLL);
+            self.take_status(&mut state, &mut sim_time)?;
+            let all_exited = self.check_children(children)?;
+            self.check_interrupt()?;
+            let progress = (0..n)
+                .filter(|&i| self.plan.nodes[i].name != RECORDER_NODE)
+                .map(|i| sim_time[i])
+                .fold(f64::INFINITY, f64::min);
+            bar.update(
+                if progress.is_finite() { progress } else { 0.0 },
+                started.elapsed(),
+            );
+            if all_exited {
+                break;
+            }
+        }
+        bar.finish();
+        let reached = sim_time.iter().copied().fold(0.0, f64::max);
+        Ok(Outcome {
+            scene: self.plan.name.clone(),
+            sim_time_s: reached,
+            wall_s: started.elapsed().as_secs_f64(),
+            recording: self.plan.output.clone(),
+        })
+    }
+
+    fn take_status(&self, state: &mut [u32], sim_time: &mut [f64]) -> Result<(), CliError> {
+        for s in self
+            .link
+            .drain_status()
+            .map_err(|e| CliError::Failed(e.to_string()))?
+        {
+            if s.node_index < state.len() {
+                state[s.node_index] = state[s.node_index].max(s.state);
+                sim_time[s.node_index] = sim_time[s.node_index].max(s.sim_time_s);
+            }
+        }
+        Ok(())
+    }
+
+    /// True when every child has exited successfully; an error naming the first that failed.
+    fn check_children(&self, children: &mut [NodeProcess]) -> Result<bool, CliError> {
+        let mut all = true;
+        for c in children.iter_mut() {
+            match c.poll() {
+                None => all = false,
+                Some(Ok(())) => {}
+                Some(Err(how)) => {
+                    let tail = c.log_tail(5);
+                    let incomplete = self.incomplete_recording_note();
+                    return Err(CliError::Failed(format!(
+                        "node '{}' {how}; stopped the other nodes{incomplete}{}",
+                        c.name(),
+                        if tail.is_empty() {
+                            String::new()
+                        } else {
+                            format!("\n  last output of '{}':\n{tail}", c.name())
+                        }
+                    )));
+                }
+            }
+        }
+        Ok(all)
+    }
+
+    fn check_interrupt(&self) -> Result<(), CliError> {
+        if self.interrupted.load(Ordering::Relaxed) {
+            return Err(CliError::Failed(format!(
+                "interrupted; stopped every node{}",
+                self.incomplete_recording_note()
+            )));
+        }
+        Ok(())
+    }
+
+    fn incomplete_recording_note(&self) -> String {
+        match &self.plan.output {
+            Some(out) => {
+                let stem = out
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_default();
+                format!(
+                    "; the recording so far goes to {}",
+                    out.with_file_name(format!("{stem}.incomplete.mcap"))
+                        .display()
+                )
+            }
+            None => String::new(),
+        }
+    }
+}

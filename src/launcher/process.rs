@@ -1,0 +1,137 @@
+//! One node process: how it is started, watched, stopped, and what it printed.
+
+use std::fs::File;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+
+use brash_launch::{NodeLaunch, NodePlan};
+use brash_runtime::{NodeArgs, Session};
+
+/// A running (or ended) node process. Its output goes to a log file in the run directory.
+pub struct NodeProcess {
+    name: String,
+    child: Child,
+    log: PathBuf,
+    exit: Option<Result<(), String>>,
+}
+
+impl NodeProcess {
+    /// Starts the process of `node`.
+    pub fn spawn(
+        node: &NodePlan,
+        plan: &Path,
+        session: &Session,
+        run_dir: &Path,
+    ) -> Result<NodeProcess, String> {
+        let args = NodeArgs {
+            plan: plan.to_path_buf(),
+            node: node.name.clone(),
+            session: session.token().to_string(),
+        };
+        let mut cmd = match &node.launch {
+            NodeLaunch::Builtin(kind) => {
+                let exe = std::env::current_exe()
+                    .map_err(|e| format!("cannot find the brash executable: {e}"))?;
+                let mut c = Command::new(exe);
+                c.arg("node").arg(kind);
+                c
+            }
+            NodeLaunch::Program(path) => Command::new(path),
+        };
+        let log = run_dir.join(format!("{}.log", node.name));
+        let out =
+            File::create(&log).map_err(|e| format!("cannot create {}: {e}", log.display()))?;
+        let err = out
+            .try_clone()
+            .map_err(|e| format!("cannot create {}: {e}", log.display()))?;
+        let child = cmd
+            .args(args.to_args())
+            .stdin(Stdio::null())
+            .stdout(out)
+            .stderr(err)
+            .spawn()
+            .map_err(|e| format!("cannot start node '{}': {e}", node.name))?;
+        Ok(NodeProcess {
+            name: node.name.clone(),
+            child,
+            log,
+            exit: None,
+        })
+    }
+
+    /// The node's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Its process id.
+    pub fn pid(&self) -> u32 {
+        self.child.id()
+    }
+
+    /// `None` while running; then `Ok` for a clean exit or `Err(how it ended)`.
+    pub fn poll(&mut self) -> Option<Result<(), String>> {
+        if self.exit.is_none() {
+            if let Ok(Some(status)) = self.child.try_wait() {
+                use std::os::unix::process::ExitStatusExt;
+                self.exit = Some(if status.success() {
+                    Ok(())
+                } else if let Some(sig) = status.signal() {
+                    Err(format!("was killed by signal {sig} ({})", signal_name(sig)))
+                } else {
+                    Err(format!("exited with code {}", status.code().unwrap_or(-1)))
+                });
+            }
+        }
+        self.exit.clone()
+    }
+
+    /// Asks it to stop (SIGTERM).
+    pub fn terminate(&mut self) {
+        if self.poll().is_none() {
+            // SAFETY: kill(2) with a pid we own and a valid signal number.
+            unsafe {
+                libc::kill(self.child.id() as i32, libc::SIGTERM);
+            }
+        }
+    }
+
+    /// Kills it (SIGKILL) and reaps it.
+    pub fn kill(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+        self.poll();
+    }
+
+    /// The last `n` lines it printed, indented.
+    pub fn log_tail(&self, n: usize) -> String {
+        let text = std::fs::read_to_string(&self.log).unwrap_or_default();
+        let lines: Vec<_> = text.lines().filter(|l| !l.trim().is_empty()).collect();
+        lines[lines.len().saturating_sub(n)..]
+            .iter()
+            .map(|l| format!("    {l}"))
+            .collect::<Vec<_>>()
+            .join("\n")
+    }
+}
+
+impl Drop for NodeProcess {
+    fn drop(&mut self) {
+        if self.poll().is_none() {
+            self.kill();
+        }
+    }
+}
+
+fn signal_name(sig: i32) -> &'static str {
+    match sig {
+        libc::SIGKILL => "SIGKILL",
+        libc::SIGSEGV => "SIGSEGV",
+        libc::SIGABRT => "SIGABRT",
+        libc::SIGTERM => "SIGTERM",
+        libc::SIGINT => "SIGINT",
+        libc::SIGBUS => "SIGBUS",
+        libc::SIGFPE => "SIGFPE",
+        _ => "signal",
+    }
+}

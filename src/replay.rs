@@ -1,0 +1,231 @@
+//! `brash replay`: feed a recording into one unchanged node and, with `--check`, compare its
+//! outputs with the recorded ones bit for bit.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use brash_launch::{
+    ChannelPlan, NodeLaunch, NodePlan, Plan, RECORDER_NODE, RecordMode, RecordPlan,
+};
+use brash_recording::Recording;
+
+use crate::error::CliError;
+use crate::launcher;
+
+mod compare;
+
+/// What to replay.
+pub struct ReplayRequest {
+    /// The recording.
+    pub recording: PathBuf,
+    /// The node to feed.
+    pub into: String,
+    /// Window start, s.
+    pub from: Option<f64>,
+    /// Window end, s.
+    pub to: Option<f64>,
+    /// Pace.
+    pub speed: f64,
+    /// Compare outputs.
+    pub check: bool,
+    /// Where to record the replayed outputs.
+    pub output: Option<PathBuf>,
+}
+
+/// Name of the player node that feeds the replayed node.
+const FEED_NODE: &str = "replay_feed";
+
+/// Runs a replay.
+pub fn replay(req: &ReplayRequest) -> Result<ExitCode, CliError> {
+    let rec_path = std::path::absolute(&req.recording).unwrap_or_else(|_| req.recording.clone());
+    let recording = Recording::open(&rec_path)?;
+    let recorded = recording.plan()?;
+    let file = rec_path.display();
+    let node = recorded
+        .node(&req.into)
+        .filter(|n| n.name != RECORDER_NODE)
+        .ok_or_else(|| {
+            let names: Vec<_> = recorded
+                .nodes
+                .iter()
+                .filter(|n| n.name != RECORDER_NODE)
+                .map(|n| n.name.as_str())
+                .collect();
+            CliError::Input(format!(
+                "{file}: --into {}: no such node in the recorded run (nodes: {})",
+                req.into,
+                names.join(", ")
+            ))
+        })?;
+    for (flag, v) in [("--from", req.from), ("--to", req.to)] {
+        if v.is_some_and(|v| !v.is_finite() || v < 0.0) {
+            return Err(CliError::Input(format!(
+                "{flag} = {} is out of range (a simulated time >= 0 s)",
+                v.unwrap()
+            )));
+        }
+    }
+    if !(req.speed.is_finite() && req.speed >= 0.0) {
+        return Err(CliError::Input(format!(
+            "--speed = {} is out of range (0 = as fast as possible, or > 0)",
+            req.speed
+        )));
+    }
+    if node.inputs.is_empty() {
+        return Err(CliError::Input(format!(
+            "{file}: node '{}' has no inputs: there is nothing to replay into it",
+            node.name
+        )));
+    }
+    for input in &node.inputs {
+        match recording.channel(input) {
+            Some(c) if c.is_complete() => {}
+            Some(_) => {
+                return Err(CliError::Input(format!(
+                    "{file}: input '{input}' of '{}' was not recorded exactly and completely (it needs record = \"exact\", decimate = 1)",
+                    node.name
+                )));
+            }
+            None => {
+                return Err(CliError::Input(format!(
+                    "{file}: input '{input}' of '{}' is not in the recording",
+                    node.name
+                )));
+            }
+        }
+    }
+
+    let (capture, temporary) = match &req.output {
+        Some(p) => (std::path::absolute(p).unwrap_or_else(|_| p.clone()), false),
+        None => (
+            std::env::temp_dir().join(format!(
+                "brash-replay-{}-{}.mcap",
+                std::process::id(),
+                node.name
+            )),
+            true,
+        ),
+    };
+    let plan = replay_plan(
+        &recorded,
+        node,
+        &rec_path,
+        req,
+        req.check || !temporary,
+        &capture,
+    );
+    let outcome = launcher::run_plan(
+        &plan,
+        &launcher::Options {
+            verbose: false,
+            progress: true,
+        },
+    )?;
+    eprintln!("brash: replay into '{}': {}", node.name, outcome.summary());
+
+    let result = if req.check {
+        let fresh = Recording::open(&capture).map_err(|e| CliError::Failed(e.to_string()))?;
+        let window = req.from.is_some() || req.to.is_some();
+        let report = compare::compare(&recording, &fresh, &node.outputs, window)?;
+        match report {
+            compare::Report::Identical { channels, messages } => {
+                println!(
+                    "replay check: identical: {messages} messages on {channels} channels compared bit for bit"
+                );
+                Ok(ExitCode::SUCCESS)
+            }
+            compare::Report::Diverged(d) => {
+                println!("replay check: DIVERGED: {d}");
+                Ok(ExitCode::from(1))
+            }
+        }
+    } else {
+        Ok(ExitCode::SUCCESS)
+    };
+    if temporary {
+        let _ = std::fs::remove_file(&capture);
+    }
+    result
+}
+
+/// The plan of a replay: a player feeding `node`'s recorded inputs, the node itself, and (when
+/// capturing) the recorder taking its outputs. The recorded run id is kept, so that the node
+/// produces the same headers as in the recorded run.
+fn replay_plan(
+    recorded: &Plan,
+    node: &NodePlan,
+    recording: &std::path::Path,
+    req: &ReplayRequest,
+    capture_outputs: bool,
+    capture: &std::path::Path,
+) -> Plan {
+    let exact = RecordPlan {
+        mode: RecordMode::Exact,
+        decimate: 1,
+        view_max_objects: 1,
+    };
+    let off = RecordPlan {
+        mode: RecordMode::Off,
+        ..exact
+    };
+    let mut channels: Vec<ChannelPlan> = Vec::new();
+    for c in &recorded.channels {
+        if node.inputs.contains(&c.name) {
+            channels.push(ChannelPlan {
+                producer: FEED_NODE.into(),
+                consumers: vec![node.name.clone()],
+                record: off,
+                ..c.clone()
+            });
+        } else if node.outputs.contains(&c.name) {
+            let consumers = if capture_outputs {
+                vec![RECORDER_NODE.to_string()]
+            } else {
+                vec![]
+            };
+            let record = if capture_outputs { exact } else { off };
+            channels.push(ChannelPlan {
+                consumers,
+                record,
+                ..c.clone()
+            });
+        }
+    }
+    let mut params = serde_json::json!({ "recording": recording, "speed": req.speed });
+    if let Some(f) = req.from {
+        params["from_s"] = f.into();
+    }
+    if let Some(t) = req.to {
+        params["to_s"] = t.into();
+    }
+    let mut nodes = vec![
+        NodePlan {
+            name: FEED_NODE.into(),
+            launch: NodeLaunch::Builtin("player".into()),
+            inputs: vec![],
+            outputs: node.inputs.clone(),
+            params,
+        },
+        NodePlan { ..node.clone() },
+    ];
+    if capture_outputs && !node.outputs.is_empty() {
+        nodes.push(NodePlan {
+            name: RECORDER_NODE.into(),
+            launch: NodeLaunch::Builtin(RECORDER_NODE.into()),
+            inputs: node.outputs.clone(),
+            outputs: vec![],
+            params: serde_json::json!({}),
+        });
+    }
+    Plan {
+        name: format!("replay-{}", node.name),
+        output: if capture_outputs && !node.outputs.is_empty() {
+            Some(capture.to_path_buf())
+        } else {
+            None
+        },
+        nodes,
+        channels,
+        ..recorded.clone()
+    }
+}
