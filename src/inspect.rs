@@ -127,6 +127,16 @@ fn export_csv(rec: &Recording, channel: &str, out: Option<&Path>) -> Result<Exit
         None => Box::new(std::io::BufWriter::new(std::io::stdout().lock())),
     };
     let io = |e: std::io::Error| CliError::Failed(format!("writing CSV: {e}"));
+    match write_rows(rec, info.id, &mut sink) {
+        // A closed pipe (`brash inspect … --csv X | head`) is the reader's choice, not an error.
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(ExitCode::SUCCESS),
+        Err(e) => Err(io(e)),
+        Ok(()) => Ok(ExitCode::SUCCESS),
+    }
+}
+
+fn write_rows(rec: &Recording, channel_id: u16, sink: &mut dyn Write) -> std::io::Result<()> {
+    let io = |e: std::io::Error| e;
     let mut columns: Option<Vec<String>> = None;
     for m in rec.messages().filter(|m| m.channel_id == info.id) {
         let v: Value =
@@ -151,8 +161,7 @@ fn export_csv(rec: &Recording, channel: &str, out: Option<&Path>) -> Result<Exit
             .map_err(io)?;
         }
     }
-    sink.flush().map_err(io)?;
-    Ok(ExitCode::SUCCESS)
+    sink.flush()
 }
 
 fn flatten(v: &Value, path: String, out: &mut Vec<(String, String)>) {

@@ -121,7 +121,17 @@ pub fn replay(req: &ReplayRequest) -> Result<ExitCode, CliError> {
             progress: true,
         },
     )?;
-    eprintln!("brash: replay into '{}': {}", node.name, outcome.summary());
+    eprintln!(
+        "brash: replayed into '{}': {:.3} s simulated in {:.2} s wall{}",
+        node.name,
+        outcome.sim_time_s,
+        outcome.wall_s,
+        if temporary {
+            String::new()
+        } else {
+            format!("; outputs recorded in {}", capture.display())
+        }
+    );
 
     let result = if req.check {
         let fresh = Recording::open(&capture).map_err(|e| CliError::Failed(e.to_string()))?;
@@ -136,6 +146,11 @@ pub fn replay(req: &ReplayRequest) -> Result<ExitCode, CliError> {
             }
             compare::Report::Diverged(d) => {
                 println!("replay check: DIVERGED: {d}");
+                if window {
+                    println!(
+                        "  (with --from/--to the node starts fresh inside the window: a node with state diverges there by design)"
+                    );
+                }
                 Ok(ExitCode::from(1))
             }
         }

@@ -210,14 +210,17 @@ pub struct HullTriangle {
 #[type_name("brash.RunControl.v1")]
 #[serde(deny_unknown_fields)]
 pub struct RunControl {
-    /// [`RunControl::START`] or [`RunControl::STOP`].
+    /// [`RunControl::CONNECT`], [`RunControl::START`] or [`RunControl::STOP`].
     pub command: u32,
     /// Reserved, zero.
     pub reserved: u32,
 }
 
 impl RunControl {
-    /// Every node is ready: producers may start sending.
+    /// Every node has opened its ports: connect to every peer (iceoryx2 connects lazily, and a
+    /// producer could otherwise fill a buffer that its consumer has not connected to yet).
+    pub const CONNECT: u32 = 3;
+    /// Every node is connected: producers may start sending.
     pub const START: u32 = 1;
     /// Stop now: finish the current step, close outputs, exit.
     pub const STOP: u32 = 2;
@@ -233,7 +236,8 @@ impl RunControl {
 pub struct NodeStatus {
     /// Index of the node in the run plan.
     pub node_index: u32,
-    /// [`NodeStatus::READY`], [`NodeStatus::RUNNING`] or [`NodeStatus::FINISHED`].
+    /// [`NodeStatus::READY`], [`NodeStatus::CONNECTED`], [`NodeStatus::RUNNING`] or
+    /// [`NodeStatus::FINISHED`] (increasing).
     pub state: u32,
     /// Last step the node produced or consumed.
     pub step: u64,
@@ -242,10 +246,12 @@ pub struct NodeStatus {
 }
 
 impl NodeStatus {
-    /// All ports are open; waiting for the start command.
+    /// All ports are open; waiting for the connect command.
     pub const READY: u32 = 1;
+    /// Connected to every peer; waiting for the start command.
+    pub const CONNECTED: u32 = 2;
     /// Working; `sim_time_s` is its progress.
-    pub const RUNNING: u32 = 2;
+    pub const RUNNING: u32 = 3;
     /// Done: every output closed with an end-of-stream marker.
-    pub const FINISHED: u32 = 3;
+    pub const FINISHED: u32 = 4;
 }

@@ -161,24 +161,12 @@ impl Watch<'_> {
         let mut state = vec![0u32; n];
         let mut sim_time = vec![0.0f64; n];
 
-        // 1. Every node ready.
-        let t0 = Instant::now();
-        while state.iter().any(|&s| s < NodeStatus::READY) {
-            self.link.wait(POLL);
-            self.take_status(&mut state, &mut sim_time)?;
-            self.check_children(children)?;
-            self.check_interrupt()?;
-            if t0.elapsed() > READY_TIMEOUT {
-                let late: Vec<_> = (0..n)
-                    .filter(|&i| state[i] < NodeStatus::READY)
-                    .map(|i| self.plan.nodes[i].name.as_str())
-                    .collect();
-                return Err(CliError::Failed(format!(
-                    "nodes did not get ready within {READY_TIMEOUT:?}: {}",
-                    late.join(", ")
-                )));
-            }
-        }
+        // 1. Every node ready (ports open), then connected (ports joined to their peers).
+        self.wait_for_all(NodeStatus::READY, children, &mut state, &mut sim_time)?;
+        self.link
+            .connect()
+            .map_err(|e| CliError::Failed(e.to_string()))?;
+        self.wait_for_all(NodeStatus::CONNECTED, children, &mut state, &mut sim_time)?;
 
         // 2. Start and watch.
         self.link
@@ -211,6 +199,33 @@ impl Watch<'_> {
             wall_s: started.elapsed().as_secs_f64(),
             recording: self.plan.output.clone(),
         })
+    }
+
+    fn wait_for_all(
+        &self,
+        wanted: u32,
+        children: &mut [NodeProcess],
+        state: &mut [u32],
+        sim_time: &mut [f64],
+    ) -> Result<(), CliError> {
+        let t0 = Instant::now();
+        while state.iter().any(|&s| s < wanted) {
+            self.link.wait(POLL);
+            self.take_status(state, sim_time)?;
+            self.check_children(children)?;
+            self.check_interrupt()?;
+            if t0.elapsed() > READY_TIMEOUT {
+                let late: Vec<_> = (0..state.len())
+                    .filter(|&i| state[i] < wanted)
+                    .map(|i| self.plan.nodes[i].name.as_str())
+                    .collect();
+                return Err(CliError::Failed(format!(
+                    "nodes did not get ready within {READY_TIMEOUT:?}: {}",
+                    late.join(", ")
+                )));
+            }
+        }
+        Ok(())
     }
 
     fn take_status(&self, state: &mut [u32], sim_time: &mut [f64]) -> Result<(), CliError> {

@@ -1,6 +1,8 @@
 //! The node context: one node process's view of its run.
 
+use std::cell::RefCell;
 use std::process::ExitCode;
+use std::rc::Rc;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -12,6 +14,7 @@ use iceoryx2::node::Node;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
 use serde::de::DeserializeOwned;
 
@@ -51,6 +54,7 @@ pub struct NodeContext {
     stop: Arc<AtomicBool>,
     last_status: Option<Instant>,
     progress: (u64, f64),
+    ports: RefCell<Vec<Rc<dyn UpdateConnections>>>,
 }
 
 impl NodeContext {
@@ -127,6 +131,7 @@ impl NodeContext {
             stop,
             last_status: None,
             progress: (0, 0.0),
+            ports: RefCell::new(Vec::new()),
         })
     }
 
@@ -168,7 +173,9 @@ impl NodeContext {
                 plan.consumers.join(", ")
             )));
         }
-        Input::open(&self.node, &self.session, plan, Qos::of_channel(plan))
+        let input = Input::open(&self.node, &self.session, plan, Qos::of_channel(plan))?;
+        self.ports.borrow_mut().push(input.connector());
+        Ok(input)
     }
 
     /// Opens the output port of `channel`; the plan must name this node its producer, type `T`.
@@ -180,14 +187,16 @@ impl NodeContext {
                 plan.producer
             )));
         }
-        Output::open(
+        let output = Output::open(
             &self.node,
             &self.session,
             plan,
             Qos::of_channel(plan),
             self.plan.run_id,
             Arc::clone(&self.stop),
-        )
+        )?;
+        self.ports.borrow_mut().push(output.connector());
+        Ok(output)
     }
 
     fn channel_plan<T: Message>(
@@ -217,8 +226,24 @@ impl NodeContext {
 
     /// Reports ready and waits for the launcher's start. Call it once every port is open.
     /// Returns [`Wake::Stop`] if the run was stopped before it started.
+    ///
+    /// Start-up has two phases: every node reports ready (ports open), then on the launcher's
+    /// connect command connects every port to its peers and reports connected; only then does the
+    /// launcher send start. So no producer can send before its consumers are connected.
     pub fn start(&mut self) -> Result<Wake, RuntimeError> {
         self.send_status(NodeStatus::READY)?;
+        if self.wait_command(RunControl::CONNECT)? == Wake::Stop {
+            return Ok(Wake::Stop);
+        }
+        for port in self.ports.borrow().iter() {
+            port.update_connections()
+                .map_err(|e| RuntimeError::transport("connect", e))?;
+        }
+        self.send_status(NodeStatus::CONNECTED)?;
+        self.wait_command(RunControl::START)
+    }
+
+    fn wait_command(&mut self, wanted: u32) -> Result<Wake, RuntimeError> {
         loop {
             let _ = self.wake.timed_wait(|_| {}, WAIT_SLICE);
             while let Some(cmd) = self
@@ -227,7 +252,7 @@ impl NodeContext {
                 .map_err(|e| RuntimeError::transport("run control", e))?
             {
                 match cmd.payload().first().map(|c| c.command) {
-                    Some(RunControl::START) => return Ok(Wake::Woken),
+                    Some(c) if c == wanted => return Ok(Wake::Woken),
                     Some(RunControl::STOP) => self.stop.store(true, Ordering::Relaxed),
                     _ => {}
                 }

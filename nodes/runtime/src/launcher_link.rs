@@ -42,7 +42,7 @@ pub(crate) fn status_qos(plan: &Plan) -> Qos {
 pub struct StatusEvent {
     /// Node index in the plan.
     pub node_index: usize,
-    /// [`NodeStatus::READY`], [`NodeStatus::RUNNING`] or [`NodeStatus::FINISHED`].
+    /// One of the [`NodeStatus`] states.
     pub state: u32,
     /// The node's step.
     pub step: u64,
@@ -134,6 +134,11 @@ impl LauncherLink {
             }
         }
         Ok(out)
+    }
+
+    /// Tells every node to connect its ports.
+    pub fn connect(&self) -> Result<(), RuntimeError> {
+        self.command(RunControl::CONNECT)
     }
 
     /// Tells every node to start.

@@ -1,5 +1,6 @@
 //! Typed input and output ports over iceoryx2 publish–subscribe, and the services behind them.
 
+use std::rc::Rc;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -10,6 +11,7 @@ use iceoryx2::port::BackpressureAction;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
 use iceoryx2::sample::Sample;
 use iceoryx2::service::port_factory::{
@@ -132,7 +134,7 @@ impl<T: Message> Received<T> {
 /// An input port: receives the messages of one channel.
 pub struct Input<T: Message> {
     channel: String,
-    subscriber: Subscriber<Svc, [T], MessageHeader>,
+    subscriber: Rc<Subscriber<Svc, [T], MessageHeader>>,
     _service: PubSubService<T>,
     finished: bool,
     received: u64,
@@ -153,11 +155,16 @@ impl<T: Message> Input<T> {
             .map_err(|e| RuntimeError::transport(&format!("subscriber of '{}'", plan.name), e))?;
         Ok(Input {
             channel: plan.name.clone(),
-            subscriber,
+            subscriber: Rc::new(subscriber),
             _service: service,
             finished: false,
             received: 0,
         })
+    }
+
+    /// The port, for connecting it during start-up.
+    pub(crate) fn connector(&self) -> Rc<dyn UpdateConnections> {
+        self.subscriber.clone()
     }
 
     /// The next message, if one is waiting. The end-of-stream marker is returned too (and marks the
@@ -200,7 +207,7 @@ impl<T: Message> Input<T> {
 /// An output port: publishes the messages of one channel and wakes its consumers.
 pub struct Output<T: Message> {
     channel: String,
-    publisher: Publisher<Svc, [T], MessageHeader>,
+    publisher: Rc<Publisher<Svc, [T], MessageHeader>>,
     _service: PubSubService<T>,
     wake: Vec<WakeNotifier>,
     run_id: u64,
@@ -239,7 +246,7 @@ impl<T: Message> Output<T> {
             .collect::<Result<_, _>>()?;
         Ok(Output {
             channel: plan.name.clone(),
-            publisher,
+            publisher: Rc::new(publisher),
             _service: service,
             wake,
             run_id,
@@ -250,6 +257,11 @@ impl<T: Message> Output<T> {
             sent: 0,
             closed: false,
         })
+    }
+
+    /// The port, for connecting it during start-up.
+    pub(crate) fn connector(&self) -> Rc<dyn UpdateConnections> {
+        self.publisher.clone()
     }
 
     /// Publishes one message of `items` for `step` at simulated time `sim_time_s`.
