@@ -138,9 +138,8 @@ fn export_csv(rec: &Recording, channel: &str, out: Option<&Path>) -> Result<Exit
 fn write_rows(rec: &Recording, channel_id: u16, sink: &mut dyn Write) -> std::io::Result<()> {
     let io = |e: std::io::Error| e;
     let mut columns: Option<Vec<String>> = None;
-    for m in rec.messages().filter(|m| m.channel_id == info.id) {
-        let v: Value =
-            serde_json::from_slice(&m.data).map_err(|e| CliError::Failed(e.to_string()))?;
+    for m in rec.messages().filter(|m| m.channel_id == channel_id) {
+        let v: Value = serde_json::from_slice(&m.data).map_err(std::io::Error::other)?;
         let header = &v["header"];
         for (index, item) in v["items"].as_array().into_iter().flatten().enumerate() {
             let mut fields = Vec::new();
