@@ -1,0 +1,296 @@
+//! Multi-process tests of the dataflow: live runs, backpressure, determinism, replay, crashes,
+//! and the recordings read by an independent MCAP reader.
+
+mod common;
+
+use std::io::{BufRead, BufReader};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use brash_fixtures::{SplitMix64, fixture_stress};
+use common::*;
+
+#[test]
+fn live_run_records_every_message_of_every_recorded_channel() {
+    let dir = scratch();
+    let scene = Scene {
+        messages: 800,
+        ..Default::default()
+    }
+    .write(dir.path());
+    let err = assert_ok(&run_brash(dir.path(), &["run", scene.to_str().unwrap()]));
+    assert!(err.contains("run 'transport' finished"), "{err}");
+    let rec = dir.path().join("out/run.mcap");
+    assert_eq!(payloads(&rec, "/hot_spot_stress").len(), 800);
+    assert_eq!(payloads(&rec, "/stress_envelope").len(), 800);
+}
+
+#[test]
+fn a_consumer_slowed_down_10x_slows_its_producer_and_loses_nothing() {
+    // The source sends a message every 1 ms; the sink takes 10 ms for each, with a buffer of 8:
+    // without backpressure it would miss most of them (the sink itself fails on any gap).
+    let dir = scratch();
+    let scene = Scene {
+        messages: 150,
+        source_delay_ms: 1,
+        sink_delay_us: 10_000,
+        ..Default::default()
+    }
+    .write(dir.path());
+    let t0 = Instant::now();
+    assert_ok(&run_brash(dir.path(), &["run", scene.to_str().unwrap()]));
+    let wall = t0.elapsed();
+    let rec = dir.path().join("out/run.mcap");
+    assert_eq!(payloads(&rec, "/hot_spot_stress").len(), 150);
+    assert_eq!(payloads(&rec, "/stress_envelope").len(), 150);
+    // The run took at least as long as the slow consumer needs: the producer was held back.
+    assert!(wall >= Duration::from_millis(1400), "run took {wall:?}");
+}
+
+#[test]
+fn two_runs_with_the_same_seed_give_byte_identical_payloads() {
+    let (a, b, c) = (scratch(), scratch(), scratch());
+    for (dir, seed) in [(&a, 5), (&b, 5), (&c, 6)] {
+        let scene = Scene {
+            seed,
+            ..Default::default()
+        }
+        .write(dir.path());
+        assert_ok(&run_brash(dir.path(), &["run", scene.to_str().unwrap()]));
+    }
+    let rec = |d: &tempfile::TempDir| d.path().join("out/run.mcap");
+    for topic in ["/hot_spot_stress", "/stress_envelope"] {
+        let (pa, pb, pc) = (
+            payloads(&rec(&a), topic),
+            payloads(&rec(&b), topic),
+            payloads(&rec(&c), topic),
+        );
+        assert_eq!(pa.len(), 500);
+        assert!(pa == pb, "{topic}: same seed, different payloads");
+        assert!(pa != pc, "{topic}: another seed gave the same payloads");
+    }
+}
+
+#[test]
+fn replay_check_reproduces_the_recorded_outputs_bit_exactly() {
+    let dir = scratch();
+    let scene = Scene::default().write(dir.path());
+    assert_ok(&run_brash(dir.path(), &["run", scene.to_str().unwrap()]));
+    let out = run_brash(
+        dir.path(),
+        &["replay", "out/run.mcap", "--into", "relay", "--check"],
+    );
+    assert_ok(&out);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("replay check: identical: 500 messages on 1 channels"),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn replay_check_finds_a_one_ulp_difference() {
+    // Record, then forge a copy of the recording in which one recorded output value is off by one
+    // unit in the last place: the check must name that channel, step and field.
+    let dir = scratch();
+    let scene = Scene::default().write(dir.path());
+    assert_ok(&run_brash(dir.path(), &["run", scene.to_str().unwrap()]));
+    let original = dir.path().join("out/run.mcap");
+    let forged = dir.path().join("forged.mcap");
+    forge_one_ulp(&original, &forged, "/stress_envelope", 123);
+    let out = run_brash(
+        dir.path(),
+        &[
+            "replay",
+            forged.to_str().unwrap(),
+            "--into",
+            "relay",
+            "--check",
+        ],
+    );
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("DIVERGED: channel 'stress_envelope', step 123, field items[0].stress_pa"),
+        "{stdout}"
+    );
+}
+
+/// Copies `from` to `to` (records, schemas, channels, metadata), changing `items[0].stress_pa` of
+/// message `step` of `topic` by one ulp.
+fn forge_one_ulp(from: &std::path::Path, to: &std::path::Path, topic: &str, step: u64) {
+    let bytes = std::fs::read(from).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let mut w =
+        mcap::Writer::new(std::io::BufWriter::new(std::fs::File::create(to).unwrap())).unwrap();
+    for index in &summary.metadata_indexes {
+        w.write_metadata(&mcap::read::metadata(&bytes, index).unwrap())
+            .unwrap();
+    }
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let mut m = m.unwrap();
+        if m.channel.topic == topic {
+            let mut v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+            if v["header"]["step"] == step {
+                let x = v["items"][0]["stress_pa"].as_f64().unwrap();
+                v["items"][0]["stress_pa"] = f64::from_bits(x.to_bits() + 1).into();
+                m.data = serde_json::to_vec(&v).unwrap().into();
+            }
+        }
+        w.write(&m).unwrap();
+    }
+    w.finish().unwrap();
+}
+
+#[test]
+fn a_node_killed_mid_run_is_named_within_2_s_and_leaves_a_readable_recording_and_no_shared_memory()
+{
+    let dir = scratch();
+    // Long enough that the kill lands mid-run.
+    let scene = Scene {
+        messages: 100_000,
+        source_delay_ms: 1,
+        ..Default::default()
+    }
+    .write(dir.path());
+    let good = dir.path().join("out/run.mcap");
+    std::fs::create_dir_all(good.parent().unwrap()).unwrap();
+    std::fs::write(&good, b"an earlier good result").unwrap();
+
+    let mut child = Command::new(brash())
+        .args(["run", scene.to_str().unwrap(), "--verbose"])
+        .current_dir(dir.path())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let launcher_pid = child.id();
+    let mut stderr = BufReader::new(child.stderr.take().unwrap());
+    let mut relay_pid = None;
+    let mut line = String::new();
+    while relay_pid.is_none() {
+        line.clear();
+        assert!(
+            stderr.read_line(&mut line).unwrap() > 0,
+            "brash ended before starting the relay"
+        );
+        if let Some(rest) = line.strip_prefix("brash: node 'relay' started (pid ") {
+            relay_pid = rest.trim_end().trim_end_matches(')').parse::<i32>().ok();
+        }
+    }
+    std::thread::sleep(Duration::from_millis(1500));
+    let killed_at = Instant::now();
+    unsafe { libc::kill(relay_pid.unwrap(), libc::SIGKILL) };
+    let status = child.wait().unwrap();
+    let took = killed_at.elapsed();
+    let mut rest = String::new();
+    std::io::Read::read_to_string(&mut stderr, &mut rest).unwrap();
+
+    assert!(!status.success());
+    assert!(
+        took < Duration::from_secs(2),
+        "brash took {took:?} to stop after the kill"
+    );
+    assert!(
+        rest.contains("node 'relay' was killed by signal 9 (SIGKILL)"),
+        "{rest}"
+    );
+    // The good result is untouched; the crashed run's recording opens and holds what was recorded.
+    assert_eq!(std::fs::read(&good).unwrap(), b"an earlier good result");
+    let incomplete = dir.path().join("out/run.incomplete.mcap");
+    let n = payloads(&incomplete, "/hot_spot_stress").len();
+    assert!(n > 100, "only {n} messages recorded before the crash");
+    let relayed = payloads(&incomplete, "/stress_envelope").len();
+    assert!(relayed > 0 && relayed <= n);
+    // Nothing of the run is left in shared memory (its files all carry the run's prefix).
+    let prefix = format!("brash_b{launcher_pid}x");
+    let left: Vec<_> = std::fs::read_dir("/dev/shm")
+        .unwrap()
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().starts_with(&prefix))
+        .collect();
+    assert!(left.is_empty(), "left in /dev/shm: {left:?}");
+}
+
+#[test]
+fn every_recorded_channel_is_decoded_by_an_independent_reader_as_its_declared_schema() {
+    let dir = scratch();
+    let scene = Scene {
+        messages: 60,
+        seed: 99,
+        views: true,
+        ..Default::default()
+    }
+    .write(dir.path());
+    assert_ok(&run_brash(dir.path(), &["run", scene.to_str().unwrap()]));
+    let rec = dir.path().join("out/run.mcap");
+    let v = independent_read(&rec, "/hot_spot_stress", 5);
+
+    assert_eq!(v["counts"]["/hot_spot_stress"], 60);
+    assert_eq!(v["counts"]["/stress_envelope"], 60);
+    assert_eq!(
+        v["counts"]["/view/ice"], 12,
+        "particle states decimated 1 in 5"
+    );
+    assert_eq!(v["counts"]["/tf"], 60);
+    assert_eq!(v["counts"]["/view/hull_mesh"], 1);
+    assert_eq!(v["schemas"]["/hot_spot_stress"], "brash.HotSpotStress");
+    assert_eq!(v["schemas"]["/view/ice"], "foxglove.SceneUpdate");
+    assert_eq!(v["schemas"]["/tf"], "foxglove.FrameTransform");
+    assert_eq!(v["statistics_message_count"], 60 + 60 + 12 + 60 + 1);
+    assert_eq!(v["chunk_compression"], serde_json::json!(["zstd"]));
+    for key in [
+        "plan",
+        "launch_file",
+        "seed",
+        "git_revision",
+        "crate_versions",
+        "run_id",
+    ] {
+        assert!(
+            v["run_metadata_keys"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|k| k == key),
+            "metadata lacks {key}"
+        );
+    }
+
+    // Values decoded by Python are bit-identical to what the source computed.
+    let mut rng = SplitMix64(99);
+    for (step, sample) in v["samples"].as_array().unwrap().iter().enumerate() {
+        assert_eq!(sample["sequence"], step as u64);
+        assert_eq!(
+            sample["log_time"],
+            (step as f64 * 0.01 * 1e9).round() as u64
+        );
+        for h in 0..3u32 {
+            let expected = fixture_stress(&mut rng, step as u64, h + 1);
+            let got = sample["doc"]["items"][h as usize]["stress_pa"]
+                .as_str()
+                .unwrap();
+            assert_eq!(got, python_hex(expected), "step {step}, hot spot {}", h + 1);
+        }
+    }
+}
+
+/// `float.hex()` of Python, for a finite, normal f64.
+fn python_hex(x: f64) -> String {
+    if x == 0.0 {
+        return if x.is_sign_negative() {
+            "-0x0.0p+0".into()
+        } else {
+            "0x0.0p+0".into()
+        };
+    }
+    let bits = x.to_bits();
+    let sign = if bits >> 63 == 1 { "-" } else { "" };
+    let exp = ((bits >> 52) & 0x7ff) as i64 - 1023;
+    let mantissa = bits & ((1u64 << 52) - 1);
+    format!("{sign}0x1.{mantissa:013x}p{exp:+}")
+}
