@@ -210,7 +210,7 @@ pub struct HullTriangle {
 #[type_name("brash.RunControl.v1")]
 #[serde(deny_unknown_fields)]
 pub struct RunControl {
-    /// [`RunControl::CONNECT`], [`RunControl::START`] or [`RunControl::STOP`].
+    /// [`RunControl::CONNECT`], [`RunControl::START`], [`RunControl::STOP`] or [`RunControl::EXIT`].
     pub command: u32,
     /// Reserved, zero.
     pub reserved: u32,
@@ -222,6 +222,9 @@ impl RunControl {
     pub const CONNECT: u32 = 3;
     /// Every node is connected: producers may start sending.
     pub const START: u32 = 1;
+    /// Every node has finished: drop the ports and exit. (A producer keeps its shared memory until
+    /// then, so that no consumer loses a message that is still in flight.)
+    pub const EXIT: u32 = 4;
     /// Stop now: finish the current step, close outputs, exit.
     pub const STOP: u32 = 2;
 }

@@ -174,6 +174,7 @@ impl Watch<'_> {
             .map_err(|e| CliError::Failed(e.to_string()))?;
         let started = Instant::now();
         let mut bar = Progress::new(self.plan, options.progress);
+        let mut exit_sent = false;
         loop {
             self.link.wait(POLL);
             self.take_status(&mut state, &mut sim_time)?;
@@ -187,6 +188,12 @@ impl Watch<'_> {
                 if progress.is_finite() { progress } else { 0.0 },
                 started.elapsed(),
             );
+            if !exit_sent && state.iter().all(|&s| s >= NodeStatus::FINISHED) {
+                self.link
+                    .exit()
+                    .map_err(|e| CliError::Failed(e.to_string()))?;
+                exit_sent = true;
+            }
             if all_exited {
                 break;
             }

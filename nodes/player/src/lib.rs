@@ -77,7 +77,7 @@ impl<T: Message> Feed for TypedFeed<T> {
     fn publish(&mut self, data: &[u8]) -> Result<(u64, f64), String> {
         let msg = envelope::decode::<T>(data).map_err(|e| e.to_string())?;
         self.output
-            .send(msg.header.step, msg.header.sim_time_s, &msg.items)
+            .forward(&msg.header, &msg.items)
             .map_err(|e| e.to_string())?;
         Ok((msg.header.step, msg.header.sim_time_s))
     }

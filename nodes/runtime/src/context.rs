@@ -55,6 +55,7 @@ pub struct NodeContext {
     last_status: Option<Instant>,
     progress: (u64, f64),
     ports: RefCell<Vec<Rc<dyn UpdateConnections>>>,
+    finished: bool,
 }
 
 impl NodeContext {
@@ -132,6 +133,7 @@ impl NodeContext {
             last_status: None,
             progress: (0, 0.0),
             ports: RefCell::new(Vec::new()),
+            finished: false,
         })
     }
 
@@ -307,9 +309,18 @@ impl NodeContext {
         self.send_status(NodeStatus::RUNNING)
     }
 
-    /// Reports that this node is done. Call it after closing every output.
+    /// Reports that this node is done and waits until every node of the run is done (or the run
+    /// is stopped). Call it after closing every output; [`run_node`] calls it if the node did not.
+    ///
+    /// The wait keeps this node's ports, and so its shared memory, alive until every consumer has
+    /// read everything it sent.
     pub fn finish(&mut self) -> Result<(), RuntimeError> {
-        self.send_status(NodeStatus::FINISHED)
+        if self.finished {
+            return Ok(());
+        }
+        self.finished = true;
+        self.send_status(NodeStatus::FINISHED)?;
+        self.wait_command(RunControl::EXIT).map(|_| ())
     }
 
     fn send_status(&mut self, state: u32) -> Result<(), RuntimeError> {
@@ -367,8 +378,19 @@ pub fn run_node<E: std::fmt::Display>(
             return ExitCode::FAILURE;
         }
     };
-    match body(&mut ctx) {
-        Ok(()) => ExitCode::SUCCESS,
+    match body(&mut ctx).map(|()| {
+        if ctx.stop_requested() {
+            Ok(())
+        } else {
+            ctx.finish()
+        }
+    }) {
+        Ok(Ok(())) => ExitCode::SUCCESS,
+        Ok(Err(_)) if ctx.stop_requested() => ExitCode::SUCCESS,
+        Ok(Err(e)) => {
+            eprintln!("brash node '{}': {e}", args.node);
+            ExitCode::FAILURE
+        }
         Err(_) if ctx.stop_requested() => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("brash node '{}': {e}", args.node);

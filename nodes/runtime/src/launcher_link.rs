@@ -146,6 +146,11 @@ impl LauncherLink {
         self.command(RunControl::START)
     }
 
+    /// Tells every node that the run is over: they may exit.
+    pub fn exit(&self) -> Result<(), RuntimeError> {
+        self.command(RunControl::EXIT)
+    }
+
     /// Tells every node to stop.
     pub fn stop(&self) -> Result<(), RuntimeError> {
         self.command(RunControl::STOP)

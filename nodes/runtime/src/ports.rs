@@ -295,6 +295,25 @@ impl<T: Message> Output<T> {
         Ok(())
     }
 
+    /// Publishes a message with a header given whole — run id included — as a player forwarding
+    /// recorded messages does, so that they arrive exactly as they were recorded.
+    pub fn forward(&mut self, header: &MessageHeader, items: &[T]) -> Result<(), RuntimeError> {
+        if self.closed {
+            return Err(RuntimeError::Transport(format!(
+                "'{}' was already closed",
+                self.channel
+            )));
+        }
+        let header = MessageHeader {
+            end_of_stream: false,
+            ..*header
+        };
+        self.publish(header, items.len(), |i| items[i])?;
+        self.sent += 1;
+        self.last = header;
+        Ok(())
+    }
+
     /// Sends the end-of-stream marker (no items; step and time of the last message) and closes.
     pub fn end_of_stream(&mut self) -> Result<(), RuntimeError> {
         if self.closed {

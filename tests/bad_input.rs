@@ -1,0 +1,250 @@
+//! Bad inputs: each gives a one-line error naming the file, key or value, and exit code 2;
+//! nothing is started and nothing is overwritten.
+
+mod common;
+
+use common::*;
+
+/// Runs brash, expects exit code 2 and a single-line error containing `expected`.
+fn refuses(dir: &std::path::Path, args: &[&str], expected: &str) -> String {
+    let out = run_brash(dir, args);
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    assert_eq!(
+        err.trim_end().lines().count(),
+        1,
+        "{args:?}: not one line:\n{err}"
+    );
+    assert!(err.starts_with("brash: "), "{err}");
+    assert!(
+        err.contains(expected),
+        "{args:?}: expected {expected:?} in:\n{err}"
+    );
+    err
+}
+
+/// A scene whose recording would overwrite `out/run.mcap`, with one edit applied.
+fn edited_scene(dir: &std::path::Path, from: &str, to: &str) -> String {
+    let path = Scene::default().write(dir);
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(text.contains(from), "the scene has no {from:?}");
+    std::fs::write(&path, text.replacen(from, to, 1)).unwrap();
+    path.display().to_string()
+}
+
+fn assert_nothing_started_or_overwritten(dir: &std::path::Path) {
+    let good = dir.join("out/run.mcap");
+    assert_eq!(
+        std::fs::read(&good).unwrap(),
+        b"good",
+        "the earlier result was touched"
+    );
+    let files: Vec<_> = std::fs::read_dir(dir.join("out"))
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name())
+        .collect();
+    assert_eq!(files.len(), 1, "something was written: {files:?}");
+}
+
+fn with_good_result() -> tempfile::TempDir {
+    let dir = scratch();
+    std::fs::create_dir_all(dir.path().join("out")).unwrap();
+    std::fs::write(dir.path().join("out/run.mcap"), b"good").unwrap();
+    dir
+}
+
+#[test]
+fn malformed_toml_is_refused_with_its_line() {
+    let dir = with_good_result();
+    let scene = edited_scene(dir.path(), "[nodes.relay]", "[nodes.relay");
+    refuses(dir.path(), &["run", &scene], "scene.toml: line ");
+    assert_nothing_started_or_overwritten(dir.path());
+}
+
+#[test]
+fn unknown_key_is_refused_naming_it() {
+    let dir = with_good_result();
+    let scene = edited_scene(dir.path(), "buffer = 8", "bufer = 8");
+    refuses(dir.path(), &["run", &scene], "unknown field `bufer`");
+    assert_nothing_started_or_overwritten(dir.path());
+}
+
+#[test]
+fn out_of_range_value_is_refused_with_the_allowed_range() {
+    let dir = with_good_result();
+    let scene = edited_scene(dir.path(), "buffer = 8", "buffer = 100000");
+    refuses(
+        dir.path(),
+        &["run", &scene],
+        "channels.hot_spot_stress.buffer = 100000 is out of range (allowed 1 ..= 4096)",
+    );
+    assert_nothing_started_or_overwritten(dir.path());
+}
+
+#[test]
+fn a_consumer_whose_input_type_differs_from_its_producer_is_refused() {
+    let dir = with_good_result();
+    let scene = edited_scene(
+        dir.path(),
+        r#"inputs = { hot_spot_stress = "HotSpotStress" }"#,
+        r#"inputs = { hot_spot_stress = "IceLoad" }"#,
+    );
+    refuses(
+        dir.path(),
+        &["run", &scene],
+        "consumer 'relay' expects IceLoad but producer 'source' sends HotSpotStress",
+    );
+    assert_nothing_started_or_overwritten(dir.path());
+}
+
+#[test]
+fn a_missing_node_is_refused() {
+    let dir = with_good_result();
+    let scene = edited_scene(
+        dir.path(),
+        r#"to = ["relay", "sink"]"#,
+        r#"to = ["relay", "fem"]"#,
+    );
+    refuses(
+        dir.path(),
+        &["run", &scene],
+        "channels.hot_spot_stress.to: \"fem\" is no such node",
+    );
+    assert_nothing_started_or_overwritten(dir.path());
+}
+
+#[test]
+fn truncated_mcap_is_refused_by_inspect_and_replay() {
+    let dir = scratch();
+    let scene = Scene {
+        messages: 200,
+        ..Default::default()
+    }
+    .write(dir.path());
+    assert_ok(&run_brash(dir.path(), &["run", scene.to_str().unwrap()]));
+    let bytes = std::fs::read(dir.path().join("out/run.mcap")).unwrap();
+    std::fs::write(dir.path().join("cut.mcap"), &bytes[..bytes.len() / 2]).unwrap();
+    refuses(
+        dir.path(),
+        &["inspect", "cut.mcap"],
+        "cut.mcap: not a complete MCAP recording",
+    );
+    refuses(
+        dir.path(),
+        &["replay", "cut.mcap", "--into", "relay"],
+        "cut.mcap: not a complete MCAP recording",
+    );
+}
+
+#[test]
+fn unknown_node_for_into_is_refused_listing_the_nodes() {
+    let dir = scratch();
+    let scene = Scene {
+        messages: 50,
+        ..Default::default()
+    }
+    .write(dir.path());
+    assert_ok(&run_brash(dir.path(), &["run", scene.to_str().unwrap()]));
+    refuses(
+        dir.path(),
+        &["replay", "out/run.mcap", "--into", "fem"],
+        "--into fem: no such node in the recorded run (nodes: relay, sink, source)",
+    );
+}
+
+#[test]
+fn import_refuses_bad_series_naming_the_row() {
+    let dir = scratch();
+    let cases = [
+        (
+            "time,HS1\n0.0,1.0\n0.1,nan\n",
+            "row 3, column 'HS1': nan is not finite",
+        ),
+        (
+            "time,HS1\n0.0,1.0\n0.1,inf\n",
+            "row 3, column 'HS1': inf is not finite",
+        ),
+        (
+            "time,HS1\n0.0,1.0\n0.2,2.0\n0.1,3.0\n",
+            "row 4: time 0.1 s does not increase",
+        ),
+        ("time,HS1\n", "no data rows"),
+        ("", "empty file"),
+        ("t,HS1\n0,1\n", "no time column 'time'"),
+    ];
+    for (i, (csv, expected)) in cases.iter().enumerate() {
+        let file = format!("s{i}.csv");
+        std::fs::write(dir.path().join(&file), csv).unwrap();
+        refuses(
+            dir.path(),
+            &["import", &file, "--output", "m.mcap"],
+            expected,
+        );
+        assert!(!dir.path().join("m.mcap").exists());
+    }
+}
+
+#[test]
+fn an_imported_series_is_replayable_and_exports_back_exactly() {
+    let dir = scratch();
+    std::fs::write(
+        dir.path().join("gauge.csv"),
+        "time,HS1,HS2\n0.0,1.5,-2.25\n0.5,3.0,0.1\n1.0,-4.0,7.0\n",
+    )
+    .unwrap();
+    assert_ok(&run_brash(
+        dir.path(),
+        &["import", "gauge.csv", "--output", "m.mcap", "--unit", "MPa"],
+    ));
+    let out = run_brash(
+        dir.path(),
+        &["inspect", "m.mcap", "--csv", "hot_spot_stress"],
+    );
+    assert_ok(&out);
+    let csv = String::from_utf8_lossy(&out.stdout);
+    let lines: Vec<_> = csv.lines().collect();
+    assert_eq!(
+        lines[0],
+        "sim_time_s,step,item,hot_spot_id,reserved,stress_pa"
+    );
+    assert_eq!(lines[1], "0.0,0,0,1,0,1500000.0");
+    assert_eq!(lines[6], "1.0,2,1,2,0,7000000.0");
+    let info =
+        String::from_utf8_lossy(&run_brash(dir.path(), &["inspect", "m.mcap"]).stdout).into_owned();
+    assert!(
+        info.contains("/hot_spot_stress") && info.contains("brash.HotSpotStress"),
+        "{info}"
+    );
+
+    // Fed live into a consumer by the player node, recorded again: the same bytes.
+    let scene = format!(
+        r#"
+[run]
+name = "measured"
+duration_s = 1.0
+output = "out/replayed.mcap"
+
+[nodes.feed]
+kind = "player"
+params = {{ recording = "m.mcap" }}
+
+[nodes.sink]
+program = "{sink}"
+inputs = {{ hot_spot_stress = "HotSpotStress" }}
+
+[channels.hot_spot_stress]
+from = "feed"
+to = ["sink"]
+"#,
+        sink = fixture("fixture-sink").display()
+    );
+    std::fs::write(dir.path().join("measured.toml"), scene).unwrap();
+    assert_ok(&run_brash(dir.path(), &["run", "measured.toml"]));
+    let original = payloads(&dir.path().join("m.mcap"), "/hot_spot_stress");
+    assert_eq!(original.len(), 3);
+    assert_eq!(
+        payloads(&dir.path().join("out/replayed.mcap"), "/hot_spot_stress"),
+        original
+    );
+}
