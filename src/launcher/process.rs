@@ -30,8 +30,13 @@ impl NodeProcess {
         };
         let mut cmd = match &node.launch {
             NodeLaunch::Builtin(kind) => {
-                let exe = std::env::current_exe()
-                    .map_err(|e| format!("cannot find the brash executable: {e}"))?;
+                // Built-in nodes run as `brash node KIND`; BRASH_EXE overrides which executable
+                // (for programs that embed the launcher, such as the benchmarks).
+                let exe = match std::env::var_os("BRASH_EXE") {
+                    Some(p) => std::path::PathBuf::from(p),
+                    None => std::env::current_exe()
+                        .map_err(|e| format!("cannot find the brash executable: {e}"))?,
+                };
                 let mut c = Command::new(exe);
                 c.arg("node").arg(kind);
                 c

@@ -1,0 +1,18 @@
+//! # brash — the command-line application as a library
+//!
+//! The `brash` binary (`src/main.rs`) only parses and maps errors to exit codes; what each command
+//! does lives here, so that benchmarks and tests can drive it too:
+//!
+//! * [`launcher`] — `brash run`: start, watch and stop the node processes of a plan;
+//! * [`replay`] — `brash replay`: feed a recording into one node and check its outputs;
+//! * [`inspect`] — `brash inspect`: what a recording holds, CSV export;
+//! * [`import`] — `brash import`: a measured series into a recording;
+//! * [`node`] — `brash node KIND`: the process `main` of the built-in node kinds.
+
+pub mod cli;
+pub mod error;
+pub mod import;
+pub mod inspect;
+pub mod launcher;
+pub mod node;
+pub mod replay;
