@@ -103,6 +103,9 @@ enum Command {
         #[arg(long, default_value = "MPa", value_parser = ["Pa", "kPa", "MPa"])]
         unit: String,
     },
+    /// The fatigue stage on a CSV series: rainflow cycles, or damage.
+    #[command(subcommand)]
+    Fatigue(FatigueCommand),
     /// List the channel catalogue: every channel of the pipeline, its type and record policy.
     Channels,
     /// Run a built-in node process (used by `brash run`; not for direct use).
@@ -113,6 +116,31 @@ enum Command {
         /// --plan PLAN --node NAME --session TOKEN
         #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
         args: Vec<String>,
+    },
+}
+
+#[derive(Subcommand)]
+enum FatigueCommand {
+    /// Rainflow-count a column: prints the cycle list (range, mean, count, start, end).
+    Count {
+        #[command(flatten)]
+        args: crate::fatigue_cli::CountArgs,
+        /// Print a JSON array of {range, mean, count, start, end}.
+        #[arg(long)]
+        json: bool,
+        /// Range bins of a range–mean matrix, lo,hi,n (printed to standard error).
+        #[arg(long, requires = "mean_bins")]
+        range_bins: Option<String>,
+        /// Mean bins of the range–mean matrix, lo,hi,n.
+        #[arg(long, requires = "range_bins")]
+        mean_bins: Option<String>,
+    },
+    /// Fatigue damage of a column: rainflow, optional Goodman correction, S-N curve, Miner.
+    Damage {
+        #[command(flatten)]
+        args: crate::fatigue_cli::CountArgs,
+        #[command(flatten)]
+        damage: crate::fatigue_cli::DamageArgs,
     },
 }
 
@@ -147,6 +175,9 @@ pub fn run() -> Result<ExitCode, CliError> {
                 },
             )?;
             eprintln!("brash: {}", outcome.summary());
+            if let Some(rec) = &outcome.recording {
+                crate::inspect::print_damage(rec);
+            }
             Ok(ExitCode::SUCCESS)
         }
         Command::Replay {
@@ -184,6 +215,24 @@ pub fn run() -> Result<ExitCode, CliError> {
             time_column,
             unit,
         }),
+        Command::Fatigue(FatigueCommand::Count {
+            args,
+            json,
+            range_bins,
+            mean_bins,
+        }) => {
+            let bins = match (range_bins, mean_bins) {
+                (Some(r), Some(m)) => Some((
+                    crate::fatigue_cli::parse_bins(&r)?,
+                    crate::fatigue_cli::parse_bins(&m)?,
+                )),
+                _ => None,
+            };
+            crate::fatigue_cli::count(&args, json, bins)
+        }
+        Command::Fatigue(FatigueCommand::Damage { args, damage }) => {
+            crate::fatigue_cli::damage(&args, &damage)
+        }
         Command::Channels => {
             println!(
                 "{:<18} {:<15} {:<10} {:<22} {:<7} what",

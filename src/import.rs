@@ -46,80 +46,25 @@ pub fn import(req: &ImportRequest) -> Result<ExitCode, CliError> {
         "MPa" => 1e6,
         other => return Err(bad(format!("--unit {other}: allowed Pa, kPa, MPa"))),
     };
-    let text = std::fs::read_to_string(&req.csv).map_err(|e| bad(e.to_string()))?;
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty() && !l.starts_with('#'));
-    let (_, head) = lines
-        .next()
-        .ok_or_else(|| bad("empty file: no header row".into()))?;
-    let names: Vec<&str> = head.split(',').map(str::trim).collect();
-    let time_col = names
+    let series = crate::series::read_csv(&req.csv, Some(&req.time_column))?;
+    let rows: Vec<(f64, Vec<HotSpotStress>)> = series
+        .time
         .iter()
-        .position(|n| *n == req.time_column)
-        .ok_or_else(|| {
-            bad(format!(
-                "no time column '{}' (columns: {}); name it with --time-column",
-                req.time_column,
-                names.join(", ")
-            ))
-        })?;
-    let value_cols: Vec<usize> = (0..names.len()).filter(|&i| i != time_col).collect();
-    if value_cols.is_empty() {
-        return Err(bad("no value columns besides the time column".into()));
-    }
-
-    let mut rows: Vec<(f64, Vec<HotSpotStress>)> = Vec::new();
-    for (i, line) in lines {
-        let row = i + 1;
-        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
-        if cells.len() != names.len() {
-            return Err(bad(format!(
-                "row {row}: {} cells, the header has {}",
-                cells.len(),
-                names.len()
-            )));
-        }
-        let num = |c: usize| -> Result<f64, CliError> {
-            let v: f64 = cells[c].parse().map_err(|_| {
-                bad(format!(
-                    "row {row}, column '{}': '{}' is not a number",
-                    names[c], cells[c]
-                ))
-            })?;
-            if !v.is_finite() {
-                return Err(bad(format!(
-                    "row {row}, column '{}': {} is not finite",
-                    names[c], cells[c]
-                )));
-            }
-            Ok(v)
-        };
-        let t = num(time_col)?;
-        if let Some((prev, _)) = rows.last() {
-            if t <= *prev {
-                return Err(bad(format!(
-                    "row {row}: time {t} s does not increase (previous row: {prev} s)"
-                )));
-            }
-        }
-        let items = value_cols
-            .iter()
-            .enumerate()
-            .map(|(k, &c)| {
-                Ok(HotSpotStress {
+        .enumerate()
+        .map(|(r, &t)| {
+            let items = (0..series.columns.len())
+                .map(|k| HotSpotStress {
                     hot_spot_id: k as u32 + 1,
                     reserved: 0,
-                    stress_pa: num(c)? * scale,
+                    stress_pa: series.columns[k][r] * scale,
                 })
-            })
-            .collect::<Result<Vec<_>, CliError>>()?;
-        rows.push((t, items));
-    }
-    if rows.is_empty() {
-        return Err(bad("no data rows".into()));
-    }
+                .collect();
+            (t, items)
+        })
+        .collect();
+    let text = std::fs::read_to_string(&req.csv).map_err(|e| bad(e.to_string()))?;
+    let value_cols: Vec<usize> = (0..series.columns.len()).collect();
+    let names = &series.names;
 
     let plan = import_plan(
         req,

@@ -186,3 +186,54 @@ fn flatten(v: &Value, path: String, out: &mut Vec<(String, String)>) {
         other => out.push((path, other.to_string())),
     }
 }
+
+/// Prints the damage table of a recording's `damage` channel, if it has one.
+pub fn print_damage(path: &Path) {
+    let Ok(rec) = Recording::open(path) else {
+        return;
+    };
+    let Some(info) = rec.channel("damage") else {
+        return;
+    };
+    let Some(last) = rec.messages().filter(|m| m.channel_id == info.id).last() else {
+        return;
+    };
+    let Ok(msg) =
+        brash_schemas::envelope::decode::<brash_schemas::messages::DamageSummary>(&last.data)
+    else {
+        return;
+    };
+    println!(
+        "{:<9} {:>13} {:>10} {:>12} {:>14} {:>13} {:>11}",
+        "hot spot",
+        "sub-condition",
+        "cycles",
+        "max range",
+        "window damage",
+        "life damage",
+        "D < 0.5"
+    );
+    for d in &msg.items {
+        println!(
+            "HS{:<7} {:>13} {:>10.1} {:>8.3} MPa {:>14.4e} {:>13.4e} {:>11}",
+            d.hot_spot_id,
+            if d.sub_condition == 0 {
+                "-".to_string()
+            } else {
+                d.sub_condition.to_string()
+            },
+            d.cycle_count,
+            d.max_range_pa * 1e-6,
+            d.window_damage,
+            d.life_damage,
+            if d.life_damage < brash_fatigue::damage::DESIGN_DAMAGE_LIMIT {
+                format!(
+                    "met {:.0}x",
+                    brash_fatigue::damage::DESIGN_DAMAGE_LIMIT / d.life_damage
+                )
+            } else {
+                "NOT met".to_string()
+            }
+        );
+    }
+}

@@ -7,12 +7,16 @@
 //! * [`replay`] — `brash replay`: feed a recording into one node and check its outputs;
 //! * [`inspect`] — `brash inspect`: what a recording holds, CSV export;
 //! * [`import`] — `brash import`: a measured series into a recording;
+//! * [`fatigue_cli`] — `brash fatigue count|damage`: the fatigue stage on a CSV series;
+//! * [`series`] — reading a CSV time series;
 //! * [`node`] — `brash node KIND`: the process `main` of the built-in node kinds.
 
 pub mod cli;
 pub mod error;
+pub mod fatigue_cli;
 pub mod import;
 pub mod inspect;
 pub mod launcher;
 pub mod node;
 pub mod replay;
+pub mod series;

@@ -28,11 +28,21 @@ pub struct KindSpec {
 }
 
 /// Every built-in kind a launch file may name. (The recorder is added by the planner.)
-pub const BUILTIN_KINDS: &[KindSpec] = &[KindSpec {
-    name: "player",
-    ports: KindPorts::OutputsFromChannels,
-    doc: "plays channels of a recording into the run (params: recording, from_s, to_s, speed)",
-}];
+pub const BUILTIN_KINDS: &[KindSpec] = &[
+    KindSpec {
+        name: "player",
+        ports: KindPorts::OutputsFromChannels,
+        doc: "plays channels of a recording into the run (params: recording, from_s, to_s, speed)",
+    },
+    KindSpec {
+        name: "fatigue",
+        ports: KindPorts::Fixed {
+            inputs: &[("hot_spot_stress", MessageType::HotSpotStress)],
+            outputs: &[("damage", MessageType::DamageSummary)],
+        },
+        doc: "rainflow, mean-stress correction, S-N curve, Miner damage per hot spot (params: see brash-fatigue)",
+    },
+];
 
 /// The built-in kind of that name.
 pub fn builtin_kind(name: &str) -> Option<&'static KindSpec> {

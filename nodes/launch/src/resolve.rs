@@ -575,7 +575,7 @@ from = "feed"
         );
         let e = error_of(&GOOD.replace("kind = \"player\"", "kind = \"plyer\""));
         assert!(
-            e.contains("nodes.feed.kind = \"plyer\" is not a node kind (allowed: player)"),
+            e.contains("nodes.feed.kind = \"plyer\" is not a node kind (allowed: player, fatigue)"),
             "{e}"
         );
     }

@@ -1,0 +1,255 @@
+//! `brash fatigue count|damage SERIES.csv`: the fatigue stage on an engineer's own series, for
+//! cross-checking other tools. The same code as the fatigue node (brash-fatigue), no second
+//! implementation.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use brash_fatigue::assessment::{HotSpotAssessment, MatrixSettings};
+use brash_fatigue::damage::{DESIGN_DAMAGE_LIMIT, DamageModel};
+use brash_fatigue::matrix::Bins;
+use brash_fatigue::mean_stress::{CompressiveMean, MeanStressCorrection};
+use brash_fatigue::rainflow::{CountSettings, Cycle, Method, RainflowCounter, Residue};
+use brash_fatigue::sn_curve::{KneeConvention, SnCurve};
+
+use crate::error::CliError;
+use crate::series::{Series, read_csv};
+
+/// Which column, counted how.
+#[derive(Debug, Clone, clap::Args)]
+pub struct CountArgs {
+    /// The CSV file (header row; one column of time if --time-column is given).
+    pub series: PathBuf,
+    /// The value column (default: the first that is not time).
+    #[arg(long)]
+    pub column: Option<String>,
+    /// Name of the time column (optional).
+    #[arg(long)]
+    pub time_column: Option<String>,
+    /// Counting method.
+    #[arg(long, default_value = "four-point", value_parser = ["four-point", "three-point"])]
+    pub method: String,
+    /// Residue: count as half cycles, discard, or close fully by repeating it (four-point only).
+    #[arg(long, default_value = "repeat", value_parser = ["half", "discard", "repeat"])]
+    pub residue: String,
+    /// Hysteresis gate, in the units of the series (0 = none).
+    #[arg(long, default_value_t = 0.0)]
+    pub gate: f64,
+}
+
+impl CountArgs {
+    fn settings(&self) -> Result<CountSettings, CliError> {
+        let method = if self.method == "three-point" {
+            Method::ThreePoint
+        } else {
+            Method::FourPoint
+        };
+        let residue = match self.residue.as_str() {
+            "half" => Residue::Half,
+            "discard" => Residue::Discard,
+            _ => Residue::Repeat,
+        };
+        if !(self.gate.is_finite() && self.gate >= 0.0) {
+            return Err(CliError::Input(format!(
+                "--gate {} must be >= 0",
+                self.gate
+            )));
+        }
+        let s = CountSettings {
+            method,
+            residue,
+            gate: self.gate,
+        };
+        RainflowCounter::new(s)
+            .map_err(|e| CliError::Input(format!("--residue {}: {e}", self.residue)))?;
+        Ok(s)
+    }
+
+    fn column(&self) -> Result<(Series, usize), CliError> {
+        let series = read_csv(&self.series, self.time_column.as_deref())?;
+        let k = match &self.column {
+            Some(c) => series.names.iter().position(|n| n == c).ok_or_else(|| {
+                CliError::Input(format!(
+                    "{}: no column '{c}' (columns: {})",
+                    self.series.display(),
+                    series.names.join(", ")
+                ))
+            })?,
+            None => 0,
+        };
+        Ok((series, k))
+    }
+}
+
+/// `brash fatigue count`.
+pub fn count(
+    args: &CountArgs,
+    json: bool,
+    bins: Option<(Vec<f64>, Vec<f64>)>,
+) -> Result<ExitCode, CliError> {
+    let settings = args.settings()?;
+    let (series, k) = args.column()?;
+    let mut counter = RainflowCounter::new(settings).expect("checked");
+    let mut cycles: Vec<Cycle> = Vec::new();
+    for (i, &x) in series.columns[k].iter().enumerate() {
+        counter.push(x, i as u64, &mut |c| cycles.push(c));
+    }
+    counter.finish(&mut |c| cycles.push(c));
+    if json {
+        let list: Vec<_> = cycles
+            .iter()
+            .map(|c| serde_json::json!({ "range": c.range, "mean": c.mean, "count": c.count, "start": c.start, "end": c.end }))
+            .collect();
+        println!("{}", serde_json::Value::Array(list));
+    } else {
+        println!(
+            "{:>16} {:>16} {:>6} {:>10} {:>10}",
+            "range", "mean", "count", "start", "end"
+        );
+        for c in &cycles {
+            println!(
+                "{:>16.6} {:>16.6} {:>6} {:>10} {:>10}",
+                c.range, c.mean, c.count, c.start, c.end
+            );
+        }
+        let n: f64 = cycles.iter().map(|c| c.count).sum();
+        eprintln!(
+            "brash: {} cycle records, {n} cycles, from {} samples of '{}'",
+            cycles.len(),
+            series.time.len(),
+            series.names[k]
+        );
+    }
+    if let Some((range_edges, mean_edges)) = bins {
+        let mut m = brash_fatigue::matrix::Matrix::new(
+            Bins { edges: range_edges },
+            Bins { edges: mean_edges },
+        );
+        for c in &cycles {
+            brash_fatigue::matrix::add_range_mean(&mut m, c);
+        }
+        eprintln!(
+            "range-mean matrix (rows: range bins, columns: mean bins; {} cycles outside):",
+            m.outside
+        );
+        for i in 0..m.rows.len() {
+            let row: Vec<String> = (0..m.cols.len())
+                .map(|j| format!("{:>7}", m.at(i, j)))
+                .collect();
+            eprintln!(
+                "[{:>10.3}, {:>10.3}) {}",
+                m.rows.edges[i],
+                m.rows.edges[i + 1],
+                row.join(" ")
+            );
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// How damage is computed.
+#[derive(Debug, Clone, clap::Args)]
+pub struct DamageArgs {
+    /// S–N curve: D-air, F-seawater-cp, E-free-corrosion, FAT90 …
+    #[arg(long, default_value = "D-air")]
+    pub curve: String,
+    /// Use log a₂ recomputed for continuity at the knee instead of the tabulated one.
+    #[arg(long)]
+    pub continuous_knee: bool,
+    /// Goodman correction (Eq. 24) with this ultimate strength, MPa.
+    #[arg(long, value_name = "SU_MPA")]
+    pub goodman: Option<f64>,
+    /// Apply the correction to compressive means too (default: compressive means count as zero).
+    #[arg(long)]
+    pub apply_compressive_mean: bool,
+    /// Life scale S/L (Eq. 22).
+    #[arg(long, default_value_t = 1.0)]
+    pub scale: f64,
+    /// Plate thickness, mm (thickness correction above 25 mm).
+    #[arg(long, default_value_t = 25.0)]
+    pub thickness_mm: f64,
+    /// Unit of the series.
+    #[arg(long, default_value = "MPa", value_parser = ["Pa", "kPa", "MPa"])]
+    pub unit: String,
+}
+
+/// `brash fatigue damage`.
+pub fn damage(args: &CountArgs, d: &DamageArgs) -> Result<ExitCode, CliError> {
+    let settings = args.settings()?;
+    let (series, k) = args.column()?;
+    let knee = if d.continuous_knee {
+        KneeConvention::Continuous
+    } else {
+        KneeConvention::Tabulated
+    };
+    let curve =
+        SnCurve::by_name(&d.curve, knee).map_err(|e| CliError::Input(format!("--curve: {e}")))?;
+    let correction = match d.goodman {
+        Some(su) => MeanStressCorrection::Goodman {
+            ultimate_pa: su * 1e6,
+        },
+        None => MeanStressCorrection::None,
+    };
+    if !(d.scale.is_finite() && d.scale > 0.0) {
+        return Err(CliError::Input(format!("--scale {} must be > 0", d.scale)));
+    }
+    let model = DamageModel {
+        thickness_factor: curve.thickness_factor(d.thickness_mm),
+        curve,
+        correction,
+        compressive: if d.apply_compressive_mean {
+            CompressiveMean::Apply
+        } else {
+            CompressiveMean::Zero
+        },
+    };
+    let unit = match d.unit.as_str() {
+        "Pa" => 1.0,
+        "kPa" => 1e3,
+        _ => 1e6,
+    };
+    let file = args.series.display().to_string();
+    let mut a = HotSpotAssessment::new(settings, model, &MatrixSettings::default())
+        .map_err(|e| CliError::Input(e.to_string()))?;
+    for (&t, &x) in series.time.iter().zip(&series.columns[k]) {
+        a.push(t, x * unit)
+            .map_err(|e| CliError::Input(format!("{file}: {e}")))?;
+    }
+    let a = a
+        .finish()
+        .map_err(|e| CliError::Input(format!("{file}: {e}")))?;
+    let life = a.miner.damage * d.scale;
+    println!("window damage (Eq. 21)  {:.6e}", a.miner.damage);
+    println!("life scale S/L (Eq. 22) {:.6e}", d.scale);
+    println!("damage                  {life:.6e}");
+    println!("cycles                  {}", a.miner.cycles);
+    println!(
+        "largest range           {:.6} MPa",
+        a.miner.max_range_pa * 1e-6
+    );
+    println!(
+        "criterion D < {DESIGN_DAMAGE_LIMIT}: {} (margin {:.3}x)",
+        if life < DESIGN_DAMAGE_LIMIT {
+            "met"
+        } else {
+            "NOT met"
+        },
+        DESIGN_DAMAGE_LIMIT / life
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Parses `lo,hi,n` into bin edges.
+pub fn parse_bins(spec: &str) -> Result<Vec<f64>, CliError> {
+    let parts: Vec<&str> = spec.split(',').collect();
+    let bad = || CliError::Input(format!("bins '{spec}': give lo,hi,n (e.g. 0,200,20)"));
+    if parts.len() != 3 {
+        return Err(bad());
+    }
+    let lo: f64 = parts[0].trim().parse().map_err(|_| bad())?;
+    let hi: f64 = parts[1].trim().parse().map_err(|_| bad())?;
+    let n: usize = parts[2].trim().parse().map_err(|_| bad())?;
+    Bins::uniform(lo, hi, n)
+        .map(|b| b.edges)
+        .map_err(|e| CliError::Input(e.to_string()))
+}

@@ -1,0 +1,206 @@
+//! End-to-end tests of the fatigue stage: the default scene, its replay, the `brash fatigue`
+//! command against an independent rainflow implementation, and its bad inputs.
+
+mod common;
+
+use std::path::Path;
+use std::process::Command;
+
+use common::*;
+
+fn repo() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn the_default_scene_runs_and_replays_bit_exactly_into_the_fatigue_node() {
+    let dir = scratch();
+    let out = dir.path().join("default.mcap");
+    let scene = repo().join("launch/default.toml");
+    let run = run_brash(
+        dir.path(),
+        &[
+            "run",
+            scene.to_str().unwrap(),
+            "--output",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert_ok(&run);
+    let table = String::from_utf8_lossy(&run.stdout);
+    for hs in ["HS1", "HS2", "HS3", "HS4"] {
+        assert!(table.contains(hs), "{table}");
+    }
+    assert_eq!(payloads(&out, "/hot_spot_stress").len(), 15_000);
+    assert_eq!(payloads(&out, "/damage").len(), 1);
+    assert!(dir.path().join("default.fatigue.json").is_file());
+
+    let replay = run_brash(
+        dir.path(),
+        &[
+            "replay",
+            out.to_str().unwrap(),
+            "--into",
+            "fatigue",
+            "--check",
+        ],
+    );
+    assert_ok(&replay);
+    assert!(
+        String::from_utf8_lossy(&replay.stdout).contains("identical: 1 messages on 1 channels")
+    );
+}
+
+#[test]
+fn astm_example_through_the_command_line() {
+    let dir = scratch();
+    std::fs::write(
+        dir.path().join("s.csv"),
+        "x\n-2\n1\n-3\n5\n-1\n3\n-4\n4\n-2\n",
+    )
+    .unwrap();
+    let out = run_brash(
+        dir.path(),
+        &[
+            "fatigue",
+            "count",
+            "s.csv",
+            "--method",
+            "three-point",
+            "--residue",
+            "half",
+            "--json",
+        ],
+    );
+    assert_ok(&out);
+    let cycles: Vec<serde_json::Value> = serde_json::from_slice(&out.stdout).unwrap();
+    let mut by_range = std::collections::BTreeMap::new();
+    for c in &cycles {
+        *by_range
+            .entry(c["range"].as_f64().unwrap() as i64)
+            .or_insert(0.0) += c["count"].as_f64().unwrap();
+    }
+    assert_eq!(
+        by_range.into_iter().collect::<Vec<_>>(),
+        vec![(3, 0.5), (4, 1.5), (6, 0.5), (8, 1.0), (9, 0.5)]
+    );
+}
+
+#[test]
+fn three_point_counting_agrees_with_the_python_rainflow_package() {
+    // The `rainflow` package (PyPI) implements ASTM E1049-85 three-point counting with the
+    // residue as half cycles: the same cycles, independently implemented.
+    let dir = scratch();
+    let mut x = 0x9e37_79b9_u64;
+    let mut csv = String::from("stress\n");
+    for _ in 0..5000 {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        csv.push_str(&format!(
+            "{}\n",
+            ((x >> 40) as f64 / 16777216.0 - 0.5) * 200.0
+        ));
+    }
+    std::fs::write(dir.path().join("s.csv"), &csv).unwrap();
+    let ours = run_brash(
+        dir.path(),
+        &[
+            "fatigue",
+            "count",
+            "s.csv",
+            "--method",
+            "three-point",
+            "--residue",
+            "half",
+            "--json",
+        ],
+    );
+    assert_ok(&ours);
+    let ours: Vec<serde_json::Value> = serde_json::from_slice(&ours.stdout).unwrap();
+    let script = "import json,sys,rainflow\nv=[float(l) for l in open(sys.argv[1]).read().split()[1:]]\n\
+print(json.dumps([[r,m,c,i,j] for r,m,c,i,j in rainflow.extract_cycles(v)]))";
+    let theirs = Command::new(python())
+        .args(["-c", script])
+        .arg(dir.path().join("s.csv"))
+        .output()
+        .unwrap();
+    assert!(
+        theirs.status.success(),
+        "python rainflow: {}",
+        String::from_utf8_lossy(&theirs.stderr)
+    );
+    let theirs: Vec<Vec<f64>> = serde_json::from_slice(&theirs.stdout).unwrap();
+    let key = |r: f64, m: f64, c: f64| {
+        (
+            (r * 1e6).round() as i64,
+            (m * 1e6).round() as i64,
+            (c * 2.0) as i64,
+        )
+    };
+    let mut a: Vec<_> = ours
+        .iter()
+        .map(|c| {
+            key(
+                c["range"].as_f64().unwrap(),
+                c["mean"].as_f64().unwrap(),
+                c["count"].as_f64().unwrap(),
+            )
+        })
+        .collect();
+    let mut b: Vec<_> = theirs.iter().map(|c| key(c[0], c[1], c[2])).collect();
+    a.sort();
+    b.sort();
+    assert!(a.len() > 1000);
+    assert_eq!(a, b);
+}
+
+#[test]
+fn fatigue_command_bad_inputs_are_named() {
+    let dir = scratch();
+    std::fs::write(
+        dir.path().join("s.csv"),
+        "t,x\n0,1\n1,400\n2,480\n3,470\n4,480\n",
+    )
+    .unwrap();
+    std::fs::write(dir.path().join("nan.csv"), "x\n1\nnan\n").unwrap();
+    let check = |args: &[&str], expected: &str| {
+        let out = run_brash(dir.path(), args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(expected), "{args:?}: {err}");
+    };
+    check(
+        &["fatigue", "damage", "s.csv", "--curve", "D-water"],
+        "unknown S-N curve 'D-water'",
+    );
+    check(
+        &["fatigue", "damage", "nan.csv"],
+        "row 3, column 'x': nan is not finite",
+    );
+    check(
+        &[
+            "fatigue",
+            "damage",
+            "s.csv",
+            "--time-column",
+            "t",
+            "--goodman",
+            "450",
+        ],
+        "mean stress 475000000 Pa reaches the strength 450000000 Pa",
+    );
+    check(
+        &[
+            "fatigue",
+            "count",
+            "s.csv",
+            "--method",
+            "three-point",
+            "--residue",
+            "repeat",
+        ],
+        "needs method = \"four-point\"",
+    );
+    check(&["fatigue", "count", "empty.csv"], "empty.csv");
+}
