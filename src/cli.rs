@@ -135,6 +135,14 @@ enum FatigueCommand {
         #[arg(long, requires = "range_bins")]
         mean_bins: Option<String>,
     },
+    /// Fit Weibull and log-normal distributions (maximum likelihood) to a column of amplitudes.
+    Fit {
+        /// The CSV file.
+        series: std::path::PathBuf,
+        /// The column (default: the first).
+        #[arg(long)]
+        column: Option<String>,
+    },
     /// Fatigue damage of a column: rainflow, optional Goodman correction, S-N curve, Miner.
     Damage {
         #[command(flatten)]
@@ -229,6 +237,9 @@ pub fn run() -> Result<ExitCode, CliError> {
                 _ => None,
             };
             crate::fatigue_cli::count(&args, json, bins)
+        }
+        Command::Fatigue(FatigueCommand::Fit { series, column }) => {
+            crate::fatigue_cli::fit(&series, column.as_deref())
         }
         Command::Fatigue(FatigueCommand::Damage { args, damage }) => {
             crate::fatigue_cli::damage(&args, &damage)

@@ -253,3 +253,46 @@ pub fn parse_bins(spec: &str) -> Result<Vec<f64>, CliError> {
         .map(|b| b.edges)
         .map_err(|e| CliError::Input(e.to_string()))
 }
+
+/// `brash fatigue fit`.
+pub fn fit(path: &std::path::Path, column: Option<&str>) -> Result<ExitCode, CliError> {
+    let series = read_csv(path, None)?;
+    let k = match column {
+        Some(c) => series.names.iter().position(|n| n == c).ok_or_else(|| {
+            CliError::Input(format!(
+                "{}: no column '{c}' (columns: {})",
+                path.display(),
+                series.names.join(", ")
+            ))
+        })?,
+        None => 0,
+    };
+    let data = &series.columns[k];
+    let bad = |e: brash_fatigue::FatigueError| {
+        CliError::Input(format!(
+            "{}: column '{}': {e}",
+            path.display(),
+            series.names[k]
+        ))
+    };
+    let w = brash_fatigue::weibull::fit_weibull(data).map_err(bad)?;
+    let l = brash_fatigue::weibull::fit_lognormal(data).map_err(bad)?;
+    println!("{} values of '{}'", data.len(), series.names[k]);
+    println!(
+        "weibull     shape k = {:.4}  scale = {:.4}   log-likelihood {:.2}  KS D = {:.4} (p = {:.3})",
+        w.distribution.shape, w.distribution.scale, w.log_likelihood, w.ks_statistic, w.ks_p_value
+    );
+    println!(
+        "log-normal  mu = {:.4}  sigma = {:.4}        log-likelihood {:.2}  KS D = {:.4} (p = {:.3})",
+        l.distribution.mu, l.distribution.sigma, l.log_likelihood, l.ks_statistic, l.ks_p_value
+    );
+    println!(
+        "better fit by likelihood: {}",
+        if w.log_likelihood >= l.log_likelihood {
+            "weibull"
+        } else {
+            "log-normal"
+        }
+    );
+    Ok(ExitCode::SUCCESS)
+}

@@ -12,7 +12,9 @@
 //! 5. [`damage`] — Palmgren–Miner (Eq. 20–21), life scaling S/L (Eq. 22), sum over
 //!    sub-conditions (Eq. 23), the paper's Table 1 study plan and the D < 0.5 criterion;
 //! 6. [`matrix`] — range–mean and from–to rainflow matrices, range histograms, on fixed bins;
-//! 7. [`assessment`] — a hot spot's whole assessment, fed sample by sample: what the node runs and
+//! 7. [`weibull`] — closed-form damage for Weibull ranges; Weibull and log-normal fits;
+//! 8. [`simplified`] — a rule-style simplified assessment (assumptions stated there);
+//! 9. [`assessment`] — a hot spot's whole assessment, fed sample by sample: what the node runs and
 //!    what `brash fatigue` runs, one implementation.
 //!
 //! Units: stresses in Pa everywhere; S–N curves take MPa internally, as they are published.
@@ -24,7 +26,9 @@ pub mod matrix;
 pub mod mean_stress;
 pub mod node;
 pub mod rainflow;
+pub mod simplified;
 pub mod sn_curve;
 pub mod turning_points;
+pub mod weibull;
 
 pub use error::FatigueError;
