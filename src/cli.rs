@@ -134,6 +134,9 @@ enum FatigueCommand {
         /// Mean bins of the range–mean matrix, lo,hi,n.
         #[arg(long, requires = "range_bins")]
         mean_bins: Option<String>,
+        /// Level bins of a from–to matrix, lo,hi,n (printed to standard error).
+        #[arg(long)]
+        from_to_bins: Option<String>,
     },
     /// Fit Weibull and log-normal distributions (maximum likelihood) to a column of amplitudes.
     Fit {
@@ -228,6 +231,7 @@ pub fn run() -> Result<ExitCode, CliError> {
             json,
             range_bins,
             mean_bins,
+            from_to_bins,
         }) => {
             let bins = match (range_bins, mean_bins) {
                 (Some(r), Some(m)) => Some((
@@ -236,7 +240,10 @@ pub fn run() -> Result<ExitCode, CliError> {
                 )),
                 _ => None,
             };
-            crate::fatigue_cli::count(&args, json, bins)
+            let from_to = from_to_bins
+                .map(|b| crate::fatigue_cli::parse_bins(&b))
+                .transpose()?;
+            crate::fatigue_cli::count(&args, json, bins, from_to)
         }
         Command::Fatigue(FatigueCommand::Fit { series, column }) => {
             crate::fatigue_cli::fit(&series, column.as_deref())

@@ -86,6 +86,7 @@ pub fn count(
     args: &CountArgs,
     json: bool,
     bins: Option<(Vec<f64>, Vec<f64>)>,
+    from_to: Option<Vec<f64>>,
 ) -> Result<ExitCode, CliError> {
     let settings = args.settings()?;
     let (series, k) = args.column()?;
@@ -120,31 +121,55 @@ pub fn count(
             series.names[k]
         );
     }
+    if let Some(edges) = from_to {
+        let b = Bins { edges };
+        let mut m = brash_fatigue::matrix::Matrix::new(b.clone(), b);
+        for c in &cycles {
+            brash_fatigue::matrix::add_from_to(&mut m, c);
+        }
+        print_matrix("from-to matrix (rows: from level, columns: to level", &m);
+    }
     if let Some((range_edges, mean_edges)) = bins {
+        let mut h = brash_fatigue::matrix::Histogram::new(Bins {
+            edges: range_edges.clone(),
+        });
         let mut m = brash_fatigue::matrix::Matrix::new(
             Bins { edges: range_edges },
             Bins { edges: mean_edges },
         );
         for c in &cycles {
+            h.add(c);
             brash_fatigue::matrix::add_range_mean(&mut m, c);
         }
-        eprintln!(
-            "range-mean matrix (rows: range bins, columns: mean bins; {} cycles outside):",
-            m.outside
+        print_matrix(
+            "range-mean matrix (rows: range bins, columns: mean bins",
+            &m,
         );
-        for i in 0..m.rows.len() {
-            let row: Vec<String> = (0..m.cols.len())
-                .map(|j| format!("{:>7}", m.at(i, j)))
-                .collect();
+        eprintln!("range histogram ({} cycles outside):", h.outside);
+        for (i, n) in h.counts.iter().enumerate() {
             eprintln!(
-                "[{:>10.3}, {:>10.3}) {}",
-                m.rows.edges[i],
-                m.rows.edges[i + 1],
-                row.join(" ")
+                "[{:>10.3}, {:>10.3}) {n}",
+                h.bins.edges[i],
+                h.bins.edges[i + 1]
             );
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+fn print_matrix(title: &str, m: &brash_fatigue::matrix::Matrix) {
+    eprintln!("{title}; {} cycles outside):", m.outside);
+    for i in 0..m.rows.len() {
+        let row: Vec<String> = (0..m.cols.len())
+            .map(|j| format!("{:>7}", m.at(i, j)))
+            .collect();
+        eprintln!(
+            "[{:>10.3}, {:>10.3}) {}",
+            m.rows.edges[i],
+            m.rows.edges[i + 1],
+            row.join(" ")
+        );
+    }
 }
 
 /// How damage is computed.

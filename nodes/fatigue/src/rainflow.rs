@@ -122,9 +122,20 @@ impl RainflowCounter {
     }
 
     /// Feeds one sample; calls `emit` for every cycle it closes.
+    #[inline]
     pub fn push(&mut self, value: f64, index: u64, emit: &mut impl FnMut(Cycle)) {
         if let Some(p) = self.turning.push(value, index) {
             self.push_turning_point(p, emit);
+        }
+    }
+
+    /// Feeds consecutive samples, the first at index `first_index` (same result as pushing them
+    /// one by one; the loop over samples stays tight).
+    pub fn push_slice(&mut self, values: &[f64], first_index: u64, emit: &mut impl FnMut(Cycle)) {
+        for (k, &v) in values.iter().enumerate() {
+            if let Some(p) = self.turning.push(v, first_index + k as u64) {
+                self.push_turning_point(p, emit);
+            }
         }
     }
 

@@ -13,12 +13,14 @@ pub struct TurningPoint {
     pub index: u64,
 }
 
-/// Streaming turning-point detector. Memory: two points.
+/// Streaming turning-point detector. Memory: two points, no `Option`s in the per-sample path.
 #[derive(Debug, Clone)]
 pub struct TurningPoints {
     gate: f64,
-    anchor: Option<TurningPoint>,
-    candidate: Option<TurningPoint>,
+    started: bool,
+    anchor: f64,
+    candidate: TurningPoint,
+    /// +1 rising, −1 falling, 0 not yet known.
     direction: i8,
 }
 
@@ -27,63 +29,71 @@ impl TurningPoints {
     pub fn new(gate: f64) -> TurningPoints {
         TurningPoints {
             gate: gate.max(0.0),
-            anchor: None,
-            candidate: None,
+            started: false,
+            anchor: 0.0,
+            candidate: TurningPoint {
+                value: 0.0,
+                index: 0,
+            },
             direction: 0,
         }
     }
 
     /// Feeds sample `value` at `index`; returns the turning point it completes, if any.
+    #[inline(always)]
     pub fn push(&mut self, value: f64, index: u64) -> Option<TurningPoint> {
-        let p = TurningPoint { value, index };
-        let Some(anchor) = self.anchor else {
-            // The first sample starts the series: it is a turning point.
-            self.anchor = Some(p);
-            return Some(p);
-        };
-        match self.direction {
-            0 => {
-                if (value - anchor.value).abs() > self.gate && value != anchor.value {
-                    self.direction = if value > anchor.value { 1 } else { -1 };
-                    self.candidate = Some(p);
-                }
-                None
+        let c = self.candidate;
+        if self.direction > 0 {
+            if value > c.value {
+                self.candidate = TurningPoint { value, index };
+            } else if c.value - value > self.gate && c.value != value {
+                return Some(self.reverse(value, index, -1));
             }
-            d => {
-                let c = self.candidate.expect("a direction has a candidate");
-                let further = if d > 0 {
-                    value > c.value
-                } else {
-                    value < c.value
-                };
-                let back = if d > 0 {
-                    c.value - value
-                } else {
-                    value - c.value
-                };
-                if further {
-                    self.candidate = Some(p);
-                    None
-                } else if back > self.gate && back > 0.0 {
-                    self.anchor = Some(c);
-                    self.candidate = Some(p);
-                    self.direction = -d;
-                    Some(c)
-                } else {
-                    None
-                }
+            None
+        } else if self.direction < 0 {
+            if value < c.value {
+                self.candidate = TurningPoint { value, index };
+            } else if value - c.value > self.gate && c.value != value {
+                return Some(self.reverse(value, index, 1));
             }
+            None
+        } else {
+            self.push_first(value, index)
         }
+    }
+
+    #[inline(always)]
+    fn reverse(&mut self, value: f64, index: u64, direction: i8) -> TurningPoint {
+        let turn = self.candidate;
+        self.anchor = turn.value;
+        self.candidate = TurningPoint { value, index };
+        self.direction = direction;
+        turn
+    }
+
+    #[cold]
+    fn push_first(&mut self, value: f64, index: u64) -> Option<TurningPoint> {
+        if !self.started {
+            // The first sample starts the series: it is a turning point.
+            self.started = true;
+            self.anchor = value;
+            return Some(TurningPoint { value, index });
+        }
+        if (value - self.anchor).abs() > self.gate && value != self.anchor {
+            self.direction = if value > self.anchor { 1 } else { -1 };
+            self.candidate = TurningPoint { value, index };
+        }
+        None
     }
 
     /// Ends the series: the last extreme reached is its final turning point.
     pub fn finish(&mut self) -> Option<TurningPoint> {
-        let last = self.candidate.take();
-        self.direction = 0;
-        if let Some(c) = last {
-            self.anchor = Some(c);
+        if self.direction == 0 {
+            return None;
         }
-        last
+        self.direction = 0;
+        self.anchor = self.candidate.value;
+        Some(self.candidate)
     }
 }
 
