@@ -188,10 +188,10 @@ fn crossbeam_run(items: usize, messages: u64, period_us: u64) -> (f64, f64, f64)
     });
     let t0 = Instant::now();
     for step in 0..messages {
-        if period_us > 0 {
-            if let Some(w) = Duration::from_micros(period_us * step).checked_sub(t0.elapsed()) {
-                std::thread::sleep(w);
-            }
+        if period_us > 0
+            && let Some(w) = Duration::from_micros(period_us * step).checked_sub(t0.elapsed())
+        {
+            std::thread::sleep(w);
         }
         let stamp = monotonic_ns();
         let v: Vec<ParticleState> = (0..items)

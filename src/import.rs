@@ -32,13 +32,13 @@ const SOURCE_NODE: &str = "measurement";
 pub fn import(req: &ImportRequest) -> Result<ExitCode, CliError> {
     let file = req.csv.display().to_string();
     let bad = |m: String| CliError::Input(format!("{file}: {m}"));
-    if let Some(c) = catalogue_entry(&req.channel) {
-        if c.message != MessageType::HotSpotStress {
-            return Err(bad(format!(
-                "--channel {}: carries {}, but import writes HotSpotStress (measured stresses)",
-                req.channel, c.message
-            )));
-        }
+    if let Some(c) = catalogue_entry(&req.channel)
+        && c.message != MessageType::HotSpotStress
+    {
+        return Err(bad(format!(
+            "--channel {}: carries {}, but import writes HotSpotStress (measured stresses)",
+            req.channel, c.message
+        )));
     }
     let scale = match req.unit.as_str() {
         "Pa" => 1.0,

@@ -11,6 +11,8 @@
 //! * [`series`] — reading a CSV time series;
 //! * [`node`] — `brash node KIND`: the process `main` of the built-in node kinds.
 
+#![warn(missing_docs)]
+
 pub mod cli;
 pub mod error;
 pub mod fatigue_cli;

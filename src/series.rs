@@ -77,12 +77,12 @@ pub fn read_csv(path: &Path, time_column: Option<&str>) -> Result<Series, CliErr
             Some(tc) => num(tc)?,
             None => series.time.len() as f64,
         };
-        if let Some(&prev) = series.time.last() {
-            if t <= prev {
-                return Err(bad(format!(
-                    "row {row}: time {t} s does not increase (previous row: {prev} s)"
-                )));
-            }
+        if let Some(&prev) = series.time.last()
+            && t <= prev
+        {
+            return Err(bad(format!(
+                "row {row}: time {t} s does not increase (previous row: {prev} s)"
+            )));
         }
         series.time.push(t);
         for (k, &c) in value_cols.iter().enumerate() {

@@ -14,6 +14,8 @@
 //!
 //! Units are SI throughout; every field name carries its unit (`_m`, `_n`, `_pa`, `_s` …).
 
+#![warn(missing_docs)]
+
 mod catalogue;
 pub mod envelope;
 mod header;

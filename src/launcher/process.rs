@@ -76,17 +76,17 @@ impl NodeProcess {
 
     /// `None` while running; then `Ok` for a clean exit or `Err(how it ended)`.
     pub fn poll(&mut self) -> Option<Result<(), String>> {
-        if self.exit.is_none() {
-            if let Ok(Some(status)) = self.child.try_wait() {
-                use std::os::unix::process::ExitStatusExt;
-                self.exit = Some(if status.success() {
-                    Ok(())
-                } else if let Some(sig) = status.signal() {
-                    Err(format!("was killed by signal {sig} ({})", signal_name(sig)))
-                } else {
-                    Err(format!("exited with code {}", status.code().unwrap_or(-1)))
-                });
-            }
+        if self.exit.is_none()
+            && let Ok(Some(status)) = self.child.try_wait()
+        {
+            use std::os::unix::process::ExitStatusExt;
+            self.exit = Some(if status.success() {
+                Ok(())
+            } else if let Some(sig) = status.signal() {
+                Err(format!("was killed by signal {sig} ({})", signal_name(sig)))
+            } else {
+                Err(format!("exited with code {}", status.code().unwrap_or(-1)))
+            });
         }
         self.exit.clone()
     }

@@ -19,6 +19,8 @@
 //!
 //! Units: stresses in Pa everywhere; S–N curves take MPa internally, as they are published.
 
+#![warn(missing_docs)]
+
 pub mod assessment;
 pub mod damage;
 mod error;

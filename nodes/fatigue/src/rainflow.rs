@@ -219,10 +219,10 @@ fn close_residue(residue: &[TurningPoint], emit: &mut impl FnMut(Cycle)) {
     let mut joined: Vec<TurningPoint> = Vec::with_capacity(2 * residue.len());
     for &p in residue.iter().chain(residue.iter()) {
         // Keep only reversals where the two copies meet.
-        if let [.., a, b] = joined[..] {
-            if (b.value - a.value) * (p.value - b.value) >= 0.0 {
-                joined.pop();
-            }
+        if let [.., a, b] = joined[..]
+            && (b.value - a.value) * (p.value - b.value) >= 0.0
+        {
+            joined.pop();
         }
         if joined.last().is_some_and(|l| l.value == p.value) {
             continue;

@@ -29,6 +29,8 @@
 //! decimate = 1                # keep every N-th message
 //! ```
 
+#![warn(missing_docs)]
+
 mod error;
 mod file;
 mod kinds;

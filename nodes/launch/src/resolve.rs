@@ -166,13 +166,13 @@ impl Resolver<'_> {
         } else {
             None
         };
-        if let Some(out) = &output {
-            if out.extension().and_then(|e| e.to_str()) != Some("mcap") {
-                return Err(self.err(format!(
-                    "run.output = {:?} must end in .mcap",
-                    out.display()
-                )));
-            }
+        if let Some(out) = &output
+            && out.extension().and_then(|e| e.to_str()) != Some("mcap")
+        {
+            return Err(self.err(format!(
+                "run.output = {:?} must end in .mcap",
+                out.display()
+            )));
         }
 
         let mut plan = Plan {
@@ -264,14 +264,14 @@ impl Resolver<'_> {
             (Some(t), cat) => {
                 let t =
                     MessageType::from_name(t).map_err(|e| self.err(format!("{key}.type: {e}")))?;
-                if let Some(cat) = cat {
-                    if cat.message != t {
-                        return Err(self.err(format!(
+                if let Some(cat) = cat
+                    && cat.message != t
+                {
+                    return Err(self.err(format!(
                             "{key}.type = {:?}: catalogue channel '{name}' carries {} (remove 'type' or rename the channel)",
                             t.name(),
                             cat.message
                         )));
-                    }
                 }
                 t
             }

@@ -14,6 +14,8 @@
 //! Each output channel must be in the recording, recorded exactly and completely
 //! (`record = "exact"`, `decimate = 1`), with the same message type.
 
+#![warn(missing_docs)]
+
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};

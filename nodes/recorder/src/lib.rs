@@ -7,6 +7,8 @@
 //! has ended (the file becomes `NAME.mcap`) or when the run is stopped (`NAME.incomplete.mcap`,
 //! complete and readable up to the stop).
 
+#![warn(missing_docs)]
+
 mod taps;
 
 use std::collections::BTreeMap;

@@ -37,7 +37,7 @@ impl<T: Message> Tap for ChannelTap<T> {
                 continue;
             }
             let header = *msg.header();
-            let keep = self.seen % self.decimate == 0;
+            let keep = self.seen.is_multiple_of(self.decimate);
             self.seen += 1;
             if keep {
                 let data =

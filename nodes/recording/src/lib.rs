@@ -15,6 +15,8 @@
 //! [`RecordingWriter`] writes such a file (to `NAME.mcap.partial`, renamed only once complete, so
 //! a failed run never overwrites a good recording); [`Recording`] reads one back.
 
+#![warn(missing_docs)]
+
 mod reader;
 pub mod views;
 mod writer;

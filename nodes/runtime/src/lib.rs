@@ -39,6 +39,8 @@
 //! * **Clean shutdown** on SIGINT/SIGTERM and on the launcher's stop command: [`NodeContext::wait`]
 //!   returns [`Wake::Stop`] and a producer blocked on a full consumer gives up.
 
+#![warn(missing_docs)]
+
 mod args;
 mod context;
 mod error;
