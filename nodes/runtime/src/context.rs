@@ -11,17 +11,13 @@ use brash_launch::{NodePlan, Plan};
 use brash_schemas::messages::{NodeStatus, RunControl};
 use brash_schemas::{Message, MessageHeader};
 use iceoryx2::node::Node;
-use iceoryx2::port::listener::Listener;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::port::update_connections::UpdateConnections;
-use iceoryx2::prelude::*;
 use serde::de::DeserializeOwned;
 
 use crate::launcher_link::{LAUNCHER_WAKE, control_qos, status_qos};
-use crate::ports::{
-    EventService, PubSubService, Qos, Svc, WakeNotifier, open_pubsub, open_wake_event,
-};
+use crate::ports::{PubSubService, Qos, Svc, WakeListener, WakeNotifier, create_node, open_pubsub};
 use crate::{Input, NodeArgs, Output, RuntimeError, Session};
 
 /// Why [`NodeContext::wait`] returned.
@@ -44,8 +40,7 @@ pub struct NodeContext {
     index: usize,
     session: Session,
     node: Node<Svc>,
-    _wake_service: EventService,
-    wake: Listener<Svc>,
+    wake: WakeListener,
     _control_service: PubSubService<RunControl>,
     control: Subscriber<Svc, [RunControl], MessageHeader>,
     _status_service: PubSubService<NodeStatus>,
@@ -90,17 +85,8 @@ impl NodeContext {
                 RuntimeError::Transport(format!("cannot register signal handler: {e}"))
             })?;
         }
-        let config = session.iceoryx_config()?;
-        let node = NodeBuilder::new()
-            .config(&config)
-            .signal_handling_mode(SignalHandlingMode::Disabled)
-            .create::<Svc>()
-            .map_err(|e| RuntimeError::transport("create iceoryx2 node", e))?;
-        let wake_service = open_wake_event(&node, &session.wake_service(name)?)?;
-        let wake = wake_service
-            .listener_builder()
-            .create()
-            .map_err(|e| RuntimeError::transport("wake listener", e))?;
+        let node = create_node(&session)?;
+        let wake = WakeListener::open(&node, &session, name)?;
         let control_service =
             open_pubsub::<RunControl>(&node, &session.control_service("run")?, control_qos(&plan))?;
         let control = control_service
@@ -122,7 +108,6 @@ impl NodeContext {
             index,
             session,
             node,
-            _wake_service: wake_service,
             wake,
             _control_service: control_service,
             control,
@@ -247,7 +232,7 @@ impl NodeContext {
 
     fn wait_command(&mut self, wanted: u32) -> Result<Wake, RuntimeError> {
         loop {
-            let _ = self.wake.timed_wait(|_| {}, WAIT_SLICE);
+            self.wake.wait(WAIT_SLICE);
             while let Some(cmd) = self
                 .control
                 .receive()
@@ -269,7 +254,7 @@ impl NodeContext {
     /// time slice has passed.
     pub fn wait(&mut self) -> Result<Wake, RuntimeError> {
         if !self.stop_requested() {
-            let _ = self.wake.timed_wait(|_| {}, WAIT_SLICE);
+            self.wake.wait(WAIT_SLICE);
         }
         self.poll_control()?;
         Ok(if self.stop_requested() {

@@ -4,14 +4,10 @@ use brash_launch::Plan;
 use brash_schemas::MessageHeader;
 use brash_schemas::messages::{NodeStatus, RunControl};
 use iceoryx2::node::Node;
-use iceoryx2::port::listener::Listener;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
-use iceoryx2::prelude::*;
 
-use crate::ports::{
-    EventService, PubSubService, Qos, Svc, WakeNotifier, open_pubsub, open_wake_event,
-};
+use crate::ports::{PubSubService, Qos, Svc, WakeListener, WakeNotifier, create_node, open_pubsub};
 use crate::{RuntimeError, Session};
 
 /// Name of the launcher's wake-up event (not a valid node name, so it cannot collide).
@@ -53,8 +49,7 @@ pub struct StatusEvent {
 /// The launcher's run-control ports. Open it before starting any node process.
 pub struct LauncherLink {
     _node: Node<Svc>,
-    _wake_service: EventService,
-    wake: Listener<Svc>,
+    wake: WakeListener,
     _control_service: PubSubService<RunControl>,
     control: Publisher<Svc, [RunControl], MessageHeader>,
     _status_service: PubSubService<NodeStatus>,
@@ -66,17 +61,8 @@ pub struct LauncherLink {
 impl LauncherLink {
     /// Opens run control for `plan` in `session`.
     pub fn open(plan: &Plan, session: &Session) -> Result<LauncherLink, RuntimeError> {
-        let config = session.iceoryx_config()?;
-        let node = NodeBuilder::new()
-            .config(&config)
-            .signal_handling_mode(SignalHandlingMode::Disabled)
-            .create::<Svc>()
-            .map_err(|e| RuntimeError::transport("create iceoryx2 node", e))?;
-        let wake_service = open_wake_event(&node, &session.wake_service(LAUNCHER_WAKE)?)?;
-        let wake = wake_service
-            .listener_builder()
-            .create()
-            .map_err(|e| RuntimeError::transport("wake listener", e))?;
+        let node = create_node(&session)?;
+        let wake = WakeListener::open(&node, &session, LAUNCHER_WAKE)?;
         let control_service =
             open_pubsub::<RunControl>(&node, &session.control_service("run")?, control_qos(plan))?;
         let control = control_service
@@ -100,7 +86,6 @@ impl LauncherLink {
             .collect::<Result<_, _>>()?;
         Ok(LauncherLink {
             _node: node,
-            _wake_service: wake_service,
             wake,
             _control_service: control_service,
             control,
@@ -113,7 +98,7 @@ impl LauncherLink {
 
     /// Sleeps until a node reports something, at most `timeout`.
     pub fn wait(&self, timeout: std::time::Duration) {
-        let _ = self.wake.timed_wait(|_| {}, timeout);
+        self.wake.wait(timeout);
     }
 
     /// Every status message received since the last call.

@@ -78,6 +78,44 @@ pub(crate) fn open_wake_event(
         .map_err(|e| RuntimeError::transport(&format!("open event {name}"), e))
 }
 
+/// Creates this process's iceoryx2 node in `session` (signals are handled by brash, not iceoryx2).
+pub(crate) fn create_node(session: &Session) -> Result<Node<Svc>, RuntimeError> {
+    NodeBuilder::new()
+        .config(&session.iceoryx_config()?)
+        .signal_handling_mode(SignalHandlingMode::Disabled)
+        .create::<Svc>()
+        .map_err(|e| RuntimeError::transport("create iceoryx2 node", e))
+}
+
+/// The wake-up event a node (or the launcher) sleeps on, with its service.
+pub(crate) struct WakeListener {
+    listener: iceoryx2::port::listener::Listener<Svc>,
+    _service: EventService,
+}
+
+impl WakeListener {
+    pub(crate) fn open(
+        node: &Node<Svc>,
+        session: &Session,
+        name: &str,
+    ) -> Result<WakeListener, RuntimeError> {
+        let service = open_wake_event(node, &session.wake_service(name)?)?;
+        let listener = service
+            .listener_builder()
+            .create()
+            .map_err(|e| RuntimeError::transport("wake listener", e))?;
+        Ok(WakeListener {
+            listener,
+            _service: service,
+        })
+    }
+
+    /// Sleeps until notified or `timeout` has passed.
+    pub(crate) fn wait(&self, timeout: std::time::Duration) {
+        let _ = self.listener.timed_wait(|_| {}, timeout);
+    }
+}
+
 /// A notifier that wakes one node, with the service it belongs to.
 pub(crate) struct WakeNotifier {
     notifier: Notifier<Svc>,
