@@ -138,6 +138,12 @@ enum FatigueCommand {
         #[arg(long)]
         from_to_bins: Option<String>,
     },
+    /// Sum the damage of each hot spot over the sub-conditions of several runs (Eq. 23).
+    Total {
+        /// Recordings of runs with a fatigue node (one per sub-condition).
+        #[arg(required = true)]
+        recordings: Vec<std::path::PathBuf>,
+    },
     /// Fit Weibull and log-normal distributions (maximum likelihood) to a column of amplitudes.
     Fit {
         /// The CSV file.
@@ -244,6 +250,9 @@ pub fn run() -> Result<ExitCode, CliError> {
                 .map(|b| crate::fatigue_cli::parse_bins(&b))
                 .transpose()?;
             crate::fatigue_cli::count(&args, json, bins, from_to)
+        }
+        Command::Fatigue(FatigueCommand::Total { recordings }) => {
+            crate::fatigue_cli::total(&recordings)
         }
         Command::Fatigue(FatigueCommand::Fit { series, column }) => {
             crate::fatigue_cli::fit(&series, column.as_deref())

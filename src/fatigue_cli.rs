@@ -321,3 +321,62 @@ pub fn fit(path: &std::path::Path, column: Option<&str>) -> Result<ExitCode, Cli
     );
     Ok(ExitCode::SUCCESS)
 }
+
+/// `brash fatigue total`: the damage of each hot spot summed over the sub-conditions of several
+/// runs (Eq. 23), read from their `damage` channels, and the D < 0.5 criterion.
+pub fn total(recordings: &[PathBuf]) -> Result<ExitCode, CliError> {
+    use std::collections::BTreeMap;
+    let mut per_spot: BTreeMap<u32, Vec<(u32, f64)>> = BTreeMap::new();
+    for path in recordings {
+        let rec = brash_recording::Recording::open(path)?;
+        let info = rec
+            .channel("damage")
+            .filter(|c| c.is_complete())
+            .ok_or_else(|| {
+                CliError::Input(format!(
+                    "{}: no exactly recorded 'damage' channel (a run with a fatigue node has one)",
+                    path.display()
+                ))
+            })?;
+        let last = rec
+            .messages()
+            .filter(|m| m.channel_id == info.id)
+            .last()
+            .ok_or_else(|| {
+                CliError::Input(format!("{}: the 'damage' channel is empty", path.display()))
+            })?;
+        let msg =
+            brash_schemas::envelope::decode::<brash_schemas::messages::DamageSummary>(&last.data)
+                .map_err(|e| CliError::Input(format!("{}: {e}", path.display())))?;
+        for d in msg.items {
+            let entries = per_spot.entry(d.hot_spot_id).or_default();
+            if d.sub_condition != 0 && entries.iter().any(|(s, _)| *s == d.sub_condition) {
+                return Err(CliError::Input(format!(
+                    "{}: HS{} sub-condition {} is already in an earlier recording (each sub-condition once)",
+                    path.display(),
+                    d.hot_spot_id,
+                    d.sub_condition
+                )));
+            }
+            entries.push((d.sub_condition, d.life_damage));
+        }
+    }
+    println!(
+        "{:<9} {:>15} {:>14} {:>16}",
+        "hot spot", "sub-conditions", "total damage", "D < 0.5"
+    );
+    for (id, entries) in &per_spot {
+        let damages: Vec<f64> = entries.iter().map(|e| e.1).collect();
+        let (d, margin) = brash_fatigue::damage::total_damage(&damages);
+        println!(
+            "HS{id:<7} {:>15} {d:>14.4e} {:>16}",
+            entries.len(),
+            if d < DESIGN_DAMAGE_LIMIT {
+                format!("met, {margin:.2}x")
+            } else {
+                "NOT met".into()
+            }
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -294,3 +294,44 @@ fn python_hex(x: f64) -> String {
     let mantissa = bits & ((1u64 << 52) - 1);
     format!("{sign}0x1.{mantissa:013x}p{exp:+}")
 }
+
+#[test]
+fn ctrl_c_stops_every_node_keeps_the_recording_and_cleans_up() {
+    let dir = scratch();
+    let scene = Scene {
+        messages: 100_000,
+        source_delay_ms: 1,
+        ..Default::default()
+    }
+    .write(dir.path());
+    let mut child = Command::new(brash())
+        .args(["run", scene.to_str().unwrap()])
+        .current_dir(dir.path())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let launcher_pid = child.id();
+    std::thread::sleep(Duration::from_millis(2000));
+    let t0 = Instant::now();
+    unsafe { libc::kill(launcher_pid as i32, libc::SIGINT) };
+    let out = child.wait_with_output().unwrap();
+    let took = t0.elapsed();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("interrupted; stopped every node"), "{err}");
+    assert!(took < Duration::from_secs(3), "took {took:?}");
+    let n = payloads(
+        &dir.path().join("out/run.incomplete.mcap"),
+        "/hot_spot_stress",
+    )
+    .len();
+    assert!(n > 100, "{n}");
+    let prefix = format!("brash_b{launcher_pid}x");
+    assert!(
+        !std::fs::read_dir("/dev/shm")
+            .unwrap()
+            .flatten()
+            .any(|e| e.file_name().to_string_lossy().starts_with(&prefix)),
+        "shared memory left behind"
+    );
+}

@@ -146,3 +146,44 @@ impl HotSpotAssessment {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mean_stress::{CompressiveMean, MeanStressCorrection};
+    use crate::sn_curve::{KneeConvention, SnCurve};
+
+    fn assessment() -> HotSpotAssessment {
+        let model = DamageModel {
+            curve: SnCurve::by_name("D-air", KneeConvention::Tabulated).unwrap(),
+            correction: MeanStressCorrection::None,
+            compressive: CompressiveMean::Zero,
+            thickness_factor: 1.0,
+        };
+        HotSpotAssessment::new(CountSettings::default(), model, &MatrixSettings::default()).unwrap()
+    }
+
+    #[test]
+    fn bad_samples_are_named() {
+        let mut a = assessment();
+        a.push(0.0, 1.0).unwrap();
+        a.push(0.1, 2.0).unwrap();
+        let e = a.push(0.1, 3.0).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "sample 2: time 0.1 s does not increase (previous sample: 0.1 s)"
+        );
+        let e = a.push(0.2, f64::NAN).unwrap_err().to_string();
+        assert!(
+            e.starts_with("sample 2 (t = 0.2 s): value NaN is not finite"),
+            "{e}"
+        );
+        let e = a.push(0.3, f64::INFINITY).unwrap_err().to_string();
+        assert!(e.contains("value inf is not finite"), "{e}");
+    }
+
+    #[test]
+    fn an_empty_series_is_an_error() {
+        assert!(matches!(assessment().finish(), Err(FatigueError::Empty)));
+    }
+}
