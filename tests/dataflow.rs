@@ -335,3 +335,32 @@ fn ctrl_c_stops_every_node_keeps_the_recording_and_cleans_up() {
         "shared memory left behind"
     );
 }
+
+#[test]
+fn replay_at_a_given_speed_is_paced_by_simulated_time() {
+    // 100 messages 0.01 s apart = 0.99 s simulated; at --speed 2 the feed takes about 0.5 s.
+    let dir = scratch();
+    let scene = Scene {
+        messages: 100,
+        ..Default::default()
+    }
+    .write(dir.path());
+    assert_ok(&run_brash(dir.path(), &["run", scene.to_str().unwrap()]));
+    let t0 = Instant::now();
+    let out = run_brash(
+        dir.path(),
+        &[
+            "replay",
+            "out/run.mcap",
+            "--into",
+            "relay",
+            "--speed",
+            "2",
+            "--check",
+        ],
+    );
+    let took = t0.elapsed();
+    assert_ok(&out);
+    assert!(took >= Duration::from_millis(480), "took {took:?}");
+    assert!(String::from_utf8_lossy(&out.stdout).contains("identical: 100 messages"));
+}
