@@ -99,6 +99,8 @@ pub struct RainflowCounter {
     settings: CountSettings,
     turning: TurningPoints,
     stack: Vec<TurningPoint>,
+    /// Turning points of the block being read by `push_slice`.
+    scratch: Vec<TurningPoint>,
 }
 
 /// The settings cannot be used together.
@@ -118,6 +120,7 @@ impl RainflowCounter {
             settings,
             turning: TurningPoints::new(settings.gate),
             stack: Vec::with_capacity(64),
+            scratch: Vec::new(),
         })
     }
 
@@ -132,11 +135,18 @@ impl RainflowCounter {
     /// Feeds consecutive samples, the first at index `first_index` (same result as pushing them
     /// one by one; the loop over samples stays tight).
     pub fn push_slice(&mut self, values: &[f64], first_index: u64, emit: &mut impl FnMut(Cycle)) {
-        for (k, &v) in values.iter().enumerate() {
-            if let Some(p) = self.turning.push(v, first_index + k as u64) {
+        // Blocks keep the scratch buffer of turning points small (allocated once, reused).
+        const BLOCK: usize = 4096;
+        let mut points = std::mem::take(&mut self.scratch);
+        for (b, block) in values.chunks(BLOCK).enumerate() {
+            points.clear();
+            self.turning
+                .push_slice(block, first_index + (b * BLOCK) as u64, &mut points);
+            for &p in &points {
                 self.push_turning_point(p, emit);
             }
         }
+        self.scratch = points;
     }
 
     fn push_turning_point(&mut self, p: TurningPoint, emit: &mut impl FnMut(Cycle)) {
@@ -173,6 +183,14 @@ impl RainflowCounter {
     }
 }
 
+/// Removes the two points before the last one (a closed cycle), keeping the last.
+#[inline(always)]
+fn remove_pair_before_last(stack: &mut Vec<TurningPoint>) {
+    let n = stack.len();
+    stack[n - 3] = stack[n - 1];
+    stack.truncate(n - 2);
+}
+
 /// ASTM E1049-85 §5.4.4, applied after each new point.
 fn three_point(stack: &mut Vec<TurningPoint>, emit: &mut impl FnMut(Cycle), discard_half: bool) {
     while stack.len() >= 3 {
@@ -190,7 +208,7 @@ fn three_point(stack: &mut Vec<TurningPoint>, emit: &mut impl FnMut(Cycle), disc
             stack.remove(0);
         } else {
             emit(Cycle::between(stack[n - 3], stack[n - 2], 1.0));
-            stack.drain(n - 3..n - 1);
+            remove_pair_before_last(stack);
         }
     }
 }
@@ -203,7 +221,7 @@ fn four_point(stack: &mut Vec<TurningPoint>, emit: &mut impl FnMut(Cycle)) {
         let inner = (c.value - b.value).abs();
         if inner <= (b.value - a.value).abs() && inner <= (d.value - c.value).abs() {
             emit(Cycle::between(b, c, 1.0));
-            stack.drain(n - 3..n - 1);
+            remove_pair_before_last(stack);
         } else {
             break;
         }
@@ -236,14 +254,13 @@ fn close_residue(residue: &[TurningPoint], emit: &mut impl FnMut(Cycle)) {
     }
 }
 
-/// Counts a whole series and returns its cycles (the streaming counter with one chunk).
+/// Counts a whole series and returns its cycles (the streaming counter with one chunk, read by
+/// [`RainflowCounter::push_slice`]; the property tests check it against sample-by-sample pushes).
 pub fn count(series: &[f64], settings: CountSettings) -> Result<Vec<Cycle>, InvalidSettings> {
     let mut counter = RainflowCounter::new(settings)?;
     let mut cycles = Vec::new();
     let mut emit = |c| cycles.push(c);
-    for (i, &x) in series.iter().enumerate() {
-        counter.push(x, i as u64, &mut emit);
-    }
+    counter.push_slice(series, 0, &mut emit);
     counter.finish(&mut emit);
     Ok(cycles)
 }

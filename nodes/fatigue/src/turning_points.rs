@@ -86,6 +86,61 @@ impl TurningPoints {
         None
     }
 
+    /// Feeds consecutive samples (the first at `first_index`) and appends the turning points they
+    /// complete to `out` — the same points as [`TurningPoints::push`] one by one. Without a gate
+    /// the loop is written without data-dependent branches (conditional moves and an always-taken
+    /// store), which matters on noisy series where a reversal is a coin toss.
+    pub fn push_slice(&mut self, values: &[f64], first_index: u64, out: &mut Vec<TurningPoint>) {
+        let mut k = 0;
+        // Until the first direction is known (start of the series), one at a time.
+        while k < values.len() && self.direction == 0 {
+            out.extend(self.push(values[k], first_index + k as u64));
+            k += 1;
+        }
+        if self.gate > 0.0 {
+            for (j, &v) in values[k..].iter().enumerate() {
+                out.extend(self.push(v, first_index + (k + j) as u64));
+            }
+            return;
+        }
+        let rest = &values[k..];
+        let start = out.len();
+        out.resize(
+            start + rest.len() + 1,
+            TurningPoint {
+                value: 0.0,
+                index: 0,
+            },
+        );
+        let buf = &mut out[start..];
+        let mut n = 0usize;
+        let (mut cv, mut ci) = (self.candidate.value, self.candidate.index);
+        let mut rising = self.direction > 0;
+        for (j, &v) in rest.iter().enumerate() {
+            let index = first_index + (k + j) as u64;
+            let further = if rising { v > cv } else { v < cv };
+            let reverse = if rising { v < cv } else { v > cv };
+            buf[n] = TurningPoint {
+                value: cv,
+                index: ci,
+            };
+            n += reverse as usize;
+            let take = further | reverse;
+            cv = if take { v } else { cv };
+            ci = if take { index } else { ci };
+            rising ^= reverse;
+        }
+        out.truncate(start + n);
+        if n > 0 {
+            self.anchor = out[out.len() - 1].value;
+        }
+        self.candidate = TurningPoint {
+            value: cv,
+            index: ci,
+        };
+        self.direction = if rising { 1 } else { -1 };
+    }
+
     /// Ends the series: the last extreme reached is its final turning point.
     pub fn finish(&mut self) -> Option<TurningPoint> {
         if self.direction == 0 {
@@ -125,6 +180,29 @@ mod tests {
         );
         let tp = turning_points(&[0.0, 1.0, 2.0, 2.0, 2.0, 1.0], 0.0);
         assert_eq!(tp[1].index, 2, "a plateau counts at its first sample");
+    }
+
+    #[test]
+    fn slices_give_the_points_of_one_by_one() {
+        let mut x = 7u64;
+        let series: Vec<f64> = (0..5000)
+            .map(|_| {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                ((x >> 60) as f64) - 7.0 // small integers: many plateaus
+            })
+            .collect();
+        for gate in [0.0, 1.5] {
+            let one_by_one = turning_points(&series, gate);
+            let mut tp = TurningPoints::new(gate);
+            let mut sliced = Vec::new();
+            for (c, chunk) in series.chunks(37).enumerate() {
+                tp.push_slice(chunk, (c * 37) as u64, &mut sliced);
+            }
+            sliced.extend(tp.finish());
+            assert_eq!(one_by_one, sliced, "gate {gate}");
+        }
     }
 
     #[test]
