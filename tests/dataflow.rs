@@ -304,7 +304,7 @@ fn ctrl_c_stops_every_node_keeps_the_recording_and_cleans_up() {
         ..Default::default()
     }
     .write(dir.path());
-    let mut child = Command::new(brash())
+    let child = Command::new(brash())
         .args(["run", scene.to_str().unwrap()])
         .current_dir(dir.path())
         .stderr(Stdio::piped())

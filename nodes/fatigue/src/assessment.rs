@@ -150,16 +150,11 @@ impl HotSpotAssessment {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mean_stress::{CompressiveMean, MeanStressCorrection};
     use crate::sn_curve::{KneeConvention, SnCurve};
 
     fn assessment() -> HotSpotAssessment {
-        let model = DamageModel {
-            curve: SnCurve::by_name("D-air", KneeConvention::Tabulated).unwrap(),
-            correction: MeanStressCorrection::None,
-            compressive: CompressiveMean::Zero,
-            thickness_factor: 1.0,
-        };
+        let model =
+            DamageModel::uncorrected(SnCurve::by_name("D-air", KneeConvention::Tabulated).unwrap());
         HotSpotAssessment::new(CountSettings::default(), model, &MatrixSettings::default()).unwrap()
     }
 

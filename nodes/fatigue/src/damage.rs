@@ -41,6 +41,16 @@ pub struct MinerSum {
 }
 
 impl DamageModel {
+    /// The model of `curve` with no mean-stress correction and no thickness correction.
+    pub fn uncorrected(curve: SnCurve) -> DamageModel {
+        DamageModel {
+            curve,
+            correction: MeanStressCorrection::None,
+            compressive: CompressiveMean::Zero,
+            thickness_factor: 1.0,
+        }
+    }
+
     /// Adds one cycle (Eq. 20: n/N at its corrected range) to `sum`.
     pub fn add(&self, sum: &mut MinerSum, cycle: &Cycle) -> Result<(), FatigueError> {
         let eq = self
@@ -127,12 +137,7 @@ mod tests {
     #[test]
     fn constant_amplitude_gives_n_over_n_exactly() {
         let curve = SnCurve::by_name("D-air", KneeConvention::Tabulated).unwrap();
-        let model = DamageModel {
-            curve: curve.clone(),
-            correction: MeanStressCorrection::None,
-            compressive: CompressiveMean::Zero,
-            thickness_factor: 1.0,
-        };
+        let model = DamageModel::uncorrected(curve.clone());
         let mut sum = MinerSum::default();
         let c = Cycle {
             range: 80e6,

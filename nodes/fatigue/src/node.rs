@@ -226,37 +226,33 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), NodeError> {
 
     let mut spots: BTreeMap<u32, HotSpotAssessment> = BTreeMap::new();
     let (mut last_step, mut last_time) = (0, 0.0);
-    while !input.is_finished() {
-        if ctx.wait()? == Wake::Stop {
-            return Ok(());
+    let flow = ctx.consume(&mut input, |ctx, msg| {
+        let t = msg.header().sim_time_s;
+        for s in msg.items() {
+            let spot = match spots.get_mut(&s.hot_spot_id) {
+                Some(a) => a,
+                None => {
+                    let a = HotSpotAssessment::new(
+                        params.counting,
+                        model.clone(),
+                        &MatrixSettings::default(),
+                    )
+                    .map_err(NodeError::Settings)?;
+                    spots.entry(s.hot_spot_id).or_insert(a)
+                }
+            };
+            spot.push(t, s.stress_pa)
+                .map_err(|error| NodeError::Fatigue {
+                    hot_spot: s.hot_spot_id,
+                    error,
+                })?;
         }
-        while let Some(msg) = input.try_recv()? {
-            if msg.is_end_of_stream() {
-                break;
-            }
-            let t = msg.header().sim_time_s;
-            for s in msg.items() {
-                let spot = match spots.get_mut(&s.hot_spot_id) {
-                    Some(a) => a,
-                    None => {
-                        let a = HotSpotAssessment::new(
-                            params.counting,
-                            model.clone(),
-                            &MatrixSettings::default(),
-                        )
-                        .map_err(NodeError::Settings)?;
-                        spots.entry(s.hot_spot_id).or_insert(a)
-                    }
-                };
-                spot.push(t, s.stress_pa)
-                    .map_err(|error| NodeError::Fatigue {
-                        hot_spot: s.hot_spot_id,
-                        error,
-                    })?;
-            }
-            (last_step, last_time) = (msg.header().step, t);
-            ctx.progress(last_step, last_time)?;
-        }
+        (last_step, last_time) = (msg.header().step, t);
+        ctx.progress(last_step, last_time)?;
+        Ok::<_, NodeError>(())
+    })?;
+    if flow == Wake::Stop {
+        return Ok(());
     }
 
     let mut report = Report {

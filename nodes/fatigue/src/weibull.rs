@@ -226,7 +226,6 @@ pub fn weibull_mean(w: Weibull) -> f64 {
 mod tests {
     use super::*;
     use crate::damage::{DamageModel, MinerSum};
-    use crate::mean_stress::{CompressiveMean, MeanStressCorrection};
     use crate::rainflow::Cycle;
     use crate::sn_curve::KneeConvention;
 
@@ -245,12 +244,7 @@ mod tests {
     fn closed_form_agrees_with_monte_carlo_within_half_a_percent() {
         // Two-slope D curve, ranges straddling the knee (52.6 MPa).
         let curve = SnCurve::by_name("D-air", KneeConvention::Tabulated).unwrap();
-        let model = DamageModel {
-            curve: curve.clone(),
-            correction: MeanStressCorrection::None,
-            compressive: CompressiveMean::Zero,
-            thickness_factor: 1.0,
-        };
+        let model = DamageModel::uncorrected(curve.clone());
         for (shape, scale) in [(3.636, 40.0), (2.0, 30.0), (1.5, 60.0)] {
             let w = Weibull { shape, scale };
             let n = 2_000_000;

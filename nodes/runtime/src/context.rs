@@ -277,6 +277,34 @@ impl NodeContext {
         Ok(())
     }
 
+    /// Runs `each` on every data message of `input`, sleeping between arrivals, until the input's
+    /// stream ends (returns [`Wake::Woken`]) or the run is stopped ([`Wake::Stop`]). The loop of
+    /// a node with one input:
+    ///
+    /// ```text
+    /// if ctx.consume(&mut input, |ctx, msg| { /* … */ Ok::<_, RuntimeError>(()) })? == Wake::Stop {
+    ///     return Ok(());
+    /// }
+    /// ```
+    pub fn consume<T: Message, E: From<RuntimeError>>(
+        &mut self,
+        input: &mut Input<T>,
+        mut each: impl FnMut(&mut NodeContext, &crate::Received<T>) -> Result<(), E>,
+    ) -> Result<Wake, E> {
+        while !input.is_finished() {
+            if self.wait()? == Wake::Stop {
+                return Ok(Wake::Stop);
+            }
+            while let Some(msg) = input.try_recv()? {
+                if msg.is_end_of_stream() {
+                    break;
+                }
+                each(self, &msg)?;
+            }
+        }
+        Ok(Wake::Woken)
+    }
+
     /// True once a stop was requested (signal or launcher).
     pub fn stop_requested(&self) -> bool {
         self.stop.load(Ordering::Relaxed)

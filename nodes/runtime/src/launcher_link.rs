@@ -61,8 +61,8 @@ pub struct LauncherLink {
 impl LauncherLink {
     /// Opens run control for `plan` in `session`.
     pub fn open(plan: &Plan, session: &Session) -> Result<LauncherLink, RuntimeError> {
-        let node = create_node(&session)?;
-        let wake = WakeListener::open(&node, &session, LAUNCHER_WAKE)?;
+        let node = create_node(session)?;
+        let wake = WakeListener::open(&node, session, LAUNCHER_WAKE)?;
         let control_service =
             open_pubsub::<RunControl>(&node, &session.control_service("run")?, control_qos(plan))?;
         let control = control_service
