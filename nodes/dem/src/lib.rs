@@ -1,0 +1,18 @@
+//! # brash-dem — discrete-element brash ice (paper §2.2, Eq. 9–13)
+//!
+//! Work in progress (issue 4). What exists:
+//!
+//! * [`material`] — elastic materials and the effective contact values E*, R*, m*, G*;
+//! * [`normal`] — the Hertz normal contact law with viscous damping from the coefficient of
+//!   restitution, including the no-tension clamp done right (damping recalibrated so that the
+//!   rebound still equals the target);
+//! * [`timestep`] — the Rayleigh time and the Hertz contact time, and the refusal of an unsafe
+//!   time step with the stable bound in the message.
+//!
+//! Verified against Chung & Ooi (2011) tests 1–3 (`tests/chung_ooi.rs`).
+
+#![warn(missing_docs)]
+
+pub mod material;
+pub mod normal;
+pub mod timestep;

@@ -1,0 +1,195 @@
+//! Chung & Ooi (2011) benchmark tests 1–3 (parameters in shared/reference/verification.md): the
+//! normal contact law integrated through whole impacts, against Hertz theory.
+
+use brash_dem::material::{Effective, Material};
+use brash_dem::normal::{NormalLaw, Tension};
+use brash_dem::timestep::{hertz_contact_time_s, hertz_peak_overlap_m};
+
+const GLASS: Material = Material {
+    young_pa: 48e9,
+    poisson: 0.20,
+    density_kg_m3: 2800.0,
+};
+const LIMESTONE: Material = Material {
+    young_pa: 20e9,
+    poisson: 0.25,
+    density_kg_m3: 2500.0,
+};
+const ALUMINIUM: Material = Material {
+    young_pa: 70e9,
+    poisson: 0.30,
+    density_kg_m3: 2699.0,
+};
+const MAGNESIUM: Material = Material {
+    young_pa: 40e9,
+    poisson: 0.35,
+    density_kg_m3: 1800.0,
+};
+const ALUMINA: Material = Material {
+    young_pa: 380e9,
+    poisson: 0.23,
+    density_kg_m3: 4000.0,
+};
+const CAST_IRON: Material = Material {
+    young_pa: 100e9,
+    poisson: 0.25,
+    density_kg_m3: 7000.0,
+};
+const RIGID: Material = Material {
+    young_pa: f64::INFINITY,
+    poisson: 0.0,
+    density_kg_m3: f64::INFINITY,
+};
+
+/// What one integrated impact gave.
+struct Impact {
+    peak_force_n: f64,
+    peak_overlap_m: f64,
+    duration_s: f64,
+    rebound_ratio: f64,
+}
+
+/// Integrates the relative normal motion of an impact at `v` with velocity Verlet, `steps` steps
+/// per Hertz contact time.
+fn impact(law: &NormalLaw, v: f64, steps: f64) -> Impact {
+    let m = law.effective.mass_kg;
+    let dt = hertz_contact_time_s(&law.effective, v) / steps;
+    let (mut x, mut u) = (0.0f64, v); // overlap and its rate
+    let mut a = 0.0;
+    let (mut t, mut t_in) = (0.0, None);
+    let (mut peak_f, mut peak_x) = (0.0f64, 0.0f64);
+    loop {
+        let u_half = u + 0.5 * a * dt;
+        x += u_half * dt;
+        t += dt;
+        let f = law.force(x, u_half);
+        if x > 0.0 && t_in.is_none() {
+            t_in = Some(t - dt);
+        }
+        a = -f / m;
+        u = u_half + 0.5 * a * dt;
+        peak_f = peak_f.max(f);
+        peak_x = peak_x.max(x);
+        // Apart: no overlap, or no force while moving apart (the clamped law lets go early).
+        if (x <= 0.0 || f == 0.0) && u < 0.0 && t_in.is_some() {
+            break;
+        }
+    }
+    Impact {
+        peak_force_n: peak_f,
+        peak_overlap_m: peak_x,
+        duration_s: t - t_in.unwrap(),
+        rebound_ratio: -u / v,
+    }
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a / b - 1.0).abs()
+}
+
+fn check_elastic(name: &str, eff: Effective, v: f64) {
+    let law = NormalLaw::new(eff, 1.0, Tension::Allowed);
+    let got = impact(&law, v, 4000.0);
+    let d_max = hertz_peak_overlap_m(&eff, v);
+    let f_max = 4.0 / 3.0 * eff.young_pa * eff.radius_m.sqrt() * d_max.powf(1.5);
+    let t_c = hertz_contact_time_s(&eff, v);
+    assert!(
+        rel(got.peak_overlap_m, d_max) < 0.01,
+        "{name}: overlap {} vs {d_max}",
+        got.peak_overlap_m
+    );
+    assert!(
+        rel(got.peak_force_n, f_max) < 0.01,
+        "{name}: force {} vs {f_max}",
+        got.peak_force_n
+    );
+    assert!(
+        rel(got.duration_s, t_c) < 0.01,
+        "{name}: duration {} vs {t_c}",
+        got.duration_s
+    );
+    assert!(
+        rel(got.rebound_ratio, 1.0) < 1e-6,
+        "{name}: an elastic impact loses energy: {}",
+        got.rebound_ratio
+    );
+}
+
+#[test]
+fn test1_sphere_sphere_head_on_elastic() {
+    // R = 0.010 m, ±10 m/s each: a relative speed of 20 m/s.
+    for (name, m) in [("glass", GLASS), ("limestone", LIMESTONE)] {
+        let r = 0.010;
+        let mass = m.sphere_mass_kg(r);
+        check_elastic(name, Effective::spheres(&m, r, mass, &m, r, mass), 20.0);
+    }
+}
+
+#[test]
+fn test2_sphere_rigid_wall_elastic() {
+    for (name, m) in [("aluminium", ALUMINIUM), ("magnesium", MAGNESIUM)] {
+        let r = 0.10;
+        check_elastic(
+            name,
+            Effective::sphere_wall(&m, r, m.sphere_mass_kg(r), &RIGID),
+            0.2,
+        );
+    }
+}
+
+#[test]
+fn test3_rebound_equals_the_target_restitution_with_and_without_the_clamp() {
+    // R = 2.5 mm at 3.9 m/s against a wall of the same material; e = 0.1 … 0.9.
+    for (name, m) in [("alumina", ALUMINA), ("cast iron", CAST_IRON)] {
+        let r = 2.5e-3;
+        let eff = Effective::sphere_wall(&m, r, m.sphere_mass_kg(r), &m);
+        for e in [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9] {
+            for tension in [Tension::Allowed, Tension::Clamped] {
+                let got = impact(&NormalLaw::new(eff, e, tension), 3.9, 4000.0);
+                assert!(
+                    rel(got.rebound_ratio, e) < 0.01,
+                    "{name}, e = {e}, {tension:?}: rebound {}",
+                    got.rebound_ratio
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn the_clamp_without_recalibration_rebounds_too_high() {
+    // Thornton, Cummins & Cleary (2013): why the recalibration is needed.
+    let m = ALUMINA;
+    let r = 2.5e-3;
+    let eff = Effective::sphere_wall(&m, r, m.sphere_mass_kg(r), &m);
+    let textbook = NormalLaw {
+        beta: brash_dem::normal::beta_of(0.1),
+        ..NormalLaw::new(eff, 0.1, Tension::Clamped)
+    };
+    let got = impact(&textbook, 3.9, 4000.0);
+    assert!(got.rebound_ratio > 0.2, "{}", got.rebound_ratio);
+}
+
+#[test]
+fn an_unsafe_time_step_is_refused_with_the_bound() {
+    use brash_dem::timestep::{check_time_step, rayleigh_time_s, stable_time_step_s};
+    // The DEM benchmark's ice: R = 0.25 m, ρ = 910, E = 5e7 Pa, ν = 0.3.
+    let ice = Material {
+        young_pa: 5e7,
+        poisson: 0.3,
+        density_kg_m3: 910.0,
+    };
+    let r = 0.25;
+    let mass = ice.sphere_mass_kg(r);
+    let eff = Effective::spheres(&ice, r, mass, &ice, r, mass);
+    let tr = rayleigh_time_s(&ice, r);
+    let expected =
+        std::f64::consts::PI * r * (910.0 / (5e7 / 2.6f64)).sqrt() / (0.1631 * 0.3 + 0.8766);
+    assert!(rel(tr, expected) < 1e-12);
+    let bound = stable_time_step_s(&ice, r, &eff, 3.1, 0.2, 20.0);
+    assert!(check_time_step(bound.0 * 0.99, bound.clone()).is_ok());
+    let e = check_time_step(1e-2, bound.clone())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains(&format!("{:e}", bound.0)), "{e}");
+}
