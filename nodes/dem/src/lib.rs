@@ -6,13 +6,16 @@
 //! * [`normal`] — the Hertz normal contact law with viscous damping from the coefficient of
 //!   restitution, including the no-tension clamp done right (damping recalibrated so that the
 //!   rebound still equals the target);
+//! * [`tangential`] — the Mindlin tangential spring with Coulomb limit and history kept in the
+//!   tangent plane;
 //! * [`timestep`] — the Rayleigh time and the Hertz contact time, and the refusal of an unsafe
 //!   time step with the stable bound in the message.
 //!
-//! Verified against Chung & Ooi (2011) tests 1–3 (`tests/chung_ooi.rs`).
+//! Verified against Chung & Ooi (2011) tests 1–4 (`tests/chung_ooi.rs`).
 
 #![warn(missing_docs)]
 
 pub mod material;
 pub mod normal;
+pub mod tangential;
 pub mod timestep;

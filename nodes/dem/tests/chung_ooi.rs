@@ -193,3 +193,94 @@ fn an_unsafe_time_step_is_refused_with_the_bound() {
         .to_string();
     assert!(e.contains(&format!("{:e}", bound.0)), "{e}");
 }
+
+/// A sphere hitting the wall z = 0 obliquely: returns (tangential speed ratio of the centre,
+/// spin after rebound ω_y in rad/s, slid at any time).
+fn oblique(m: &Material, theta_deg: f64) -> (f64, f64, bool) {
+    use brash_dem::tangential::{TangentialHistory, TangentialLaw};
+    let (r, speed, mu, e) = (2.5e-3, 3.9, 0.092, 0.98);
+    let mass = m.sphere_mass_kg(r);
+    let inertia = 0.4 * mass * r * r;
+    let eff = Effective::sphere_wall(m, r, mass, &RIGID);
+    let normal_law = NormalLaw::new(eff, e, Tension::Clamped);
+    let tangential = TangentialLaw {
+        effective: eff,
+        friction: mu,
+        beta: normal_law.beta,
+    };
+    let th = theta_deg.to_radians();
+    // Centre height z (overlap δ = r − z), velocity (vx, vz), spin ω about y.
+    let (mut z, mut vx, mut vz, mut w) = (r, speed * th.sin(), -speed * th.cos(), 0.0f64);
+    let v_n0 = speed * th.cos();
+    let dt = hertz_contact_time_s(&eff, v_n0) / 4000.0;
+    let mut hist = TangentialHistory::default();
+    let (mut ax, mut az, mut alpha) = (0.0, 0.0, 0.0);
+    let mut touched = false;
+    for _ in 0..1_000_000 {
+        // Velocity Verlet (half kick, drift, forces, half kick).
+        vx += 0.5 * ax * dt;
+        vz += 0.5 * az * dt;
+        w += 0.5 * alpha * dt;
+        z += vz * dt;
+        let delta = r - z;
+        let (mut fx, mut fz, mut ty) = (0.0, 0.0, 0.0);
+        if delta > 0.0 {
+            touched = true;
+            let fn_ = normal_law.force(delta, -vz);
+            fz = fn_;
+            // Contact point at −r ẑ: its velocity v + ω × (−r ẑ) = (vx − ω r, ·, ·) for ω along y.
+            let slip = [vx - w * r, 0.0, 0.0];
+            let ft = tangential.force(&mut hist, [0.0, 0.0, 1.0], delta, fn_, slip, dt);
+            fx = ft[0];
+            // Torque of F_t at −r ẑ about the centre: (−r ẑ) × (fx x̂) = −r fx ŷ.
+            ty = -r * fx;
+        } else if touched {
+            break;
+        }
+        ax = fx / mass;
+        az = fz / mass;
+        alpha = ty / inertia;
+        vx += 0.5 * ax * dt;
+        vz += 0.5 * az * dt;
+        w += 0.5 * alpha * dt;
+    }
+    (vx / (speed * th.sin()), w, hist.slid)
+}
+
+#[test]
+fn test4_oblique_impact_follows_the_rigid_body_law_while_sliding() {
+    let (mu, e, r) = (0.092, 0.98, 2.5e-3);
+    let aluminium_alloy = Material {
+        young_pa: 70e9,
+        poisson: 0.33,
+        density_kg_m3: 2700.0,
+    };
+    for m in [ALUMINA, aluminium_alloy] {
+        for theta in [40.0f64, 50.0, 60.0, 70.0, 80.0] {
+            let th = theta.to_radians();
+            // Sliding throughout: tanθ ≥ (1 + mR²/I) μ(1+e) = 3.5 μ(1+e).
+            assert!(brash_dem::tangential::slides_throughout(
+                th.tan(),
+                1.0,
+                mu,
+                e,
+                1.0,
+                1.0 + 2.5
+            ));
+            let (ratio, spin, slid) = oblique(&m, theta);
+            assert!(slid);
+            let expected_ratio = 1.0 - mu * (1.0 + e) / th.tan();
+            let expected_spin = 2.5 * mu * (1.0 + e) * 3.9 * th.cos() / r;
+            assert!(
+                rel(ratio, expected_ratio) < 0.02,
+                "θ = {theta}: v_t'/v_t {ratio} vs {expected_ratio}"
+            );
+            // Friction opposes the slip (+x), so the torque spins the sphere up about +y, towards
+            // rolling; the spin is the rigid-body law's.
+            assert!(
+                spin > 0.0 && rel(spin, expected_spin) < 0.02,
+                "θ = {theta}: ω' {spin} vs {expected_spin}"
+            );
+        }
+    }
+}

@@ -1,0 +1,124 @@
+//! Mindlin tangential contact with Coulomb friction (Eq. 12), history kept in the tangent plane.
+//!
+//! Spring: F_s = −S_t ξ with S_t = 8 G* √(R* δ) and ξ the tangential displacement accumulated from
+//! the relative tangential velocity of the contact points; damping −γ_t v_t with
+//! γ_t = −2 √(5/6) β √(S_t m*). Coulomb limit: |F_t| ≤ μ F_n; when it is reached the force is
+//! scaled back to μ F_n and the spring is reset to match (the LIGGGHTS convention), so that
+//! sliding dissipates and sticking resumes from the limit. Each step the stored ξ is projected
+//! onto the current tangent plane with its length kept, so the history follows a rolling contact.
+
+use crate::material::Effective;
+
+/// A 3-vector.
+pub type Vec3 = [f64; 3];
+
+fn dot(a: Vec3, b: Vec3) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn scale(a: Vec3, s: f64) -> Vec3 {
+    [a[0] * s, a[1] * s, a[2] * s]
+}
+
+fn sub(a: Vec3, b: Vec3) -> Vec3 {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn norm(a: Vec3) -> f64 {
+    dot(a, a).sqrt()
+}
+
+/// The tangential law of one pair of materials.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TangentialLaw {
+    /// Effective values of the contact.
+    pub effective: Effective,
+    /// Coulomb friction coefficient μ.
+    pub friction: f64,
+    /// Damping parameter β (as the normal law's).
+    pub beta: f64,
+}
+
+/// Per-contact tangential history.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TangentialHistory {
+    /// Tangential spring displacement ξ, m.
+    pub displacement_m: Vec3,
+    /// True once the contact has slid at least once (for diagnostics and tests).
+    pub slid: bool,
+}
+
+impl TangentialLaw {
+    /// Updates `history` for one step `dt_s` and returns the tangential force on body i (N).
+    ///
+    /// `normal`: unit contact normal; `delta_m`: overlap; `normal_force_n`: the (non-negative)
+    /// normal force; `slip_velocity_m_s`: relative velocity of the contact point of i with
+    /// respect to j.
+    pub fn force(
+        &self,
+        history: &mut TangentialHistory,
+        normal: Vec3,
+        delta_m: f64,
+        normal_force_n: f64,
+        slip_velocity_m_s: Vec3,
+        dt_s: f64,
+    ) -> Vec3 {
+        let e = &self.effective;
+        let st = 8.0 * e.shear_pa * (e.radius_m * delta_m.max(0.0)).sqrt();
+        let gamma = -2.0 * (5.0f64 / 6.0).sqrt() * self.beta * (st * e.mass_kg).sqrt();
+        let vt = sub(
+            slip_velocity_m_s,
+            scale(normal, dot(slip_velocity_m_s, normal)),
+        );
+        // Rotate the stored displacement into the current tangent plane, keeping its length.
+        let old = history.displacement_m;
+        let len = norm(old);
+        let mut xi = sub(old, scale(normal, dot(old, normal)));
+        let l = norm(xi);
+        if l > 0.0 {
+            xi = scale(xi, len / l);
+        }
+        xi = [
+            xi[0] + vt[0] * dt_s,
+            xi[1] + vt[1] * dt_s,
+            xi[2] + vt[2] * dt_s,
+        ];
+        let mut f = [
+            -st * xi[0] - gamma * vt[0],
+            -st * xi[1] - gamma * vt[1],
+            -st * xi[2] - gamma * vt[2],
+        ];
+        let limit = self.friction * normal_force_n.max(0.0);
+        let fl = norm(f);
+        if fl > limit {
+            f = if fl > 0.0 { scale(f, limit / fl) } else { f };
+            // Spring consistent with the capped force: −S_t ξ − γ v_t = F.
+            xi = if st > 0.0 {
+                [
+                    -(f[0] + gamma * vt[0]) / st,
+                    -(f[1] + gamma * vt[1]) / st,
+                    -(f[2] + gamma * vt[2]) / st,
+                ]
+            } else {
+                [0.0; 3]
+            };
+            history.slid = true;
+        }
+        history.displacement_m = xi;
+        f
+    }
+}
+
+/// The rigid-body rule for an impact with friction (Chung & Ooi tests 4–7): the contact slides
+/// throughout iff the initial slip speed ≥ μ(1+e)·v_n·m*·(1/m_i + 1/m_j + R_i²/I_i + R_j²/I_j)
+/// (a wall: 1/m_j = R_j²/I_j = 0).
+pub fn slides_throughout(
+    slip_speed: f64,
+    normal_speed: f64,
+    mu: f64,
+    e: f64,
+    mass_star: f64,
+    compliance_sum: f64,
+) -> bool {
+    slip_speed >= mu * (1.0 + e) * normal_speed * mass_star * compliance_sum
+}
