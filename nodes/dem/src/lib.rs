@@ -2,6 +2,7 @@
 //!
 //! Work in progress (issue 4). What exists:
 //!
+//! * [`clump`] — multi-sphere clumps: mass properties of overlapping spheres, free rotation;
 //! * [`material`] — elastic materials and the effective contact values E*, R*, m*, G*;
 //! * [`normal`] — the Hertz normal contact law with viscous damping from the coefficient of
 //!   restitution, including the no-tension clamp done right (damping recalibrated so that the
@@ -15,6 +16,7 @@
 
 #![warn(missing_docs)]
 
+pub mod clump;
 pub mod material;
 pub mod normal;
 pub mod tangential;
