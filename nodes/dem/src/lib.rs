@@ -2,6 +2,7 @@
 //!
 //! Work in progress (issue 4). What exists:
 //!
+//! * [`bond`] — parallel bonds (Eq. 3–8): loads, stresses, failure;
 //! * [`clump`] — multi-sphere clumps: mass properties of overlapping spheres, free rotation;
 //! * [`material`] — elastic materials and the effective contact values E*, R*, m*, G*;
 //! * [`normal`] — the Hertz normal contact law with viscous damping from the coefficient of
@@ -16,6 +17,7 @@
 
 #![warn(missing_docs)]
 
+pub mod bond;
 pub mod clump;
 pub mod material;
 pub mod normal;
