@@ -117,17 +117,15 @@ mod tests {
                 ..s
             }) < fsicr_channel_resistance_n(&s)
         );
-        // (LT/B²)³ = 1.05³ = 1.16 for a 60 m ship: clamped to 5 in the third term.
+        // (LT/B²)³ = 1.05³ = 1.16 for a 60 m ship: clamped to 5 in the third term. The first two
+        // terms do not depend on L, so only the third changes.
         let stubby = FsicrShip {
             length_m: 60.0,
             ..s
         };
-        let unclamped_third = 825.0 * 1.05f64.powi(3) * 700.0 / 60.0;
-        let clamped_third = 825.0 * 5.0 * 700.0 / 60.0;
-        let first_two = fsicr_channel_resistance_n(&stubby) - clamped_third;
-        assert!(
-            first_two > 0.0 && (first_two + unclamped_third) < fsicr_channel_resistance_n(&stubby)
-        );
+        let first_two = fsicr_channel_resistance_n(&s) - 825.0 * 2.1f64.powi(3) * 700.0 / 120.0;
+        let expected_stubby = first_two + 825.0 * 5.0 * 700.0 / 60.0;
+        assert!((fsicr_channel_resistance_n(&stubby) / expected_stubby - 1.0).abs() < 1e-12);
     }
 
     #[test]
