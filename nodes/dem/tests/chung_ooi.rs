@@ -194,25 +194,28 @@ fn an_unsafe_time_step_is_refused_with_the_bound() {
     assert!(e.contains(&format!("{:e}", bound.0)), "{e}");
 }
 
-/// A sphere hitting the wall z = 0 obliquely: returns (tangential speed ratio of the centre,
-/// spin after rebound ω_y in rad/s, slid at any time).
-fn oblique(m: &Material, theta_deg: f64) -> (f64, f64, bool) {
+const MU: f64 = 0.092;
+const E_OBLIQUE: f64 = 0.98;
+const R_OBLIQUE: f64 = 2.5e-3;
+
+/// A sphere of radius 2.5 mm hitting the rigid wall z = 0 with tangential speed `vt0`, normal
+/// speed `vn0` and spin `w0` about +y; returns (tangential speed, spin, slid at any time) after
+/// the rebound.
+fn wall_impact(m: &Material, vt0: f64, vn0: f64, w0: f64) -> (f64, f64, bool) {
     use brash_dem::tangential::{TangentialHistory, TangentialLaw};
-    let (r, speed, mu, e) = (2.5e-3, 3.9, 0.092, 0.98);
+    let r = R_OBLIQUE;
     let mass = m.sphere_mass_kg(r);
     let inertia = 0.4 * mass * r * r;
     let eff = Effective::sphere_wall(m, r, mass, &RIGID);
-    let normal_law = NormalLaw::new(eff, e, Tension::Clamped);
+    let normal_law = NormalLaw::new(eff, E_OBLIQUE, Tension::Clamped);
     let tangential = TangentialLaw {
         effective: eff,
-        friction: mu,
+        friction: MU,
         beta: normal_law.beta,
     };
-    let th = theta_deg.to_radians();
     // Centre height z (overlap δ = r − z), velocity (vx, vz), spin ω about y.
-    let (mut z, mut vx, mut vz, mut w) = (r, speed * th.sin(), -speed * th.cos(), 0.0f64);
-    let v_n0 = speed * th.cos();
-    let dt = hertz_contact_time_s(&eff, v_n0) / 4000.0;
+    let (mut z, mut vx, mut vz, mut w) = (r, vt0, -vn0, w0);
+    let dt = hertz_contact_time_s(&eff, vn0) / 4000.0;
     let mut hist = TangentialHistory::default();
     let (mut ax, mut az, mut alpha) = (0.0, 0.0, 0.0);
     let mut touched = false;
@@ -244,12 +247,19 @@ fn oblique(m: &Material, theta_deg: f64) -> (f64, f64, bool) {
         vz += 0.5 * az * dt;
         w += 0.5 * alpha * dt;
     }
-    (vx / (speed * th.sin()), w, hist.slid)
+    (vx, w, hist.slid)
+}
+
+/// The oblique impact of test 4 at |v| = 3.9 m/s, θ from the normal.
+fn oblique(m: &Material, theta_deg: f64) -> (f64, f64, bool) {
+    let th = theta_deg.to_radians();
+    let (vt, w, slid) = wall_impact(m, 3.9 * th.sin(), 3.9 * th.cos(), 0.0);
+    (vt / (3.9 * th.sin()), w, slid)
 }
 
 #[test]
 fn test4_oblique_impact_follows_the_rigid_body_law_while_sliding() {
-    let (mu, e, r) = (0.092, 0.98, 2.5e-3);
+    let (mu, e, r) = (MU, E_OBLIQUE, R_OBLIQUE);
     let aluminium_alloy = Material {
         young_pa: 70e9,
         poisson: 0.33,
@@ -282,5 +292,60 @@ fn test4_oblique_impact_follows_the_rigid_body_law_while_sliding() {
                 "θ = {theta}: ω' {spin} vs {expected_spin}"
             );
         }
+    }
+}
+
+#[test]
+fn test5_growing_tangential_speed_slides_beyond_the_rigid_body_threshold() {
+    // Fixed normal speed 5 m/s, tangential speed growing; for a sphere on a wall the contact slides
+    // throughout iff v_t ≥ μ(1+e) v_n (1 + mR²/I) = 3.5 μ(1+e) v_n. Above it the tangential
+    // impulse is μ(1+e) m v_n: v_t' = v_t − μ(1+e) v_n.
+    let vn = 5.0;
+    let threshold = 3.5 * MU * (1.0 + E_OBLIQUE) * vn;
+    for factor in [1.2, 2.0, 5.0, 10.0] {
+        let vt = factor * threshold;
+        assert!(brash_dem::tangential::slides_throughout(
+            vt, vn, MU, E_OBLIQUE, 1.0, 3.5
+        ));
+        let (vt_after, _, _) = wall_impact(&ALUMINA, vt, vn, 0.0);
+        let expected = vt - MU * (1.0 + E_OBLIQUE) * vn;
+        assert!(
+            rel(vt_after, expected) < 0.02,
+            "v_t = {vt}: {vt_after} vs {expected}"
+        );
+    }
+    // Below the threshold the rule says it does not slide throughout: the rebound keeps more
+    // tangential speed than the sliding law would give (friction acts only part of the time).
+    let vt = 0.5 * threshold;
+    assert!(!brash_dem::tangential::slides_throughout(
+        vt, vn, MU, E_OBLIQUE, 1.0, 3.5
+    ));
+    let (vt_after, _, _) = wall_impact(&ALUMINA, vt, vn, 0.0);
+    assert!(vt_after > vt - MU * (1.0 + E_OBLIQUE) * vn);
+}
+
+#[test]
+fn test6_a_spinning_sphere_dropped_on_a_wall_is_kicked_sideways_by_sliding_friction() {
+    // No tangential speed, spin ω₀ about y: the contact point slips at −ω₀R. Sliding throughout
+    // (ω₀R ≥ 3.5 μ(1+e) v_n): friction pushes the sphere along +x with impulse μ(1+e) m v_n,
+    // so v_t' = μ(1+e) v_n and ω' = ω₀ − (5/2) μ(1+e) v_n / R.
+    let vn = 0.2;
+    for w0 in [400.0f64, 1000.0, 3000.0] {
+        let slip = w0 * R_OBLIQUE;
+        assert!(brash_dem::tangential::slides_throughout(
+            slip, vn, MU, E_OBLIQUE, 1.0, 3.5
+        ));
+        let (vt, w, slid) = wall_impact(&CAST_IRON, 0.0, vn, w0);
+        assert!(slid);
+        let impulse_speed = MU * (1.0 + E_OBLIQUE) * vn;
+        assert!(
+            rel(vt, impulse_speed) < 0.02,
+            "ω₀ = {w0}: v_t' = {vt} vs {impulse_speed}"
+        );
+        let w_expected = w0 - 2.5 * impulse_speed / R_OBLIQUE;
+        assert!(
+            rel(w, w_expected) < 0.02,
+            "ω₀ = {w0}: ω' = {w} vs {w_expected}"
+        );
     }
 }
