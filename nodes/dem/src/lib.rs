@@ -13,7 +13,7 @@
 //! * [`timestep`] — the Rayleigh time and the Hertz contact time, and the refusal of an unsafe
 //!   time step with the stable bound in the message.
 //!
-//! Verified against Chung & Ooi (2011) tests 1–6 (`tests/chung_ooi.rs`).
+//! Verified against Chung & Ooi (2011) tests 1–7 (tests 4–7 in the sliding regime) (`tests/chung_ooi.rs`).
 
 #![warn(missing_docs)]
 

@@ -349,3 +349,78 @@ fn test6_a_spinning_sphere_dropped_on_a_wall_is_kicked_sideways_by_sliding_frict
         );
     }
 }
+
+#[test]
+fn test7_two_spinning_spheres_in_a_head_on_impact() {
+    // Two equal spheres approach along x at ±v/2 spinning about z with ω₀ each: the contact
+    // points slip at 2ω₀R along y. Sliding throughout iff 2ω₀R ≥ μ(1+e) v m*(2/m + 2R²/I)
+    // = 3.5 μ(1+e) v; then the tangential impulse is μ(1+e) m* v: each sphere leaves with
+    // tangential speed μ(1+e)v/2 (opposite senses) and spin ω₀ − 1.25 μ(1+e) v / R.
+    use brash_dem::tangential::{TangentialHistory, TangentialLaw};
+    let m = ALUMINIUM;
+    let (r, v, e, mu) = (0.010, 0.2, 0.98, MU);
+    let mass = m.sphere_mass_kg(r);
+    let inertia = 0.4 * mass * r * r;
+    let eff = Effective::spheres(&m, r, mass, &m, r, mass);
+    let normal_law = NormalLaw::new(eff, e, Tension::Clamped);
+    let tangential = TangentialLaw {
+        effective: eff,
+        friction: mu,
+        beta: normal_law.beta,
+    };
+    for w0 in [20.0f64, 60.0, 200.0] {
+        assert!(brash_dem::tangential::slides_throughout(
+            2.0 * w0 * r,
+            v,
+            mu,
+            e,
+            mass / 2.0,
+            2.0 / mass + 2.0 * r * r / inertia
+        ));
+        // Body 1 at −x moving +x; body 2 mirrors it, so only body 1 is integrated with the pair's
+        // relative motion: gap closes at v, slip = 2ω R (ω the common spin, y-velocity u of body 1
+        // and −u of body 2 add 2u to the slip).
+        let dt = hertz_contact_time_s(&eff, v) / 4000.0;
+        let (mut delta, mut un, mut u, mut w) = (0.0f64, v, 0.0f64, w0);
+        let mut hist = TangentialHistory::default();
+        let (mut an, mut at, mut alpha) = (0.0, 0.0, 0.0);
+        let mut touched = false;
+        for _ in 0..1_000_000 {
+            un += 0.5 * an * dt;
+            u += 0.5 * at * dt;
+            w += 0.5 * alpha * dt;
+            delta += un * dt;
+            let (mut fn_, mut ft) = (0.0, 0.0);
+            if delta > 0.0 {
+                touched = true;
+                fn_ = normal_law.force(delta, un);
+                // Slip of body 1's contact point relative to body 2's, along y.
+                let slip = [0.0, 2.0 * u + 2.0 * w * r, 0.0];
+                ft = tangential.force(&mut hist, [1.0, 0.0, 0.0], delta, fn_, slip, dt)[1];
+            } else if touched {
+                break;
+            }
+            // Relative normal acceleration (reduced mass), body 1's tangential acceleration and
+            // spin: torque of F_t (along y) at +R x̂: R x̂ × ft ŷ = R ft ẑ.
+            an = -fn_ / (mass / 2.0);
+            at = ft / mass;
+            alpha = r * ft / inertia;
+            un += 0.5 * an * dt;
+            u += 0.5 * at * dt;
+            w += 0.5 * alpha * dt;
+        }
+        let impulse = mu * (1.0 + e) * (mass / 2.0) * v;
+        assert!(
+            rel(u.abs(), impulse / mass) < 0.02,
+            "ω₀ = {w0}: |u| = {} vs {}",
+            u.abs(),
+            impulse / mass
+        );
+        let w_expected = w0 - impulse * r / inertia;
+        assert!(
+            rel(w, w_expected) < 0.02,
+            "ω₀ = {w0}: ω' = {w} vs {w_expected}"
+        );
+        assert!(rel(-un / v, e) < 0.01, "normal rebound {}", -un / v);
+    }
+}
