@@ -2,6 +2,7 @@
 //!
 //! Work in progress (issue 4). What exists:
 //!
+//! * [`broad_phase`] — candidate pairs from a cell grid, in a fixed order;
 //! * [`bond`] — parallel bonds (Eq. 3–8): loads, stresses, failure;
 //! * [`clump`] — multi-sphere clumps: mass properties of overlapping spheres, free rotation;
 //! * [`material`] — elastic materials and the effective contact values E*, R*, m*, G*;
@@ -10,6 +11,7 @@
 //!   rebound still equals the target);
 //! * [`tangential`] — the Mindlin tangential spring with Coulomb limit and history kept in the
 //!   tangent plane;
+//! * [`system`] — spheres stepped in time with contacts, walls and gravity (velocity Verlet);
 //! * [`timestep`] — the Rayleigh time and the Hertz contact time, and the refusal of an unsafe
 //!   time step with the stable bound in the message.
 //!
@@ -18,8 +20,10 @@
 #![warn(missing_docs)]
 
 pub mod bond;
+pub mod broad_phase;
 pub mod clump;
 pub mod material;
 pub mod normal;
+pub mod system;
 pub mod tangential;
 pub mod timestep;

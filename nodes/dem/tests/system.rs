@@ -1,0 +1,165 @@
+//! The sphere system on hard cases: a pile settling in a box, a fast head-on impact, and
+//! determinism.
+
+use brash_dem::material::{Effective, Material};
+use brash_dem::system::{SceneSettings, Spheres, Stepper, Wall};
+use brash_dem::timestep::{hertz_peak_overlap_m, rayleigh_time_s};
+
+const ICE: Material = Material {
+    young_pa: 5e7,
+    poisson: 0.3,
+    density_kg_m3: 910.0,
+};
+
+fn boxed(dt: f64, e: f64) -> SceneSettings {
+    let wall = |p: [f64; 3], n: [f64; 3]| Wall {
+        point_m: p,
+        normal: n,
+    };
+    SceneSettings {
+        material: ICE,
+        wall: Material {
+            young_pa: 2e11,
+            poisson: 0.3,
+            density_kg_m3: 7850.0,
+        },
+        restitution: e,
+        friction: 0.2,
+        gravity_m_s2: [0.0, 0.0, -9.81],
+        walls: vec![
+            wall([0.0, 0.0, 0.0], [0.0, 0.0, 1.0]),
+            wall([0.0, 0.0, 0.0], [1.0, 0.0, 0.0]),
+            wall([1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]),
+            wall([0.0, 0.0, 0.0], [0.0, 1.0, 0.0]),
+            wall([0.0, 1.0, 0.0], [0.0, -1.0, 0.0]),
+        ],
+        dt_s: dt,
+    }
+}
+
+fn pile(r: f64) -> Spheres {
+    // A loose column of spheres in a 1 m box, slightly jittered so they do not stack perfectly.
+    let mut s = Spheres::default();
+    let mut x = 0x2545_f491_u64;
+    let mut jitter = || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        ((x >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.2 * r
+    };
+    for k in 0..8 {
+        for j in 0..4 {
+            for i in 0..4 {
+                let p = [
+                    0.125 + 0.25 * i as f64 + jitter(),
+                    0.125 + 0.25 * j as f64 + jitter(),
+                    r + 0.01 + 2.3 * r * k as f64,
+                ];
+                // Three sizes, 0.9 r to r: not a crystal.
+                s.push(p, r * (0.9 + 0.05 * ((i + j + k) % 3) as f64));
+            }
+        }
+    }
+    s
+}
+
+#[test]
+fn a_tall_pile_settles_without_energy_gain_deep_overlaps_or_escapes() {
+    let r = 0.1;
+    let dt = 0.1 * rayleigh_time_s(&ICE, 0.9 * r);
+    let settings = boxed(dt, 0.3);
+    let mut s = pile(r);
+    let mut stepper = Stepper::new(&settings);
+    stepper.step(&mut s, &settings);
+    let e0 = stepper.energy.total();
+    let mut lowest = e0;
+    let mut worst_overlap = 0.0f64;
+    let steps = (2.5 / dt) as usize; // 2.5 s
+    for _ in 0..steps {
+        stepper.step(&mut s, &settings);
+        let e = stepper.energy.total();
+        assert!(
+            e <= lowest + 0.01 * e0,
+            "energy grew: {e} after {lowest} (E0 {e0})"
+        );
+        lowest = lowest.min(e);
+        worst_overlap = worst_overlap.max(stepper.energy.max_overlap_ratio);
+    }
+    assert!(
+        worst_overlap < 0.05,
+        "overlap reached {worst_overlap} of a radius"
+    );
+    for (i, p) in s.position_m.iter().enumerate() {
+        let r = s.radius_m[i];
+        assert!(
+            p[2] > 0.9 * r
+                && p[0] > 0.9 * r
+                && p[0] < 1.0 - 0.9 * r
+                && p[1] > 0.9 * r
+                && p[1] < 1.0 - 0.9 * r,
+            "sphere {i} left the box: {p:?}"
+        );
+    }
+    // Settled: little kinetic energy left.
+    assert!(
+        stepper.energy.kinetic < 1e-3 * e0,
+        "still moving: {} J of {e0} J",
+        stepper.energy.kinetic
+    );
+}
+
+#[test]
+fn a_10_m_s_head_on_impact_rebounds_with_its_restitution_and_bounded_overlap() {
+    let r = 0.25;
+    let mut s = Spheres::default();
+    s.push([0.0, 0.0, 0.0], r);
+    s.push([2.0 * r + 0.01, 0.0, 0.0], r);
+    s.velocity_m_s[0] = [5.0, 0.0, 0.0];
+    s.velocity_m_s[1] = [-5.0, 0.0, 0.0];
+    let m = ICE.sphere_mass_kg(r);
+    let eff = Effective::spheres(&ICE, r, m, &ICE, r, m);
+    let tc = brash_dem::timestep::hertz_contact_time_s(&eff, 10.0);
+    let settings = SceneSettings {
+        walls: vec![],
+        gravity_m_s2: [0.0; 3],
+        dt_s: tc / 100.0,
+        ..boxed(0.0, 0.5)
+    };
+    let mut stepper = Stepper::new(&settings);
+    let mut worst = 0.0f64;
+    for _ in 0..400 {
+        stepper.step(&mut s, &settings);
+        worst = worst.max(stepper.energy.max_overlap_ratio);
+    }
+    let rebound = (s.velocity_m_s[1][0] - s.velocity_m_s[0][0]) / 10.0;
+    assert!((rebound - 0.5).abs() < 0.01, "rebound {rebound}");
+    // No pass-through, and the overlap stays below the elastic Hertz peak.
+    assert!(s.position_m[0][0] < s.position_m[1][0]);
+    assert!(
+        worst * r <= hertz_peak_overlap_m(&eff, 10.0) * 1.01,
+        "overlap {worst}"
+    );
+}
+
+#[test]
+fn the_same_inputs_give_bit_identical_states() {
+    let r = 0.1;
+    let dt = 0.1 * rayleigh_time_s(&ICE, 0.9 * r);
+    let settings = boxed(dt, 0.3);
+    let run = || {
+        let mut s = pile(r);
+        let mut stepper = Stepper::new(&settings);
+        for _ in 0..3000 {
+            stepper.step(&mut s, &settings);
+        }
+        s
+    };
+    let (a, b) = (run(), run());
+    let bits = |s: &Spheres| {
+        s.position_m
+            .iter()
+            .flat_map(|p| p.iter().map(|v| v.to_bits()))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(bits(&a), bits(&b));
+}
