@@ -3,8 +3,9 @@
 //! plain data passed in on every step; the stepper owns only its scratch buffers and the contact
 //! histories.
 //!
-//! Deterministic: pairs come sorted from the broad phase and forces are summed in that order, so
-//! the same inputs give bit-identical states.
+//! Deterministic: pairs come sorted from the broad phase; their forces are computed in parallel
+//! (rayon) into one slot per pair and summed in pair order, so the same inputs give bit-identical
+//! states for any number of threads.
 
 #![allow(clippy::needless_range_loop)] // structure-of-arrays: one index runs over several arrays
 
@@ -111,8 +112,78 @@ pub struct Stepper {
     wall_history: Vec<((u32, u32), TangentialHistory)>,
     next_wall_history: Vec<((u32, u32), TangentialHistory)>,
     beta: f64,
+    pair_results: Vec<Option<PairContact>>,
     /// Energies after the last step.
     pub energy: Energy,
+}
+
+/// What one sphere–sphere contact contributes in a step.
+#[derive(Debug, Clone, Copy)]
+struct PairContact {
+    force_i: Vec3,
+    torque_i: Vec3,
+    torque_j: Vec3,
+    history: TangentialHistory,
+    elastic_j: f64,
+    overlap_ratio: f64,
+}
+
+/// The contact of spheres i and j, if they touch.
+#[allow(clippy::too_many_arguments)]
+fn pair_contact(
+    s: &Spheres,
+    mass: &[f64],
+    mat: &Material,
+    settings: &SceneSettings,
+    beta: f64,
+    history: &[((u32, u32), TangentialHistory)],
+    i: u32,
+    j: u32,
+) -> Option<PairContact> {
+    let (iu, ju) = (i as usize, j as usize);
+    let (ri, rj) = (s.radius_m[iu], s.radius_m[ju]);
+    let d = sub(s.position_m[ju], s.position_m[iu]);
+    let dist = dot(d, d).sqrt();
+    let delta = ri + rj - dist;
+    if delta <= 0.0 || dist == 0.0 {
+        return None;
+    }
+    let nrm = scale(d, 1.0 / dist); // from i to j
+    let eff = Effective::spheres(mat, ri, mass[iu], mat, rj, mass[ju]);
+    let law = NormalLaw {
+        effective: eff,
+        restitution: settings.restitution,
+        beta,
+        tension: Tension::Clamped,
+    };
+    // Contact-point velocities: v + ω × (±r n).
+    let vi = add(
+        s.velocity_m_s[iu],
+        cross(s.angular_velocity_rad_s[iu], scale(nrm, ri)),
+    );
+    let vj = add(
+        s.velocity_m_s[ju],
+        cross(s.angular_velocity_rad_s[ju], scale(nrm, -rj)),
+    );
+    let rel = sub(vi, vj);
+    let fn_ = law.force(delta, dot(rel, nrm));
+    let tlaw = TangentialLaw {
+        effective: eff,
+        friction: settings.friction,
+        beta,
+    };
+    let mut hist = find(history, (i, j));
+    let ft = tlaw.force(&mut hist, nrm, delta, fn_, rel, settings.dt_s);
+    // Force on i: −fn n + ft; on j the opposite.
+    let force_i = add(scale(nrm, -fn_), ft);
+    Some(PairContact {
+        force_i,
+        torque_i: cross(scale(nrm, ri), ft),
+        torque_j: cross(scale(nrm, -rj), scale(ft, -1.0)),
+        history: hist,
+        elastic_j: 8.0 / 15.0 * eff.young_pa * eff.radius_m.sqrt() * delta.powf(2.5),
+        overlap_ratio: delta / ri.min(rj),
+    })
 }
 
 fn sub(a: Vec3, b: Vec3) -> Vec3 {
@@ -162,6 +233,7 @@ impl Stepper {
             wall_history: Vec::new(),
             next_wall_history: Vec::new(),
             beta,
+            pair_results: Vec::new(),
             energy: Energy::default(),
         }
     }
@@ -200,54 +272,30 @@ impl Stepper {
             add_to(&mut self.force[i], scale(settings.gravity_m_s2, mass[i]));
         }
         self.grid.build(&s.position_m, &s.radius_m, 0.0);
+        // Pair forces in parallel, one result per candidate pair, then summed in pair order: the
+        // same bits whatever the number of threads.
+        use rayon::prelude::*;
+        let history = &self.history;
+        let beta = self.beta;
+        let state = &*s;
+        self.pair_results.clear();
+        self.grid
+            .pairs
+            .par_iter()
+            .map(|&(i, j)| pair_contact(state, &mass, mat, settings, beta, history, i, j))
+            .collect_into_vec(&mut self.pair_results);
         self.next_history.clear();
-        for &(i, j) in &self.grid.pairs {
+        for (k, r) in self.pair_results.iter().enumerate() {
+            let Some(c) = r else { continue };
+            let (i, j) = self.grid.pairs[k];
             let (iu, ju) = (i as usize, j as usize);
-            let (ri, rj) = (s.radius_m[iu], s.radius_m[ju]);
-            let d = sub(s.position_m[ju], s.position_m[iu]);
-            let dist = dot(d, d).sqrt();
-            let delta = ri + rj - dist;
-            if delta <= 0.0 || dist == 0.0 {
-                continue;
-            }
-            let nrm = scale(d, 1.0 / dist); // from i to j
-            let eff = Effective::spheres(mat, ri, mass[iu], mat, rj, mass[ju]);
-            let law = NormalLaw {
-                effective: eff,
-                restitution: settings.restitution,
-                beta: self.beta,
-                tension: Tension::Clamped,
-            };
-            // Contact-point velocities: v + ω × (±r n).
-            let vi = add(
-                s.velocity_m_s[iu],
-                cross(s.angular_velocity_rad_s[iu], scale(nrm, ri)),
-            );
-            let vj = add(
-                s.velocity_m_s[ju],
-                cross(s.angular_velocity_rad_s[ju], scale(nrm, -rj)),
-            );
-            let rel = sub(vi, vj);
-            let fn_ = law.force(delta, dot(rel, nrm));
-            let tlaw = TangentialLaw {
-                effective: eff,
-                friction: settings.friction,
-                beta: self.beta,
-            };
-            let mut hist = find(&self.history, (i, j));
-            let ft = tlaw.force(&mut hist, nrm, delta, fn_, rel, dt);
-            self.next_history.push(((i, j), hist));
-            // Force on i: −fn n + ft; on j the opposite.
-            let fi = add(scale(nrm, -fn_), ft);
-            add_to(&mut self.force[iu], fi);
-            add_to(&mut self.force[ju], scale(fi, -1.0));
-            add_to(&mut self.torque[iu], cross(scale(nrm, ri), ft));
-            add_to(
-                &mut self.torque[ju],
-                cross(scale(nrm, -rj), scale(ft, -1.0)),
-            );
-            energy.elastic += 8.0 / 15.0 * eff.young_pa * eff.radius_m.sqrt() * delta.powf(2.5);
-            energy.max_overlap_ratio = energy.max_overlap_ratio.max(delta / ri.min(rj));
+            self.next_history.push(((i, j), c.history));
+            add_to(&mut self.force[iu], c.force_i);
+            add_to(&mut self.force[ju], scale(c.force_i, -1.0));
+            add_to(&mut self.torque[iu], c.torque_i);
+            add_to(&mut self.torque[ju], c.torque_j);
+            energy.elastic += c.elastic_j;
+            energy.max_overlap_ratio = energy.max_overlap_ratio.max(c.overlap_ratio);
         }
         std::mem::swap(&mut self.history, &mut self.next_history);
         self.next_wall_history.clear();

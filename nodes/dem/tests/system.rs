@@ -163,3 +163,31 @@ fn the_same_inputs_give_bit_identical_states() {
     };
     assert_eq!(bits(&a), bits(&b));
 }
+
+#[test]
+fn one_and_two_threads_give_bit_identical_states() {
+    let r = 0.1;
+    let dt = 0.1 * rayleigh_time_s(&ICE, 0.9 * r);
+    let settings = boxed(dt, 0.3);
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut s = pile(r);
+            let mut stepper = Stepper::new(&settings);
+            for _ in 0..2000 {
+                stepper.step(&mut s, &settings);
+            }
+            s
+        })
+    };
+    let bits = |s: &Spheres| {
+        s.position_m
+            .iter()
+            .flat_map(|p| p.iter().map(|v| v.to_bits()))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(bits(&run(1)), bits(&run(2)));
+}
