@@ -6,6 +6,7 @@
 //! * [`bond`] — parallel bonds (Eq. 3–8): loads, stresses, failure;
 //! * [`clump`] — multi-sphere clumps: mass properties of overlapping spheres, free rotation;
 //! * [`material`] — elastic materials and the effective contact values E*, R*, m*, G*;
+//! * [`mesh_contact`] — sphere–triangle contact with shared edges and vertices counted once;
 //! * [`normal`] — the Hertz normal contact law with viscous damping from the coefficient of
 //!   restitution, including the no-tension clamp done right (damping recalibrated so that the
 //!   rebound still equals the target);
@@ -23,6 +24,7 @@ pub mod bond;
 pub mod broad_phase;
 pub mod clump;
 pub mod material;
+pub mod mesh_contact;
 pub mod normal;
 pub mod system;
 pub mod tangential;
