@@ -59,6 +59,77 @@ pub struct Wall {
     pub normal: Vec3,
 }
 
+/// A rigid, kinematic triangle mesh (the hull) moving at a prescribed velocity.
+#[derive(Debug, Clone)]
+pub struct MovingMesh {
+    /// Triangles in the world frame, m.
+    pub triangles: Vec<[Vec3; 3]>,
+    /// Panel of each triangle.
+    pub panel_of: Vec<u32>,
+    /// Velocity, m/s.
+    pub velocity_m_s: Vec3,
+    /// Its material.
+    pub material: Material,
+    /// Panel ids and their (area-weighted) centroids, m, sorted by id.
+    pub panels: Vec<(u32, Vec3)>,
+}
+
+impl MovingMesh {
+    /// A mesh from triangles and their panels, moving at `velocity_m_s`.
+    pub fn new(
+        triangles: Vec<[Vec3; 3]>,
+        panel_of: Vec<u32>,
+        velocity_m_s: Vec3,
+        material: Material,
+    ) -> MovingMesh {
+        let mut acc: std::collections::BTreeMap<u32, (f64, Vec3)> = Default::default();
+        for (t, &p) in triangles.iter().zip(&panel_of) {
+            let n = cross(sub(t[1], t[0]), sub(t[2], t[0]));
+            let area = 0.5 * dot(n, n).sqrt();
+            let c = scale(add(add(t[0], t[1]), t[2]), 1.0 / 3.0);
+            let e = acc.entry(p).or_insert((0.0, [0.0; 3]));
+            e.0 += area;
+            add_to(&mut e.1, scale(c, area));
+        }
+        let panels = acc
+            .into_iter()
+            .map(|(id, (a, m))| (id, scale(m, 1.0 / a.max(1e-300))))
+            .collect();
+        MovingMesh {
+            triangles,
+            panel_of,
+            velocity_m_s,
+            material,
+            panels,
+        }
+    }
+
+    fn translate(&mut self, d: Vec3) {
+        for t in &mut self.triangles {
+            for v in t.iter_mut() {
+                add_to(v, d);
+            }
+        }
+        for p in &mut self.panels {
+            add_to(&mut p.1, d);
+        }
+    }
+}
+
+/// Ice load on one hull panel during a step: force on the hull and its moment about the panel
+/// centroid.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PanelLoad {
+    /// Panel id.
+    pub panel_id: u32,
+    /// Number of contacts.
+    pub contacts: u32,
+    /// Force on the hull, N.
+    pub force_n: Vec3,
+    /// Moment about the panel centroid, N·m.
+    pub moment_nm: Vec3,
+}
+
 /// What the spheres are made of and what acts on them.
 #[derive(Debug, Clone)]
 pub struct SceneSettings {
@@ -113,8 +184,13 @@ pub struct Stepper {
     next_wall_history: Vec<((u32, u32), TangentialHistory)>,
     beta: f64,
     pair_results: Vec<Option<PairContact>>,
+    mesh_history: Vec<((u32, u32), TangentialHistory)>,
+    next_mesh_history: Vec<((u32, u32), TangentialHistory)>,
+    mesh_contacts: Vec<crate::mesh_contact::MeshContact>,
     /// Energies after the last step.
     pub energy: Energy,
+    /// Loads on the hull panels in the last step (only panels in contact), sorted by panel.
+    pub panel_loads: Vec<PanelLoad>,
 }
 
 /// What one sphere–sphere contact contributes in a step.
@@ -234,12 +310,27 @@ impl Stepper {
             next_wall_history: Vec::new(),
             beta,
             pair_results: Vec::new(),
+            mesh_history: Vec::new(),
+            next_mesh_history: Vec::new(),
+            mesh_contacts: Vec::new(),
             energy: Energy::default(),
+            panel_loads: Vec::new(),
         }
     }
 
     /// Advances `s` by one step.
     pub fn step(&mut self, s: &mut Spheres, settings: &SceneSettings) {
+        self.step_with_mesh(s, None, settings);
+    }
+
+    /// Advances `s` and the moving `mesh` (the hull) by one step; the loads on the hull's panels
+    /// are left in [`Stepper::panel_loads`].
+    pub fn step_with_mesh(
+        &mut self,
+        s: &mut Spheres,
+        mut mesh: Option<&mut MovingMesh>,
+        settings: &SceneSettings,
+    ) {
         let dt = settings.dt_s;
         let n = s.len();
         let mat = &settings.material;
@@ -261,6 +352,10 @@ impl Stepper {
         for i in 0..n {
             let v = s.velocity_m_s[i];
             add_to(&mut s.position_m[i], scale(v, dt));
+        }
+        if let Some(m) = mesh.as_deref_mut() {
+            let d = scale(m.velocity_m_s, dt);
+            m.translate(d);
         }
         // Forces at the new positions, with velocities at the half step.
         self.force.clear();
@@ -337,6 +432,12 @@ impl Stepper {
             }
         }
         std::mem::swap(&mut self.wall_history, &mut self.next_wall_history);
+        self.panel_loads.clear();
+        self.next_mesh_history.clear();
+        if let Some(m) = mesh.as_deref() {
+            self.mesh_forces(s, &mass, m, settings, &mut energy);
+        }
+        std::mem::swap(&mut self.mesh_history, &mut self.next_mesh_history);
         // Second half kick.
         for i in 0..n {
             let inertia = 0.4 * mass[i] * s.radius_m[i].powi(2);
@@ -355,6 +456,95 @@ impl Stepper {
             energy.potential -= mass[i] * dot(settings.gravity_m_s2, s.position_m[i]);
         }
         self.energy = energy;
+    }
+}
+
+impl Stepper {
+    /// Sphere–hull contacts: forces on the spheres, loads on the panels (equal and opposite).
+    /// Each sphere is tested against the triangles whose bounding box its own box touches.
+    fn mesh_forces(
+        &mut self,
+        s: &mut Spheres,
+        mass: &[f64],
+        m: &MovingMesh,
+        settings: &SceneSettings,
+        energy: &mut Energy,
+    ) {
+        let mat = &settings.material;
+        let mut loads: std::collections::BTreeMap<u32, PanelLoad> = Default::default();
+        let mut nearby: Vec<[Vec3; 3]> = Vec::new();
+        let mut index: Vec<usize> = Vec::new();
+        for i in 0..s.len() {
+            let (c, r) = (s.position_m[i], s.radius_m[i]);
+            nearby.clear();
+            index.clear();
+            for (k, t) in m.triangles.iter().enumerate() {
+                let outside = (0..3).any(|a| {
+                    let lo = t[0][a].min(t[1][a]).min(t[2][a]);
+                    let hi = t[0][a].max(t[1][a]).max(t[2][a]);
+                    c[a] + r < lo || c[a] - r > hi
+                });
+                if !outside {
+                    nearby.push(*t);
+                    index.push(k);
+                }
+            }
+            self.mesh_contacts.clear();
+            crate::mesh_contact::sphere_mesh_contacts(c, r, &nearby, &mut self.mesh_contacts);
+            for contact in &self.mesh_contacts {
+                let tri = index[contact.triangle];
+                let eff = Effective::sphere_wall(mat, r, mass[i], &m.material);
+                let law = NormalLaw {
+                    effective: eff,
+                    restitution: settings.restitution,
+                    beta: self.beta,
+                    tension: Tension::Clamped,
+                };
+                let into = scale(contact.normal, -1.0); // from the sphere centre towards the mesh
+                let vc = sub(
+                    add(
+                        s.velocity_m_s[i],
+                        cross(s.angular_velocity_rad_s[i], scale(into, r)),
+                    ),
+                    m.velocity_m_s,
+                );
+                let fn_ = law.force(contact.overlap_m, dot(vc, into));
+                let tlaw = TangentialLaw {
+                    effective: eff,
+                    friction: settings.friction,
+                    beta: self.beta,
+                };
+                let key = (i as u32, tri as u32);
+                let mut hist = find(&self.mesh_history, key);
+                let ft = tlaw.force(&mut hist, into, contact.overlap_m, fn_, vc, settings.dt_s);
+                self.next_mesh_history.push((key, hist));
+                let f_sphere = add(scale(contact.normal, fn_), ft);
+                add_to(&mut self.force[i], f_sphere);
+                add_to(&mut self.torque[i], cross(scale(into, r), ft));
+                energy.elastic +=
+                    8.0 / 15.0 * eff.young_pa * eff.radius_m.sqrt() * contact.overlap_m.powf(2.5);
+                energy.max_overlap_ratio = energy.max_overlap_ratio.max(contact.overlap_m / r);
+                let panel = m.panel_of[tri];
+                let centroid = m
+                    .panels
+                    .binary_search_by(|p| p.0.cmp(&panel))
+                    .map(|k| m.panels[k].1)
+                    .unwrap_or(contact.point_m);
+                let load = loads.entry(panel).or_insert(PanelLoad {
+                    panel_id: panel,
+                    ..Default::default()
+                });
+                let f_hull = scale(f_sphere, -1.0);
+                load.contacts += 1;
+                add_to(&mut load.force_n, f_hull);
+                add_to(
+                    &mut load.moment_nm,
+                    cross(sub(contact.point_m, centroid), f_hull),
+                );
+            }
+        }
+        self.next_mesh_history.sort_by(|a, b| a.0.cmp(&b.0));
+        self.panel_loads.extend(loads.into_values());
     }
 }
 

@@ -191,3 +191,96 @@ fn one_and_two_threads_give_bit_identical_states() {
     };
     assert_eq!(bits(&run(1)), bits(&run(2)));
 }
+
+#[test]
+fn a_sphere_resting_on_a_triangulated_hull_loads_its_panels_with_its_weight() {
+    use brash_dem::system::MovingMesh;
+    // A horizontal hexagon of six triangles (panels 0..5) with the sphere right over the shared
+    // centre vertex: one contact, not six.
+    let steel = Material {
+        young_pa: 2e11,
+        poisson: 0.3,
+        density_kg_m3: 7850.0,
+    };
+    let tris: Vec<[[f64; 3]; 3]> = (0..6)
+        .map(|k| {
+            let (a, b) = (
+                k as f64 * std::f64::consts::PI / 3.0,
+                (k + 1) as f64 * std::f64::consts::PI / 3.0,
+            );
+            [
+                [0.0, 0.0, 0.0],
+                [a.cos(), a.sin(), 0.0],
+                [b.cos(), b.sin(), 0.0],
+            ]
+        })
+        .collect();
+    let mut hull = MovingMesh::new(tris, (0..6).collect(), [0.0; 3], steel);
+    let r = 0.1;
+    let mut s = Spheres::default();
+    s.push([0.0, 0.0, r], r);
+    let dt = 0.1 * rayleigh_time_s(&ICE, r);
+    let settings = SceneSettings {
+        walls: vec![],
+        ..boxed(dt, 0.3)
+    };
+    let mut stepper = Stepper::new(&settings);
+    for _ in 0..(1.0 / dt) as usize {
+        stepper.step_with_mesh(&mut s, Some(&mut hull), &settings);
+    }
+    let weight = ICE.sphere_mass_kg(r) * 9.81;
+    let contacts: u32 = stepper.panel_loads.iter().map(|l| l.contacts).sum();
+    assert_eq!(contacts, 1, "{:?}", stepper.panel_loads);
+    let fz: f64 = stepper.panel_loads.iter().map(|l| l.force_n[2]).sum();
+    assert!(
+        (fz + weight).abs() < 0.005 * weight,
+        "hull load {fz} N, weight {weight} N"
+    );
+}
+
+#[test]
+fn a_moving_plate_pushes_a_row_of_ice_and_nothing_passes_through() {
+    use brash_dem::system::MovingMesh;
+    let steel = Material {
+        young_pa: 2e11,
+        poisson: 0.3,
+        density_kg_m3: 7850.0,
+    };
+    // A vertical plate x = −0.2 (y from −1 to 1, z from 0 to 1), moving +x at 1 m/s.
+    let (x0, y0, y1) = (-0.2, -1.0, 1.0);
+    let plate = vec![
+        [[x0, y0, 0.0], [x0, y1, 0.0], [x0, y1, 1.0]],
+        [[x0, y0, 0.0], [x0, y1, 1.0], [x0, y0, 1.0]],
+    ];
+    let mut hull = MovingMesh::new(plate, vec![0, 1], [1.0, 0.0, 0.0], steel);
+    let r = 0.1;
+    let mut s = Spheres::default();
+    for k in 0..8 {
+        s.push([0.1 + 0.25 * k as f64, 0.0, r], r);
+    }
+    let dt = 0.1 * rayleigh_time_s(&ICE, r);
+    let settings = SceneSettings {
+        walls: vec![boxed(dt, 0.3).walls[0]],
+        ..boxed(dt, 0.3)
+    };
+    let mut stepper = Stepper::new(&settings);
+    let mut peak_load = 0.0f64;
+    for step in 0..(1.5 / dt) as usize {
+        stepper.step_with_mesh(&mut s, Some(&mut hull), &settings);
+        let plate_x = x0 + (step + 1) as f64 * dt;
+        for (i, p) in s.position_m.iter().enumerate() {
+            assert!(
+                p[0] > plate_x + 0.5 * r,
+                "sphere {i} is through the plate at step {step}: {p:?}, plate at {plate_x}"
+            );
+        }
+        peak_load = peak_load.max(
+            stepper
+                .panel_loads
+                .iter()
+                .map(|l| -l.force_n[0])
+                .sum::<f64>(),
+        );
+    }
+    assert!(peak_load > 0.0);
+}
