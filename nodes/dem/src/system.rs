@@ -543,7 +543,7 @@ impl Stepper {
                 );
             }
         }
-        self.next_mesh_history.sort_by(|a, b| a.0.cmp(&b.0));
+        self.next_mesh_history.sort_by_key(|e| e.0);
         self.panel_loads.extend(loads.into_values());
     }
 }
