@@ -4,6 +4,7 @@
 //!
 //! * [`hydrostatics`] — the submerged spherical cap of a sphere at the free surface: volume,
 //!   centroid, waterplane area, and the equilibrium draft of a floating sphere;
+//! * [`floating`] — a sphere heaving in still water: buoyancy, drag, implicit added mass;
 //! * [`drag`] — Morison drag (Eq. 14) and the terminal velocity it gives;
 //! * [`resistance`] — reference formulas for the ice resistance in a brash channel: the
 //!   Finnish-Swedish Ice Class Rules R_CH and the paper's Dubrovin load (Eq. 17–19).
@@ -11,5 +12,6 @@
 #![warn(missing_docs)]
 
 pub mod drag;
+pub mod floating;
 pub mod hydrostatics;
 pub mod resistance;
