@@ -2,6 +2,7 @@
 //! cross-checking other tools. The same code as the fatigue node (brash-fatigue), no second
 //! implementation.
 
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -96,23 +97,37 @@ pub fn count(
         counter.push(x, i as u64, &mut |c| cycles.push(c));
     }
     counter.finish(&mut |c| cycles.push(c));
-    if json {
+    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+    let written = if json {
         let list: Vec<_> = cycles
             .iter()
             .map(|c| serde_json::json!({ "range": c.range, "mean": c.mean, "count": c.count, "start": c.start, "end": c.end }))
             .collect();
-        println!("{}", serde_json::Value::Array(list));
+        writeln!(out, "{}", serde_json::Value::Array(list))
     } else {
-        println!(
+        writeln!(
+            out,
             "{:>16} {:>16} {:>6} {:>10} {:>10}",
             "range", "mean", "count", "start", "end"
-        );
-        for c in &cycles {
-            println!(
-                "{:>16.6} {:>16.6} {:>6} {:>10} {:>10}",
-                c.range, c.mean, c.count, c.start, c.end
-            );
-        }
+        )
+        .and_then(|()| {
+            cycles.iter().try_for_each(|c| {
+                writeln!(
+                    out,
+                    "{:>16.6} {:>16.6} {:>6} {:>10} {:>10}",
+                    c.range, c.mean, c.count, c.start, c.end
+                )
+            })
+        })
+    };
+    match written.and_then(|()| out.flush()) {
+        // A closed pipe (`… | head`) is the reader's choice, not an error.
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => return Ok(ExitCode::SUCCESS),
+        Err(e) => return Err(CliError::Failed(format!("writing cycles: {e}"))),
+        Ok(()) => {}
+    }
+    drop(out);
+    if !json {
         let n: f64 = cycles.iter().map(|c| c.count).sum();
         eprintln!(
             "brash: {} cycle records, {n} cycles, from {} samples of '{}'",
