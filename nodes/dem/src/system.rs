@@ -184,6 +184,7 @@ pub struct Stepper {
     next_wall_history: Vec<((u32, u32), TangentialHistory)>,
     beta: f64,
     pair_results: Vec<Option<PairContact>>,
+    mass: Vec<f64>,
     mesh_history: Vec<((u32, u32), TangentialHistory)>,
     next_mesh_history: Vec<((u32, u32), TangentialHistory)>,
     mesh_contacts: Vec<crate::mesh_contact::MeshContact>,
@@ -310,6 +311,7 @@ impl Stepper {
             next_wall_history: Vec::new(),
             beta,
             pair_results: Vec::new(),
+            mass: Vec::new(),
             mesh_history: Vec::new(),
             next_mesh_history: Vec::new(),
             mesh_contacts: Vec::new(),
@@ -334,20 +336,12 @@ impl Stepper {
         let dt = settings.dt_s;
         let n = s.len();
         let mat = &settings.material;
-        let mass: Vec<f64> = s.radius_m.iter().map(|&r| mat.sphere_mass_kg(r)).collect();
+        let mut mass = std::mem::take(&mut self.mass);
+        mass.clear();
+        mass.extend(s.radius_m.iter().map(|&r| mat.sphere_mass_kg(r)));
         // Half kick and drift.
         if self.force.len() == n {
-            for i in 0..n {
-                let inertia = 0.4 * mass[i] * s.radius_m[i].powi(2);
-                add_to(
-                    &mut s.velocity_m_s[i],
-                    scale(self.force[i], 0.5 * dt / mass[i]),
-                );
-                add_to(
-                    &mut s.angular_velocity_rad_s[i],
-                    scale(self.torque[i], 0.5 * dt / inertia),
-                );
-            }
+            half_kick(s, &self.force, &self.torque, &mass, dt);
         }
         for i in 0..n {
             let v = s.velocity_m_s[i];
@@ -439,16 +433,9 @@ impl Stepper {
         }
         std::mem::swap(&mut self.mesh_history, &mut self.next_mesh_history);
         // Second half kick.
+        half_kick(s, &self.force, &self.torque, &mass, dt);
         for i in 0..n {
             let inertia = 0.4 * mass[i] * s.radius_m[i].powi(2);
-            add_to(
-                &mut s.velocity_m_s[i],
-                scale(self.force[i], 0.5 * dt / mass[i]),
-            );
-            add_to(
-                &mut s.angular_velocity_rad_s[i],
-                scale(self.torque[i], 0.5 * dt / inertia),
-            );
             let v = s.velocity_m_s[i];
             let w = s.angular_velocity_rad_s[i];
             energy.kinetic += 0.5 * mass[i] * dot(v, v);
@@ -456,6 +443,7 @@ impl Stepper {
             energy.potential -= mass[i] * dot(settings.gravity_m_s2, s.position_m[i]);
         }
         self.energy = energy;
+        self.mass = mass;
     }
 }
 
@@ -545,6 +533,18 @@ impl Stepper {
         }
         self.next_mesh_history.sort_by_key(|e| e.0);
         self.panel_loads.extend(loads.into_values());
+    }
+}
+
+/// Half a velocity-Verlet kick: v += F/m Δt/2, ω += τ/I Δt/2 (solid spheres, I = 2/5 m r²).
+fn half_kick(s: &mut Spheres, force: &[Vec3], torque: &[Vec3], mass: &[f64], dt: f64) {
+    for i in 0..s.len() {
+        let inertia = 0.4 * mass[i] * s.radius_m[i].powi(2);
+        add_to(&mut s.velocity_m_s[i], scale(force[i], 0.5 * dt / mass[i]));
+        add_to(
+            &mut s.angular_velocity_rad_s[i],
+            scale(torque[i], 0.5 * dt / inertia),
+        );
     }
 }
 

@@ -187,6 +187,21 @@ mod tests {
         HullParams::ice_class_cargo_120m()
     }
 
+    /// ∫∫ 2 y(x, z) dx dz from the keel up to `top`, by a fine midpoint rule.
+    fn volume_below(h: &HullParams, top: f64) -> f64 {
+        let (nx, nz) = (4000, 400);
+        let mut v = 0.0;
+        for j in 0..nz {
+            let z = (j as f64 + 0.5) * top / nz as f64;
+            let xe = h.stem_x_m(z);
+            for i in 0..nx {
+                let x = (i as f64 + 0.5) * xe / nx as f64;
+                v += 2.0 * h.half_breadth_m(x, z) * (xe / nx as f64) * (top / nz as f64);
+            }
+        }
+        v
+    }
+
     #[test]
     fn the_waterline_meets_the_stem_at_the_entrance_angle_and_the_stem_has_its_rake() {
         let h = ship();
@@ -245,17 +260,7 @@ mod tests {
     #[test]
     fn the_mesh_volume_converges_to_the_volume_of_the_surface() {
         let h = ship();
-        // ∫∫ 2 y(x, z) dx dz over the moulded depth, by a fine midpoint rule.
-        let (nx, nz) = (4000, 400);
-        let mut exact = 0.0;
-        for j in 0..nz {
-            let z = (j as f64 + 0.5) * h.depth_m / nz as f64;
-            let xe = h.stem_x_m(z);
-            for i in 0..nx {
-                let x = (i as f64 + 0.5) * xe / nx as f64;
-                exact += 2.0 * h.half_breadth_m(x, z) * (xe / nx as f64) * (h.depth_m / nz as f64);
-            }
-        }
+        let exact = volume_below(&h, h.depth_m);
         let coarse = h.mesh(60, 10, 6, 5).unwrap().volume_m3();
         let fine = h.mesh(240, 40, 6, 5).unwrap().volume_m3();
         assert!(((fine - exact) / exact).abs() < 0.005, "{fine} vs {exact}");
@@ -264,16 +269,7 @@ mod tests {
             "refinement does not converge"
         );
         // Block coefficient below the waterline, a plausible 0.55–0.9 for a cargo ship.
-        let mut below = 0.0;
-        for j in 0..nz {
-            let z = (j as f64 + 0.5) * h.draught_m / nz as f64;
-            let xe = h.stem_x_m(z);
-            for i in 0..nx {
-                let x = (i as f64 + 0.5) * xe / nx as f64;
-                below +=
-                    2.0 * h.half_breadth_m(x, z) * (xe / nx as f64) * (h.draught_m / nz as f64);
-            }
-        }
+        let below = volume_below(&h, h.draught_m);
         let cb = below / (h.length_m * h.breadth_m * h.draught_m);
         assert!(cb > 0.55 && cb < 0.9, "C_B = {cb}");
     }
