@@ -4,6 +4,7 @@
 //!
 //! * [`broad_phase`] — candidate pairs from a cell grid, in a fixed order;
 //! * [`bond`] — parallel bonds (Eq. 3–8): loads, stresses, failure;
+//! * [`channel`] — the brash ice channel filled to a concentration by the inverse method;
 //! * [`clump`] — multi-sphere clumps: mass properties of overlapping spheres, free rotation;
 //! * [`material`] — elastic materials and the effective contact values E*, R*, m*, G*;
 //! * [`mesh_contact`] — sphere–triangle contact with shared edges and vertices counted once;
@@ -22,6 +23,7 @@
 
 pub mod bond;
 pub mod broad_phase;
+pub mod channel;
 pub mod clump;
 pub mod material;
 pub mod mesh_contact;
