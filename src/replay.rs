@@ -39,8 +39,11 @@ const FEED_NODE: &str = "replay_feed";
 pub fn replay(req: &ReplayRequest) -> Result<ExitCode, CliError> {
     let rec_path = std::path::absolute(&req.recording).unwrap_or_else(|_| req.recording.clone());
     let recording = Recording::open(&rec_path)?;
-    let recorded = recording.plan()?;
+    let mut recorded = recording.plan()?;
     let file = rec_path.display();
+    if recorded.node(&req.into).is_none() {
+        add_builtin_node(&mut recorded, &req.into, &recording);
+    }
     let node = recorded
         .node(&req.into)
         .filter(|n| n.name != RECORDER_NODE)
@@ -52,11 +55,13 @@ pub fn replay(req: &ReplayRequest) -> Result<ExitCode, CliError> {
                 .map(|n| n.name.as_str())
                 .collect();
             CliError::Input(format!(
-                "{file}: --into {}: no such node in the recorded run (nodes: {})",
+                "{file}: --into {}: no such node in the recorded run (nodes: {}), nor a built-in node kind whose inputs the recording holds",
                 req.into,
                 names.join(", ")
             ))
-        })?;
+        })?
+        .clone();
+    let node = &node;
     for (flag, v) in [("--from", req.from), ("--to", req.to)] {
         if v.is_some_and(|v| !v.is_finite() || v < 0.0) {
             return Err(CliError::Input(format!(
@@ -138,6 +143,13 @@ pub fn replay(req: &ReplayRequest) -> Result<ExitCode, CliError> {
         let window = req.from.is_some() || req.to.is_some();
         let report = compare::compare(&recording, &fresh, &node.outputs, window)?;
         match report {
+            compare::Report::Identical { channels: 0, .. } => {
+                println!(
+                    "replay check: nothing to compare: the recording holds none of the outputs of '{}'",
+                    node.name
+                );
+                Ok(ExitCode::SUCCESS)
+            }
             compare::Report::Identical { channels, messages } => {
                 println!(
                     "replay check: identical: {messages} messages on {channels} channels compared bit for bit"
@@ -161,6 +173,44 @@ pub fn replay(req: &ReplayRequest) -> Result<ExitCode, CliError> {
         let _ = std::fs::remove_file(&capture);
     }
     result
+}
+
+/// Adds a built-in node kind with fixed ports (e.g. `fatigue`) and default parameters to a
+/// recorded plan, when every input it takes is a channel of the recording: how an imported
+/// measurement is replayed into a stage that was never part of the recorded run.
+fn add_builtin_node(plan: &mut Plan, kind: &str, recording: &Recording) {
+    let Some(spec) = brash_launch::builtin_kind(kind) else {
+        return;
+    };
+    let brash_launch::KindPorts::Fixed { inputs, outputs } = spec.ports else {
+        return;
+    };
+    if inputs.is_empty()
+        || !inputs
+            .iter()
+            .all(|(ch, _)| recording.channel(ch).is_some() && plan.channel(ch).is_some())
+    {
+        return;
+    }
+    for (ch, ty) in outputs {
+        if plan.channel(ch).is_none() {
+            let like = plan.channels[0].clone();
+            plan.channels.push(ChannelPlan {
+                name: ch.to_string(),
+                message: *ty,
+                producer: kind.to_string(),
+                consumers: vec![],
+                ..like
+            });
+        }
+    }
+    plan.nodes.push(NodePlan {
+        name: kind.to_string(),
+        launch: NodeLaunch::Builtin(kind.to_string()),
+        inputs: inputs.iter().map(|(c, _)| c.to_string()).collect(),
+        outputs: outputs.iter().map(|(c, _)| c.to_string()).collect(),
+        params: serde_json::json!({}),
+    });
 }
 
 /// The plan of a replay: a player feeding `node`'s recorded inputs, the node itself, and (when
