@@ -164,6 +164,11 @@ mod tests {
     #[test]
     fn two_particle_axial_bending_and_twist_stiffness_are_analytic() {
         let p = props();
+        // The disc's section values from its radius (R̄⁴, not the paper's R_c²): 0.05 m.
+        let r = 0.05f64;
+        assert!((p.area_m2() - std::f64::consts::PI * r * r).abs() < 1e-15);
+        assert!((p.inertia_m4() - std::f64::consts::PI * r.powi(4) / 4.0).abs() < 1e-18);
+        assert!((p.polar_m4() - 2.0 * p.inertia_m4()).abs() < 1e-18);
         // Axial stretch under F: Δ = F/(k̄_n A).
         let mut s = BondState::default();
         let f = 1000.0;

@@ -11,7 +11,7 @@
 
 use crate::broad_phase::CellGrid;
 use crate::material::{Effective, Material};
-use crate::normal::{NormalLaw, Tension};
+use crate::normal::{NormalLaw, Tension, elastic_energy_j};
 use crate::tangential::{TangentialHistory, TangentialLaw};
 
 /// A 3-vector.
@@ -188,6 +188,8 @@ pub struct Stepper {
     mesh_history: Vec<((u32, u32), TangentialHistory)>,
     next_mesh_history: Vec<((u32, u32), TangentialHistory)>,
     mesh_contacts: Vec<crate::mesh_contact::MeshContact>,
+    nearby_triangles: Vec<[Vec3; 3]>,
+    nearby_index: Vec<usize>,
     /// Energies after the last step.
     pub energy: Energy,
     /// Loads on the hull panels in the last step (only panels in contact), sorted by panel.
@@ -258,7 +260,7 @@ fn pair_contact(
         torque_i: cross(scale(nrm, ri), ft),
         torque_j: cross(scale(nrm, -rj), scale(ft, -1.0)),
         history: hist,
-        elastic_j: 8.0 / 15.0 * eff.young_pa * eff.radius_m.sqrt() * delta.powf(2.5),
+        elastic_j: elastic_energy_j(&eff, delta),
         overlap_ratio: delta / ri.min(rj),
     })
 }
@@ -315,6 +317,8 @@ impl Stepper {
             mesh_history: Vec::new(),
             next_mesh_history: Vec::new(),
             mesh_contacts: Vec::new(),
+            nearby_triangles: Vec::new(),
+            nearby_index: Vec::new(),
             energy: Energy::default(),
             panel_loads: Vec::new(),
         }
@@ -396,32 +400,23 @@ impl Stepper {
                 if delta <= 0.0 {
                     continue;
                 }
-                let eff = Effective::sphere_wall(mat, r, mass[i], &settings.wall);
-                let law = NormalLaw {
-                    effective: eff,
-                    restitution: settings.restitution,
-                    beta: self.beta,
-                    tension: Tension::Clamped,
-                };
-                // Normal from the sphere into the wall: −n.
-                let into = scale(wall.normal, -1.0);
-                let vc = add(
-                    s.velocity_m_s[i],
-                    cross(s.angular_velocity_rad_s[i], scale(into, r)),
-                );
-                let fn_ = law.force(delta, dot(vc, into));
-                let tlaw = TangentialLaw {
-                    effective: eff,
-                    friction: settings.friction,
-                    beta: self.beta,
-                };
                 let key = (i as u32, w as u32);
                 let mut hist = find(&self.wall_history, key);
-                let ft = tlaw.force(&mut hist, into, delta, fn_, vc, dt);
+                let c = self.rigid_contact(
+                    s,
+                    i,
+                    mass[i],
+                    &settings.wall,
+                    wall.normal,
+                    delta,
+                    [0.0; 3],
+                    &mut hist,
+                    settings,
+                );
                 self.next_wall_history.push((key, hist));
-                add_to(&mut self.force[i], add(scale(wall.normal, fn_), ft));
-                add_to(&mut self.torque[i], cross(scale(into, r), ft));
-                energy.elastic += 8.0 / 15.0 * eff.young_pa * eff.radius_m.sqrt() * delta.powf(2.5);
+                add_to(&mut self.force[i], c.force_n);
+                add_to(&mut self.torque[i], c.torque_nm);
+                energy.elastic += c.elastic_j;
                 energy.max_overlap_ratio = energy.max_overlap_ratio.max(delta / r);
             }
         }
@@ -447,7 +442,60 @@ impl Stepper {
     }
 }
 
+/// What a contact with a rigid surface does to sphere i in a step.
+struct RigidContact {
+    force_n: Vec3,
+    torque_nm: Vec3,
+    elastic_j: f64,
+}
+
 impl Stepper {
+    /// Contact of sphere `i` with a rigid surface (a wall or the hull) of material `surface`:
+    /// `normal` points from the surface to the sphere centre, `delta` is the overlap and
+    /// `surface_velocity` the velocity of the surface. Updates the tangential `history`.
+    #[allow(clippy::too_many_arguments)]
+    fn rigid_contact(
+        &self,
+        s: &Spheres,
+        i: usize,
+        mass: f64,
+        surface: &Material,
+        normal: Vec3,
+        delta: f64,
+        surface_velocity: Vec3,
+        history: &mut TangentialHistory,
+        settings: &SceneSettings,
+    ) -> RigidContact {
+        let r = s.radius_m[i];
+        let eff = Effective::sphere_wall(&settings.material, r, mass, surface);
+        let law = NormalLaw {
+            effective: eff,
+            restitution: settings.restitution,
+            beta: self.beta,
+            tension: Tension::Clamped,
+        };
+        let into = scale(normal, -1.0); // from the sphere centre towards the surface
+        let vc = sub(
+            add(
+                s.velocity_m_s[i],
+                cross(s.angular_velocity_rad_s[i], scale(into, r)),
+            ),
+            surface_velocity,
+        );
+        let fn_ = law.force(delta, dot(vc, into));
+        let tlaw = TangentialLaw {
+            effective: eff,
+            friction: settings.friction,
+            beta: self.beta,
+        };
+        let ft = tlaw.force(history, into, delta, fn_, vc, settings.dt_s);
+        RigidContact {
+            force_n: add(scale(normal, fn_), ft),
+            torque_nm: cross(scale(into, r), ft),
+            elastic_j: elastic_energy_j(&eff, delta),
+        }
+    }
+
     /// Sphere–hull contacts: forces on the spheres, loads on the panels (equal and opposite).
     /// Each sphere is tested against the triangles whose bounding box its own box touches.
     fn mesh_forces(
@@ -458,10 +506,9 @@ impl Stepper {
         settings: &SceneSettings,
         energy: &mut Energy,
     ) {
-        let mat = &settings.material;
         let mut loads: std::collections::BTreeMap<u32, PanelLoad> = Default::default();
-        let mut nearby: Vec<[Vec3; 3]> = Vec::new();
-        let mut index: Vec<usize> = Vec::new();
+        let mut nearby = std::mem::take(&mut self.nearby_triangles);
+        let mut index = std::mem::take(&mut self.nearby_index);
         for i in 0..s.len() {
             let (c, r) = (s.position_m[i], s.radius_m[i]);
             nearby.clear();
@@ -481,36 +528,24 @@ impl Stepper {
             crate::mesh_contact::sphere_mesh_contacts(c, r, &nearby, &mut self.mesh_contacts);
             for contact in &self.mesh_contacts {
                 let tri = index[contact.triangle];
-                let eff = Effective::sphere_wall(mat, r, mass[i], &m.material);
-                let law = NormalLaw {
-                    effective: eff,
-                    restitution: settings.restitution,
-                    beta: self.beta,
-                    tension: Tension::Clamped,
-                };
-                let into = scale(contact.normal, -1.0); // from the sphere centre towards the mesh
-                let vc = sub(
-                    add(
-                        s.velocity_m_s[i],
-                        cross(s.angular_velocity_rad_s[i], scale(into, r)),
-                    ),
-                    m.velocity_m_s,
-                );
-                let fn_ = law.force(contact.overlap_m, dot(vc, into));
-                let tlaw = TangentialLaw {
-                    effective: eff,
-                    friction: settings.friction,
-                    beta: self.beta,
-                };
                 let key = (i as u32, tri as u32);
                 let mut hist = find(&self.mesh_history, key);
-                let ft = tlaw.force(&mut hist, into, contact.overlap_m, fn_, vc, settings.dt_s);
+                let c = self.rigid_contact(
+                    s,
+                    i,
+                    mass[i],
+                    &m.material,
+                    contact.normal,
+                    contact.overlap_m,
+                    m.velocity_m_s,
+                    &mut hist,
+                    settings,
+                );
                 self.next_mesh_history.push((key, hist));
-                let f_sphere = add(scale(contact.normal, fn_), ft);
+                let f_sphere = c.force_n;
                 add_to(&mut self.force[i], f_sphere);
-                add_to(&mut self.torque[i], cross(scale(into, r), ft));
-                energy.elastic +=
-                    8.0 / 15.0 * eff.young_pa * eff.radius_m.sqrt() * contact.overlap_m.powf(2.5);
+                add_to(&mut self.torque[i], c.torque_nm);
+                energy.elastic += c.elastic_j;
                 energy.max_overlap_ratio = energy.max_overlap_ratio.max(contact.overlap_m / r);
                 let panel = m.panel_of[tri];
                 let centroid = m
@@ -532,6 +567,8 @@ impl Stepper {
             }
         }
         self.next_mesh_history.sort_by_key(|e| e.0);
+        self.nearby_triangles = nearby;
+        self.nearby_index = index;
         self.panel_loads.extend(loads.into_values());
     }
 }
