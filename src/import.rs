@@ -153,11 +153,6 @@ fn import_plan(req: &ImportRequest, text: &str, hot_spots: usize, end_s: f64) ->
         }],
     };
     // The run id of an import is a hash of the imported text, so re-importing gives the same id.
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in text.bytes() {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    plan.run_id = h;
+    plan.run_id = brash_launch::fnv1a_64(text.as_bytes());
     plan
 }

@@ -481,15 +481,18 @@ fn absolute(p: &Path) -> PathBuf {
     out
 }
 
-/// FNV-1a over the plan's JSON without the run id and the file's own location.
+/// The run id: FNV-1a over the scene name, seed, duration and launch text (not the file's
+/// location, so a moved launch file keeps its id).
 fn run_id_of(plan: &Plan) -> u64 {
-    let mut p = plan.clone();
-    p.run_id = 0;
-    p.launch_path = PathBuf::new();
-    let bytes =
-        serde_json::to_vec(&(&p.name, p.seed, p.duration_s, &p.launch_text)).expect("serializes");
+    let bytes = serde_json::to_vec(&(&plan.name, plan.seed, plan.duration_s, &plan.launch_text))
+        .expect("serializes");
+    fnv1a_64(&bytes)
+}
+
+/// FNV-1a, 64 bit: the hash behind run ids (stable across platforms and versions).
+pub fn fnv1a_64(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in bytes {
+    for &b in bytes {
         h ^= b as u64;
         h = h.wrapping_mul(0x0000_0100_0000_01b3);
     }
