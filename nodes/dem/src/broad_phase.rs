@@ -121,6 +121,127 @@ impl CellGrid {
     }
 }
 
+/// Triangles of a rigid mesh binned on a uniform grid in the mesh's own frame (built once; the
+/// mesh then only translates), so that a sphere is tested against the few triangles near it
+/// instead of all of them.
+#[derive(Debug, Clone, Default)]
+pub struct TriangleGrid {
+    lo: [f64; 3],
+    cell_m: f64,
+    dims: [usize; 3],
+    starts: Vec<u32>,
+    triangles: Vec<u32>,
+}
+
+impl TriangleGrid {
+    /// Bins `triangles` (mesh frame) on cells of about `cell_m` (at least the mesh extent / 256
+    /// per axis).
+    pub fn new(triangles: &[[[f64; 3]; 3]], cell_m: f64) -> TriangleGrid {
+        if triangles.is_empty() {
+            return TriangleGrid::default();
+        }
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for t in triangles {
+            for v in t {
+                for k in 0..3 {
+                    lo[k] = lo[k].min(v[k]);
+                    hi[k] = hi[k].max(v[k]);
+                }
+            }
+        }
+        let extent = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
+        let cell = cell_m.max(extent / 256.0).max(1e-9);
+        let dims: [usize; 3] =
+            std::array::from_fn(|k| ((hi[k] - lo[k]) / cell).floor() as usize + 1);
+        let mut grid = TriangleGrid {
+            lo,
+            cell_m: cell,
+            dims,
+            starts: vec![0; dims[0] * dims[1] * dims[2] + 1],
+            triangles: Vec::new(),
+        };
+        // Two passes over each triangle's box of cells: count, then fill (CSR).
+        for pass in 0..2 {
+            let mut fill = grid.starts.clone();
+            for (t, tri) in triangles.iter().enumerate() {
+                let (a, b) = grid.cell_box(tri_box(tri));
+                for z in a[2]..=b[2] {
+                    for y in a[1]..=b[1] {
+                        for x in a[0]..=b[0] {
+                            let c = (z * dims[1] + y) * dims[0] + x;
+                            if pass == 0 {
+                                grid.starts[c + 1] += 1;
+                            } else {
+                                grid.triangles[fill[c] as usize] = t as u32;
+                                fill[c] += 1;
+                            }
+                        }
+                    }
+                }
+            }
+            if pass == 0 {
+                for c in 0..grid.starts.len() - 1 {
+                    grid.starts[c + 1] += grid.starts[c];
+                }
+                grid.triangles = vec![0; *grid.starts.last().expect("one cell") as usize];
+            }
+        }
+        grid
+    }
+
+    fn cell_box(&self, (lo, hi): ([f64; 3], [f64; 3])) -> ([usize; 3], [usize; 3]) {
+        let c = |p: f64, k: usize| {
+            (((p - self.lo[k]) / self.cell_m).floor().max(0.0) as usize).min(self.dims[k] - 1)
+        };
+        (
+            std::array::from_fn(|k| c(lo[k], k)),
+            std::array::from_fn(|k| c(hi[k], k)),
+        )
+    }
+
+    /// Appends to `out` (sorted, each once) the triangles whose cells the box `lo..hi` (mesh
+    /// frame) touches.
+    pub fn query(&self, lo: [f64; 3], hi: [f64; 3], out: &mut Vec<u32>) {
+        if self.starts.is_empty() {
+            return;
+        }
+        for k in 0..3 {
+            let top = self.lo[k] + self.dims[k] as f64 * self.cell_m;
+            if hi[k] < self.lo[k] || lo[k] > top {
+                return;
+            }
+        }
+        let start = out.len();
+        let (a, b) = self.cell_box((lo, hi));
+        for z in a[2]..=b[2] {
+            for y in a[1]..=b[1] {
+                for x in a[0]..=b[0] {
+                    let c = (z * self.dims[1] + y) * self.dims[0] + x;
+                    let (s, e) = (self.starts[c] as usize, self.starts[c + 1] as usize);
+                    out.extend_from_slice(&self.triangles[s..e]);
+                }
+            }
+        }
+        out[start..].sort_unstable();
+        let mut w = start;
+        for r in start..out.len() {
+            if w == start || out[r] != out[w - 1] {
+                out[w] = out[r];
+                w += 1;
+            }
+        }
+        out.truncate(w);
+    }
+}
+
+fn tri_box(t: &[[f64; 3]; 3]) -> ([f64; 3], [f64; 3]) {
+    (
+        std::array::from_fn(|k| t[0][k].min(t[1][k]).min(t[2][k])),
+        std::array::from_fn(|k| t[0][k].max(t[1][k]).max(t[2][k])),
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

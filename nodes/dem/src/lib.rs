@@ -28,6 +28,7 @@ pub mod clump;
 pub mod material;
 pub mod mesh_contact;
 pub mod normal;
+pub mod particles;
 pub mod system;
 pub mod tangential;
 pub mod timestep;

@@ -56,6 +56,12 @@ impl NormalLaw {
         }
     }
 
+    /// The elastic part of the normal force, 4/3 E* √R* δ^(3/2), N.
+    pub fn elastic_force(&self, delta_m: f64) -> f64 {
+        let e = &self.effective;
+        4.0 / 3.0 * e.young_pa * (e.radius_m * delta_m.max(0.0)).sqrt() * delta_m.max(0.0)
+    }
+
     /// Normal force (N, positive = repulsive) at overlap `delta_m` > 0 and overlap rate
     /// `delta_rate_m_s` (positive while approaching).
     pub fn force(&self, delta_m: f64, delta_rate_m_s: f64) -> f64 {

@@ -1,7 +1,8 @@
-//! A system of spheres stepped in time: broad phase → contact forces (normal + tangential, with
-//! per-contact history) → walls → velocity Verlet. State apart from the stepper: the particles are
-//! plain data passed in on every step; the stepper owns only its scratch buffers and the contact
-//! histories.
+//! The ice stepped in time: broad phase → contact forces (normal + tangential, with per-contact
+//! history) → bonds → walls → hull → reduction onto clumps → velocity Verlet (translation) and a
+//! symplectic splitting for the rotation of clumps. State apart from the stepper: the ice is plain
+//! data ([`Ice`]) passed in on every step; the stepper owns only its scratch buffers, the contact
+//! histories and the energy ledger.
 //!
 //! Deterministic: pairs come sorted from the broad phase; their forces are computed in parallel
 //! (rayon) into one slot per pair and summed in pair order, so the same inputs give bit-identical
@@ -9,46 +10,16 @@
 
 #![allow(clippy::needless_range_loop)] // structure-of-arrays: one index runs over several arrays
 
-use crate::broad_phase::CellGrid;
+use crate::bond::BondFailure;
+use crate::broad_phase::{CellGrid, TriangleGrid};
+use crate::clump::FreeRotor;
 use crate::material::{Effective, Material};
 use crate::normal::{NormalLaw, Tension, elastic_energy_j};
+use crate::particles::{Bond, FREE, Ice};
 use crate::tangential::{TangentialHistory, TangentialLaw};
+use nalgebra::Vector3;
 
-/// A 3-vector.
-pub type Vec3 = [f64; 3];
-
-/// The spheres (structure of arrays).
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Spheres {
-    /// Centres, m.
-    pub position_m: Vec<Vec3>,
-    /// Velocities, m/s.
-    pub velocity_m_s: Vec<Vec3>,
-    /// Angular velocities, rad/s.
-    pub angular_velocity_rad_s: Vec<Vec3>,
-    /// Radii, m.
-    pub radius_m: Vec<f64>,
-}
-
-impl Spheres {
-    /// Adds a sphere at rest.
-    pub fn push(&mut self, position_m: Vec3, radius_m: f64) {
-        self.position_m.push(position_m);
-        self.velocity_m_s.push([0.0; 3]);
-        self.angular_velocity_rad_s.push([0.0; 3]);
-        self.radius_m.push(radius_m);
-    }
-
-    /// Number of spheres.
-    pub fn len(&self) -> usize {
-        self.position_m.len()
-    }
-
-    /// True with no spheres.
-    pub fn is_empty(&self) -> bool {
-        self.position_m.is_empty()
-    }
-}
+pub use crate::particles::{Spheres, Vec3};
 
 /// A rigid plane wall: points with (x − point)·normal ≥ 0 are inside the domain.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -72,6 +43,10 @@ pub struct MovingMesh {
     pub material: Material,
     /// Panel ids and their (area-weighted) centroids, m, sorted by id.
     pub panels: Vec<(u32, Vec3)>,
+    /// How far the mesh has moved since it was built, m.
+    pub displacement_m: Vec3,
+    /// The triangles binned in the mesh's own frame (the broad phase against the hull).
+    grid: TriangleGrid,
 }
 
 impl MovingMesh {
@@ -83,6 +58,7 @@ impl MovingMesh {
         material: Material,
     ) -> MovingMesh {
         let mut acc: std::collections::BTreeMap<u32, (f64, Vec3)> = Default::default();
+        let mut mean_edge = 0.0;
         for (t, &p) in triangles.iter().zip(&panel_of) {
             let n = cross(sub(t[1], t[0]), sub(t[2], t[0]));
             let area = 0.5 * dot(n, n).sqrt();
@@ -90,17 +66,22 @@ impl MovingMesh {
             let e = acc.entry(p).or_insert((0.0, [0.0; 3]));
             e.0 += area;
             add_to(&mut e.1, scale(c, area));
+            mean_edge += (2.0 * area).sqrt();
         }
+        mean_edge /= triangles.len().max(1) as f64;
         let panels = acc
             .into_iter()
             .map(|(id, (a, m))| (id, scale(m, 1.0 / a.max(1e-300))))
             .collect();
+        let grid = TriangleGrid::new(&triangles, mean_edge);
         MovingMesh {
             triangles,
             panel_of,
             velocity_m_s,
             material,
             panels,
+            displacement_m: [0.0; 3],
+            grid,
         }
     }
 
@@ -113,6 +94,18 @@ impl MovingMesh {
         for p in &mut self.panels {
             add_to(&mut p.1, d);
         }
+        add_to(&mut self.displacement_m, d);
+    }
+
+    /// Appends to `out` the triangles whose grid cells a sphere at `center` of radius `r` (world
+    /// frame) touches, sorted.
+    pub fn candidates(&self, center: Vec3, r: f64, out: &mut Vec<u32>) {
+        let c = sub(center, self.displacement_m);
+        self.grid.query(
+            [c[0] - r, c[1] - r, c[2] - r],
+            [c[0] + r, c[1] + r, c[2] + r],
+            out,
+        );
     }
 }
 
@@ -149,17 +142,20 @@ pub struct SceneSettings {
     pub dt_s: f64,
 }
 
-/// Energies of the system, J.
+/// Energies of the system now, J.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Energy {
     /// Translational kinetic energy.
     pub kinetic: f64,
     /// Rotational kinetic energy.
     pub rotational: f64,
-    /// Gravitational potential energy (relative to z = 0 for gravity along −z).
+    /// Gravitational potential energy (relative to the plane through the origin normal to g).
     pub potential: f64,
-    /// Elastic energy stored in the normal contacts, Σ (8/15) E* √R* δ^(5/2).
+    /// Elastic energy stored in the normal contacts, Σ (8/15) E* √R* δ^(5/2). (What the
+    /// tangential springs hold is booked with their work in [`EnergyLedger`].)
     pub elastic: f64,
+    /// Elastic energy stored in the bonds, Σ F²/2k over their four springs.
+    pub bond: f64,
     /// Largest overlap over radius seen this step.
     pub max_overlap_ratio: f64,
 }
@@ -167,15 +163,49 @@ pub struct Energy {
 impl Energy {
     /// Mechanical total.
     pub fn total(&self) -> f64 {
-        self.kinetic + self.rotational + self.potential + self.elastic
+        self.kinetic + self.rotational + self.potential + self.elastic + self.bond
     }
 }
 
-/// The stepper: scratch buffers and contact histories.
+/// Energy that has left or entered the ice since the stepper was made, J (running sums).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EnergyLedger {
+    /// Dissipated by the normal dashpots (and the no-tension clamp), plus the work of the
+    /// tangential forces on the slip while contacts stick (dashpot and spring content).
+    pub damping_j: f64,
+    /// Dissipated by sliding friction.
+    pub friction_j: f64,
+    /// Released by broken bonds.
+    pub fracture_j: f64,
+    /// Work done on the ice by the moving hull (a source).
+    pub hull_work_j: f64,
+    /// Work done on the ice by the external loads (hydrodynamics; a source or a sink).
+    pub external_work_j: f64,
+    /// Work done on the ice by kinematic spheres (prescribed motion; a source or a sink).
+    pub kinematic_work_j: f64,
+    /// Mechanical energy of particles removed by the moving window.
+    pub removed_j: f64,
+}
+
+impl EnergyLedger {
+    /// Total dissipated.
+    pub fn dissipated_j(&self) -> f64 {
+        self.damping_j + self.friction_j + self.fracture_j
+    }
+
+    /// Total supplied from outside.
+    pub fn supplied_j(&self) -> f64 {
+        self.hull_work_j + self.external_work_j + self.kinematic_work_j
+    }
+}
+
+/// The stepper: scratch buffers, contact histories and the energy ledger.
 pub struct Stepper {
     grid: CellGrid,
     force: Vec<Vec3>,
     torque: Vec<Vec3>,
+    clump_force: Vec<Vec3>,
+    clump_torque: Vec<Vec3>,
     /// Pair contact histories, sorted by pair.
     history: Vec<((u32, u32), TangentialHistory)>,
     next_history: Vec<((u32, u32), TangentialHistory)>,
@@ -184,16 +214,23 @@ pub struct Stepper {
     next_wall_history: Vec<((u32, u32), TangentialHistory)>,
     beta: f64,
     pair_results: Vec<Option<PairContact>>,
+    bond_results: Vec<BondLoad>,
     mass: Vec<f64>,
     mesh_history: Vec<((u32, u32), TangentialHistory)>,
     next_mesh_history: Vec<((u32, u32), TangentialHistory)>,
     mesh_contacts: Vec<crate::mesh_contact::MeshContact>,
     nearby_triangles: Vec<[Vec3; 3]>,
-    nearby_index: Vec<usize>,
+    nearby_index: Vec<u32>,
     /// Energies after the last step.
     pub energy: Energy,
+    /// Energy dissipated and supplied so far.
+    pub ledger: EnergyLedger,
     /// Loads on the hull panels in the last step (only panels in contact), sorted by panel.
     pub panel_loads: Vec<PanelLoad>,
+    /// Bonds that broke in the last step, with how.
+    pub broken_bonds: Vec<(Bond, BondFailure)>,
+    /// Steps taken.
+    pub steps: u64,
 }
 
 /// What one sphere–sphere contact contributes in a step.
@@ -204,7 +241,19 @@ struct PairContact {
     torque_j: Vec3,
     history: TangentialHistory,
     elastic_j: f64,
+    damping_j: f64,
+    friction_j: f64,
     overlap_ratio: f64,
+}
+
+/// What one bond contributes in a step.
+#[derive(Debug, Clone, Copy, Default)]
+struct BondLoad {
+    force_i: Vec3,
+    torque_i: Vec3,
+    torque_j: Vec3,
+    elastic_j: f64,
+    failure: Option<BondFailure>,
 }
 
 /// The contact of spheres i and j, if they touch.
@@ -220,6 +269,10 @@ fn pair_contact(
     j: u32,
 ) -> Option<PairContact> {
     let (iu, ju) = (i as usize, j as usize);
+    let same_clump = s.clump_of[iu] != FREE && s.clump_of[iu] == s.clump_of[ju];
+    if same_clump || (s.kinematic[iu] && s.kinematic[ju]) {
+        return None;
+    }
     let (ri, rj) = (s.radius_m[iu], s.radius_m[ju]);
     let d = sub(s.position_m[ju], s.position_m[iu]);
     let dist = dot(d, d).sqrt();
@@ -245,14 +298,16 @@ fn pair_contact(
         cross(s.angular_velocity_rad_s[ju], scale(nrm, -rj)),
     );
     let rel = sub(vi, vj);
-    let fn_ = law.force(delta, dot(rel, nrm));
+    let rate = dot(rel, nrm);
+    let fn_ = law.force(delta, rate);
     let tlaw = TangentialLaw {
         effective: eff,
         friction: settings.friction,
         beta,
     };
     let mut hist = find(history, (i, j));
-    let ft = tlaw.force(&mut hist, nrm, delta, fn_, rel, settings.dt_s);
+    let t = tlaw.force_with_energy(&mut hist, nrm, delta, fn_, rel, settings.dt_s);
+    let ft = t.force_n;
     // Force on i: −fn n + ft; on j the opposite.
     let force_i = add(scale(nrm, -fn_), ft);
     Some(PairContact {
@@ -261,8 +316,73 @@ fn pair_contact(
         torque_j: cross(scale(nrm, -rj), scale(ft, -1.0)),
         history: hist,
         elastic_j: elastic_energy_j(&eff, delta),
+        // Normal dashpot (and the clamp): (F − F_elastic)·δ̇ Δt.
+        damping_j: (fn_ - law.elastic_force(delta)) * rate * settings.dt_s + t.damping_j,
+        friction_j: t.friction_j,
         overlap_ratio: delta / ri.min(rj),
     })
+}
+
+/// One step of a parallel bond between spheres i and j (incremental, Potyondy & Cundall): the
+/// stored shear force and bending moment are turned into the current tangent plane, the loads
+/// grow with the relative motion of the step (half-step velocities × Δt), and the criterion of
+/// Eq. 5–6 is checked.
+fn bond_step(s: &Spheres, b: &mut Bond, dt: f64) -> BondLoad {
+    let (iu, ju) = (b.i as usize, b.j as usize);
+    let (xi, xj) = (s.position_m[iu], s.position_m[ju]);
+    let d = sub(xj, xi);
+    let dist = dot(d, d).sqrt();
+    if dist == 0.0 {
+        return BondLoad::default();
+    }
+    let n = scale(d, 1.0 / dist);
+    let (ri, rj) = (s.radius_m[iu], s.radius_m[ju]);
+    // The bond disc sits in the middle of the gap (or overlap) between the two surfaces.
+    let c = add(xi, scale(n, ri + 0.5 * (dist - ri - rj)));
+    let (ai, aj) = (sub(c, xi), sub(c, xj));
+    let (wi, wj) = (s.angular_velocity_rad_s[iu], s.angular_velocity_rad_s[ju]);
+    let vrel = sub(
+        add(s.velocity_m_s[iu], cross(wi, ai)),
+        add(s.velocity_m_s[ju], cross(wj, aj)),
+    );
+    let wrel = sub(wi, wj);
+    let st = &mut b.state;
+    st.shear_force_n = in_plane(st.shear_force_n, n);
+    st.bending_nm = in_plane(st.bending_nm, n);
+    let un = dot(vrel, n);
+    let wn = dot(wrel, n);
+    st.accumulate(
+        &b.properties,
+        un * dt,
+        scale(sub(vrel, scale(n, un)), dt),
+        wn * dt,
+        scale(sub(wrel, scale(n, wn)), dt),
+    );
+    let p = &b.properties;
+    let (a, inertia, polar) = (p.area_m2(), p.inertia_m4(), p.polar_m4());
+    let kn = p.normal_stiffness_pa_m;
+    let ks = p.shear_stiffness_pa_m;
+    let elastic_j = st.normal_force_n.powi(2) / (2.0 * kn * a)
+        + dot(st.shear_force_n, st.shear_force_n) / (2.0 * ks * a)
+        + st.twist_nm.powi(2) / (2.0 * ks * polar)
+        + dot(st.bending_nm, st.bending_nm) / (2.0 * kn * inertia);
+    let force_i = add(scale(n, -st.normal_force_n), st.shear_force_n);
+    let moment = add(st.bending_nm, scale(n, st.twist_nm));
+    BondLoad {
+        force_i,
+        torque_i: add(cross(ai, st.shear_force_n), moment),
+        torque_j: sub(cross(aj, scale(st.shear_force_n, -1.0)), moment),
+        elastic_j,
+        failure: st.failure(p),
+    }
+}
+
+/// `v` turned into the plane normal to `n`, its length kept.
+fn in_plane(v: Vec3, n: Vec3) -> Vec3 {
+    let len = dot(v, v).sqrt();
+    let w = sub(v, scale(n, dot(v, n)));
+    let l = dot(w, w).sqrt();
+    if l > 0.0 { scale(w, len / l) } else { w }
 }
 
 fn sub(a: Vec3, b: Vec3) -> Vec3 {
@@ -271,13 +391,7 @@ fn sub(a: Vec3, b: Vec3) -> Vec3 {
 fn dot(a: Vec3, b: Vec3) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
-fn cross(a: Vec3, b: Vec3) -> Vec3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
+use crate::particles::{add, cross};
 fn scale(a: Vec3, s: f64) -> Vec3 {
     [a[0] * s, a[1] * s, a[2] * s]
 }
@@ -307,12 +421,15 @@ impl Stepper {
             grid: CellGrid::default(),
             force: Vec::new(),
             torque: Vec::new(),
+            clump_force: Vec::new(),
+            clump_torque: Vec::new(),
             history: Vec::new(),
             next_history: Vec::new(),
             wall_history: Vec::new(),
             next_wall_history: Vec::new(),
             beta,
             pair_results: Vec::new(),
+            bond_results: Vec::new(),
             mass: Vec::new(),
             mesh_history: Vec::new(),
             next_mesh_history: Vec::new(),
@@ -320,37 +437,86 @@ impl Stepper {
             nearby_triangles: Vec::new(),
             nearby_index: Vec::new(),
             energy: Energy::default(),
+            ledger: EnergyLedger::default(),
             panel_loads: Vec::new(),
+            broken_bonds: Vec::new(),
+            steps: 0,
         }
     }
 
-    /// Advances `s` by one step.
+    /// Advances free spheres `s` by one step.
     pub fn step(&mut self, s: &mut Spheres, settings: &SceneSettings) {
         self.step_with_mesh(s, None, settings);
     }
 
-    /// Advances `s` and the moving `mesh` (the hull) by one step; the loads on the hull's panels
-    /// are left in [`Stepper::panel_loads`].
+    /// Advances free spheres `s` and the moving `mesh` (the hull) by one step.
     pub fn step_with_mesh(
         &mut self,
         s: &mut Spheres,
+        mesh: Option<&mut MovingMesh>,
+        settings: &SceneSettings,
+    ) {
+        let mut ice = Ice::from_spheres(std::mem::take(s));
+        self.advance(&mut ice, mesh, settings);
+        *s = ice.spheres;
+    }
+
+    /// Advances the ice and the moving `mesh` (the hull) by one step; the loads on the hull's
+    /// panels are left in [`Stepper::panel_loads`], bonds that broke in
+    /// [`Stepper::broken_bonds`] (and removed from the ice).
+    pub fn advance(
+        &mut self,
+        ice: &mut Ice,
         mut mesh: Option<&mut MovingMesh>,
         settings: &SceneSettings,
     ) {
         let dt = settings.dt_s;
-        let n = s.len();
+        let n = ice.spheres.len();
         let mat = &settings.material;
+        // Contact mass of each sphere: its own, or its clump's.
         let mut mass = std::mem::take(&mut self.mass);
         mass.clear();
-        mass.extend(s.radius_m.iter().map(|&r| mat.sphere_mass_kg(r)));
-        // Half kick and drift.
-        if self.force.len() == n {
-            half_kick(s, &self.force, &self.torque, &mass, dt);
+        mass.extend(
+            ice.spheres
+                .radius_m
+                .iter()
+                .zip(&ice.spheres.clump_of)
+                .map(|(&r, &c)| {
+                    if c == FREE {
+                        mat.sphere_mass_kg(r)
+                    } else {
+                        ice.clumps[c as usize].mass_kg
+                    }
+                }),
+        );
+        // Particles added since the last step start without a force.
+        self.force.resize(n, [0.0; 3]);
+        self.torque.resize(n, [0.0; 3]);
+        self.clump_force.resize(ice.clumps.len(), [0.0; 3]);
+        self.clump_torque.resize(ice.clumps.len(), [0.0; 3]);
+        // Half kick with the last forces, and drift.
+        self.half_kick(ice, &mass, dt);
+        {
+            let s = &mut ice.spheres;
+            for i in 0..n {
+                if s.clump_of[i] == FREE {
+                    let v = s.velocity_m_s[i];
+                    add_to(&mut s.position_m[i], scale(v, dt));
+                }
+            }
         }
-        for i in 0..n {
-            let v = s.velocity_m_s[i];
-            add_to(&mut s.position_m[i], scale(v, dt));
+        for c in &mut ice.clumps {
+            add_to(&mut c.position_m, scale(c.velocity_m_s, dt));
+            let mut rotor = FreeRotor {
+                orientation: c.orientation,
+                body_momentum: c.orientation.inverse() * Vector3::from(c.angular_momentum),
+                inertia: Vector3::from(c.inertia_kg_m2),
+            };
+            rotor.step(dt);
+            c.orientation = rotor.orientation;
+            c.angular_momentum = rotor.world_momentum().into();
         }
+        ice.place_members(true);
         if let Some(m) = mesh.as_deref_mut() {
             let d = scale(m.velocity_m_s, dt);
             m.translate(d);
@@ -361,16 +527,35 @@ impl Stepper {
         self.torque.clear();
         self.torque.resize(n, [0.0; 3]);
         let mut energy = Energy::default();
-        for i in 0..n {
-            add_to(&mut self.force[i], scale(settings.gravity_m_s2, mass[i]));
+        let mut damping_j = 0.0;
+        let mut friction_j = 0.0;
+        let mut external_j = 0.0;
+        {
+            let s = &ice.spheres;
+            let ext = &ice.external;
+            for i in 0..n {
+                if s.clump_of[i] != FREE || s.kinematic[i] {
+                    continue;
+                }
+                add_to(&mut self.force[i], scale(settings.gravity_m_s2, mass[i]));
+                if let Some(&f) = ext.sphere_force_n.get(i) {
+                    add_to(&mut self.force[i], f);
+                    external_j += dot(f, s.velocity_m_s[i]) * dt;
+                }
+                if let Some(&t) = ext.sphere_torque_nm.get(i) {
+                    add_to(&mut self.torque[i], t);
+                    external_j += dot(t, s.angular_velocity_rad_s[i]) * dt;
+                }
+            }
         }
-        self.grid.build(&s.position_m, &s.radius_m, 0.0);
+        self.grid
+            .build(&ice.spheres.position_m, &ice.spheres.radius_m, 0.0);
         // Pair forces in parallel, one result per candidate pair, then summed in pair order: the
         // same bits whatever the number of threads.
         use rayon::prelude::*;
         let history = &self.history;
         let beta = self.beta;
-        let state = &*s;
+        let state = &ice.spheres;
         self.pair_results.clear();
         self.grid
             .pairs
@@ -388,48 +573,97 @@ impl Stepper {
             add_to(&mut self.torque[iu], c.torque_i);
             add_to(&mut self.torque[ju], c.torque_j);
             energy.elastic += c.elastic_j;
+            damping_j += c.damping_j;
+            friction_j += c.friction_j;
             energy.max_overlap_ratio = energy.max_overlap_ratio.max(c.overlap_ratio);
         }
         std::mem::swap(&mut self.history, &mut self.next_history);
+        self.bond_forces(ice, &mut energy, dt);
         self.next_wall_history.clear();
-        for i in 0..n {
-            let r = s.radius_m[i];
-            for (w, wall) in settings.walls.iter().enumerate() {
-                let height = dot(sub(s.position_m[i], wall.point_m), wall.normal);
-                let delta = r - height;
-                if delta <= 0.0 {
+        {
+            let s = &ice.spheres;
+            for i in 0..n {
+                if s.kinematic[i] {
                     continue;
                 }
-                let key = (i as u32, w as u32);
-                let mut hist = find(&self.wall_history, key);
-                let c = self.rigid_contact(
-                    s,
-                    i,
-                    mass[i],
-                    &settings.wall,
-                    wall.normal,
-                    delta,
-                    [0.0; 3],
-                    &mut hist,
-                    settings,
-                );
-                self.next_wall_history.push((key, hist));
-                add_to(&mut self.force[i], c.force_n);
-                add_to(&mut self.torque[i], c.torque_nm);
-                energy.elastic += c.elastic_j;
-                energy.max_overlap_ratio = energy.max_overlap_ratio.max(delta / r);
+                let r = s.radius_m[i];
+                for (w, wall) in settings.walls.iter().enumerate() {
+                    let height = dot(sub(s.position_m[i], wall.point_m), wall.normal);
+                    let delta = r - height;
+                    if delta <= 0.0 {
+                        continue;
+                    }
+                    let key = (i as u32, w as u32);
+                    let mut hist = find(&self.wall_history, key);
+                    let c = self.rigid_contact(
+                        s,
+                        i,
+                        mass[i],
+                        &settings.wall,
+                        wall.normal,
+                        delta,
+                        [0.0; 3],
+                        &mut hist,
+                        settings,
+                    );
+                    self.next_wall_history.push((key, hist));
+                    add_to(&mut self.force[i], c.force_n);
+                    add_to(&mut self.torque[i], c.torque_nm);
+                    energy.elastic += c.elastic_j;
+                    damping_j += c.damping_j;
+                    friction_j += c.friction_j;
+                    energy.max_overlap_ratio = energy.max_overlap_ratio.max(delta / r);
+                }
             }
         }
         std::mem::swap(&mut self.wall_history, &mut self.next_wall_history);
         self.panel_loads.clear();
         self.next_mesh_history.clear();
         if let Some(m) = mesh.as_deref() {
-            self.mesh_forces(s, &mass, m, settings, &mut energy);
+            let (d, f) = self.mesh_forces(&ice.spheres, &mass, m, settings, &mut energy);
+            damping_j += d;
+            friction_j += f;
         }
         std::mem::swap(&mut self.mesh_history, &mut self.next_mesh_history);
-        // Second half kick.
-        half_kick(s, &self.force, &self.torque, &mass, dt);
+        // Work of the prescribed motion of kinematic spheres: their contact forces at their
+        // velocities (taken with the sign of the work done *on* the other particles).
+        let mut kinematic_j = 0.0;
         for i in 0..n {
+            if ice.spheres.kinematic[i] {
+                kinematic_j -= dot(self.force[i], ice.spheres.velocity_m_s[i]) * dt;
+            }
+        }
+        // Member forces onto their clumps: F = Σ F_i + M g, τ = Σ (x_i − x) × F_i + τ_i.
+        for (k, c) in ice.clumps.iter().enumerate() {
+            let mut f = scale(settings.gravity_m_s2, c.mass_kg);
+            let mut t = [0.0; 3];
+            for i in c.first as usize..(c.first + c.count) as usize {
+                add_to(&mut f, self.force[i]);
+                add_to(
+                    &mut t,
+                    cross(sub(ice.spheres.position_m[i], c.position_m), self.force[i]),
+                );
+                add_to(&mut t, self.torque[i]);
+            }
+            if let Some(&e) = ice.external.clump_force_n.get(k) {
+                add_to(&mut f, e);
+                external_j += dot(e, c.velocity_m_s) * dt;
+            }
+            if let Some(&e) = ice.external.clump_torque_nm.get(k) {
+                add_to(&mut t, e);
+                external_j += dot(e, c.angular_velocity_rad_s()) * dt;
+            }
+            self.clump_force[k] = f;
+            self.clump_torque[k] = t;
+        }
+        // Second half kick.
+        self.half_kick(ice, &mass, dt);
+        ice.place_members(false);
+        let s = &ice.spheres;
+        for i in 0..n {
+            if s.clump_of[i] != FREE || s.kinematic[i] {
+                continue;
+            }
             let inertia = 0.4 * mass[i] * s.radius_m[i].powi(2);
             let v = s.velocity_m_s[i];
             let w = s.angular_velocity_rad_s[i];
@@ -437,8 +671,149 @@ impl Stepper {
             energy.rotational += 0.5 * inertia * dot(w, w);
             energy.potential -= mass[i] * dot(settings.gravity_m_s2, s.position_m[i]);
         }
+        for c in &ice.clumps {
+            energy.kinetic += 0.5 * c.mass_kg * dot(c.velocity_m_s, c.velocity_m_s);
+            energy.rotational += c.rotational_energy_j();
+            energy.potential -= c.mass_kg * dot(settings.gravity_m_s2, c.position_m);
+        }
+        self.ledger.damping_j += damping_j;
+        self.ledger.friction_j += friction_j;
+        self.ledger.external_work_j += external_j;
+        self.ledger.kinematic_work_j += kinematic_j;
         self.energy = energy;
         self.mass = mass;
+        self.steps += 1;
+    }
+
+    /// Half a velocity-Verlet kick with the current forces: free spheres v += F/m Δt/2,
+    /// ω += τ/I Δt/2 (solid spheres, I = 2/5 m r²); clumps v += F/M Δt/2, L += τ Δt/2.
+    /// Kinematic spheres keep their velocities.
+    fn half_kick(&self, ice: &mut Ice, mass: &[f64], dt: f64) {
+        let s = &mut ice.spheres;
+        for i in 0..s.len() {
+            if s.clump_of[i] != FREE || s.kinematic[i] {
+                continue;
+            }
+            let inertia = 0.4 * mass[i] * s.radius_m[i].powi(2);
+            add_to(
+                &mut s.velocity_m_s[i],
+                scale(self.force[i], 0.5 * dt / mass[i]),
+            );
+            add_to(
+                &mut s.angular_velocity_rad_s[i],
+                scale(self.torque[i], 0.5 * dt / inertia),
+            );
+        }
+        for (k, c) in ice.clumps.iter_mut().enumerate() {
+            add_to(
+                &mut c.velocity_m_s,
+                scale(self.clump_force[k], 0.5 * dt / c.mass_kg),
+            );
+            add_to(
+                &mut c.angular_momentum,
+                scale(self.clump_torque[k], 0.5 * dt),
+            );
+        }
+    }
+
+    /// Bond loads (in parallel, summed in bond order); broken bonds are removed and reported.
+    fn bond_forces(&mut self, ice: &mut Ice, energy: &mut Energy, dt: f64) {
+        use rayon::prelude::*;
+        self.broken_bonds.clear();
+        if ice.bonds.is_empty() {
+            return;
+        }
+        let s = &ice.spheres;
+        self.bond_results.clear();
+        ice.bonds
+            .par_iter_mut()
+            .map(|b| bond_step(s, b, dt))
+            .collect_into_vec(&mut self.bond_results);
+        for (b, r) in ice.bonds.iter().zip(&self.bond_results) {
+            let (iu, ju) = (b.i as usize, b.j as usize);
+            if let Some(f) = r.failure {
+                // A broken bond carries nothing from this step on; its stored energy is released.
+                self.broken_bonds.push((*b, f));
+                self.ledger.fracture_j += r.elastic_j;
+                continue;
+            }
+            add_to(&mut self.force[iu], r.force_i);
+            add_to(&mut self.force[ju], scale(r.force_i, -1.0));
+            add_to(&mut self.torque[iu], r.torque_i);
+            add_to(&mut self.torque[ju], r.torque_j);
+            energy.bond += r.elastic_j;
+        }
+        if !self.broken_bonds.is_empty() {
+            let results = &self.bond_results;
+            let mut k = 0;
+            ice.bonds.retain(|_| {
+                k += 1;
+                results[k - 1].failure.is_none()
+            });
+        }
+    }
+
+    /// Removes particles from the ice (the moving window's far end) for which `remove` is true
+    /// given the particle's centre, keeping the contact histories of the rest; their mechanical
+    /// energy is booked in [`EnergyLedger::removed_j`]. Returns how many spheres were removed.
+    pub fn remove_particles(
+        &mut self,
+        ice: &mut Ice,
+        settings: &SceneSettings,
+        mut remove: impl FnMut(Vec3) -> bool,
+    ) -> usize {
+        let before = ice.spheres.len();
+        // Book the energy of what leaves.
+        let mat = &settings.material;
+        for i in 0..before {
+            let s = &ice.spheres;
+            if s.clump_of[i] == FREE && !s.kinematic[i] && remove(s.position_m[i]) {
+                let m = mat.sphere_mass_kg(s.radius_m[i]);
+                let (v, w) = (s.velocity_m_s[i], s.angular_velocity_rad_s[i]);
+                self.ledger.removed_j += 0.5 * m * dot(v, v)
+                    + 0.2 * m * s.radius_m[i].powi(2) * dot(w, w)
+                    - m * dot(settings.gravity_m_s2, s.position_m[i]);
+            }
+        }
+        for c in &ice.clumps {
+            if remove(c.position_m) {
+                self.ledger.removed_j += 0.5 * c.mass_kg * dot(c.velocity_m_s, c.velocity_m_s)
+                    + c.rotational_energy_j()
+                    - c.mass_kg * dot(settings.gravity_m_s2, c.position_m);
+            }
+        }
+        let kept_clumps: Vec<bool> = ice.clumps.iter().map(|c| !remove(c.position_m)).collect();
+        let map = ice.remove_particles(&mut remove);
+        let remap = |h: &mut Vec<((u32, u32), TangentialHistory)>, second_is_sphere: bool| {
+            h.retain_mut(|((a, b), _)| {
+                let na = map[*a as usize];
+                let nb = if second_is_sphere {
+                    map[*b as usize]
+                } else {
+                    *b
+                };
+                *a = na;
+                *b = nb;
+                na != u32::MAX && nb != u32::MAX
+            });
+            h.sort_by_key(|e| e.0);
+        };
+        remap(&mut self.history, true);
+        remap(&mut self.wall_history, false);
+        remap(&mut self.mesh_history, false);
+        let mut keep_force = map.iter().map(|&m| m != u32::MAX);
+        self.force
+            .retain(|_| keep_force.next().expect("one per sphere"));
+        let mut keep_torque = map.iter().map(|&m| m != u32::MAX);
+        self.torque
+            .retain(|_| keep_torque.next().expect("one per sphere"));
+        let mut kc = kept_clumps.iter();
+        self.clump_force
+            .retain(|_| *kc.next().expect("one per clump"));
+        let mut kc = kept_clumps.iter();
+        self.clump_torque
+            .retain(|_| *kc.next().expect("one per clump"));
+        before - ice.spheres.len()
     }
 }
 
@@ -447,6 +822,8 @@ struct RigidContact {
     force_n: Vec3,
     torque_nm: Vec3,
     elastic_j: f64,
+    damping_j: f64,
+    friction_j: f64,
 }
 
 impl Stepper {
@@ -482,53 +859,55 @@ impl Stepper {
             ),
             surface_velocity,
         );
-        let fn_ = law.force(delta, dot(vc, into));
+        let rate = dot(vc, into);
+        let fn_ = law.force(delta, rate);
         let tlaw = TangentialLaw {
             effective: eff,
             friction: settings.friction,
             beta: self.beta,
         };
-        let ft = tlaw.force(history, into, delta, fn_, vc, settings.dt_s);
+        let t = tlaw.force_with_energy(history, into, delta, fn_, vc, settings.dt_s);
         RigidContact {
-            force_n: add(scale(normal, fn_), ft),
-            torque_nm: cross(scale(into, r), ft),
+            force_n: add(scale(normal, fn_), t.force_n),
+            torque_nm: cross(scale(into, r), t.force_n),
             elastic_j: elastic_energy_j(&eff, delta),
+            damping_j: (fn_ - law.elastic_force(delta)) * rate * settings.dt_s + t.damping_j,
+            friction_j: t.friction_j,
         }
     }
 
-    /// Sphere–hull contacts: forces on the spheres, loads on the panels (equal and opposite).
-    /// Each sphere is tested against the triangles whose bounding box its own box touches.
+    /// Sphere–hull contacts: forces on the spheres, loads on the panels (equal and opposite),
+    /// the hull's work booked. Each sphere is tested against the triangles in the hull grid
+    /// cells its box touches. Returns the energy dissipated by (damping, friction).
     fn mesh_forces(
         &mut self,
-        s: &mut Spheres,
+        s: &Spheres,
         mass: &[f64],
         m: &MovingMesh,
         settings: &SceneSettings,
         energy: &mut Energy,
-    ) {
+    ) -> (f64, f64) {
         let mut loads: std::collections::BTreeMap<u32, PanelLoad> = Default::default();
         let mut nearby = std::mem::take(&mut self.nearby_triangles);
         let mut index = std::mem::take(&mut self.nearby_index);
+        let (mut damping_j, mut friction_j, mut work_j) = (0.0, 0.0, 0.0);
         for i in 0..s.len() {
-            let (c, r) = (s.position_m[i], s.radius_m[i]);
-            nearby.clear();
-            index.clear();
-            for (k, t) in m.triangles.iter().enumerate() {
-                let outside = (0..3).any(|a| {
-                    let lo = t[0][a].min(t[1][a]).min(t[2][a]);
-                    let hi = t[0][a].max(t[1][a]).max(t[2][a]);
-                    c[a] + r < lo || c[a] - r > hi
-                });
-                if !outside {
-                    nearby.push(*t);
-                    index.push(k);
-                }
+            if s.kinematic[i] {
+                continue;
             }
+            let (c, r) = (s.position_m[i], s.radius_m[i]);
+            index.clear();
+            m.candidates(c, r, &mut index);
+            if index.is_empty() {
+                continue;
+            }
+            nearby.clear();
+            nearby.extend(index.iter().map(|&k| m.triangles[k as usize]));
             self.mesh_contacts.clear();
             crate::mesh_contact::sphere_mesh_contacts(c, r, &nearby, &mut self.mesh_contacts);
             for contact in &self.mesh_contacts {
                 let tri = index[contact.triangle];
-                let key = (i as u32, tri as u32);
+                let key = (i as u32, tri);
                 let mut hist = find(&self.mesh_history, key);
                 let c = self.rigid_contact(
                     s,
@@ -546,8 +925,11 @@ impl Stepper {
                 add_to(&mut self.force[i], f_sphere);
                 add_to(&mut self.torque[i], c.torque_nm);
                 energy.elastic += c.elastic_j;
+                damping_j += c.damping_j;
+                friction_j += c.friction_j;
+                work_j += dot(f_sphere, m.velocity_m_s) * settings.dt_s;
                 energy.max_overlap_ratio = energy.max_overlap_ratio.max(contact.overlap_m / r);
-                let panel = m.panel_of[tri];
+                let panel = m.panel_of[tri as usize];
                 let centroid = m
                     .panels
                     .binary_search_by(|p| p.0.cmp(&panel))
@@ -570,21 +952,7 @@ impl Stepper {
         self.nearby_triangles = nearby;
         self.nearby_index = index;
         self.panel_loads.extend(loads.into_values());
+        self.ledger.hull_work_j += work_j;
+        (damping_j, friction_j)
     }
-}
-
-/// Half a velocity-Verlet kick: v += F/m Δt/2, ω += τ/I Δt/2 (solid spheres, I = 2/5 m r²).
-fn half_kick(s: &mut Spheres, force: &[Vec3], torque: &[Vec3], mass: &[f64], dt: f64) {
-    for i in 0..s.len() {
-        let inertia = 0.4 * mass[i] * s.radius_m[i].powi(2);
-        add_to(&mut s.velocity_m_s[i], scale(force[i], 0.5 * dt / mass[i]));
-        add_to(
-            &mut s.angular_velocity_rad_s[i],
-            scale(torque[i], 0.5 * dt / inertia),
-        );
-    }
-}
-
-fn add(a: Vec3, b: Vec3) -> Vec3 {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }

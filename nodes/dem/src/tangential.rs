@@ -63,6 +63,27 @@ impl TangentialLaw {
         slip_velocity_m_s: Vec3,
         dt_s: f64,
     ) -> Vec3 {
+        self.force_with_energy(
+            history,
+            normal,
+            delta_m,
+            normal_force_n,
+            slip_velocity_m_s,
+            dt_s,
+        )
+        .force_n
+    }
+
+    /// [`TangentialLaw::force`] with the energy bookkeeping of the step.
+    pub fn force_with_energy(
+        &self,
+        history: &mut TangentialHistory,
+        normal: Vec3,
+        delta_m: f64,
+        normal_force_n: f64,
+        slip_velocity_m_s: Vec3,
+        dt_s: f64,
+    ) -> TangentialStep {
         let e = &self.effective;
         let st = 8.0 * e.shear_pa * (e.radius_m * delta_m.max(0.0)).sqrt();
         let gamma = -2.0 * (5.0f64 / 6.0).sqrt() * self.beta * (st * e.mass_kg).sqrt();
@@ -90,6 +111,7 @@ impl TangentialLaw {
         ];
         let limit = self.friction * normal_force_n.max(0.0);
         let fl = norm(f);
+        let mut sliding = false;
         if fl > limit {
             f = if fl > 0.0 { scale(f, limit / fl) } else { f };
             // Spring consistent with the capped force: −S_t ξ − γ v_t = F.
@@ -103,10 +125,36 @@ impl TangentialLaw {
                 [0.0; 3]
             };
             history.slid = true;
+            sliding = true;
         }
         history.displacement_m = xi;
-        f
+        // Work of the tangential force on the slip, taken out of the motion: −F·v_t Δt. The
+        // spring's content is counted here too (it comes back as negative work when it
+        // unloads), so that kinetic + potential + normal elastic + this sum is conserved.
+        let removed = -dot(f, vt) * dt_s;
+        let (damping_j, friction_j) = if sliding {
+            (0.0, removed)
+        } else {
+            (removed, 0.0)
+        };
+        TangentialStep {
+            force_n: f,
+            damping_j,
+            friction_j,
+        }
     }
+}
+
+/// One step of a tangential contact: its force and energies.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TangentialStep {
+    /// Tangential force on body i, N.
+    pub force_n: Vec3,
+    /// Work of the tangential force taken out of the motion in a step while sticking (the
+    /// dashpot, and the spring loading or unloading), −F·v_t Δt, J.
+    pub damping_j: f64,
+    /// The same while sliding (friction), J.
+    pub friction_j: f64,
 }
 
 /// The rigid-body rule for an impact with friction (Chung & Ooi tests 4–7): the contact slides

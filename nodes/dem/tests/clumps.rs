@@ -108,3 +108,143 @@ fn a_free_clump_spinning_about_a_non_principal_axis_conserves_energy_and_momentu
     let l_body_end = rotor.body_momentum;
     assert!((l_body_end - inertia.component_mul(&omega_body)).norm() > 1e-3 * l0.norm());
 }
+
+fn l_shape() -> [ClumpSphere; 3] {
+    [
+        ClumpSphere {
+            center_m: [0.0, 0.0, 0.0],
+            radius_m: 0.3,
+        },
+        ClumpSphere {
+            center_m: [0.7, 0.0, 0.0],
+            radius_m: 0.25,
+        },
+        ClumpSphere {
+            center_m: [0.0, 0.5, 0.0],
+            radius_m: 0.2,
+        },
+    ]
+}
+
+fn dry(dt: f64, walls: Vec<brash_dem::system::Wall>) -> brash_dem::system::SceneSettings {
+    use brash_dem::material::Material;
+    brash_dem::system::SceneSettings {
+        material: Material {
+            young_pa: 5e7,
+            poisson: 0.3,
+            density_kg_m3: 910.0,
+        },
+        wall: Material {
+            young_pa: 2e11,
+            poisson: 0.3,
+            density_kg_m3: 7850.0,
+        },
+        restitution: 0.3,
+        friction: 0.2,
+        gravity_m_s2: [0.0, 0.0, -9.81],
+        walls,
+        dt_s: dt,
+    }
+}
+
+#[test]
+fn a_free_clump_in_the_stepper_conserves_energy_and_momentum_over_1e5_steps() {
+    use brash_dem::particles::Ice;
+    use brash_dem::system::Stepper;
+    let shape = l_shape();
+    let p = mass_properties(&shape, 1e-3);
+    let mut settings = dry(1e-4, vec![]);
+    settings.gravity_m_s2 = [0.0; 3];
+    let mut ice = Ice::default();
+    let q = UnitQuaternion::from_euler_angles(0.3, -0.2, 0.9);
+    ice.add_clump(&shape, &p, 910.0, [1.0, 2.0, 3.0], q, 7, 0);
+    // Spin about a skew world axis, and drift.
+    let c = &mut ice.clumps[0];
+    let w_body = Vector3::new(3.0, 1.0, 2.0);
+    let inertia = Vector3::from(c.inertia_kg_m2);
+    c.angular_momentum = (c.orientation * inertia.component_mul(&w_body)).into();
+    c.velocity_m_s = [0.1, 0.0, 0.0];
+    let e0 = c.rotational_energy_j();
+    let l0 = Vector3::from(c.angular_momentum);
+    let mut stepper = Stepper::new(&settings);
+    let mut worst = (0.0f64, 0.0f64);
+    for _ in 0..100_000 {
+        stepper.advance(&mut ice, None, &settings);
+        let c = &ice.clumps[0];
+        worst.0 = worst.0.max((c.rotational_energy_j() / e0 - 1.0).abs());
+        worst.1 = worst
+            .1
+            .max((Vector3::from(c.angular_momentum) - l0).norm() / l0.norm());
+    }
+    assert!(worst.0 < 1e-6, "energy drift {}", worst.0);
+    assert!(worst.1 < 1e-6, "angular momentum drift {}", worst.1);
+    // The members followed the body rigidly: their distances are those of the shape.
+    let s = &ice.spheres;
+    let d01 = (0..3)
+        .map(|k| (s.position_m[0][k] - s.position_m[1][k]).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    assert!((d01 - 0.7).abs() < 1e-9, "{d01}");
+    assert!((ice.clumps[0].position_m[0] - (1.0 + 0.1 * 10.0)).abs() < 1e-9);
+}
+
+#[test]
+fn a_clump_dropped_on_the_floor_comes_to_rest_and_its_energy_is_accounted_for() {
+    use brash_dem::particles::Ice;
+    use brash_dem::system::{Stepper, Wall};
+    use brash_dem::timestep::rayleigh_time_s;
+    let shape = l_shape();
+    let p = mass_properties(&shape, 1e-3);
+    let floor = Wall {
+        point_m: [0.0; 3],
+        normal: [0.0, 0.0, 1.0],
+    };
+    let settings0 = dry(1.0, vec![floor]);
+    // The ledger's dissipation is estimated from half-step velocities: an O(Δt) error that grows
+    // with the damping (e = 0.3 here); 0.05 T_R keeps it within the 2 % asked below.
+    let dt = 0.05 * rayleigh_time_s(&settings0.material, 0.2);
+    let settings = brash_dem::system::SceneSettings {
+        dt_s: dt,
+        ..settings0
+    };
+    let mut ice = Ice::default();
+    let q = UnitQuaternion::from_euler_angles(0.5, 0.4, 0.0);
+    ice.add_clump(&shape, &p, 910.0, [0.0, 0.0, 1.0], q, 0, 0);
+    ice.clumps[0].angular_momentum = [0.0, 5.0, 0.0];
+    let mut stepper = Stepper::new(&settings);
+    stepper.advance(&mut ice, None, &settings);
+    let e0 = stepper.energy.total();
+    let mut worst_balance = 0.0f64;
+    for _ in 0..(3.0 / dt) as usize {
+        stepper.advance(&mut ice, None, &settings);
+        let l = &stepper.ledger;
+        let balance = stepper.energy.total() + l.dissipated_j() - l.supplied_j() - e0;
+        worst_balance = worst_balance.max(balance.abs() / e0.abs());
+        for (i, x) in ice.spheres.position_m.iter().enumerate() {
+            assert!(
+                x[2] > 0.5 * ice.spheres.radius_m[i],
+                "sphere {i} sank into the floor: {x:?}"
+            );
+        }
+    }
+    let c = &ice.clumps[0];
+    let speed = Vector3::from(c.velocity_m_s).norm();
+    let spin = Vector3::from(c.angular_velocity_rad_s()).norm();
+    assert!(
+        speed < 1e-3 && spin < 1e-2,
+        "not at rest: {speed} m/s, {spin} rad/s"
+    );
+    // At rest on its three spheres: all three touch the floor (a stable pose for this shape).
+    for i in 0..3 {
+        let z = ice.spheres.position_m[i][2];
+        assert!(
+            (z - ice.spheres.radius_m[i]).abs() < 0.02 * ice.spheres.radius_m[i],
+            "sphere {i} at z = {z}"
+        );
+    }
+    assert!(
+        worst_balance < 0.02,
+        "kinetic + potential + elastic + dissipated drifted by {worst_balance} of the initial energy"
+    );
+    assert!(stepper.ledger.dissipated_j() > 0.5 * e0);
+}
