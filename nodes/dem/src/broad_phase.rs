@@ -35,13 +35,24 @@ impl CellGrid {
     /// Rebuilds the candidate pairs of spheres at `positions` with radii `radii`: every pair
     /// closer than the sum of radii plus `skin` is included.
     pub fn build(&mut self, positions: &[[f64; 3]], radii: &[f64], skin: f64) {
+        self.build_grouped(positions, radii, skin, None);
+    }
+
+    /// [`CellGrid::build`], leaving out pairs whose `group` entries are equal and not
+    /// `u32::MAX` (the spheres of one rigid clump never touch each other).
+    pub fn build_grouped(
+        &mut self,
+        positions: &[[f64; 3]],
+        radii: &[f64],
+        skin: f64,
+        group: Option<&[u32]>,
+    ) {
         self.pairs.clear();
         let n = positions.len();
         if n < 2 {
             return;
         }
         let rmax = radii.iter().cloned().fold(0.0, f64::max);
-        let cell = (2.0 * rmax + skin).max(1e-12);
         let mut lo = [f64::INFINITY; 3];
         let mut hi = [f64::NEG_INFINITY; 3];
         for p in positions {
@@ -50,8 +61,20 @@ impl CellGrid {
                 hi[k] = hi[k].max(p[k]);
             }
         }
+        // Cells at least the largest contact distance, and no more than ~8 per particle (a few
+        // particles flung far away must not make the grid huge).
+        let mut cell = (2.0 * rmax + skin).max(1e-12);
+        let cells_for = |cell: f64| -> f64 {
+            (0..3)
+                .map(|k| ((hi[k] - lo[k]) / cell).floor() + 1.0)
+                .product()
+        };
+        let budget = (8 * n).max(1024) as f64;
+        while cells_for(cell) > budget {
+            cell *= 1.25;
+        }
         let dims: [usize; 3] =
-            std::array::from_fn(|k| (((hi[k] - lo[k]) / cell).floor() as usize + 1).min(1 << 20));
+            std::array::from_fn(|k| ((hi[k] - lo[k]) / cell).floor() as usize + 1);
         let ncells = dims[0] * dims[1] * dims[2];
         let coord = |p: &[f64; 3]| -> [usize; 3] {
             std::array::from_fn(|k| (((p[k] - lo[k]) / cell) as usize).min(dims[k] - 1))
@@ -76,6 +99,12 @@ impl CellGrid {
             fill[c] += 1;
         }
         let close = |i: u32, j: u32| {
+            if let Some(g) = group {
+                let (gi, gj) = (g[i as usize], g[j as usize]);
+                if gi == gj && gi != u32::MAX {
+                    return false;
+                }
+            }
             let (a, b) = (positions[i as usize], positions[j as usize]);
             let d2 = (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2);
             let reach = radii[i as usize] + radii[j as usize] + skin;

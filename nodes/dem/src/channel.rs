@@ -10,6 +10,7 @@
 //! (lower still for a spread of sizes), and a higher target is refused with that bound in the
 //! message. The paper's 90 % needs non-spherical pieces (clumps, still to come).
 
+use crate::pieces::PlateLibrary;
 use crate::system::Spheres;
 
 /// Densest coverage of a plane by equal discs (hexagonal packing), π/(2√3).
@@ -130,6 +131,167 @@ pub fn fill_channel(spec: &ChannelSpec) -> Result<ChannelIce, ChannelError> {
     })
 }
 
+/// A strip of channel to be filled with plate pieces (the moving window fills one strip at a
+/// time).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlateStripSpec {
+    /// Channel width (between the level-ice edges), m.
+    pub width_m: f64,
+    /// Start of the strip along the channel, m.
+    pub x0_m: f64,
+    /// Length of the strip, m.
+    pub length_m: f64,
+    /// Target concentration, 0–1.
+    pub concentration: f64,
+    /// Plan area the strip's pieces should cover, m²: the concentration times the strip area,
+    /// plus what earlier strips fell short by (so that the field as a whole reaches the target
+    /// to within one piece, however small the strips).
+    pub target_area_m2: f64,
+    /// Smallest and largest plan side of a piece, m (uniform distribution).
+    pub side_range_m: (f64, f64),
+    /// Seed of this strip.
+    pub seed: u64,
+}
+
+/// A plate piece placed in the channel.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlacedPlate {
+    /// Shape id in the library.
+    pub shape_id: u32,
+    /// Plan position of its centre, m.
+    pub center_m: [f64; 2],
+}
+
+/// A strip filled with plates: the pieces and the concentration reached.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlateStrip {
+    /// The pieces.
+    pub pieces: Vec<PlacedPlate>,
+    /// Plan area of the pieces over the strip area.
+    pub concentration: f64,
+    /// Plan area of the pieces, m².
+    pub covered_m2: f64,
+}
+
+/// Side counts of a sequence of cells filling `length`: each cell holds a plate of n spheres,
+/// (n + 1) r long, plus the gap g; sides drawn uniformly from `side_range_m`, the last one
+/// shrunk to fit (dropped when not even one sphere fits).
+fn split(
+    length: f64,
+    r: f64,
+    g: f64,
+    side_range_m: (f64, f64),
+    rng: &mut Rng,
+    lib: &PlateLibrary,
+) -> Vec<u32> {
+    let mut out = Vec::new();
+    let mut used = 0.0;
+    loop {
+        let side = side_range_m.0 + (side_range_m.1 - side_range_m.0) * rng.uniform();
+        let mut n = lib.count_for(side);
+        let room = length - used;
+        if (n + 1) as f64 * r + g > room {
+            // The last cell: the largest plate that fits.
+            let fit = ((room - g) / r).floor() as i64 - 1;
+            if fit < 1 {
+                break;
+            }
+            n = fit as u32;
+        }
+        used += (n + 1) as f64 * r + g;
+        out.push(n);
+    }
+    out
+}
+
+fn layout(spec: &PlateStripSpec, lib: &mut PlateLibrary, g: f64) -> PlateStrip {
+    let r = lib.radius_m;
+    let mut rng = Rng(spec.seed ^ 0x0005_eed0_f1ce);
+    let rows = split(spec.width_m, r, g, spec.side_range_m, &mut rng, lib);
+    // Spread the rows' leftover evenly over the channel width.
+    let row_total: f64 = rows.iter().map(|&n| (n + 1) as f64 * r + g).sum();
+    let row_spare = (spec.width_m - row_total) / rows.len().max(1) as f64;
+    let mut pieces = Vec::new();
+    let mut covered = 0.0;
+    let mut y = -0.5 * spec.width_m;
+    for &ny in &rows {
+        let h = (ny + 1) as f64 * r + g + row_spare;
+        let cells = split(spec.length_m, r, g, spec.side_range_m, &mut rng, lib);
+        let cell_total: f64 = cells.iter().map(|&n| (n + 1) as f64 * r + g).sum();
+        let spare = (spec.length_m - cell_total) / cells.len().max(1) as f64;
+        let mut x = spec.x0_m;
+        for &nx in &cells {
+            let w = (nx + 1) as f64 * r + g + spare;
+            let id = lib.shape(nx, ny);
+            let shape = lib.get(id);
+            // Jitter within half the free room on each side.
+            let (fx, fy) = (w - shape.extent_m[0], h - shape.extent_m[1]);
+            let jx = 0.25 * fx * (2.0 * rng.uniform() - 1.0);
+            let jy = 0.25 * fy * (2.0 * rng.uniform() - 1.0);
+            pieces.push(PlacedPlate {
+                shape_id: id,
+                center_m: [x + 0.5 * w + jx, y + 0.5 * h + jy],
+            });
+            covered += shape.plan_area_m2;
+            x += w;
+        }
+        y += h;
+    }
+    PlateStrip {
+        pieces,
+        concentration: covered / (spec.width_m * spec.length_m),
+        covered_m2: covered,
+    }
+}
+
+/// Fills a strip with plate pieces by the inverse method: pieces of the drawn sizes are laid in
+/// rows, each piece in a cell with a gap g around it, and g is found (bisection) so that the
+/// pieces' plan area comes closest to the strip's target area. A concentration above what
+/// touching pieces reach is refused with that bound.
+pub fn fill_plate_strip(
+    spec: &PlateStripSpec,
+    lib: &mut PlateLibrary,
+) -> Result<PlateStrip, ChannelError> {
+    let r = lib.radius_m;
+    let (lo, hi) = spec.side_range_m;
+    if !(lo >= 2.0 * r && hi >= lo && spec.width_m > 2.0 * hi && spec.length_m > 2.0 * hi) {
+        return Err(ChannelError(format!(
+            "piece sides {lo}..{hi} m must be at least the ice thickness ({} m), increasing, and fit the channel ({} m wide) and the strip ({} m)",
+            2.0 * r,
+            spec.width_m,
+            spec.length_m
+        )));
+    }
+    let densest = layout(spec, lib, 0.0);
+    if !(spec.concentration > 0.0 && spec.concentration <= densest.concentration) {
+        return Err(ChannelError(format!(
+            "concentration = {} is out of range for plates of {lo}..{hi} m sides and {} m thickness (allowed > 0 and <= {:.4}, touching pieces; larger pieces or thinner ice reach more)",
+            spec.concentration,
+            2.0 * r,
+            densest.concentration
+        )));
+    }
+    let target = spec.target_area_m2;
+    let (mut g_lo, mut g_hi) = (0.0, hi);
+    let mut best = densest;
+    for _ in 0..40 {
+        let g = 0.5 * (g_lo + g_hi);
+        let strip = layout(spec, lib, g);
+        if strip.covered_m2 > target {
+            g_lo = g;
+        } else {
+            g_hi = g;
+        }
+        if (strip.covered_m2 - target).abs() < (best.covered_m2 - target).abs() {
+            best = strip;
+        }
+        if (best.covered_m2 / target - 1.0).abs() < 1e-3 {
+            break;
+        }
+    }
+    Ok(best)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -198,5 +360,66 @@ mod tests {
         })
         .unwrap();
         assert_ne!(a.spheres, c.spheres);
+    }
+
+    #[test]
+    fn plates_reach_90_percent_without_overlaps_and_inside_the_edges() {
+        let mut lib = PlateLibrary::new(0.7);
+        let spec = PlateStripSpec {
+            width_m: 40.0,
+            x0_m: 10.0,
+            length_m: 20.0,
+            concentration: 0.9,
+            target_area_m2: 0.9 * 40.0 * 20.0,
+            side_range_m: (1.05, 2.8),
+            seed: 3,
+        };
+        let strip = fill_plate_strip(&spec, &mut lib).unwrap();
+        assert!(
+            (strip.concentration / 0.9 - 1.0).abs() < 0.01,
+            "{}",
+            strip.concentration
+        );
+        // Plan rectangles (a conservative outline of each plate) do not overlap.
+        let rect = |p: &PlacedPlate| {
+            let e = lib.get(p.shape_id).extent_m;
+            (
+                p.center_m[0] - 0.5 * e[0],
+                p.center_m[0] + 0.5 * e[0],
+                p.center_m[1] - 0.5 * e[1],
+                p.center_m[1] + 0.5 * e[1],
+            )
+        };
+        for (i, a) in strip.pieces.iter().enumerate() {
+            let ra = rect(a);
+            assert!(
+                ra.0 >= 10.0 - 1e-9 && ra.1 <= 30.0 + 1e-9,
+                "piece {i} leaves the strip"
+            );
+            assert!(
+                ra.2 >= -20.0 - 1e-9 && ra.3 <= 20.0 + 1e-9,
+                "piece {i} crosses an edge"
+            );
+            for b in &strip.pieces[i + 1..] {
+                let rb = rect(b);
+                let apart = ra.1 <= rb.0 + 1e-9
+                    || rb.1 <= ra.0 + 1e-9
+                    || ra.3 <= rb.2 + 1e-9
+                    || rb.3 <= ra.2 + 1e-9;
+                assert!(apart, "pieces overlap: {ra:?} {rb:?}");
+            }
+        }
+        // Sizes are spread: more than one shape.
+        assert!(lib.len() > 3);
+        let e = fill_plate_strip(
+            &PlateStripSpec {
+                concentration: 0.99,
+                ..spec
+            },
+            &mut lib,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("concentration = 0.99 is out of range"), "{e}");
     }
 }

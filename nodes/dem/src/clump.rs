@@ -53,7 +53,7 @@ fn overlapping(spheres: &[ClumpSphere]) -> bool {
     false
 }
 
-fn finish(
+pub(crate) fn finish_properties(
     volume: f64,
     centroid: Vector3<f64>,
     inertia: Matrix3<f64>,
@@ -174,7 +174,7 @@ pub fn mass_properties(spheres: &[ClumpSphere], tolerance: f64) -> MassPropertie
             .iter()
             .map(|s| sphere_inertia_about(Vector3::from(s.center_m), s.radius_m, centroid))
             .sum();
-        return finish(volume, centroid, inertia, 0.0);
+        return finish_properties(volume, centroid, inertia, 0.0);
     }
     let mut lo = Vector3::repeat(f64::INFINITY);
     let mut hi = Vector3::repeat(f64::NEG_INFINITY);
@@ -196,7 +196,7 @@ pub fn mass_properties(spheres: &[ClumpSphere], tolerance: f64) -> MassPropertie
                 .abs()
                 .max((inertia - pi).norm() / inertia.norm());
             if err < tolerance || n >= 256 {
-                return finish(v, centroid, inertia, err);
+                return finish_properties(v, centroid, inertia, err);
             }
         }
         previous = Some((v, centroid, inertia));

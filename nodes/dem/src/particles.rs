@@ -115,6 +115,10 @@ pub struct Clump {
     pub angular_momentum: Vec3,
     /// Radius of the sphere of equal volume, m.
     pub equivalent_radius_m: f64,
+    /// Rotation from the body (principal) frame to the shape's construction frame.
+    pub body_to_shape: UnitQuaternion<f64>,
+    /// Centre of mass in the construction frame, m.
+    pub centroid_in_shape_m: Vec3,
 }
 
 impl Clump {
@@ -127,6 +131,12 @@ impl Clump {
             lb.z / self.inertia_kg_m2[2],
         );
         (self.orientation * wb).into()
+    }
+
+    /// Orientation of the shape's construction frame (shape to world): what
+    /// `particle_states` publishes, so that a consumer can rebuild the spheres from the shape.
+    pub fn shape_orientation(&self) -> UnitQuaternion<f64> {
+        self.orientation * self.body_to_shape.inverse()
     }
 
     /// Rotational kinetic energy ½ L·ω, J.
@@ -234,6 +244,8 @@ impl Ice {
             orientation: body_to_world,
             angular_momentum: [0.0; 3],
             equivalent_radius_m: (3.0 * volume / (4.0 * std::f64::consts::PI)).cbrt(),
+            body_to_shape: axes_q,
+            centroid_in_shape_m: props.centroid_m.into(),
         });
     }
 

@@ -548,8 +548,12 @@ impl Stepper {
                 }
             }
         }
-        self.grid
-            .build(&ice.spheres.position_m, &ice.spheres.radius_m, 0.0);
+        self.grid.build_grouped(
+            &ice.spheres.position_m,
+            &ice.spheres.radius_m,
+            0.0,
+            Some(&ice.spheres.clump_of),
+        );
         // Pair forces in parallel, one result per candidate pair, then summed in pair order: the
         // same bits whatever the number of threads.
         use rayon::prelude::*;

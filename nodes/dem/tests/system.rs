@@ -284,3 +284,62 @@ fn a_moving_plate_pushes_a_row_of_ice_and_nothing_passes_through() {
     }
     assert!(peak_load > 0.0);
 }
+
+#[test]
+fn a_blow_up_from_an_oversized_time_step_is_caught_and_named() {
+    use brash_dem::monitor::{Blowup, Monitor};
+    use brash_dem::particles::Ice;
+    // The same 10 m/s head-on impact, stepped with more than the contact time per step (the
+    // stepper itself takes what it is given; the scene's check refuses this before a run, the
+    // monitor catches it in one).
+    let r = 0.25;
+    let mut s = Spheres::default();
+    s.push([0.0, 0.0, 0.0], r);
+    s.push([2.0 * r + 0.01, 0.0, 0.0], r);
+    s.velocity_m_s[0] = [5.0, 0.0, 0.0];
+    s.velocity_m_s[1] = [-5.0, 0.0, 0.0];
+    let m = ICE.sphere_mass_kg(r);
+    let eff = Effective::spheres(&ICE, r, m, &ICE, r, m);
+    let tc = brash_dem::timestep::hertz_contact_time_s(&eff, 10.0);
+    let settings = SceneSettings {
+        walls: vec![],
+        gravity_m_s2: [0.0; 3],
+        dt_s: 1.2 * tc,
+        restitution: 0.9,
+        ..boxed(0.0, 0.9)
+    };
+    let mut stepper = Stepper::new(&settings);
+    let mut ice = Ice::from_spheres(s);
+    let mut monitor = Monitor::default();
+    let mut caught = None;
+    for _ in 0..50 {
+        stepper.advance(&mut ice, None, &settings);
+        if let Err(b) = monitor.check(&stepper, &ice) {
+            caught = Some(b);
+            break;
+        }
+    }
+    let b = caught.expect("the blow-up went unnoticed");
+    assert!(
+        matches!(b, Blowup::Overlap { .. } | Blowup::EnergyGain { .. }),
+        "{b:?}"
+    );
+    assert!(b.to_string().contains("step"), "{b}");
+    // The same impact at a stable step passes the monitor throughout.
+    let settings = SceneSettings {
+        dt_s: tc / 50.0,
+        ..settings
+    };
+    let mut stepper = Stepper::new(&settings);
+    let mut s = Spheres::default();
+    s.push([0.0, 0.0, 0.0], r);
+    s.push([2.0 * r + 0.01, 0.0, 0.0], r);
+    s.velocity_m_s[0] = [5.0, 0.0, 0.0];
+    s.velocity_m_s[1] = [-5.0, 0.0, 0.0];
+    let mut ice = Ice::from_spheres(s);
+    let mut monitor = Monitor::default();
+    for _ in 0..200 {
+        stepper.advance(&mut ice, None, &settings);
+        monitor.check(&stepper, &ice).unwrap();
+    }
+}

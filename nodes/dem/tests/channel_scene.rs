@@ -1,0 +1,168 @@
+//! The channel scene on a small ship: a 90 % field of plate pieces pushed by the bow, the
+//! moving window, level-ice edges, an unsafe time step refused, and determinism.
+
+use brash_dem::scene::{ChannelScene, ChannelSceneConfig, IceConfig, WindowConfig};
+use brash_hull::HullParams;
+
+/// A 12 m hull (3 m breadth) in 0.4 m ice at 90 %: ~1 000 spheres, quick enough for CI.
+fn small(speed_kn: f64) -> ChannelSceneConfig {
+    ChannelSceneConfig {
+        hull_params: Some(HullParams {
+            length_m: 12.0,
+            breadth_m: 3.0,
+            draught_m: 1.0,
+            depth_m: 2.0,
+            bow_length_m: 4.0,
+            stern_length_m: 3.0,
+            stem_angle_deg: 30.0,
+            entrance_half_angle_deg: 30.0,
+            flare_deg: 10.0,
+        }),
+        speed_kn,
+        ice: IceConfig {
+            thickness_m: 0.4,
+            concentration: 0.9,
+            side_range_m: [1.2, 2.0],
+            ..IceConfig::default()
+        },
+        window: WindowConfig {
+            ahead_m: 8.0,
+            behind_m: 2.0,
+            strip_m: 4.5,
+        },
+        mesh: brash_dem::scene::HullMeshConfig {
+            stations: 24,
+            levels: 6,
+            panel_stations: 2,
+            panel_levels: 2,
+        },
+        start_gap_m: 0.5,
+        ..ChannelSceneConfig::default()
+    }
+}
+
+/// Signed distance of `p` (world) from the hull surface along y at its (x, z): negative inside.
+fn outside_by(scene: &ChannelScene, p: [f64; 3]) -> f64 {
+    let o = scene.hull_origin_m();
+    let (x, z) = (p[0] - o[0] + 0.5 * scene.hull.length_m, p[2] - o[2]);
+    if !(0.0..=scene.hull.depth_m).contains(&z) {
+        return f64::INFINITY;
+    }
+    let half = scene.hull.half_breadth_m(x, z);
+    if half <= 0.0 {
+        return f64::INFINITY;
+    }
+    p[1].abs() - half
+}
+
+#[test]
+fn a_90_percent_field_pushed_by_the_bow_stays_outside_the_hull_and_gains_no_energy() {
+    let mut scene = ChannelScene::new(small(6.0), 1, false).unwrap();
+    // The strips seeded before the bow arrives, in undisturbed water, reach the target; later
+    // strips count the ice already pushed (running dry, nothing slows it) into them.
+    let c = scene.seeded_concentration();
+    assert!(
+        (c / 0.9 - 1.0).abs() < 0.01,
+        "concentration {c} ({:?})",
+        scene.strip_concentrations
+    );
+    let dt = scene.settings.dt_s;
+    let steps = (3.0 / dt) as usize; // the bow sails ~9 m: past the first strips
+    let mut worst_overlap = 0.0f64;
+    let mut peak_load = 0.0f64;
+    let mut worst_gain = 0.0f64;
+    let mut max_spheres = 0;
+    let mut e_prev = None;
+    for step in 0..steps {
+        scene.step();
+        if step % 50 == 0 {
+            scene.maintain_window().unwrap();
+        }
+        max_spheres = max_spheres.max(scene.sphere_count());
+        let e = &scene.stepper.energy;
+        worst_overlap = worst_overlap.max(e.max_overlap_ratio);
+        // Energy never grows without a source: E_mech + dissipated − supplied + removed is
+        // constant up to the ledger's discretisation error; it must not rise.
+        let l = &scene.stepper.ledger;
+        let balance = e.total() + l.dissipated_j() - l.supplied_j() + l.removed_j;
+        if let Some(b0) = e_prev {
+            let _: f64 = b0;
+        } else {
+            e_prev = Some(balance);
+        }
+        let scale = l.supplied_j().max(1.0);
+        worst_gain = worst_gain.max((balance - e_prev.unwrap()) / scale);
+        peak_load = peak_load.max(
+            scene
+                .stepper
+                .panel_loads
+                .iter()
+                .map(|p| -p.force_n[0])
+                .sum::<f64>(),
+        );
+    }
+    // No sphere centre is inside the hull.
+    for (i, &p) in scene.ice.spheres.position_m.iter().enumerate() {
+        let d = outside_by(&scene, p);
+        assert!(d > 0.0, "sphere {i} at {p:?} is {d} m inside the hull");
+    }
+    // Soft contact (E = 50 MPa) and 3 m/s impacts of pieces of ~1 t: Hertz puts the peak overlap
+    // near 0.2 r; a quarter of the radius is the stated bound.
+    assert!(
+        worst_overlap < 0.25,
+        "largest overlap {worst_overlap} of the radius"
+    );
+    assert!(
+        worst_gain < 0.05,
+        "energy grew by {worst_gain} of the work the hull supplied"
+    );
+    assert!(peak_load > 0.0, "the bow never touched the ice");
+    assert!(scene.stepper.ledger.hull_work_j > 0.0);
+    // The window moved: ice was added ahead and removed behind, and stays bounded.
+    assert!(scene.strip_concentrations.len() >= 4);
+    assert!(
+        scene.stepper.ledger.removed_j != 0.0
+            || scene
+                .ice
+                .spheres
+                .position_m
+                .iter()
+                .all(|p| p[0] > scene.stern_x_m() - 2.0)
+    );
+    assert!(max_spheres < 3000, "{max_spheres} spheres");
+}
+
+#[test]
+fn an_unsafe_time_step_is_refused_with_its_bound() {
+    let mut config = small(6.0);
+    let bound = ChannelScene::new(config.clone(), 1, false)
+        .unwrap()
+        .time_step_bound;
+    config.dt_s = Some(2.0 * bound.0);
+    let e = ChannelScene::new(config, 1, false)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.starts_with("dt_s:"), "{e}");
+    assert!(
+        e.contains(&format!("{:e}", bound.0)) || e.contains(&format!("{}", bound.0)),
+        "{e}"
+    );
+}
+
+#[test]
+fn the_same_seed_gives_the_same_scene_after_many_steps() {
+    let run = |seed| {
+        let mut scene = ChannelScene::new(small(4.0), seed, false).unwrap();
+        for step in 0..2000 {
+            scene.step();
+            if step % 50 == 0 {
+                scene.maintain_window().unwrap();
+            }
+        }
+        scene.ice
+    };
+    let (a, b) = (run(3), run(3));
+    assert!(a == b, "same seed, different states");
+    assert!(run(4) != a);
+}
