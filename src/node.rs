@@ -19,6 +19,7 @@ pub fn run(kind: &str, args: Vec<String>) -> ExitCode {
         "recorder" => run_node(args, |ctx| brash_recorder::run(ctx, &provenance())),
         "player" => run_node(args, brash_player::run),
         "fatigue" => run_node(args, brash_fatigue::node::run),
+        "dem" => run_node(args, brash_dem::node::run),
         other => {
             let kinds: Vec<_> = brash_launch::BUILTIN_KINDS.iter().map(|k| k.name).collect();
             eprintln!(

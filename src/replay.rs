@@ -76,12 +76,8 @@ pub fn replay(req: &ReplayRequest) -> Result<ExitCode, CliError> {
             req.speed
         )));
     }
-    if node.inputs.is_empty() {
-        return Err(CliError::Input(format!(
-            "{file}: node '{}' has no inputs: there is nothing to replay into it",
-            node.name
-        )));
-    }
+    // A node without inputs (a source such as the DEM running dry) is re-run with its
+    // recorded parameters and seed: the check is then one of determinism.
     for input in &node.inputs {
         match recording.channel(input) {
             Some(c) if c.is_complete() => {}
@@ -182,7 +178,10 @@ fn add_builtin_node(plan: &mut Plan, kind: &str, recording: &Recording) {
     let Some(spec) = brash_launch::builtin_kind(kind) else {
         return;
     };
-    let brash_launch::KindPorts::Fixed { inputs, outputs } = spec.ports else {
+    let brash_launch::KindPorts::Fixed {
+        inputs, outputs, ..
+    } = spec.ports
+    else {
         return;
     };
     if inputs.is_empty()
@@ -263,16 +262,17 @@ fn replay_plan(
     if let Some(t) = req.to {
         params["to_s"] = t.into();
     }
-    let mut nodes = vec![
-        NodePlan {
+    let mut nodes = Vec::new();
+    if !node.inputs.is_empty() {
+        nodes.push(NodePlan {
             name: FEED_NODE.into(),
             launch: NodeLaunch::Builtin("player".into()),
             inputs: vec![],
             outputs: node.inputs.clone(),
             params,
-        },
-        NodePlan { ..node.clone() },
-    ];
+        });
+    }
+    nodes.push(node.clone());
     if capture_outputs && !node.outputs.is_empty() {
         nodes.push(NodePlan {
             name: RECORDER_NODE.into(),

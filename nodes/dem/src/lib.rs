@@ -28,6 +28,7 @@ pub mod clump;
 pub mod material;
 pub mod mesh_contact;
 pub mod monitor;
+pub mod node;
 pub mod normal;
 pub mod particles;
 pub mod pieces;

@@ -142,14 +142,14 @@ fn a_10_m_s_head_on_impact_rebounds_with_its_restitution_and_bounded_overlap() {
 }
 
 #[test]
-fn the_same_inputs_give_bit_identical_states() {
+fn the_same_inputs_give_bit_identical_states_after_1e4_steps() {
     let r = 0.1;
     let dt = 0.1 * rayleigh_time_s(&ICE, 0.9 * r);
     let settings = boxed(dt, 0.3);
     let run = || {
         let mut s = pile(r);
         let mut stepper = Stepper::new(&settings);
-        for _ in 0..3000 {
+        for _ in 0..10_000 {
             stepper.step(&mut s, &settings);
         }
         s

@@ -11,6 +11,8 @@ pub enum KindPorts {
         inputs: &'static [(&'static str, MessageType)],
         /// Output channel names and types.
         outputs: &'static [(&'static str, MessageType)],
+        /// Ports that may be left unwired (the node then runs without them).
+        optional: &'static [&'static str],
     },
     /// Outputs are whatever channels the launch file gives it, of their declared types; no inputs.
     OutputsFromChannels,
@@ -39,8 +41,29 @@ pub const BUILTIN_KINDS: &[KindSpec] = &[
         ports: KindPorts::Fixed {
             inputs: &[("hot_spot_stress", MessageType::HotSpotStress)],
             outputs: &[("damage", MessageType::DamageSummary)],
+            optional: &[],
         },
         doc: "rainflow, mean-stress correction, S-N curve, Miner damage per hot spot (params: see brash-fatigue)",
+    },
+    KindSpec {
+        name: "dem",
+        ports: KindPorts::Fixed {
+            inputs: &[("hydro_forces", MessageType::HydroForce)],
+            outputs: &[
+                ("particle_states", MessageType::ParticleState),
+                ("hull_panel_loads", MessageType::HullPanelLoad),
+                ("hull_pose", MessageType::HullPose),
+                ("hull_mesh", MessageType::HullTriangle),
+            ],
+            optional: &[
+                "hydro_forces",
+                "particle_states",
+                "hull_panel_loads",
+                "hull_pose",
+                "hull_mesh",
+            ],
+        },
+        doc: "brash ice channel: plate pieces, Hertz-Mindlin contact, bonded level ice, the hull sailing through (params: see brash-dem node.rs); runs dry unless hydro_forces is wired",
     },
 ];
 

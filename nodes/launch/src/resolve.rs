@@ -119,7 +119,9 @@ impl Resolver<'_> {
         // Every declared port must be wired.
         for (node, ports) in &declared {
             for (port, _) in ports.inputs.iter().chain(ports.outputs.iter()) {
-                if !channels.iter().any(|c: &ChannelPlan| &c.name == port) {
+                if !ports.optional.contains(port)
+                    && !channels.iter().any(|c: &ChannelPlan| &c.name == port)
+                {
                     return Err(self.err(format!(
                         "nodes.{node}: port '{port}' has no [channels.{port}] section (add one, or remove the port)"
                     )));
@@ -224,10 +226,11 @@ impl Resolver<'_> {
                     )));
                 }
                 let ports = match spec.ports {
-                    KindPorts::Fixed { inputs, outputs } => NodePorts {
+                    KindPorts::Fixed { inputs, outputs, optional } => NodePorts {
                         inputs: inputs.iter().map(|(c, t)| (c.to_string(), *t)).collect(),
                         outputs: outputs.iter().map(|(c, t)| (c.to_string(), *t)).collect(),
                         outputs_from_channels: false,
+                        optional: optional.iter().map(|c| c.to_string()).collect(),
                     },
                     KindPorts::OutputsFromChannels => NodePorts { outputs_from_channels: true, ..Default::default() },
                 };
@@ -245,6 +248,7 @@ impl Resolver<'_> {
                     inputs: parse_ports("inputs", &s.inputs)?,
                     outputs: parse_ports("outputs", &s.outputs)?,
                     outputs_from_channels: false,
+                    optional: Vec::new(),
                 };
                 Ok((NodeLaunch::Program(absolute(&path)), ports))
             }
@@ -416,6 +420,8 @@ struct NodePorts {
     inputs: Vec<(String, MessageType)>,
     outputs: Vec<(String, MessageType)>,
     outputs_from_channels: bool,
+    /// Ports that need no channel.
+    optional: Vec<String>,
 }
 
 impl NodePorts {

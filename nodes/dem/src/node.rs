@@ -1,0 +1,390 @@
+//! The DEM node: the channel scene stepped in time, its state and hull loads published.
+//!
+//! Ports (each output only where the launch file wires it):
+//!
+//! | port | type | when |
+//! |---|---|---|
+//! | in `hydro_forces` | `HydroForce` per piece | one answer to each `particle_states` message; wired = coupled run |
+//! | out `particle_states` | `ParticleState` per piece | every coupling interval |
+//! | out `hull_panel_loads` | `HullPanelLoad` per loaded panel | every load interval: the mean load over it |
+//! | out `hull_pose` | `HullPose` | every load interval |
+//! | out `hull_mesh` | `HullTriangle` (hull frame) | once, at the start |
+//!
+//! Coupled (`hydro_forces` wired): lock-step. At each coupling step the node publishes the
+//! states, waits for the forces that answer them, and sub-cycles the DEM steps of the interval
+//! with those forces held; gravity is on. Dry (not wired): no fluid, no gravity — the ice stays
+//! at its floating height unless the hull pushes it (for tests and quick load estimates).
+//!
+//! Parameters (`[nodes.NAME.params]`):
+//!
+//! | key | meaning | default |
+//! |---|---|---|
+//! | `coupling_interval_s` | exchange with the coupler (and state output) every … s | 0.01 |
+//! | `load_interval_s` | hull panel loads averaged and published every … s | 0.005 |
+//! | `max_overlap_ratio` | blow-up monitor: deepest overlap / radius before the run stops | 0.5 |
+//! | `scene` | the channel scene: hull, speed, ice, level ice, window, mesh, `dt_s` ([`ChannelSceneConfig`]) | 120 m cargo ship, 6 kn, 0.7 m ice at 90 % |
+//!
+//! The DEM time step is the largest that is within the stable bound (or `scene.dt_s`) and
+//! divides both intervals into whole steps.
+
+use std::collections::HashMap;
+
+use brash_runtime::{Input, NodeContext, Output, RuntimeError, Wake};
+use brash_schemas::messages::{HullPanelLoad, HullPose, HullTriangle, HydroForce, ParticleState};
+use serde::{Deserialize, Serialize};
+
+use crate::monitor::{Blowup, Monitor};
+use crate::particles::{FREE, Vec3};
+use crate::pieces::SPHERE_SHAPE;
+use crate::scene::{ChannelScene, ChannelSceneConfig, SceneError};
+
+/// Parameters of the DEM node.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DemParams {
+    /// Coupling (and state output) interval, s.
+    pub coupling_interval_s: f64,
+    /// Hull panel load interval, s.
+    pub load_interval_s: f64,
+    /// Deepest overlap over radius the monitor allows.
+    pub max_overlap_ratio: f64,
+    /// The scene.
+    pub scene: ChannelSceneConfig,
+}
+
+impl Default for DemParams {
+    fn default() -> Self {
+        DemParams {
+            coupling_interval_s: 0.01,
+            load_interval_s: 0.005,
+            max_overlap_ratio: 0.5,
+            scene: ChannelSceneConfig::default(),
+        }
+    }
+}
+
+/// Errors of the DEM node.
+#[derive(Debug, thiserror::Error)]
+pub enum DemNodeError {
+    /// Transport.
+    #[error(transparent)]
+    Runtime(#[from] RuntimeError),
+    /// A parameter.
+    #[error("params: {0}")]
+    Params(String),
+    /// The scene.
+    #[error("params.scene: {0}")]
+    Scene(#[from] SceneError),
+    /// The run blew up.
+    #[error("blow-up at t = {time_s:.4} s: {blowup}")]
+    Blowup {
+        /// Simulated time, s.
+        time_s: f64,
+        /// What happened.
+        blowup: Blowup,
+    },
+    /// The coupler answered something else than the states just sent.
+    #[error("hydro_forces: expected the answer to step {expected}, got step {got}")]
+    OutOfStep {
+        /// The step sent.
+        expected: u64,
+        /// The step received.
+        got: u64,
+    },
+}
+
+/// Time step and step counts per interval: the largest dt ≤ `dt_max` that divides the coupling
+/// interval, and the number of such steps per coupling and per load interval.
+pub fn align_time_step(
+    dt_max: f64,
+    coupling_s: f64,
+    load_s: f64,
+) -> Result<(f64, u64, u64), String> {
+    if !(coupling_s > 0.0 && load_s > 0.0) {
+        return Err(format!(
+            "coupling_interval_s = {coupling_s} and load_interval_s = {load_s} must be > 0"
+        ));
+    }
+    let per_coupling = (coupling_s / dt_max).ceil().max(1.0) as u64;
+    let dt = coupling_s / per_coupling as f64;
+    let per_load = (load_s / dt).round().max(1.0) as u64;
+    if ((per_load as f64 * dt) / load_s - 1.0).abs() > 1e-6 {
+        return Err(format!(
+            "load_interval_s = {load_s} is not a whole number of DEM steps of {dt:.6e} s (coupling_interval_s = {coupling_s} / {per_coupling}); use a multiple or a divisor of the coupling interval"
+        ));
+    }
+    Ok((dt, per_coupling, per_load))
+}
+
+/// Accumulates the per-step panel loads over an interval (impulse), to publish their mean.
+#[derive(Debug, Default)]
+struct PanelAccumulator {
+    sums: std::collections::BTreeMap<u32, (u32, Vec3, Vec3)>,
+    steps: u64,
+}
+
+impl PanelAccumulator {
+    fn add(&mut self, loads: &[crate::system::PanelLoad]) {
+        for l in loads {
+            let e = self.sums.entry(l.panel_id).or_default();
+            e.0 = e.0.max(l.contacts);
+            for k in 0..3 {
+                e.1[k] += l.force_n[k];
+                e.2[k] += l.moment_nm[k];
+            }
+        }
+        self.steps += 1;
+    }
+
+    fn drain(&mut self, out: &mut Vec<HullPanelLoad>) {
+        out.clear();
+        let n = self.steps.max(1) as f64;
+        out.extend(self.sums.iter().map(|(&id, &(c, f, m))| HullPanelLoad {
+            panel_id: id,
+            contact_count: c,
+            force_n: f.map(|v| v / n),
+            moment_nm: m.map(|v| v / n),
+        }));
+        self.sums.clear();
+        self.steps = 0;
+    }
+}
+
+/// The state of every particle (free spheres, then clumps), for `particle_states`.
+pub fn particle_states(scene: &ChannelScene, out: &mut Vec<ParticleState>) {
+    out.clear();
+    let s = &scene.ice.spheres;
+    for i in 0..s.len() {
+        if s.clump_of[i] != FREE {
+            continue;
+        }
+        out.push(ParticleState {
+            particle_id: s.particle_id[i],
+            shape_id: SPHERE_SHAPE,
+            reserved: 0,
+            position_m: s.position_m[i],
+            orientation_wxyz: [1.0, 0.0, 0.0, 0.0],
+            velocity_m_s: s.velocity_m_s[i],
+            angular_velocity_rad_s: s.angular_velocity_rad_s[i],
+            equivalent_radius_m: s.radius_m[i],
+        });
+    }
+    for c in &scene.ice.clumps {
+        let q = c.shape_orientation();
+        out.push(ParticleState {
+            particle_id: c.particle_id,
+            shape_id: c.shape_id,
+            reserved: 0,
+            position_m: c.position_m,
+            orientation_wxyz: [q.w, q.i, q.j, q.k],
+            velocity_m_s: c.velocity_m_s,
+            angular_velocity_rad_s: c.angular_velocity_rad_s(),
+            equivalent_radius_m: c.equivalent_radius_m,
+        });
+    }
+}
+
+/// Sets the scene's external loads from the coupler's forces (pieces not in the answer, e.g.
+/// seeded since, get none).
+pub fn apply_hydro_forces(scene: &mut ChannelScene, forces: &[HydroForce]) {
+    let by_id: HashMap<u64, &HydroForce> = forces.iter().map(|f| (f.particle_id, f)).collect();
+    let ice = &mut scene.ice;
+    let n = ice.spheres.len();
+    let ext = &mut ice.external;
+    ext.sphere_force_n.clear();
+    ext.sphere_force_n.resize(n, [0.0; 3]);
+    ext.sphere_torque_nm.clear();
+    ext.sphere_torque_nm.resize(n, [0.0; 3]);
+    for i in 0..n {
+        if ice.spheres.clump_of[i] == FREE
+            && let Some(f) = by_id.get(&ice.spheres.particle_id[i])
+        {
+            ext.sphere_force_n[i] = f.force_n;
+            ext.sphere_torque_nm[i] = f.torque_nm;
+        }
+    }
+    ext.clump_force_n.clear();
+    ext.clump_torque_nm.clear();
+    for c in &ice.clumps {
+        let f = by_id.get(&c.particle_id);
+        ext.clump_force_n
+            .push(f.map(|f| f.force_n).unwrap_or_default());
+        ext.clump_torque_nm
+            .push(f.map(|f| f.torque_nm).unwrap_or_default());
+    }
+}
+
+fn opt_output<T: brash_schemas::Message>(
+    ctx: &NodeContext,
+    channel: &str,
+) -> Result<Option<Output<T>>, RuntimeError> {
+    if ctx.node_plan().outputs.iter().any(|o| o == channel) {
+        ctx.output(channel).map(Some)
+    } else {
+        Ok(None)
+    }
+}
+
+/// Runs the DEM node.
+pub fn run(ctx: &mut NodeContext) -> Result<(), DemNodeError> {
+    let params: DemParams = ctx.params()?;
+    let coupled = ctx.node_plan().inputs.iter().any(|i| i == "hydro_forces");
+    let mut scene = ChannelScene::new(params.scene.clone(), ctx.seed(), coupled)?;
+    let (dt, per_coupling, per_load) = align_time_step(
+        scene.settings.dt_s,
+        params.coupling_interval_s,
+        params.load_interval_s,
+    )
+    .map_err(DemNodeError::Params)?;
+    scene.settings.dt_s = dt;
+    let mut monitor = Monitor::default();
+    monitor.max_overlap_ratio = params.max_overlap_ratio;
+    let mut hydro: Option<Input<HydroForce>> = if coupled {
+        Some(ctx.input("hydro_forces")?)
+    } else {
+        None
+    };
+    let mut states_out = opt_output::<ParticleState>(ctx, "particle_states")?;
+    let mut loads_out = opt_output::<HullPanelLoad>(ctx, "hull_panel_loads")?;
+    let mut pose_out = opt_output::<HullPose>(ctx, "hull_pose")?;
+    let mut mesh_out = opt_output::<HullTriangle>(ctx, "hull_mesh")?;
+    eprintln!(
+        "dem: {} spheres ({} pieces) at the start, dt = {dt:.4e} s (bound {:.4e} s: {}), {per_coupling} steps per coupling interval, {}",
+        scene.sphere_count(),
+        scene.ice.particle_count(),
+        scene.time_step_bound.0,
+        scene.time_step_bound.1,
+        if coupled {
+            "coupled"
+        } else {
+            "dry (no fluid, no gravity)"
+        }
+    );
+    if ctx.start()? == Wake::Stop {
+        return Ok(());
+    }
+    if let Some(out) = mesh_out.as_mut() {
+        out.send(0, 0.0, &scene.hull_mesh.triangles)?;
+        out.end_of_stream()?;
+    }
+    let duration = ctx.plan().duration_s;
+    let total_steps = (duration / dt).round() as u64;
+    let mut states = Vec::new();
+    let mut panel_msg = Vec::new();
+    let mut acc = PanelAccumulator::default();
+    let mut step = 0u64;
+    while step < total_steps {
+        if ctx.stop_requested() {
+            return Ok(());
+        }
+        let t = step as f64 * dt;
+        if states_out.is_some() || hydro.is_some() {
+            particle_states(&scene, &mut states);
+            if let Some(out) = states_out.as_mut() {
+                out.send(step, t, &states)?;
+            }
+        }
+        if let Some(input) = hydro.as_mut() {
+            // Lock-step: the forces answering these states.
+            loop {
+                if let Some(msg) = input.try_recv()? {
+                    if msg.is_end_of_stream() {
+                        return Err(DemNodeError::Params(
+                            "hydro_forces ended before the run did".into(),
+                        ));
+                    }
+                    if msg.header().step != step {
+                        return Err(DemNodeError::OutOfStep {
+                            expected: step,
+                            got: msg.header().step,
+                        });
+                    }
+                    apply_hydro_forces(&mut scene, msg.items());
+                    break;
+                }
+                if ctx.wait()? == Wake::Stop {
+                    return Ok(());
+                }
+            }
+        }
+        for _ in 0..per_coupling.min(total_steps - step) {
+            scene.step();
+            step += 1;
+            acc.add(&scene.stepper.panel_loads);
+            if step % per_load == 0 {
+                let t = step as f64 * dt;
+                if let Some(out) = loads_out.as_mut() {
+                    acc.drain(&mut panel_msg);
+                    out.send(step, t, &panel_msg)?;
+                } else {
+                    acc.drain(&mut panel_msg);
+                }
+                if let Some(out) = pose_out.as_mut() {
+                    out.send(
+                        step,
+                        t,
+                        &[HullPose {
+                            position_m: scene.hull_origin_m(),
+                            orientation_wxyz: [1.0, 0.0, 0.0, 0.0],
+                            velocity_m_s: scene.mesh.velocity_m_s,
+                        }],
+                    )?;
+                }
+            }
+        }
+        monitor
+            .check(&scene.stepper, &scene.ice)
+            .map_err(|blowup| DemNodeError::Blowup {
+                time_s: scene.time_s,
+                blowup,
+            })?;
+        scene.maintain_window()?;
+        ctx.progress(step, step as f64 * dt)?;
+    }
+    for out in [states_out.as_mut().map(|o| o as &mut dyn Close)]
+        .into_iter()
+        .chain([
+            loads_out.as_mut().map(|o| o as &mut dyn Close),
+            pose_out.as_mut().map(|o| o as &mut dyn Close),
+        ])
+        .flatten()
+    {
+        out.close()?;
+    }
+    let l = &scene.stepper.ledger;
+    eprintln!(
+        "dem: {total_steps} steps, {} spheres at the end; hull work {:.4e} J, dissipated {:.4e} J (damping {:.4e}, friction {:.4e}, fracture {:.4e})",
+        scene.sphere_count(),
+        l.hull_work_j,
+        l.dissipated_j(),
+        l.damping_j,
+        l.friction_j,
+        l.fracture_j
+    );
+    Ok(())
+}
+
+/// Closing an output of any type.
+trait Close {
+    fn close(&mut self) -> Result<(), RuntimeError>;
+}
+
+impl<T: brash_schemas::Message> Close for Output<T> {
+    fn close(&mut self) -> Result<(), RuntimeError> {
+        self.end_of_stream()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_time_step_divides_both_intervals() {
+        let (dt, n, m) = align_time_step(3e-4, 0.01, 0.005).unwrap();
+        assert_eq!((n, m), (34, 17));
+        assert!((dt * 34.0 - 0.01).abs() < 1e-15 && dt <= 3e-4);
+        let e = align_time_step(3e-4, 0.01, 0.0033).unwrap_err();
+        assert!(e.contains("load_interval_s = 0.0033"), "{e}");
+    }
+}
