@@ -68,3 +68,66 @@ fn the_dry_channel_scene_records_hull_loads_and_reruns_bit_exactly() {
         String::from_utf8_lossy(&rerun.stdout)
     );
 }
+
+#[test]
+fn the_coupled_channel_scene_floats_the_ice_and_sums_the_ice_load() {
+    let dir = scratch();
+    let out = dir.path().join("coupled.mcap");
+    let scene = repo().join("launch/channel-small.toml");
+    let run = run_brash(
+        dir.path(),
+        &[
+            "run",
+            scene.to_str().unwrap(),
+            "--output",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert_ok(&run);
+    // One ice-load message per panel-load message, and every bow panel in each panel message.
+    let loads = payloads(&out, "/ice_load");
+    assert_eq!(loads.len(), 400);
+    assert_eq!(payloads(&out, "/hull_panel_loads").len(), 400);
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("coupled.coupler.json")).unwrap())
+            .unwrap();
+    assert_eq!(
+        report["exchanges"], 200,
+        "one exchange per 10 ms coupling step"
+    );
+    assert!(
+        report["mean_ice_resistance_n"].as_f64().unwrap() > 0.0,
+        "{report}"
+    );
+    let bow = report["bow_panels"].as_array().unwrap().len();
+    let panels: serde_json::Value =
+        serde_json::from_slice(&payloads(&out, "/ice_load_panels")[0]).unwrap();
+    assert_eq!(panels["items"].as_array().unwrap().len(), bow);
+    // The bow resultant is the norm of the bow force, message by message.
+    for m in &loads {
+        let v: serde_json::Value = serde_json::from_slice(m).unwrap();
+        let l = &v["items"][0];
+        let f: Vec<f64> = (0..3)
+            .map(|k| l["bow_force_n"][k].as_f64().unwrap())
+            .collect();
+        let norm = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
+        assert!((l["bow_resultant_n"].as_f64().unwrap() - norm).abs() <= 1e-9 * norm.max(1.0));
+    }
+    // With gravity and buoyancy, the pieces float: in the last view most sphere centres sit at
+    // the floating height of a 0.4 m plate, h/2 − ρ_i h / ρ_w = −0.155 m (within 3 cm).
+    let views = payloads(&out, "/view/ice");
+    let last: serde_json::Value = serde_json::from_slice(views.last().unwrap()).unwrap();
+    let mut z: Vec<f64> = last["entities"][0]["spheres"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["pose"]["position"]["z"].as_f64().unwrap())
+        .collect();
+    z.sort_by(f64::total_cmp);
+    let median = z[z.len() / 2];
+    let floating = 0.2 - 0.4 * 910.0 / 1025.0;
+    assert!(
+        (median - floating).abs() < 0.03,
+        "median height {median} m, floating {floating} m"
+    );
+}

@@ -6,6 +6,11 @@
 //!   centroid, waterplane area, and the equilibrium draft of a floating sphere;
 //! * [`floating`] — a sphere heaving in still water: buoyancy, drag, implicit added mass;
 //! * [`drag`] — Morison drag (Eq. 14) and the terminal velocity it gives;
+//! * [`piece_forces`] — buoyancy, drag and rotational damping on whole pieces (plates of
+//!   overlapping spheres by volume quadrature) in still water;
+//! * [`ice_load`] — the DEM's panel loads summed over the bow area and the hull (the ice-load
+//!   channel), and the mean ice resistance;
+//! * [`node`] — the coupler as a process: lock-step answers to the DEM, ice load out;
 //! * [`resistance`] — reference formulas for the ice resistance in a brash channel: the
 //!   Finnish-Swedish Ice Class Rules R_CH and the paper's Dubrovin load (Eq. 17–19).
 
@@ -14,4 +19,7 @@
 pub mod drag;
 pub mod floating;
 pub mod hydrostatics;
+pub mod ice_load;
+pub mod node;
+pub mod piece_forces;
 pub mod resistance;

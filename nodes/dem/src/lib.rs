@@ -30,6 +30,7 @@ pub mod mesh_contact;
 pub mod monitor;
 pub mod node;
 pub mod normal;
+pub mod pair_list;
 pub mod particles;
 pub mod pieces;
 pub mod scene;

@@ -29,7 +29,7 @@
 
 use std::collections::HashMap;
 
-use brash_runtime::{Input, NodeContext, Output, RuntimeError, Wake};
+use brash_runtime::{CloseOutput, Input, NodeContext, RuntimeError, Wake, close_all};
 use brash_schemas::messages::{HullPanelLoad, HullPose, HullTriangle, HydroForce, ParticleState};
 use serde::{Deserialize, Serialize};
 
@@ -214,17 +214,6 @@ pub fn apply_hydro_forces(scene: &mut ChannelScene, forces: &[HydroForce]) {
     }
 }
 
-fn opt_output<T: brash_schemas::Message>(
-    ctx: &NodeContext,
-    channel: &str,
-) -> Result<Option<Output<T>>, RuntimeError> {
-    if ctx.node_plan().outputs.iter().any(|o| o == channel) {
-        ctx.output(channel).map(Some)
-    } else {
-        Ok(None)
-    }
-}
-
 /// Runs the DEM node.
 pub fn run(ctx: &mut NodeContext) -> Result<(), DemNodeError> {
     let params: DemParams = ctx.params()?;
@@ -239,15 +228,11 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), DemNodeError> {
     scene.settings.dt_s = dt;
     let mut monitor = Monitor::default();
     monitor.max_overlap_ratio = params.max_overlap_ratio;
-    let mut hydro: Option<Input<HydroForce>> = if coupled {
-        Some(ctx.input("hydro_forces")?)
-    } else {
-        None
-    };
-    let mut states_out = opt_output::<ParticleState>(ctx, "particle_states")?;
-    let mut loads_out = opt_output::<HullPanelLoad>(ctx, "hull_panel_loads")?;
-    let mut pose_out = opt_output::<HullPose>(ctx, "hull_pose")?;
-    let mut mesh_out = opt_output::<HullTriangle>(ctx, "hull_mesh")?;
+    let mut hydro: Option<Input<HydroForce>> = ctx.input_if_wired("hydro_forces")?;
+    let mut states_out = ctx.output_if_wired::<ParticleState>("particle_states")?;
+    let mut loads_out = ctx.output_if_wired::<HullPanelLoad>("hull_panel_loads")?;
+    let mut pose_out = ctx.output_if_wired::<HullPose>("hull_pose")?;
+    let mut mesh_out = ctx.output_if_wired::<HullTriangle>("hull_mesh")?;
     eprintln!(
         "dem: {} spheres ({} pieces) at the start, dt = {dt:.4e} s (bound {:.4e} s: {}), {per_coupling} steps per coupling interval, {}",
         scene.sphere_count(),
@@ -311,7 +296,7 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), DemNodeError> {
             scene.step();
             step += 1;
             acc.add(&scene.stepper.panel_loads);
-            if step % per_load == 0 {
+            if step.is_multiple_of(per_load) {
                 let t = step as f64 * dt;
                 if let Some(out) = loads_out.as_mut() {
                     acc.drain(&mut panel_msg);
@@ -341,16 +326,11 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), DemNodeError> {
         scene.maintain_window()?;
         ctx.progress(step, step as f64 * dt)?;
     }
-    for out in [states_out.as_mut().map(|o| o as &mut dyn Close)]
-        .into_iter()
-        .chain([
-            loads_out.as_mut().map(|o| o as &mut dyn Close),
-            pose_out.as_mut().map(|o| o as &mut dyn Close),
-        ])
-        .flatten()
-    {
-        out.close()?;
-    }
+    close_all(&mut [
+        states_out.as_mut().map(|o| o as &mut dyn CloseOutput),
+        loads_out.as_mut().map(|o| o as &mut dyn CloseOutput),
+        pose_out.as_mut().map(|o| o as &mut dyn CloseOutput),
+    ])?;
     let l = &scene.stepper.ledger;
     eprintln!(
         "dem: {total_steps} steps, {} spheres at the end; hull work {:.4e} J, dissipated {:.4e} J (damping {:.4e}, friction {:.4e}, fracture {:.4e})",
@@ -362,17 +342,6 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), DemNodeError> {
         l.fracture_j
     );
     Ok(())
-}
-
-/// Closing an output of any type.
-trait Close {
-    fn close(&mut self) -> Result<(), RuntimeError>;
-}
-
-impl<T: brash_schemas::Message> Close for Output<T> {
-    fn close(&mut self) -> Result<(), RuntimeError> {
-        self.end_of_stream()
-    }
 }
 
 #[cfg(test)]

@@ -11,13 +11,34 @@
 #![allow(clippy::needless_range_loop)] // structure-of-arrays: one index runs over several arrays
 
 use crate::bond::BondFailure;
-use crate::broad_phase::{CellGrid, TriangleGrid};
+use crate::broad_phase::TriangleGrid;
 use crate::clump::FreeRotor;
 use crate::material::{Effective, Material};
 use crate::normal::{NormalLaw, Tension, elastic_energy_j};
+use crate::pair_list::PairList;
 use crate::particles::{Bond, FREE, Ice};
 use crate::tangential::{TangentialHistory, TangentialLaw};
 use nalgebra::Vector3;
+use rayon::prelude::*;
+
+/// Spheres per parallel work item; partial sums are formed per chunk and added in chunk order,
+/// so the totals do not depend on the number of threads.
+const CHUNK: usize = 1024;
+
+/// Below this many spheres (or pairs, or bonds) a loop runs on the calling thread: handing
+/// small work to the thread pool costs more than it saves. Both paths give the same bits.
+const PARALLEL_MIN: usize = 4096;
+
+/// Per-chunk sums of a step.
+#[derive(Debug, Clone, Copy, Default)]
+struct SphereSums {
+    elastic_j: f64,
+    damping_j: f64,
+    friction_j: f64,
+    external_j: f64,
+    max_overlap: f64,
+    touching: usize,
+}
 
 pub use crate::particles::{Spheres, Vec3};
 
@@ -201,17 +222,20 @@ impl EnergyLedger {
 
 /// The stepper: scratch buffers, contact histories and the energy ledger.
 pub struct Stepper {
-    grid: CellGrid,
+    pair_list: PairList,
+    /// Verlet skin over the largest radius.
+    skin_ratio: f64,
+    /// Pairs touching in the last step.
+    touching: usize,
     force: Vec<Vec3>,
     torque: Vec<Vec3>,
     clump_force: Vec<Vec3>,
     clump_torque: Vec<Vec3>,
-    /// Pair contact histories, sorted by pair.
-    history: Vec<((u32, u32), TangentialHistory)>,
-    next_history: Vec<((u32, u32), TangentialHistory)>,
-    /// Wall contact histories, sorted by (sphere, wall).
-    wall_history: Vec<((u32, u32), TangentialHistory)>,
-    next_wall_history: Vec<((u32, u32), TangentialHistory)>,
+    /// Wall contact histories, sphere-major (sphere × walls + wall).
+    wall_history: Vec<TangentialHistory>,
+    /// Per sphere, bit w set while its history with wall w is in use (so that spheres away
+    /// from the walls touch only this byte-sized word, not the histories).
+    wall_touching: Vec<u32>,
     beta: f64,
     pair_results: Vec<Option<PairContact>>,
     bond_results: Vec<BondLoad>,
@@ -239,7 +263,6 @@ struct PairContact {
     force_i: Vec3,
     torque_i: Vec3,
     torque_j: Vec3,
-    history: TangentialHistory,
     elastic_j: f64,
     damping_j: f64,
     friction_j: f64,
@@ -264,7 +287,7 @@ fn pair_contact(
     mat: &Material,
     settings: &SceneSettings,
     beta: f64,
-    history: &[((u32, u32), TangentialHistory)],
+    hist: &mut TangentialHistory,
     i: u32,
     j: u32,
 ) -> Option<PairContact> {
@@ -278,6 +301,7 @@ fn pair_contact(
     let dist = dot(d, d).sqrt();
     let delta = ri + rj - dist;
     if delta <= 0.0 || dist == 0.0 {
+        *hist = TangentialHistory::default();
         return None;
     }
     let nrm = scale(d, 1.0 / dist); // from i to j
@@ -305,8 +329,7 @@ fn pair_contact(
         friction: settings.friction,
         beta,
     };
-    let mut hist = find(history, (i, j));
-    let t = tlaw.force_with_energy(&mut hist, nrm, delta, fn_, rel, settings.dt_s);
+    let t = tlaw.force_with_energy(hist, nrm, delta, fn_, rel, settings.dt_s);
     let ft = t.force_n;
     // Force on i: −fn n + ft; on j the opposite.
     let force_i = add(scale(nrm, -fn_), ft);
@@ -314,7 +337,6 @@ fn pair_contact(
         force_i,
         torque_i: cross(scale(nrm, ri), ft),
         torque_j: cross(scale(nrm, -rj), scale(ft, -1.0)),
-        history: hist,
         elastic_j: elastic_energy_j(&eff, delta),
         // Normal dashpot (and the clamp): (F − F_elastic)·δ̇ Δt.
         damping_j: (fn_ - law.elastic_force(delta)) * rate * settings.dt_s + t.damping_j,
@@ -418,15 +440,15 @@ impl Stepper {
         };
         let beta = NormalLaw::new(probe, settings.restitution, Tension::Clamped).beta;
         Stepper {
-            grid: CellGrid::default(),
+            pair_list: PairList::default(),
+            skin_ratio: 0.2,
+            touching: 0,
             force: Vec::new(),
             torque: Vec::new(),
             clump_force: Vec::new(),
             clump_torque: Vec::new(),
-            history: Vec::new(),
-            next_history: Vec::new(),
             wall_history: Vec::new(),
-            next_wall_history: Vec::new(),
+            wall_touching: Vec::new(),
             beta,
             pair_results: Vec::new(),
             bond_results: Vec::new(),
@@ -442,6 +464,17 @@ impl Stepper {
             broken_bonds: Vec::new(),
             steps: 0,
         }
+    }
+
+    /// Contacts in the last step: sphere pairs, sphere–wall and sphere–hull.
+    pub fn contact_count(&self) -> usize {
+        self.touching
+            + self
+                .wall_touching
+                .iter()
+                .map(|b| b.count_ones() as usize)
+                .sum::<usize>()
+            + self.mesh_history.len()
     }
 
     /// Advances free spheres `s` by one step.
@@ -476,19 +509,29 @@ impl Stepper {
         // Contact mass of each sphere: its own, or its clump's.
         let mut mass = std::mem::take(&mut self.mass);
         mass.clear();
-        mass.extend(
+        let mass_of = |(&r, &c): (&f64, &u32)| {
+            if c == FREE {
+                mat.sphere_mass_kg(r)
+            } else {
+                ice.clumps[c as usize].mass_kg
+            }
+        };
+        if n >= PARALLEL_MIN {
             ice.spheres
                 .radius_m
-                .iter()
+                .par_iter()
                 .zip(&ice.spheres.clump_of)
-                .map(|(&r, &c)| {
-                    if c == FREE {
-                        mat.sphere_mass_kg(r)
-                    } else {
-                        ice.clumps[c as usize].mass_kg
-                    }
-                }),
-        );
+                .map(mass_of)
+                .collect_into_vec(&mut mass);
+        } else {
+            mass.extend(
+                ice.spheres
+                    .radius_m
+                    .iter()
+                    .zip(&ice.spheres.clump_of)
+                    .map(mass_of),
+            );
+        }
         // Particles added since the last step start without a force.
         self.force.resize(n, [0.0; 3]);
         self.torque.resize(n, [0.0; 3]);
@@ -498,11 +541,16 @@ impl Stepper {
         self.half_kick(ice, &mass, dt);
         {
             let s = &mut ice.spheres;
-            for i in 0..n {
-                if s.clump_of[i] == FREE {
-                    let v = s.velocity_m_s[i];
-                    add_to(&mut s.position_m[i], scale(v, dt));
+            let (clump_of, velocity) = (&s.clump_of, &s.velocity_m_s);
+            let drift = |(i, x): (usize, &mut Vec3)| {
+                if clump_of[i] == FREE {
+                    add_to(x, scale(velocity[i], dt));
                 }
+            };
+            if n >= PARALLEL_MIN {
+                s.position_m.par_iter_mut().enumerate().for_each(drift);
+            } else {
+                s.position_m.iter_mut().enumerate().for_each(drift);
             }
         }
         for c in &mut ice.clumps {
@@ -521,106 +569,183 @@ impl Stepper {
             let d = scale(m.velocity_m_s, dt);
             m.translate(d);
         }
-        // Forces at the new positions, with velocities at the half step.
+        // Pair candidates: the Verlet list, rebuilt when a sphere moved half its skin.
+        let rmax = ice.spheres.radius_m.iter().cloned().fold(0.0, f64::max);
+        self.pair_list.update(
+            &ice.spheres.position_m,
+            &ice.spheres.radius_m,
+            &ice.spheres.clump_of,
+            self.skin_ratio * rmax,
+        );
+        // Pair forces in parallel, one result per pair slot (the slot keeps its history).
+        let beta = self.beta;
+        let state = &ice.spheres;
+        self.pair_results.clear();
+        {
+            let (pairs, history) = self.pair_list.pairs_and_history_mut();
+            let contact = |(&(i, j), h): (&(u32, u32), &mut TangentialHistory)| {
+                pair_contact(state, &mass, mat, settings, beta, h, i, j)
+            };
+            if pairs.len() >= PARALLEL_MIN {
+                pairs
+                    .par_iter()
+                    .zip(history.par_iter_mut())
+                    .map(contact)
+                    .collect_into_vec(&mut self.pair_results);
+            } else {
+                self.pair_results
+                    .extend(pairs.iter().zip(history.iter_mut()).map(contact));
+            }
+        }
+        // Forces on each sphere: gravity, external loads, then its pairs in pair order — the
+        // same bits whatever the number of threads.
+        let mut energy = Energy::default();
+        let ext = &ice.external;
+        let gravity = settings.gravity_m_s2;
+        let (results, list) = (&self.pair_results, &self.pair_list);
+        let walls = &settings.walls;
+        let nw = walls.len();
+        // (One slot per sphere even without walls, so that the chunks below line up.)
+        let stride = nw.max(1);
+        assert!(nw <= 32, "at most 32 walls (got {nw})");
+        self.wall_history
+            .resize(n * stride, TangentialHistory::default());
+        self.wall_touching.resize(n, 0);
         self.force.clear();
         self.force.resize(n, [0.0; 3]);
         self.torque.clear();
         self.torque.resize(n, [0.0; 3]);
-        let mut energy = Energy::default();
-        let mut damping_j = 0.0;
-        let mut friction_j = 0.0;
-        let mut external_j = 0.0;
-        {
-            let s = &ice.spheres;
-            let ext = &ice.external;
-            for i in 0..n {
-                if s.clump_of[i] != FREE || s.kinematic[i] {
-                    continue;
-                }
-                add_to(&mut self.force[i], scale(settings.gravity_m_s2, mass[i]));
-                if let Some(&f) = ext.sphere_force_n.get(i) {
-                    add_to(&mut self.force[i], f);
-                    external_j += dot(f, s.velocity_m_s[i]) * dt;
-                }
-                if let Some(&t) = ext.sphere_torque_nm.get(i) {
-                    add_to(&mut self.torque[i], t);
-                    external_j += dot(t, s.angular_velocity_rad_s[i]) * dt;
-                }
-            }
-        }
-        self.grid.build_grouped(
-            &ice.spheres.position_m,
-            &ice.spheres.radius_m,
-            0.0,
-            Some(&ice.spheres.clump_of),
-        );
-        // Pair forces in parallel, one result per candidate pair, then summed in pair order: the
-        // same bits whatever the number of threads.
-        use rayon::prelude::*;
-        let history = &self.history;
         let beta = self.beta;
-        let state = &ice.spheres;
-        self.pair_results.clear();
-        self.grid
-            .pairs
-            .par_iter()
-            .map(|&(i, j)| pair_contact(state, &mass, mat, settings, beta, history, i, j))
-            .collect_into_vec(&mut self.pair_results);
-        self.next_history.clear();
-        for (k, r) in self.pair_results.iter().enumerate() {
-            let Some(c) = r else { continue };
-            let (i, j) = self.grid.pairs[k];
-            let (iu, ju) = (i as usize, j as usize);
-            self.next_history.push(((i, j), c.history));
-            add_to(&mut self.force[iu], c.force_i);
-            add_to(&mut self.force[ju], scale(c.force_i, -1.0));
-            add_to(&mut self.torque[iu], c.torque_i);
-            add_to(&mut self.torque[ju], c.torque_j);
-            energy.elastic += c.elastic_j;
-            damping_j += c.damping_j;
-            friction_j += c.friction_j;
-            energy.max_overlap_ratio = energy.max_overlap_ratio.max(c.overlap_ratio);
-        }
-        std::mem::swap(&mut self.history, &mut self.next_history);
-        self.bond_forces(ice, &mut energy, dt);
-        self.next_wall_history.clear();
-        {
-            let s = &ice.spheres;
-            for i in 0..n {
-                if s.kinematic[i] {
+        type Chunk<'a> = (
+            usize,
+            (
+                (&'a mut [Vec3], &'a mut [Vec3]),
+                (&'a mut [TangentialHistory], &'a mut [u32]),
+            ),
+        );
+        let sphere_work = |(c, ((force, torque), (wall_hist, wall_bits))): Chunk| {
+            let mut sums = SphereSums::default();
+            for k in 0..force.len() {
+                let i = c * CHUNK + k;
+                let (f, t) = (&mut force[k], &mut torque[k]);
+                let free = state.clump_of[i] == FREE && !state.kinematic[i];
+                if free {
+                    add_to(f, scale(gravity, mass[i]));
+                    if let Some(&e) = ext.sphere_force_n.get(i) {
+                        add_to(f, e);
+                        sums.external_j += dot(e, state.velocity_m_s[i]) * dt;
+                    }
+                    if let Some(&e) = ext.sphere_torque_nm.get(i) {
+                        add_to(t, e);
+                        sums.external_j += dot(e, state.angular_velocity_rad_s[i]) * dt;
+                    }
+                }
+                for &e in list.of_sphere(i) {
+                    let Some(p) = &results[(e >> 1) as usize] else {
+                        continue;
+                    };
+                    if e & 1 == 0 {
+                        add_to(f, p.force_i);
+                        add_to(t, p.torque_i);
+                    } else {
+                        add_to(f, scale(p.force_i, -1.0));
+                        add_to(t, p.torque_j);
+                    }
+                }
+                if nw == 0 || state.kinematic[i] {
                     continue;
                 }
-                let r = s.radius_m[i];
-                for (w, wall) in settings.walls.iter().enumerate() {
-                    let height = dot(sub(s.position_m[i], wall.point_m), wall.normal);
+                let r = state.radius_m[i];
+                for (w, wall) in walls.iter().enumerate() {
+                    let height = dot(sub(state.position_m[i], wall.point_m), wall.normal);
                     let delta = r - height;
+                    let bit = 1u32 << w;
+                    let hist = &mut wall_hist[k * stride + w];
                     if delta <= 0.0 {
+                        if wall_bits[k] & bit != 0 {
+                            *hist = TangentialHistory::default();
+                            wall_bits[k] &= !bit;
+                        }
                         continue;
                     }
-                    let key = (i as u32, w as u32);
-                    let mut hist = find(&self.wall_history, key);
-                    let c = self.rigid_contact(
-                        s,
+                    wall_bits[k] |= bit;
+                    let c = rigid_contact(
+                        state,
                         i,
                         mass[i],
                         &settings.wall,
                         wall.normal,
                         delta,
                         [0.0; 3],
-                        &mut hist,
+                        hist,
                         settings,
+                        beta,
                     );
-                    self.next_wall_history.push((key, hist));
-                    add_to(&mut self.force[i], c.force_n);
-                    add_to(&mut self.torque[i], c.torque_nm);
-                    energy.elastic += c.elastic_j;
-                    damping_j += c.damping_j;
-                    friction_j += c.friction_j;
-                    energy.max_overlap_ratio = energy.max_overlap_ratio.max(delta / r);
+                    add_to(f, c.force_n);
+                    add_to(t, c.torque_nm);
+                    sums.elastic_j += c.elastic_j;
+                    sums.damping_j += c.damping_j;
+                    sums.friction_j += c.friction_j;
+                    sums.max_overlap = sums.max_overlap.max(delta / r);
                 }
             }
+            sums
+        };
+        let per_sphere: Vec<SphereSums> = if n >= PARALLEL_MIN {
+            self.force
+                .par_chunks_mut(CHUNK)
+                .zip(self.torque.par_chunks_mut(CHUNK))
+                .zip(
+                    self.wall_history
+                        .par_chunks_mut(CHUNK * stride)
+                        .zip(self.wall_touching.par_chunks_mut(CHUNK)),
+                )
+                .enumerate()
+                .map(sphere_work)
+                .collect()
+        } else {
+            self.force
+                .chunks_mut(CHUNK)
+                .zip(self.torque.chunks_mut(CHUNK))
+                .zip(
+                    self.wall_history
+                        .chunks_mut(CHUNK * stride)
+                        .zip(self.wall_touching.chunks_mut(CHUNK)),
+                )
+                .enumerate()
+                .map(sphere_work)
+                .collect()
+        };
+        // Pair energies, summed in fixed chunks (deterministic for any thread count).
+        let pair_work = |chunk: &[Option<PairContact>]| {
+            let mut sums = SphereSums::default();
+            for p in chunk.iter().flatten() {
+                sums.elastic_j += p.elastic_j;
+                sums.damping_j += p.damping_j;
+                sums.friction_j += p.friction_j;
+                sums.max_overlap = sums.max_overlap.max(p.overlap_ratio);
+                sums.touching += 1;
+            }
+            sums
+        };
+        let pair_sums: Vec<SphereSums> = if results.len() >= PARALLEL_MIN {
+            results.par_chunks(CHUNK).map(pair_work).collect()
+        } else {
+            results.chunks(CHUNK).map(pair_work).collect()
+        };
+        let mut damping_j = 0.0;
+        let mut friction_j = 0.0;
+        let mut external_j = 0.0;
+        self.touching = 0;
+        for sums in per_sphere.iter().chain(&pair_sums) {
+            energy.elastic += sums.elastic_j;
+            damping_j += sums.damping_j;
+            friction_j += sums.friction_j;
+            external_j += sums.external_j;
+            energy.max_overlap_ratio = energy.max_overlap_ratio.max(sums.max_overlap);
+            self.touching += sums.touching;
         }
-        std::mem::swap(&mut self.wall_history, &mut self.next_wall_history);
+        self.bond_forces(ice, &mut energy, dt);
         self.panel_loads.clear();
         self.next_mesh_history.clear();
         if let Some(m) = mesh.as_deref() {
@@ -664,16 +789,31 @@ impl Stepper {
         self.half_kick(ice, &mass, dt);
         ice.place_members(false);
         let s = &ice.spheres;
-        for i in 0..n {
-            if s.clump_of[i] != FREE || s.kinematic[i] {
-                continue;
+        let energy_of = |c: usize| {
+            let mut e = [0.0; 3];
+            for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                if s.clump_of[i] != FREE || s.kinematic[i] {
+                    continue;
+                }
+                let inertia = 0.4 * mass[i] * s.radius_m[i].powi(2);
+                let v = s.velocity_m_s[i];
+                let w = s.angular_velocity_rad_s[i];
+                e[0] += 0.5 * mass[i] * dot(v, v);
+                e[1] += 0.5 * inertia * dot(w, w);
+                e[2] -= mass[i] * dot(settings.gravity_m_s2, s.position_m[i]);
             }
-            let inertia = 0.4 * mass[i] * s.radius_m[i].powi(2);
-            let v = s.velocity_m_s[i];
-            let w = s.angular_velocity_rad_s[i];
-            energy.kinetic += 0.5 * mass[i] * dot(v, v);
-            energy.rotational += 0.5 * inertia * dot(w, w);
-            energy.potential -= mass[i] * dot(settings.gravity_m_s2, s.position_m[i]);
+            e
+        };
+        let chunks = n.div_ceil(CHUNK);
+        let partial: Vec<[f64; 3]> = if n >= PARALLEL_MIN {
+            (0..chunks).into_par_iter().map(energy_of).collect()
+        } else {
+            (0..chunks).map(energy_of).collect()
+        };
+        for e in partial {
+            energy.kinetic += e[0];
+            energy.rotational += e[1];
+            energy.potential += e[2];
         }
         for c in &ice.clumps {
             energy.kinetic += 0.5 * c.mass_kg * dot(c.velocity_m_s, c.velocity_m_s);
@@ -694,19 +834,28 @@ impl Stepper {
     /// Kinematic spheres keep their velocities.
     fn half_kick(&self, ice: &mut Ice, mass: &[f64], dt: f64) {
         let s = &mut ice.spheres;
-        for i in 0..s.len() {
-            if s.clump_of[i] != FREE || s.kinematic[i] {
-                continue;
+        let (clump_of, kinematic, radius) = (&s.clump_of, &s.kinematic, &s.radius_m);
+        let (force, torque) = (&self.force, &self.torque);
+        let kick = |(i, (v, w)): (usize, (&mut Vec3, &mut Vec3))| {
+            if clump_of[i] != FREE || kinematic[i] {
+                return;
             }
-            let inertia = 0.4 * mass[i] * s.radius_m[i].powi(2);
-            add_to(
-                &mut s.velocity_m_s[i],
-                scale(self.force[i], 0.5 * dt / mass[i]),
-            );
-            add_to(
-                &mut s.angular_velocity_rad_s[i],
-                scale(self.torque[i], 0.5 * dt / inertia),
-            );
+            let inertia = 0.4 * mass[i] * radius[i].powi(2);
+            add_to(v, scale(force[i], 0.5 * dt / mass[i]));
+            add_to(w, scale(torque[i], 0.5 * dt / inertia));
+        };
+        if s.len() >= PARALLEL_MIN {
+            s.velocity_m_s
+                .par_iter_mut()
+                .zip(s.angular_velocity_rad_s.par_iter_mut())
+                .enumerate()
+                .for_each(kick);
+        } else {
+            s.velocity_m_s
+                .iter_mut()
+                .zip(s.angular_velocity_rad_s.iter_mut())
+                .enumerate()
+                .for_each(kick);
         }
         for (k, c) in ice.clumps.iter_mut().enumerate() {
             add_to(
@@ -722,17 +871,21 @@ impl Stepper {
 
     /// Bond loads (in parallel, summed in bond order); broken bonds are removed and reported.
     fn bond_forces(&mut self, ice: &mut Ice, energy: &mut Energy, dt: f64) {
-        use rayon::prelude::*;
         self.broken_bonds.clear();
         if ice.bonds.is_empty() {
             return;
         }
         let s = &ice.spheres;
         self.bond_results.clear();
-        ice.bonds
-            .par_iter_mut()
-            .map(|b| bond_step(s, b, dt))
-            .collect_into_vec(&mut self.bond_results);
+        if ice.bonds.len() >= PARALLEL_MIN {
+            ice.bonds
+                .par_iter_mut()
+                .map(|b| bond_step(s, b, dt))
+                .collect_into_vec(&mut self.bond_results);
+        } else {
+            self.bond_results
+                .extend(ice.bonds.iter_mut().map(|b| bond_step(s, b, dt)));
+        }
         for (b, r) in ice.bonds.iter().zip(&self.bond_results) {
             let (iu, ju) = (b.i as usize, b.j as usize);
             if let Some(f) = r.failure {
@@ -788,23 +941,37 @@ impl Stepper {
         }
         let kept_clumps: Vec<bool> = ice.clumps.iter().map(|c| !remove(c.position_m)).collect();
         let map = ice.remove_particles(&mut remove);
-        let remap = |h: &mut Vec<((u32, u32), TangentialHistory)>, second_is_sphere: bool| {
-            h.retain_mut(|((a, b), _)| {
-                let na = map[*a as usize];
-                let nb = if second_is_sphere {
-                    map[*b as usize]
-                } else {
-                    *b
-                };
-                *a = na;
-                *b = nb;
-                na != u32::MAX && nb != u32::MAX
+        // Pair histories by pair, re-indexed; the pair list is rebuilt at the next step.
+        let mut carried = self.pair_list.touching();
+        carried.retain_mut(|((a, b), _)| {
+            let (na, nb) = (map[*a as usize], map[*b as usize]);
+            *a = na;
+            *b = nb;
+            na != u32::MAX && nb != u32::MAX
+        });
+        carried.sort_by_key(|e| e.0);
+        self.pair_list.invalidate(carried);
+        let nw = settings.walls.len().max(1);
+        if self.wall_history.len() == map.len() * nw {
+            let mut k = 0;
+            self.wall_history.retain(|_| {
+                k += 1;
+                map[(k - 1) / nw] != u32::MAX
             });
-            h.sort_by_key(|e| e.0);
-        };
-        remap(&mut self.history, true);
-        remap(&mut self.wall_history, false);
-        remap(&mut self.mesh_history, false);
+            let mut k = 0;
+            self.wall_touching.retain(|_| {
+                k += 1;
+                map[k - 1] != u32::MAX
+            });
+        } else {
+            self.wall_history.clear();
+            self.wall_touching.clear();
+        }
+        self.mesh_history.retain_mut(|((a, _), _)| {
+            *a = map[*a as usize];
+            *a != u32::MAX
+        });
+        self.mesh_history.sort_by_key(|e| e.0);
         let mut keep_force = map.iter().map(|&m| m != u32::MAX);
         self.force
             .retain(|_| keep_force.next().expect("one per sphere"));
@@ -830,56 +997,56 @@ struct RigidContact {
     friction_j: f64,
 }
 
-impl Stepper {
-    /// Contact of sphere `i` with a rigid surface (a wall or the hull) of material `surface`:
-    /// `normal` points from the surface to the sphere centre, `delta` is the overlap and
-    /// `surface_velocity` the velocity of the surface. Updates the tangential `history`.
-    #[allow(clippy::too_many_arguments)]
-    fn rigid_contact(
-        &self,
-        s: &Spheres,
-        i: usize,
-        mass: f64,
-        surface: &Material,
-        normal: Vec3,
-        delta: f64,
-        surface_velocity: Vec3,
-        history: &mut TangentialHistory,
-        settings: &SceneSettings,
-    ) -> RigidContact {
-        let r = s.radius_m[i];
-        let eff = Effective::sphere_wall(&settings.material, r, mass, surface);
-        let law = NormalLaw {
-            effective: eff,
-            restitution: settings.restitution,
-            beta: self.beta,
-            tension: Tension::Clamped,
-        };
-        let into = scale(normal, -1.0); // from the sphere centre towards the surface
-        let vc = sub(
-            add(
-                s.velocity_m_s[i],
-                cross(s.angular_velocity_rad_s[i], scale(into, r)),
-            ),
-            surface_velocity,
-        );
-        let rate = dot(vc, into);
-        let fn_ = law.force(delta, rate);
-        let tlaw = TangentialLaw {
-            effective: eff,
-            friction: settings.friction,
-            beta: self.beta,
-        };
-        let t = tlaw.force_with_energy(history, into, delta, fn_, vc, settings.dt_s);
-        RigidContact {
-            force_n: add(scale(normal, fn_), t.force_n),
-            torque_nm: cross(scale(into, r), t.force_n),
-            elastic_j: elastic_energy_j(&eff, delta),
-            damping_j: (fn_ - law.elastic_force(delta)) * rate * settings.dt_s + t.damping_j,
-            friction_j: t.friction_j,
-        }
+/// Contact of sphere `i` with a rigid surface (a wall or the hull) of material `surface`:
+/// `normal` points from the surface to the sphere centre, `delta` is the overlap and
+/// `surface_velocity` the velocity of the surface. Updates the tangential `history`.
+#[allow(clippy::too_many_arguments)]
+fn rigid_contact(
+    s: &Spheres,
+    i: usize,
+    mass: f64,
+    surface: &Material,
+    normal: Vec3,
+    delta: f64,
+    surface_velocity: Vec3,
+    history: &mut TangentialHistory,
+    settings: &SceneSettings,
+    beta: f64,
+) -> RigidContact {
+    let r = s.radius_m[i];
+    let eff = Effective::sphere_wall(&settings.material, r, mass, surface);
+    let law = NormalLaw {
+        effective: eff,
+        restitution: settings.restitution,
+        beta,
+        tension: Tension::Clamped,
+    };
+    let into = scale(normal, -1.0); // from the sphere centre towards the surface
+    let vc = sub(
+        add(
+            s.velocity_m_s[i],
+            cross(s.angular_velocity_rad_s[i], scale(into, r)),
+        ),
+        surface_velocity,
+    );
+    let rate = dot(vc, into);
+    let fn_ = law.force(delta, rate);
+    let tlaw = TangentialLaw {
+        effective: eff,
+        friction: settings.friction,
+        beta,
+    };
+    let t = tlaw.force_with_energy(history, into, delta, fn_, vc, settings.dt_s);
+    RigidContact {
+        force_n: add(scale(normal, fn_), t.force_n),
+        torque_nm: cross(scale(into, r), t.force_n),
+        elastic_j: elastic_energy_j(&eff, delta),
+        damping_j: (fn_ - law.elastic_force(delta)) * rate * settings.dt_s + t.damping_j,
+        friction_j: t.friction_j,
     }
+}
 
+impl Stepper {
     /// Sphere–hull contacts: forces on the spheres, loads on the panels (equal and opposite),
     /// the hull's work booked. Each sphere is tested against the triangles in the hull grid
     /// cells its box touches. Returns the energy dissipated by (damping, friction).
@@ -913,7 +1080,7 @@ impl Stepper {
                 let tri = index[contact.triangle];
                 let key = (i as u32, tri);
                 let mut hist = find(&self.mesh_history, key);
-                let c = self.rigid_contact(
+                let c = rigid_contact(
                     s,
                     i,
                     mass[i],
@@ -923,6 +1090,7 @@ impl Stepper {
                     m.velocity_m_s,
                     &mut hist,
                     settings,
+                    self.beta,
                 );
                 self.next_mesh_history.push((key, hist));
                 let f_sphere = c.force_n;

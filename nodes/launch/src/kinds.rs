@@ -65,6 +65,30 @@ pub const BUILTIN_KINDS: &[KindSpec] = &[
         },
         doc: "brash ice channel: plate pieces, Hertz-Mindlin contact, bonded level ice, the hull sailing through (params: see brash-dem node.rs); runs dry unless hydro_forces is wired",
     },
+    KindSpec {
+        name: "coupler",
+        ports: KindPorts::Fixed {
+            inputs: &[
+                ("particle_states", MessageType::ParticleState),
+                ("hull_mesh", MessageType::HullTriangle),
+                ("hull_panel_loads", MessageType::HullPanelLoad),
+            ],
+            outputs: &[
+                ("hydro_forces", MessageType::HydroForce),
+                ("ice_load", MessageType::IceLoad),
+                ("ice_load_panels", MessageType::PanelIceLoad),
+            ],
+            optional: &[
+                "particle_states",
+                "hull_mesh",
+                "hull_panel_loads",
+                "hydro_forces",
+                "ice_load",
+                "ice_load_panels",
+            ],
+        },
+        doc: "still water on the ice (buoyancy, drag) in lock-step with the DEM; the ice load on the bow and hull from the DEM's panel loads (params: see brash-coupler node.rs)",
+    },
 ];
 
 /// The built-in kind of that name.

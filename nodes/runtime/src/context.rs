@@ -165,6 +165,31 @@ impl NodeContext {
         Ok(input)
     }
 
+    /// Opens the input port of `channel` if the plan routes it to this node (an optional port).
+    pub fn input_if_wired<T: Message>(
+        &self,
+        channel: &str,
+    ) -> Result<Option<Input<T>>, RuntimeError> {
+        if self.node_plan().inputs.iter().any(|i| i == channel) {
+            self.input(channel).map(Some)
+        } else {
+            Ok(None)
+        }
+    }
+
+    /// Opens the output port of `channel` if the plan names this node its producer (an optional
+    /// port).
+    pub fn output_if_wired<T: Message>(
+        &self,
+        channel: &str,
+    ) -> Result<Option<Output<T>>, RuntimeError> {
+        if self.node_plan().outputs.iter().any(|o| o == channel) {
+            self.output(channel).map(Some)
+        } else {
+            Ok(None)
+        }
+    }
+
     /// Opens the output port of `channel`; the plan must name this node its producer, type `T`.
     pub fn output<T: Message>(&self, channel: &str) -> Result<Output<T>, RuntimeError> {
         let plan = self.channel_plan::<T>(channel)?;

@@ -52,5 +52,5 @@ pub use args::NodeArgs;
 pub use context::{NodeContext, Wake, run_node};
 pub use error::RuntimeError;
 pub use launcher_link::{LauncherLink, StatusEvent};
-pub use ports::{Input, Output, Received};
+pub use ports::{CloseOutput, Input, Output, Received, close_all};
 pub use session::Session;

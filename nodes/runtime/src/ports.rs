@@ -406,3 +406,23 @@ impl<T: Message> Output<T> {
         &self.channel
     }
 }
+
+/// An output of any message type, to close a node's outputs together.
+pub trait CloseOutput {
+    /// Sends the end-of-stream marker and closes (see [`Output::end_of_stream`]).
+    fn close(&mut self) -> Result<(), RuntimeError>;
+}
+
+impl<T: Message> CloseOutput for Output<T> {
+    fn close(&mut self) -> Result<(), RuntimeError> {
+        self.end_of_stream()
+    }
+}
+
+/// Closes every output given (the `None`s are unwired optional outputs).
+pub fn close_all(outputs: &mut [Option<&mut dyn CloseOutput>]) -> Result<(), RuntimeError> {
+    for o in outputs.iter_mut().flatten() {
+        o.close()?;
+    }
+    Ok(())
+}

@@ -1,0 +1,152 @@
+//! DEM benchmark (issue 4): 50 000 spheres settling in a 20 m box (R = 0.25 m, ρ = 910 kg/m³,
+//! E = 5e7 Pa, ν = 0.3, e = 0.3, μ = 0.2, dt = 2e-4 s, Hertz with tangential history), on 1 and
+//! 2 threads, side by side with LIGGGHTS running the same scene (`settling.liggghts`) when the
+//! Debian `liggghts` is installed.
+//!
+//! `cargo bench -p brash-dem --bench settling [-- STEPS]` (default 2000 steps, the spheres
+//! fall from a simple-cubic lattice of 37³ sites spaced 0.54 m and pile on the floor).
+//! Prints particle-steps per second per run and the ratios; record them in BENCHMARKS.md.
+
+use std::process::Command;
+use std::time::Instant;
+
+use brash_dem::material::Material;
+use brash_dem::system::{SceneSettings, Spheres, Stepper, Wall};
+
+const SIDE: usize = 37;
+const SPACING: f64 = 0.54;
+const RADIUS: f64 = 0.25;
+const BOX: f64 = 20.0;
+
+fn scene() -> (Spheres, SceneSettings) {
+    let mut s = Spheres::default();
+    for k in 0..SIDE {
+        for j in 0..SIDE {
+            for i in 0..SIDE {
+                let c = |n: usize| 0.27 + SPACING * n as f64;
+                s.push([c(i), c(j), c(k)], RADIUS);
+            }
+        }
+    }
+    let wall = |p: [f64; 3], n: [f64; 3]| Wall {
+        point_m: p,
+        normal: n,
+    };
+    let settings = SceneSettings {
+        material: Material {
+            young_pa: 5e7,
+            poisson: 0.3,
+            density_kg_m3: 910.0,
+        },
+        // LIGGGHTS walls take the particle material (one atom type): the same here.
+        wall: Material {
+            young_pa: 5e7,
+            poisson: 0.3,
+            density_kg_m3: 910.0,
+        },
+        restitution: 0.3,
+        friction: 0.2,
+        gravity_m_s2: [0.0, 0.0, -9.81],
+        walls: vec![
+            wall([0.0; 3], [1.0, 0.0, 0.0]),
+            wall([BOX, 0.0, 0.0], [-1.0, 0.0, 0.0]),
+            wall([0.0; 3], [0.0, 1.0, 0.0]),
+            wall([0.0, BOX, 0.0], [0.0, -1.0, 0.0]),
+            wall([0.0; 3], [0.0, 0.0, 1.0]),
+            wall([0.0, 0.0, BOX], [0.0, 0.0, -1.0]),
+        ],
+        dt_s: 2e-4,
+    };
+    (s, settings)
+}
+
+/// Particle-steps per second of `steps` steps on `threads` threads, and the final kinetic energy
+/// (a cross-check that both codes did the same thing).
+fn brash(threads: usize, steps: usize) -> (f64, f64, usize) {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let (mut s, settings) = scene();
+        let mut stepper = Stepper::new(&settings);
+        let t0 = Instant::now();
+        for _ in 0..steps {
+            stepper.step(&mut s, &settings);
+        }
+        let wall = t0.elapsed().as_secs_f64();
+        let contacts = stepper.contact_count();
+        (
+            (s.len() * steps) as f64 / wall,
+            stepper.energy.kinetic,
+            contacts,
+        )
+    })
+}
+
+/// LIGGGHTS on `procs` MPI processes: particle-steps per second from its "Loop time".
+fn liggghts(procs: usize, steps: usize) -> Option<f64> {
+    let dir = std::env::temp_dir().join(format!("brash-liggghts-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).ok()?;
+    let script = include_str!("settling.liggghts").replace("STEPS", &steps.to_string());
+    std::fs::write(dir.join("in.settling"), script).ok()?;
+    let out = if procs == 1 {
+        Command::new("liggghts")
+            .args(["-in", "in.settling"])
+            .current_dir(&dir)
+            .output()
+            .ok()?
+    } else {
+        Command::new("mpirun")
+            .args(["--allow-run-as-root", "--oversubscribe", "-np"])
+            .arg(procs.to_string())
+            .args(["liggghts", "-in", "in.settling"])
+            .current_dir(&dir)
+            .output()
+            .ok()?
+    };
+    let text = String::from_utf8_lossy(&out.stdout);
+    let line = text.lines().find(|l| l.starts_with("Loop time of"))?;
+    // "Loop time of T on P procs for N steps with M atoms"
+    let w: Vec<&str> = line.split_whitespace().collect();
+    let t: f64 = w.get(3)?.parse().ok()?;
+    let n: f64 = w.get(8)?.parse().ok()?;
+    let atoms: f64 = w.get(11)?.parse().ok()?;
+    Some(atoms * n / t)
+}
+
+fn main() {
+    let steps: usize = std::env::args()
+        .skip(1)
+        .find_map(|a| a.parse().ok())
+        .unwrap_or(2000);
+    println!(
+        "settling: {} spheres, {steps} steps of 2e-4 s",
+        SIDE * SIDE * SIDE
+    );
+    let mut rows = Vec::new();
+    for threads in [1usize, 2] {
+        let (rate, ke, contacts) = brash(threads, steps);
+        println!(
+            "brash     {threads} thread(s): {rate:.4e} particle-steps/s (kinetic energy at the end {ke:.6e} J, {contacts} contacts)"
+        );
+        rows.push(rate);
+    }
+    println!("brash 2-thread speed-up: {:.2}x", rows[1] / rows[0]);
+    let l1 = liggghts(1, steps);
+    let l2 = liggghts(2, steps);
+    match (l1, l2) {
+        (Some(a), Some(b)) => {
+            println!("LIGGGHTS  1 process:  {a:.4e} particle-steps/s");
+            println!("LIGGGHTS  2 processes: {b:.4e} particle-steps/s");
+            println!(
+                "brash / LIGGGHTS: {:.2}x on 1 core, {:.2}x on 2",
+                rows[0] / a,
+                rows[1] / b
+            );
+        }
+        _ => {
+            println!("LIGGGHTS: not found or failed (apt-get install liggghts); brash figures only")
+        }
+    }
+}
