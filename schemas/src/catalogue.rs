@@ -114,6 +114,14 @@ pub const CATALOGUE: &[ChannelSpec] = &[
         doc: "hull surface triangles, once; recorded as a Foxglove SceneUpdate",
     },
     ChannelSpec {
+        name: "dem_energy",
+        message: MessageType::DemEnergy,
+        producer: "dem",
+        consumers: &[],
+        record: DefaultRecord::Exact,
+        doc: "DEM energy bookkeeping (kinetic, elastic, dissipated, supplied), every coupling step",
+    },
+    ChannelSpec {
         name: "run_control",
         message: MessageType::RunControl,
         producer: "launcher",

@@ -107,6 +107,10 @@ macro_rules! with_message_type {
                 type $T = m::HullTriangle;
                 $body
             }
+            $crate::MessageType::DemEnergy => {
+                type $T = m::DemEnergy;
+                $body
+            }
             $crate::MessageType::RunControl => {
                 type $T = m::RunControl;
                 $body
@@ -140,6 +144,8 @@ message_types! {
     HullPose = HullPose, "brash.HullPose", 1;
     /// One triangle of the hull surface mesh.
     HullTriangle = HullTriangle, "brash.HullTriangle", 1;
+    /// DEM energy bookkeeping.
+    DemEnergy = DemEnergy, "brash.DemEnergy", 1;
     /// A command from the launcher to the nodes.
     RunControl = RunControl, "brash.RunControl", 1;
     /// A node's state and progress, to the launcher.

@@ -202,6 +202,49 @@ pub struct HullTriangle {
     pub vertices_m: [[f64; 3]; 3],
 }
 
+/// Energy bookkeeping of the DEM at one coupling step: what the ice holds now and what has left
+/// or entered it since the start, J. Exact conservation would keep
+/// kinetic + rotational + potential + elastic + bond + damping + friction + fracture
+/// − hull_work − external_work − kinematic_work + removed constant.
+#[repr(C)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+)]
+#[type_name("brash.DemEnergy.v1")]
+#[serde(deny_unknown_fields)]
+pub struct DemEnergy {
+    /// Translational kinetic energy, J.
+    pub kinetic_j: f64,
+    /// Rotational kinetic energy, J.
+    pub rotational_j: f64,
+    /// Gravitational potential energy (relative to z = 0), J.
+    pub potential_j: f64,
+    /// Elastic energy in the normal contacts, J.
+    pub elastic_j: f64,
+    /// Elastic energy in the bonds, J.
+    pub bond_j: f64,
+    /// Dissipated by the contact dashpots so far, J.
+    pub damping_j: f64,
+    /// Dissipated by sliding friction so far, J.
+    pub friction_j: f64,
+    /// Released by broken bonds so far, J.
+    pub fracture_j: f64,
+    /// Work done on the ice by the hull so far, J.
+    pub hull_work_j: f64,
+    /// Work done on the ice by the hydrodynamic forces so far, J.
+    pub external_work_j: f64,
+    /// Work done by prescribed (kinematic) spheres so far, J.
+    pub kinematic_work_j: f64,
+    /// Mechanical energy of particles removed by the moving window so far, J.
+    pub removed_j: f64,
+    /// Largest overlap over radius in the last step.
+    pub max_overlap_ratio: f64,
+    /// Spheres in the window.
+    pub spheres: u64,
+    /// Contacts in the last step.
+    pub contacts: u64,
+}
+
 /// Launcher command: start the run, or stop it early.
 #[repr(C)]
 #[derive(

@@ -46,6 +46,7 @@ fn scene() -> (Spheres, SceneSettings) {
         },
         restitution: 0.3,
         friction: 0.2,
+        rolling_friction: 0.0,
         gravity_m_s2: [0.0, 0.0, -9.81],
         walls: vec![
             wall([0.0; 3], [1.0, 0.0, 0.0]),

@@ -9,6 +9,7 @@
 //! | out `hull_panel_loads` | `HullPanelLoad` per loaded panel | every load interval: the mean load over it |
 //! | out `hull_pose` | `HullPose` | every load interval |
 //! | out `hull_mesh` | `HullTriangle` (hull frame) | once, at the start |
+//! | out `dem_energy` | `DemEnergy` | every coupling interval: energies now, dissipated and supplied so far |
 //!
 //! Coupled (`hydro_forces` wired): lock-step. At each coupling step the node publishes the
 //! states, waits for the forces that answer them, and sub-cycles the DEM steps of the interval
@@ -30,7 +31,9 @@
 use std::collections::HashMap;
 
 use brash_runtime::{CloseOutput, Input, NodeContext, RuntimeError, Wake, close_all};
-use brash_schemas::messages::{HullPanelLoad, HullPose, HullTriangle, HydroForce, ParticleState};
+use brash_schemas::messages::{
+    DemEnergy, HullPanelLoad, HullPose, HullTriangle, HydroForce, ParticleState,
+};
 use serde::{Deserialize, Serialize};
 
 use crate::monitor::{Blowup, Monitor};
@@ -184,6 +187,28 @@ pub fn particle_states(scene: &ChannelScene, out: &mut Vec<ParticleState>) {
     }
 }
 
+/// The energy bookkeeping of the scene now, for `dem_energy`.
+pub fn energy_message(scene: &ChannelScene) -> DemEnergy {
+    let (e, l) = (&scene.stepper.energy, &scene.stepper.ledger);
+    DemEnergy {
+        kinetic_j: e.kinetic,
+        rotational_j: e.rotational,
+        potential_j: e.potential,
+        elastic_j: e.elastic,
+        bond_j: e.bond,
+        damping_j: l.damping_j,
+        friction_j: l.friction_j,
+        fracture_j: l.fracture_j,
+        hull_work_j: l.hull_work_j,
+        external_work_j: l.external_work_j,
+        kinematic_work_j: l.kinematic_work_j,
+        removed_j: l.removed_j,
+        max_overlap_ratio: e.max_overlap_ratio,
+        spheres: scene.sphere_count() as u64,
+        contacts: scene.stepper.contact_count() as u64,
+    }
+}
+
 /// Sets the scene's external loads from the coupler's forces (pieces not in the answer, e.g.
 /// seeded since, get none).
 pub fn apply_hydro_forces(scene: &mut ChannelScene, forces: &[HydroForce]) {
@@ -233,6 +258,7 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), DemNodeError> {
     let mut loads_out = ctx.output_if_wired::<HullPanelLoad>("hull_panel_loads")?;
     let mut pose_out = ctx.output_if_wired::<HullPose>("hull_pose")?;
     let mut mesh_out = ctx.output_if_wired::<HullTriangle>("hull_mesh")?;
+    let mut energy_out = ctx.output_if_wired::<DemEnergy>("dem_energy")?;
     eprintln!(
         "dem: {} spheres ({} pieces) at the start, dt = {dt:.4e} s (bound {:.4e} s: {}), {per_coupling} steps per coupling interval, {}",
         scene.sphere_count(),
@@ -323,6 +349,9 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), DemNodeError> {
                 time_s: scene.time_s,
                 blowup,
             })?;
+        if let Some(out) = energy_out.as_mut() {
+            out.send(step, step as f64 * dt, &[energy_message(&scene)])?;
+        }
         scene.maintain_window()?;
         ctx.progress(step, step as f64 * dt)?;
     }
@@ -330,6 +359,7 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), DemNodeError> {
         states_out.as_mut().map(|o| o as &mut dyn CloseOutput),
         loads_out.as_mut().map(|o| o as &mut dyn CloseOutput),
         pose_out.as_mut().map(|o| o as &mut dyn CloseOutput),
+        energy_out.as_mut().map(|o| o as &mut dyn CloseOutput),
     ])?;
     let l = &scene.stepper.ledger;
     eprintln!(

@@ -45,6 +45,8 @@ pub struct IceConfig {
     pub restitution: f64,
     /// Friction coefficient (ice–ice and ice–hull).
     pub friction: f64,
+    /// Rolling resistance coefficient μ_r (0: none).
+    pub rolling_friction: f64,
 }
 
 impl Default for IceConfig {
@@ -58,6 +60,7 @@ impl Default for IceConfig {
             poisson: 0.3,
             restitution: 0.3,
             friction: 0.2,
+            rolling_friction: 0.0,
         }
     }
 }
@@ -353,6 +356,7 @@ impl ChannelScene {
             wall: steel,
             restitution: ice_cfg.restitution,
             friction: ice_cfg.friction,
+            rolling_friction: ice_cfg.rolling_friction,
             gravity_m_s2: if gravity { [0.0, 0.0, -9.81] } else { [0.0; 3] },
             walls: Vec::new(),
             dt_s: dt,

@@ -155,6 +155,10 @@ pub struct SceneSettings {
     pub restitution: f64,
     /// Friction coefficient.
     pub friction: f64,
+    /// Rolling resistance coefficient μ_r (0: none): a torque μ_r R* F_n against the relative
+    /// rotation of the contact (constant directional torque, Ai et al. 2011, type A), never
+    /// more than stops that rotation within the step.
+    pub rolling_friction: f64,
     /// Gravity, m/s².
     pub gravity_m_s2: Vec3,
     /// Walls.
@@ -333,14 +337,22 @@ fn pair_contact(
     let ft = t.force_n;
     // Force on i: −fn n + ft; on j the opposite.
     let force_i = add(scale(nrm, -fn_), ft);
+    let inertia_i = 0.4 * mass[iu] * ri * ri;
+    let (rolling, rolling_j) = rolling_torque(
+        settings,
+        eff.radius_m,
+        fn_,
+        sub(s.angular_velocity_rad_s[iu], s.angular_velocity_rad_s[ju]),
+        inertia_i,
+    );
     Some(PairContact {
         force_i,
-        torque_i: cross(scale(nrm, ri), ft),
-        torque_j: cross(scale(nrm, -rj), scale(ft, -1.0)),
+        torque_i: add(cross(scale(nrm, ri), ft), rolling),
+        torque_j: sub(cross(scale(nrm, -rj), scale(ft, -1.0)), rolling),
         elastic_j: elastic_energy_j(&eff, delta),
         // Normal dashpot (and the clamp): (F − F_elastic)·δ̇ Δt.
         damping_j: (fn_ - law.elastic_force(delta)) * rate * settings.dt_s + t.damping_j,
-        friction_j: t.friction_j,
+        friction_j: t.friction_j + rolling_j,
         overlap_ratio: delta / ri.min(rj),
     })
 }
@@ -397,6 +409,26 @@ fn bond_step(s: &Spheres, b: &mut Bond, dt: f64) -> BondLoad {
         elastic_j,
         failure: st.failure(p),
     }
+}
+
+/// Rolling resistance on body i of a contact with normal force `fn_` and relative angular
+/// velocity `w_rel` (i minus j): the torque and the energy it takes out in the step.
+fn rolling_torque(
+    settings: &SceneSettings,
+    r_star: f64,
+    fn_: f64,
+    w_rel: Vec3,
+    inertia_i: f64,
+) -> (Vec3, f64) {
+    if settings.rolling_friction <= 0.0 || fn_ <= 0.0 {
+        return ([0.0; 3], 0.0);
+    }
+    let w = dot(w_rel, w_rel).sqrt();
+    if w == 0.0 {
+        return ([0.0; 3], 0.0);
+    }
+    let m = (settings.rolling_friction * r_star * fn_).min(inertia_i * w / settings.dt_s);
+    (scale(w_rel, -m / w), m * w * settings.dt_s)
 }
 
 /// `v` turned into the plane normal to `n`, its length kept.
@@ -1037,12 +1069,20 @@ fn rigid_contact(
         beta,
     };
     let t = tlaw.force_with_energy(history, into, delta, fn_, vc, settings.dt_s);
+    let inertia = 0.4 * mass * r * r;
+    let (rolling, rolling_j) = rolling_torque(
+        settings,
+        eff.radius_m,
+        fn_,
+        s.angular_velocity_rad_s[i],
+        inertia,
+    );
     RigidContact {
         force_n: add(scale(normal, fn_), t.force_n),
-        torque_nm: cross(scale(into, r), t.force_n),
+        torque_nm: add(cross(scale(into, r), t.force_n), rolling),
         elastic_j: elastic_energy_j(&eff, delta),
         damping_j: (fn_ - law.elastic_force(delta)) * rate * settings.dt_s + t.damping_j,
-        friction_j: t.friction_j,
+        friction_j: t.friction_j + rolling_j,
     }
 }
 

@@ -21,6 +21,7 @@ fn settings(dt: f64) -> SceneSettings {
         wall: ICE,
         restitution: 0.5,
         friction: 0.2,
+        rolling_friction: 0.0,
         gravity_m_s2: [0.0; 3],
         walls: vec![],
         dt_s: dt,

@@ -141,6 +141,7 @@ fn dry(dt: f64, walls: Vec<brash_dem::system::Wall>) -> brash_dem::system::Scene
         },
         restitution: 0.3,
         friction: 0.2,
+        rolling_friction: 0.0,
         gravity_m_s2: [0.0, 0.0, -9.81],
         walls,
         dt_s: dt,

@@ -25,6 +25,7 @@ fn boxed(dt: f64, e: f64) -> SceneSettings {
         },
         restitution: e,
         friction: 0.2,
+        rolling_friction: 0.0,
         gravity_m_s2: [0.0, 0.0, -9.81],
         walls: vec![
             wall([0.0, 0.0, 0.0], [0.0, 0.0, 1.0]),
@@ -342,4 +343,113 @@ fn a_blow_up_from_an_oversized_time_step_is_caught_and_named() {
         stepper.advance(&mut ice, None, &settings);
         monitor.check(&stepper, &ice).unwrap();
     }
+}
+
+#[test]
+fn one_and_two_threads_give_bit_identical_states_on_the_parallel_paths() {
+    // 18³ = 5 832 spheres falling into a box: above the size where the stepper hands its loops
+    // to the thread pool (4 096), so that the parallel paths and their chunked sums are the ones
+    // compared; 300 steps reach the first contacts with the floor and between layers.
+    let r = 0.1;
+    let dt = 0.1 * rayleigh_time_s(&ICE, r);
+    let mut settings = boxed(dt, 0.3);
+    let side = 18;
+    let size = 2.05 * r * side as f64;
+    settings.walls[2].point_m = [size, 0.0, 0.0];
+    settings.walls[4].point_m = [0.0, size, 0.0];
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut s = Spheres::default();
+            for k in 0..side {
+                for j in 0..side {
+                    for i in 0..side {
+                        let wobble = 0.01 * r * ((i * 7 + j * 3 + k) % 5) as f64;
+                        s.push(
+                            [
+                                r * 1.02 + 2.05 * r * i as f64 + wobble,
+                                r * 1.02 + 2.05 * r * j as f64,
+                                r * 1.001 + 2.01 * r * k as f64,
+                            ],
+                            r,
+                        );
+                    }
+                }
+            }
+            s.velocity_m_s[0] = [0.3, 0.1, 0.0];
+            let mut stepper = Stepper::new(&settings);
+            for _ in 0..300 {
+                stepper.step(&mut s, &settings);
+            }
+            assert!(
+                stepper.contact_count() > 1000,
+                "{}",
+                stepper.contact_count()
+            );
+            (s, stepper.energy)
+        })
+    };
+    let bits = |s: &Spheres| {
+        s.position_m
+            .iter()
+            .chain(&s.velocity_m_s)
+            .chain(&s.angular_velocity_rad_s)
+            .flat_map(|p| p.iter().map(|v| v.to_bits()))
+            .collect::<Vec<_>>()
+    };
+    let (a, ea) = run(1);
+    let (b, eb) = run(2);
+    assert_eq!(bits(&a), bits(&b));
+    assert_eq!(ea.total().to_bits(), eb.total().to_bits());
+}
+
+#[test]
+fn rolling_resistance_decelerates_a_rolling_sphere_at_five_sevenths_mu_r_g() {
+    // A sphere rolling without slip on the floor under a resisting torque μ_r R N:
+    // (m + I/R²) dv/dt = −μ_r N  ⇒  dv/dt = −(5/7) μ_r g.
+    let r = 0.1;
+    let dt = 0.1 * rayleigh_time_s(&ICE, r);
+    let mut settings = boxed(dt, 0.3);
+    settings.walls.truncate(1); // the floor only
+    settings.friction = 0.8;
+    settings.rolling_friction = 0.05;
+    let mut s = Spheres::default();
+    let m = ICE.sphere_mass_kg(r);
+    let weight = m * 9.81;
+    let e = Effective::sphere_wall(&ICE, r, m, &settings.wall);
+    // Start at the static overlap, rolling at 1 m/s.
+    let delta = (3.0 * weight / (4.0 * e.young_pa * r.sqrt())).powf(2.0 / 3.0);
+    s.push([0.0, 0.0, r - delta], r);
+    let v0 = 1.0;
+    s.velocity_m_s[0] = [v0, 0.0, 0.0];
+    s.angular_velocity_rad_s[0] = [0.0, v0 / (r - delta), 0.0];
+    let mut stepper = Stepper::new(&settings);
+    let t_end = 1.0;
+    let steps = (t_end / dt) as usize;
+    for _ in 0..steps {
+        stepper.step(&mut s, &settings);
+    }
+    let expected = v0 - 5.0 / 7.0 * 0.05 * 9.81 * steps as f64 * dt;
+    let v = s.velocity_m_s[0][0];
+    assert!(
+        (v / expected - 1.0).abs() < 0.02,
+        "speed after {t_end} s: {v} m/s, rolling law {expected} m/s"
+    );
+    // Still rolling, not sliding: ω R = v within 1 %.
+    let w = s.angular_velocity_rad_s[0][1];
+    assert!((w * r / v - 1.0).abs() < 0.01, "ω R = {}, v = {v}", w * r);
+    // Without rolling resistance it keeps its speed.
+    settings.rolling_friction = 0.0;
+    let mut s2 = Spheres::default();
+    s2.push([0.0, 0.0, r - delta], r);
+    s2.velocity_m_s[0] = [v0, 0.0, 0.0];
+    s2.angular_velocity_rad_s[0] = [0.0, v0 / (r - delta), 0.0];
+    let mut stepper = Stepper::new(&settings);
+    for _ in 0..steps {
+        stepper.step(&mut s2, &settings);
+    }
+    assert!((s2.velocity_m_s[0][0] - v0).abs() < 0.01 * v0);
 }

@@ -54,8 +54,10 @@ pub const BUILTIN_KINDS: &[KindSpec] = &[
                 ("hull_panel_loads", MessageType::HullPanelLoad),
                 ("hull_pose", MessageType::HullPose),
                 ("hull_mesh", MessageType::HullTriangle),
+                ("dem_energy", MessageType::DemEnergy),
             ],
             optional: &[
+                "dem_energy",
                 "hydro_forces",
                 "particle_states",
                 "hull_panel_loads",
