@@ -26,7 +26,8 @@ fn the_dry_channel_scene_records_hull_loads_and_reruns_bit_exactly() {
         ],
     );
     assert_ok(&run);
-    // 2 s at a 5 ms load interval: 400 messages of panel loads, exactly.
+    // 2 s at a 5 ms load interval: 400 messages of panel loads, exactly (and 200 of energy, one
+    // per coupling interval).
     let loads = payloads(&out, "/hull_panel_loads");
     assert_eq!(loads.len(), 400);
     // The bow meets the ice (it starts 0.5 m short of it at 3.1 m/s): loads appear, pushing aft.
@@ -63,7 +64,7 @@ fn the_dry_channel_scene_records_hull_loads_and_reruns_bit_exactly() {
     );
     assert_ok(&rerun);
     assert!(
-        String::from_utf8_lossy(&rerun.stdout).contains("identical: 400 messages on 1 channels"),
+        String::from_utf8_lossy(&rerun.stdout).contains("identical: 600 messages on 2 channels"),
         "{}",
         String::from_utf8_lossy(&rerun.stdout)
     );
@@ -113,6 +114,10 @@ fn the_coupled_channel_scene_floats_the_ice_and_sums_the_ice_load() {
         let norm = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
         assert!((l["bow_resultant_n"].as_f64().unwrap() - norm).abs() <= 1e-9 * norm.max(1.0));
     }
+    // The official MCAP reader validates every message of every channel against its schema.
+    let v = independent_read(&out, "/dem_energy", 1);
+    assert_eq!(v["counts"]["/dem_energy"], 200, "{v}");
+    assert_eq!(v["counts"]["/ice_load"], 400, "{v}");
     // With gravity and buoyancy, the pieces float: in the last view most sphere centres sit at
     // the floating height of a 0.4 m plate, h/2 − ρ_i h / ρ_w = −0.155 m (within 3 cm).
     let views = payloads(&out, "/view/ice");

@@ -85,8 +85,9 @@ fn brash(threads: usize, steps: usize) -> (f64, f64, usize) {
     })
 }
 
-/// LIGGGHTS on `procs` MPI processes: particle-steps per second from its "Loop time".
-fn liggghts(procs: usize, steps: usize) -> Option<f64> {
+/// LIGGGHTS on `procs` MPI processes: particle-steps per second from its "Loop time", and the
+/// kinetic energy of its last thermo line.
+fn liggghts(procs: usize, steps: usize) -> Option<(f64, f64)> {
     let dir = std::env::temp_dir().join(format!("brash-liggghts-{}", std::process::id()));
     std::fs::create_dir_all(&dir).ok()?;
     let script = include_str!("settling.liggghts").replace("STEPS", &steps.to_string());
@@ -107,13 +108,19 @@ fn liggghts(procs: usize, steps: usize) -> Option<f64> {
             .ok()?
     };
     let text = String::from_utf8_lossy(&out.stdout);
-    let line = text.lines().find(|l| l.starts_with("Loop time of"))?;
+    let lines: Vec<&str> = text.lines().collect();
+    let at = lines.iter().position(|l| l.starts_with("Loop time of"))?;
+    let ke: f64 = lines[..at]
+        .iter()
+        .rev()
+        .find_map(|l| l.split_whitespace().nth(2)?.parse().ok())?;
+    let line = lines[at];
     // "Loop time of T on P procs for N steps with M atoms"
     let w: Vec<&str> = line.split_whitespace().collect();
     let t: f64 = w.get(3)?.parse().ok()?;
     let n: f64 = w.get(8)?.parse().ok()?;
     let atoms: f64 = w.get(11)?.parse().ok()?;
-    Some(atoms * n / t)
+    Some((atoms * n / t, ke))
 }
 
 fn main() {
@@ -137,8 +144,10 @@ fn main() {
     let l1 = liggghts(1, steps);
     let l2 = liggghts(2, steps);
     match (l1, l2) {
-        (Some(a), Some(b)) => {
-            println!("LIGGGHTS  1 process:  {a:.4e} particle-steps/s");
+        (Some((a, ke1)), Some((b, _))) => {
+            println!(
+                "LIGGGHTS  1 process:  {a:.4e} particle-steps/s (kinetic energy at the end {ke1:.6e} J)"
+            );
             println!("LIGGGHTS  2 processes: {b:.4e} particle-steps/s");
             println!(
                 "brash / LIGGGHTS: {:.2}x on 1 core, {:.2}x on 2",
