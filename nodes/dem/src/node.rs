@@ -96,27 +96,37 @@ pub enum DemNodeError {
     },
 }
 
-/// Time step and step counts per interval: the largest dt ≤ `dt_max` that divides the coupling
-/// interval, and the number of such steps per coupling and per load interval.
+/// Time step and step counts per interval: the largest dt ≤ `dt_max` that divides both the
+/// coupling and the load interval into whole steps (one of them must be a whole multiple of the
+/// other), and the number of such steps per coupling and per load interval.
 pub fn align_time_step(
     dt_max: f64,
     coupling_s: f64,
     load_s: f64,
 ) -> Result<(f64, u64, u64), String> {
-    if !(coupling_s > 0.0 && load_s > 0.0) {
+    if !(coupling_s > 0.0 && load_s > 0.0 && dt_max > 0.0) {
         return Err(format!(
             "coupling_interval_s = {coupling_s} and load_interval_s = {load_s} must be > 0"
         ));
     }
-    let per_coupling = (coupling_s / dt_max).ceil().max(1.0) as u64;
-    let dt = coupling_s / per_coupling as f64;
-    let per_load = (load_s / dt).round().max(1.0) as u64;
-    if ((per_load as f64 * dt) / load_s - 1.0).abs() > 1e-6 {
+    let whole = |x: f64| (x - x.round()).abs() < 1e-9 * x.max(1.0) && x.round() >= 1.0;
+    let (short, ratio) = if whole(coupling_s / load_s) {
+        (load_s, coupling_s / load_s)
+    } else if whole(load_s / coupling_s) {
+        (coupling_s, load_s / coupling_s)
+    } else {
         return Err(format!(
-            "load_interval_s = {load_s} is not a whole number of DEM steps of {dt:.6e} s (coupling_interval_s = {coupling_s} / {per_coupling}); use a multiple or a divisor of the coupling interval"
+            "load_interval_s = {load_s} and coupling_interval_s = {coupling_s}: one must be a whole multiple of the other"
         ));
-    }
-    Ok((dt, per_coupling, per_load))
+    };
+    let per_short = (short / dt_max).ceil().max(1.0) as u64;
+    let dt = short / per_short as f64;
+    let per_long = per_short * ratio.round() as u64;
+    Ok(if short == load_s {
+        (dt, per_long, per_short)
+    } else {
+        (dt, per_short, per_long)
+    })
 }
 
 /// Accumulates the per-step panel loads over an interval (impulse), to publish their mean.
@@ -383,6 +393,12 @@ mod tests {
         let (dt, n, m) = align_time_step(3e-4, 0.01, 0.005).unwrap();
         assert_eq!((n, m), (34, 17));
         assert!((dt * 34.0 - 0.01).abs() < 1e-15 && dt <= 3e-4);
+        // 0.01 / 4.9e-4 = 20.4: 21 steps would not halve; 22 do.
+        let (dt, n, m) = align_time_step(4.9e-4, 0.01, 0.005).unwrap();
+        assert_eq!((n, m), (22, 11));
+        assert!(dt <= 4.9e-4);
+        let (_, n, m) = align_time_step(1e-3, 0.01, 0.02).unwrap();
+        assert_eq!((n, m), (10, 20));
         let e = align_time_step(3e-4, 0.01, 0.0033).unwrap_err();
         assert!(e.contains("load_interval_s = 0.0033"), "{e}");
     }
