@@ -71,12 +71,17 @@ fn brash(threads: usize, steps: usize) -> (f64, f64, usize) {
     pool.install(|| {
         let (mut s, settings) = scene();
         let mut stepper = Stepper::new(&settings);
+        // Energies at the rate LIGGGHTS prints them (thermo 500), and at the end.
+        stepper.energy_interval = 500;
         let t0 = Instant::now();
-        for _ in 0..steps {
+        for _ in 0..steps - 1 {
             stepper.step(&mut s, &settings);
         }
+        stepper.energy_interval = 1;
+        stepper.step(&mut s, &settings);
         let wall = t0.elapsed().as_secs_f64();
         let contacts = stepper.contact_count();
+        eprintln!("  ({} pair-list rebuilds)", stepper.pair_list_rebuilds());
         (
             (s.len() * steps) as f64 / wall,
             stepper.energy.kinetic,

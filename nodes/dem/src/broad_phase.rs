@@ -110,15 +110,20 @@ impl CellGrid {
             let reach = radii[i as usize] + radii[j as usize] + skin;
             d2 <= reach * reach
         };
-        for z in 0..dims[2] {
+        // Pairs of one z-layer of cells (the layer and its forward neighbours).
+        let (sorted, starts) = (&self.sorted, &self.starts);
+        let layer = |z: usize, out: &mut Vec<(u32, u32)>| {
             for y in 0..dims[1] {
                 for x in 0..dims[0] {
                     let c = index([x, y, z]);
-                    let here = &self.sorted[self.starts[c]..self.starts[c + 1]];
+                    let here = &sorted[starts[c]..starts[c + 1]];
+                    if here.is_empty() {
+                        continue;
+                    }
                     for (a, &i) in here.iter().enumerate() {
                         for &j in &here[a + 1..] {
                             if close(i, j) {
-                                self.pairs.push((i.min(j), i.max(j)));
+                                out.push((i.min(j), i.max(j)));
                             }
                         }
                     }
@@ -134,19 +139,42 @@ impl CellGrid {
                             continue;
                         }
                         let d = index([nx as usize, ny as usize, nz as usize]);
-                        let there = &self.sorted[self.starts[d]..self.starts[d + 1]];
+                        let there = &sorted[starts[d]..starts[d + 1]];
                         for &i in here {
                             for &j in there {
                                 if close(i, j) {
-                                    self.pairs.push((i.min(j), i.max(j)));
+                                    out.push((i.min(j), i.max(j)));
                                 }
                             }
                         }
                     }
                 }
             }
+        };
+        // The list is sorted at the end, so its order does not depend on how the layers were
+        // shared out: in parallel for many particles, in place for few.
+        if n >= 4096 {
+            use rayon::prelude::*;
+            let layers: Vec<Vec<(u32, u32)>> = (0..dims[2])
+                .into_par_iter()
+                .map(|z| {
+                    let mut out = Vec::new();
+                    layer(z, &mut out);
+                    out
+                })
+                .collect();
+            for l in layers {
+                self.pairs.extend_from_slice(&l);
+            }
+            self.pairs.par_sort_unstable();
+        } else {
+            let mut out = std::mem::take(&mut self.pairs);
+            for z in 0..dims[2] {
+                layer(z, &mut out);
+            }
+            self.pairs = out;
+            self.pairs.sort_unstable();
         }
-        self.pairs.sort_unstable();
     }
 }
 

@@ -261,6 +261,8 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), DemNodeError> {
     )
     .map_err(DemNodeError::Params)?;
     scene.settings.dt_s = dt;
+    // Energies are published (and checked) once per coupling interval.
+    scene.stepper.energy_interval = per_coupling;
     let mut monitor = Monitor::default();
     monitor.max_overlap_ratio = params.max_overlap_ratio;
     let mut hydro: Option<Input<HydroForce>> = ctx.input_if_wired("hydro_forces")?;

@@ -83,7 +83,8 @@ impl NormalLaw {
 
 /// Elastic energy stored in a Hertz contact at overlap `delta_m`: ∫ F_e dδ = (8/15) E* √R* δ^(5/2), J.
 pub fn elastic_energy_j(effective: &Effective, delta_m: f64) -> f64 {
-    8.0 / 15.0 * effective.young_pa * effective.radius_m.sqrt() * delta_m.max(0.0).powf(2.5)
+    let d = delta_m.max(0.0);
+    8.0 / 15.0 * effective.young_pa * effective.radius_m.sqrt() * d * d * d.sqrt()
 }
 
 /// Restitution of the clamped contact for damping parameter `beta`.

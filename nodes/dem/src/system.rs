@@ -241,7 +241,14 @@ pub struct Stepper {
     /// from the walls touch only this byte-sized word, not the histories).
     wall_touching: Vec<u32>,
     beta: f64,
-    pair_results: Vec<Option<PairContact>>,
+    pair_results: Vec<PairForce>,
+    /// Whether each pair slot touched in the last step (its `pair_results` entry is valid).
+    pair_touching: Vec<bool>,
+    /// Pair-list rebuilds seen (a new one invalidates `pair_touching`).
+    seen_rebuilds: u64,
+    /// Compute the kinetic and potential energies every this many steps (the ledger's
+    /// dissipation and work are summed every step regardless). 1 by default.
+    pub energy_interval: u64,
     bond_results: Vec<BondLoad>,
     mass: Vec<f64>,
     mesh_history: Vec<((u32, u32), TangentialHistory)>,
@@ -259,6 +266,14 @@ pub struct Stepper {
     pub broken_bonds: Vec<(Bond, BondFailure)>,
     /// Steps taken.
     pub steps: u64,
+}
+
+/// The loads of one pair slot in a step (zero while not touching): all the gather reads.
+#[derive(Debug, Clone, Copy, Default)]
+struct PairForce {
+    force_i: Vec3,
+    torque_i: Vec3,
+    torque_j: Vec3,
 }
 
 /// What one sphere–sphere contact contributes in a step.
@@ -292,22 +307,24 @@ fn pair_contact(
     settings: &SceneSettings,
     beta: f64,
     hist: &mut TangentialHistory,
+    was_touching: bool,
     i: u32,
     j: u32,
 ) -> Option<PairContact> {
+    // (The pair list never holds two spheres of one clump.)
     let (iu, ju) = (i as usize, j as usize);
-    let same_clump = s.clump_of[iu] != FREE && s.clump_of[iu] == s.clump_of[ju];
-    if same_clump || (s.kinematic[iu] && s.kinematic[ju]) {
-        return None;
-    }
     let (ri, rj) = (s.radius_m[iu], s.radius_m[ju]);
     let d = sub(s.position_m[ju], s.position_m[iu]);
-    let dist = dot(d, d).sqrt();
-    let delta = ri + rj - dist;
-    if delta <= 0.0 || dist == 0.0 {
-        *hist = TangentialHistory::default();
+    let dist2 = dot(d, d);
+    let reach = ri + rj;
+    if dist2 >= reach * reach || dist2 == 0.0 || (s.kinematic[iu] && s.kinematic[ju]) {
+        if was_touching {
+            *hist = TangentialHistory::default();
+        }
         return None;
     }
+    let dist = dist2.sqrt();
+    let delta = reach - dist;
     let nrm = scale(d, 1.0 / dist); // from i to j
     let eff = Effective::spheres(mat, ri, mass[iu], mat, rj, mass[ju]);
     let law = NormalLaw {
@@ -483,6 +500,9 @@ impl Stepper {
             wall_touching: Vec::new(),
             beta,
             pair_results: Vec::new(),
+            pair_touching: Vec::new(),
+            seen_rebuilds: u64::MAX,
+            energy_interval: 1,
             bond_results: Vec::new(),
             mass: Vec::new(),
             mesh_history: Vec::new(),
@@ -496,6 +516,11 @@ impl Stepper {
             broken_bonds: Vec::new(),
             steps: 0,
         }
+    }
+
+    /// Rebuilds of the pair list so far.
+    pub fn pair_list_rebuilds(&self) -> u64 {
+        self.pair_list.rebuilds
     }
 
     /// Contacts in the last step: sphere pairs, sphere–wall and sphere–hull.
@@ -612,29 +637,84 @@ impl Stepper {
         // Pair forces in parallel, one result per pair slot (the slot keeps its history).
         let beta = self.beta;
         let state = &ice.spheres;
-        self.pair_results.clear();
-        {
+        // One pass over the pair slots: each slot's loads, its history updated in place, and
+        // the energies summed per fixed chunk of pairs.
+        let pair_sums: Vec<SphereSums> = {
+            let rebuilds = self.pair_list.rebuilds;
             let (pairs, history) = self.pair_list.pairs_and_history_mut();
-            let contact = |(&(i, j), h): (&(u32, u32), &mut TangentialHistory)| {
-                pair_contact(state, &mass, mat, settings, beta, h, i, j)
+            // (Slots keep stale values where they do not touch; the touch flags say which are
+            // valid, so nothing is cleared.)
+            self.pair_results.resize(pairs.len(), PairForce::default());
+            self.pair_touching.resize(pairs.len(), false);
+            // After a rebuild the slots hold other pairs: treat every history as possibly in
+            // use (a carried history of a pair that no longer touches is then cleared).
+            let fresh = rebuilds != self.seen_rebuilds;
+            self.seen_rebuilds = rebuilds;
+            let contact = |((pairs, history), (out, touching)): (
+                (&[(u32, u32)], &mut [TangentialHistory]),
+                (&mut [PairForce], &mut [bool]),
+            )| {
+                let mut sums = SphereSums::default();
+                for k in 0..pairs.len() {
+                    let (i, j) = pairs[k];
+                    let was = touching[k] || fresh;
+                    let c = pair_contact(
+                        state,
+                        &mass,
+                        mat,
+                        settings,
+                        beta,
+                        &mut history[k],
+                        was,
+                        i,
+                        j,
+                    );
+                    touching[k] = c.is_some();
+                    if let Some(c) = c {
+                        out[k] = PairForce {
+                            force_i: c.force_i,
+                            torque_i: c.torque_i,
+                            torque_j: c.torque_j,
+                        };
+                        sums.elastic_j += c.elastic_j;
+                        sums.damping_j += c.damping_j;
+                        sums.friction_j += c.friction_j;
+                        sums.max_overlap = sums.max_overlap.max(c.overlap_ratio);
+                        sums.touching += 1;
+                    }
+                }
+                sums
             };
             if pairs.len() >= PARALLEL_MIN {
                 pairs
-                    .par_iter()
-                    .zip(history.par_iter_mut())
+                    .par_chunks(CHUNK)
+                    .zip(history.par_chunks_mut(CHUNK))
+                    .zip(
+                        self.pair_results
+                            .par_chunks_mut(CHUNK)
+                            .zip(self.pair_touching.par_chunks_mut(CHUNK)),
+                    )
                     .map(contact)
-                    .collect_into_vec(&mut self.pair_results);
+                    .collect()
             } else {
-                self.pair_results
-                    .extend(pairs.iter().zip(history.iter_mut()).map(contact));
+                pairs
+                    .chunks(CHUNK)
+                    .zip(history.chunks_mut(CHUNK))
+                    .zip(
+                        self.pair_results
+                            .chunks_mut(CHUNK)
+                            .zip(self.pair_touching.chunks_mut(CHUNK)),
+                    )
+                    .map(contact)
+                    .collect()
             }
-        }
+        };
         // Forces on each sphere: gravity, external loads, then its pairs in pair order — the
         // same bits whatever the number of threads.
         let mut energy = Energy::default();
         let ext = &ice.external;
         let gravity = settings.gravity_m_s2;
-        let (results, list) = (&self.pair_results, &self.pair_list);
+        let (results, touching, list) = (&self.pair_results, &self.pair_touching, &self.pair_list);
         let walls = &settings.walls;
         let nw = walls.len();
         // (One slot per sphere even without walls, so that the chunks below line up.)
@@ -643,9 +723,8 @@ impl Stepper {
         self.wall_history
             .resize(n * stride, TangentialHistory::default());
         self.wall_touching.resize(n, 0);
-        self.force.clear();
+        // (Every entry is overwritten below, in parallel.)
         self.force.resize(n, [0.0; 3]);
-        self.torque.clear();
         self.torque.resize(n, [0.0; 3]);
         let beta = self.beta;
         type Chunk<'a> = (
@@ -660,6 +739,8 @@ impl Stepper {
             for k in 0..force.len() {
                 let i = c * CHUNK + k;
                 let (f, t) = (&mut force[k], &mut torque[k]);
+                *f = [0.0; 3];
+                *t = [0.0; 3];
                 let free = state.clump_of[i] == FREE && !state.kinematic[i];
                 if free {
                     add_to(f, scale(gravity, mass[i]));
@@ -673,9 +754,11 @@ impl Stepper {
                     }
                 }
                 for &e in list.of_sphere(i) {
-                    let Some(p) = &results[(e >> 1) as usize] else {
+                    let k = (e >> 1) as usize;
+                    if !touching[k] {
                         continue;
-                    };
+                    }
+                    let p = &results[k];
                     if e & 1 == 0 {
                         add_to(f, p.force_i);
                         add_to(t, p.torque_i);
@@ -748,23 +831,6 @@ impl Stepper {
                 .map(sphere_work)
                 .collect()
         };
-        // Pair energies, summed in fixed chunks (deterministic for any thread count).
-        let pair_work = |chunk: &[Option<PairContact>]| {
-            let mut sums = SphereSums::default();
-            for p in chunk.iter().flatten() {
-                sums.elastic_j += p.elastic_j;
-                sums.damping_j += p.damping_j;
-                sums.friction_j += p.friction_j;
-                sums.max_overlap = sums.max_overlap.max(p.overlap_ratio);
-                sums.touching += 1;
-            }
-            sums
-        };
-        let pair_sums: Vec<SphereSums> = if results.len() >= PARALLEL_MIN {
-            results.par_chunks(CHUNK).map(pair_work).collect()
-        } else {
-            results.chunks(CHUNK).map(pair_work).collect()
-        };
         let mut damping_j = 0.0;
         let mut friction_j = 0.0;
         let mut external_j = 0.0;
@@ -821,6 +887,7 @@ impl Stepper {
         self.half_kick(ice, &mass, dt);
         ice.place_members(false);
         let s = &ice.spheres;
+        let due = (self.steps + 1).is_multiple_of(self.energy_interval.max(1));
         let energy_of = |c: usize| {
             let mut e = [0.0; 3];
             for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
@@ -836,7 +903,7 @@ impl Stepper {
             }
             e
         };
-        let chunks = n.div_ceil(CHUNK);
+        let chunks = if due { n.div_ceil(CHUNK) } else { 0 };
         let partial: Vec<[f64; 3]> = if n >= PARALLEL_MIN {
             (0..chunks).into_par_iter().map(energy_of).collect()
         } else {
@@ -847,10 +914,17 @@ impl Stepper {
             energy.rotational += e[1];
             energy.potential += e[2];
         }
-        for c in &ice.clumps {
-            energy.kinetic += 0.5 * c.mass_kg * dot(c.velocity_m_s, c.velocity_m_s);
-            energy.rotational += c.rotational_energy_j();
-            energy.potential -= c.mass_kg * dot(settings.gravity_m_s2, c.position_m);
+        if due {
+            for c in &ice.clumps {
+                energy.kinetic += 0.5 * c.mass_kg * dot(c.velocity_m_s, c.velocity_m_s);
+                energy.rotational += c.rotational_energy_j();
+                energy.potential -= c.mass_kg * dot(settings.gravity_m_s2, c.position_m);
+            }
+        } else {
+            // Not due: keep the last computed kinetic and potential energies.
+            energy.kinetic = self.energy.kinetic;
+            energy.rotational = self.energy.rotational;
+            energy.potential = self.energy.potential;
         }
         self.ledger.damping_j += damping_j;
         self.ledger.friction_j += friction_j;
