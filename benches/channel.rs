@@ -63,18 +63,21 @@ fn in_process(params: &DemParams, seed: u64, skip_s: f64, sim_s: f64) -> Measure
         forces.extend(states.iter().map(|p| water.force(p)));
         apply_hydro_forces(scene, &forces);
         let (mut sphere_steps, mut fx) = (0.0, 0.0);
-        for _ in 0..per_coupling {
-            scene.step();
-            if count {
-                sphere_steps += scene.sphere_count() as f64;
-                fx += scene
-                    .stepper
-                    .panel_loads
-                    .iter()
-                    .map(|p| p.force_n[0])
-                    .sum::<f64>();
+        // As the node does it: the steps of the interval on the thread pool in one go.
+        rayon::scope(|_| {
+            for _ in 0..per_coupling {
+                scene.step();
+                if count {
+                    sphere_steps += scene.sphere_count() as f64;
+                    fx += scene
+                        .stepper
+                        .panel_loads
+                        .iter()
+                        .map(|p| p.force_n[0])
+                        .sum::<f64>();
+                }
             }
-        }
+        });
         scene.maintain_window().expect("window");
         (sphere_steps, fx)
     };

@@ -134,10 +134,16 @@ impl PieceForces {
                 let o = p.orientation_wxyz;
                 let rot = UnitQuaternion::from_quaternion(Quaternion::new(o[0], o[1], o[2], o[3]));
                 let (mut v, mut m) = (0.0, Vector3::zeros());
-                let up = rot * Vector3::z();
+                let r = rot.to_rotation_matrix();
+                let (ex, ey, up) = (
+                    r.matrix().column(0).into_owned(),
+                    r.matrix().column(1).into_owned(),
+                    r.matrix().column(2).into_owned(),
+                );
+                let origin = Vector3::from(x);
                 for col in &q.columns {
                     // The column from (x, y, −t) to (x, y, t), in the world.
-                    let mid = rot * Vector3::new(col[0], col[1], 0.0) + Vector3::from(x);
+                    let mid = origin + ex * col[0] + ey * col[1];
                     let (a, b) = (mid - up * col[2], mid + up * col[2]);
                     let (lo, hi) = if a.z <= b.z { (a, b) } else { (b, a) };
                     if lo.z >= 0.0 {

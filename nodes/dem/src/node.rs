@@ -330,10 +330,18 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), DemNodeError> {
                 }
             }
         }
-        for _ in 0..per_coupling.min(total_steps - step) {
-            scene.step();
-            step += 1;
-            acc.add(&scene.stepper.panel_loads);
+        let interval_end = step + per_coupling.min(total_steps - step);
+        while step < interval_end {
+            // The steps up to the next load output, on the thread pool in one go (the stepper's
+            // parallel loops then run without a hand-over to the pool each).
+            let burst = (per_load - step % per_load).min(interval_end - step);
+            rayon::scope(|_| {
+                for _ in 0..burst {
+                    scene.step();
+                    acc.add(&scene.stepper.panel_loads);
+                }
+            });
+            step += burst;
             if step.is_multiple_of(per_load) {
                 let t = step as f64 * dt;
                 if let Some(out) = loads_out.as_mut() {
