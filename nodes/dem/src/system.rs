@@ -650,10 +650,11 @@ impl Stepper {
             // use (a carried history of a pair that no longer touches is then cleared).
             let fresh = rebuilds != self.seen_rebuilds;
             self.seen_rebuilds = rebuilds;
-            let contact = |((pairs, history), (out, touching)): (
-                (&[(u32, u32)], &mut [TangentialHistory]),
-                (&mut [PairForce], &mut [bool]),
-            )| {
+            type PairChunk<'a> = (
+                (&'a [(u32, u32)], &'a mut [TangentialHistory]),
+                (&'a mut [PairForce], &'a mut [bool]),
+            );
+            let contact = |((pairs, history), (out, touching)): PairChunk| {
                 let mut sums = SphereSums::default();
                 for k in 0..pairs.len() {
                     let (i, j) = pairs[k];
