@@ -16,7 +16,7 @@
 //! | key | meaning | default |
 //! |---|---|---|
 //! | `fluid` | `"still"` (calm water, z = 0): the only model so far | `"still"` |
-//! | `water` | `{ density_kg_m3, gravity_m_s2, drag_coefficient, rotation_damping }` | 1025, 9.81, 1.0, 0.1 |
+//! | `water` | `{ density_kg_m3, gravity_m_s2, drag_coefficient, rotation_damping }` | 1025, 9.81, 1.0, 1.0 |
 //! | `ice_thickness_m` | thickness of the plate pieces (default: the DEM node's `scene.ice.thickness_m`) | — |
 //! | `bow` | `{ panels = [...] }` or `{ x_from_m, z_range_m }` (hull frame: x from midship, z from the keel) | the forward quarter of the hull, from the keel to the deck |
 //! | `report` | JSON report path (relative to the launch file) | beside the recording, `NAME.coupler.json` |

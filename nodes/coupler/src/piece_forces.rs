@@ -11,7 +11,11 @@
 //!
 //! Projected area for drag: a plate of plan extents a × b and thickness h, a fraction s of
 //! its volume submerged, shows |n_x| b h s + |n_y| a h s + |n_z| a b min(1, 2s) along the unit
-//! flow direction n in its own frame (a box estimate; stated, not fitted).
+//! flow direction n in its own frame (a box estimate; stated, not fitted). Rotation is damped by
+//! the strip-theory drag of the plate (see [`StillWaterModel::rotation_damping`]).
+//!
+//! Not modelled: wave radiation, which in reality damps a floe's heave and roll quickly; here a
+//! disturbed piece rocks for tens of seconds, damped by drag alone.
 //!
 //! Not yet: added mass (Eq. 16) and lift (Eq. 15) for whole pieces in the DEM exchange.
 
@@ -34,7 +38,11 @@ pub struct StillWaterModel {
     pub gravity_m_s2: f64,
     /// Drag coefficient C_d (Eq. 14).
     pub drag_coefficient: f64,
-    /// Rotational damping coefficient C_r: torque −C_r ρ L⁵ |ω| ω, L the equivalent radius.
+    /// Rotational damping: a multiplier on the strip-theory drag of a rotating plate (each
+    /// strip of the submerged plate dragged with C_d at its speed ω r: about a plan axis
+    /// ½ C_d ρ s (a b⁴ / 32) ω|ω| with b across the axis; about the normal the edges,
+    /// ½ C_d ρ s h (a⁴ + b⁴) / 32 ω|ω|; s the submerged fraction). A free sphere gets
+    /// C_r ρ R⁵ |ω| ω with C_r = 0.1 × this multiplier.
     pub rotation_damping: f64,
 }
 
@@ -44,7 +52,7 @@ impl Default for StillWaterModel {
             density_kg_m3: 1025.0,
             gravity_m_s2: 9.81,
             drag_coefficient: 1.0,
-            rotation_damping: 0.1,
+            rotation_damping: 1.0,
         }
     }
 }
@@ -182,14 +190,39 @@ impl PieceForces {
         }
         let w = Vector3::from(p.angular_velocity_rad_s);
         if v_sub > 0.0 {
-            let l = p.equivalent_radius_m;
-            torque -= w * (w.norm() * m.rotation_damping * m.density_kg_m3 * l.powi(5));
+            torque += self.rotation_drag(p, v_sub, &w);
         }
         HydroForce {
             particle_id: p.particle_id,
             force_n: force.into(),
             torque_nm: torque.into(),
         }
+    }
+
+    /// Drag torque on a rotating piece (see [`StillWaterModel::rotation_damping`]), N·m.
+    fn rotation_drag(&self, p: &ParticleState, v_sub: f64, w: &Vector3<f64>) -> Vector3<f64> {
+        let m = self.model;
+        let Some(q) = self.plates.get(&p.shape_id) else {
+            let l = p.equivalent_radius_m;
+            return -w * (w.norm() * 0.1 * m.rotation_damping * m.density_kg_m3 * l.powi(5));
+        };
+        let o = p.orientation_wxyz;
+        let rot = UnitQuaternion::from_quaternion(Quaternion::new(o[0], o[1], o[2], o[3]));
+        let wb = rot.inverse() * w;
+        let s = (v_sub / q.total).clamp(0.0, 1.0);
+        let [a, b] = q.extent;
+        let k = 0.5 * m.drag_coefficient * m.density_kg_m3 * s * m.rotation_damping / 32.0;
+        let coefficients = [
+            k * a * b.powi(4),
+            k * b * a.powi(4),
+            k * q.thickness * (a.powi(4) + b.powi(4)),
+        ];
+        let tb = Vector3::new(
+            -coefficients[0] * wb.x * wb.x.abs(),
+            -coefficients[1] * wb.y * wb.y.abs(),
+            -coefficients[2] * wb.z * wb.z.abs(),
+        );
+        rot * tb
     }
 
     /// Projected area of the submerged part along unit direction `n` (world), m².
