@@ -3,29 +3,11 @@
 
 mod common;
 
-use std::path::Path;
-
 use common::*;
-
-fn repo() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
 
 #[test]
 fn the_dry_channel_scene_records_hull_loads_and_reruns_bit_exactly() {
-    let dir = scratch();
-    let out = dir.path().join("dry.mcap");
-    let scene = repo().join("launch/dem-dry-small.toml");
-    let run = run_brash(
-        dir.path(),
-        &[
-            "run",
-            scene.to_str().unwrap(),
-            "--output",
-            out.to_str().unwrap(),
-        ],
-    );
-    assert_ok(&run);
+    let (dir, out, _) = run_launch("launch/dem-dry-small.toml", "dry.mcap");
     // 2 s at a 5 ms load interval: 400 messages of panel loads, exactly (and 200 of energy, one
     // per coupling interval).
     let loads = payloads(&out, "/hull_panel_loads");
@@ -72,19 +54,7 @@ fn the_dry_channel_scene_records_hull_loads_and_reruns_bit_exactly() {
 
 #[test]
 fn the_coupled_channel_scene_floats_the_ice_and_sums_the_ice_load() {
-    let dir = scratch();
-    let out = dir.path().join("coupled.mcap");
-    let scene = repo().join("launch/channel-small.toml");
-    let run = run_brash(
-        dir.path(),
-        &[
-            "run",
-            scene.to_str().unwrap(),
-            "--output",
-            out.to_str().unwrap(),
-        ],
-    );
-    assert_ok(&run);
+    let (dir, out, _) = run_launch("launch/channel-small.toml", "coupled.mcap");
     // One ice-load message per panel-load message, and every bow panel in each panel message.
     let loads = payloads(&out, "/ice_load");
     assert_eq!(loads.len(), 400);

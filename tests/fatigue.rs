@@ -3,30 +3,13 @@
 
 mod common;
 
-use std::path::Path;
 use std::process::Command;
 
 use common::*;
 
-fn repo() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
 #[test]
 fn the_default_scene_runs_and_replays_bit_exactly_into_the_fatigue_node() {
-    let dir = scratch();
-    let out = dir.path().join("default.mcap");
-    let scene = repo().join("launch/default.toml");
-    let run = run_brash(
-        dir.path(),
-        &[
-            "run",
-            scene.to_str().unwrap(),
-            "--output",
-            out.to_str().unwrap(),
-        ],
-    );
-    assert_ok(&run);
+    let (dir, out, run) = run_launch("launch/default.toml", "default.mcap");
     let table = String::from_utf8_lossy(&run.stdout);
     for hs in ["HS1", "HS2", "HS3", "HS4"] {
         assert!(table.contains(hs), "{table}");

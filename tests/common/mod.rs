@@ -6,6 +6,11 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+/// The repository root (launch files, reference recordings).
+pub fn repo() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
 /// The `brash` binary under test.
 pub fn brash() -> PathBuf {
     PathBuf::from(env!("CARGO_BIN_EXE_brash"))
@@ -133,6 +138,25 @@ pub fn run_brash(dir: &Path, args: &[&str]) -> Output {
         .current_dir(dir)
         .output()
         .unwrap()
+}
+
+/// Runs `brash run` on a launch file of the repository, recording into a scratch directory;
+/// fails the test if the run fails. The directory, the recording's path and the run's output.
+pub fn run_launch(launch: &str, recording: &str) -> (tempfile::TempDir, PathBuf, Output) {
+    let dir = scratch();
+    let out = dir.path().join(recording);
+    let scene = repo().join(launch);
+    let run = run_brash(
+        dir.path(),
+        &[
+            "run",
+            scene.to_str().unwrap(),
+            "--output",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert_ok(&run);
+    (dir, out, run)
 }
 
 /// Asserts success and returns stderr.

@@ -217,22 +217,7 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), CouplerError> {
             s.mean_resistance_n(),
             s.peak_bow_n
         );
-        let path = params
-            .report
-            .as_ref()
-            .map(|r| {
-                ctx.plan()
-                    .launch_path
-                    .parent()
-                    .unwrap_or(std::path::Path::new("."))
-                    .join(r)
-            })
-            .or_else(|| {
-                ctx.plan()
-                    .output
-                    .as_ref()
-                    .map(|o| o.with_extension("coupler.json"))
-            });
+        let path = ctx.report_path(params.report.as_deref(), "coupler.json");
         if let Some(path) = path {
             let report = CouplerReport {
                 params: params.clone(),

@@ -6,25 +6,11 @@
 
 use brash_coupler::piece_forces::{PieceForces, StillWaterModel};
 use brash_dem::material::Material;
-use brash_dem::particles::{Clump, Ice};
+use brash_dem::node::clump_state as state;
+use brash_dem::particles::Ice;
 use brash_dem::pieces::PlateLibrary;
 use brash_dem::system::{SceneSettings, Stepper};
-use brash_schemas::messages::ParticleState;
 use nalgebra::{UnitQuaternion, Vector3};
-
-fn state(c: &Clump) -> ParticleState {
-    let q = c.shape_orientation();
-    ParticleState {
-        particle_id: c.particle_id,
-        shape_id: c.shape_id,
-        reserved: 0,
-        position_m: c.position_m,
-        orientation_wxyz: [q.w, q.i, q.j, q.k],
-        velocity_m_s: c.velocity_m_s,
-        angular_velocity_rad_s: c.angular_velocity_rad_s(),
-        equivalent_radius_m: c.equivalent_radius_m,
-    }
-}
 
 #[test]
 fn a_clump_plate_released_tilted_floats_level_at_its_equilibrium_height() {

@@ -182,18 +182,21 @@ pub fn particle_states(scene: &ChannelScene, out: &mut Vec<ParticleState>) {
             equivalent_radius_m: s.radius_m[i],
         });
     }
-    for c in &scene.ice.clumps {
-        let q = c.shape_orientation();
-        out.push(ParticleState {
-            particle_id: c.particle_id,
-            shape_id: c.shape_id,
-            reserved: 0,
-            position_m: c.position_m,
-            orientation_wxyz: [q.w, q.i, q.j, q.k],
-            velocity_m_s: c.velocity_m_s,
-            angular_velocity_rad_s: c.angular_velocity_rad_s(),
-            equivalent_radius_m: c.equivalent_radius_m,
-        });
+    out.extend(scene.ice.clumps.iter().map(clump_state));
+}
+
+/// The `particle_states` entry of one clump (its orientation that of its shape frame).
+pub fn clump_state(c: &crate::particles::Clump) -> ParticleState {
+    let q = c.shape_orientation();
+    ParticleState {
+        particle_id: c.particle_id,
+        shape_id: c.shape_id,
+        reserved: 0,
+        position_m: c.position_m,
+        orientation_wxyz: [q.w, q.i, q.j, q.k],
+        velocity_m_s: c.velocity_m_s,
+        angular_velocity_rad_s: c.angular_velocity_rad_s(),
+        equivalent_radius_m: c.equivalent_radius_m,
     }
 }
 

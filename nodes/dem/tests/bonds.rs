@@ -232,32 +232,12 @@ fn two_bonded_spheres_reach_the_analytic_axial_bending_and_twist_stiffness() {
 
 #[test]
 fn a_bond_pulled_slowly_breaks_in_tension_at_its_strength_times_area() {
-    let r = 0.05;
     let props = BondProperties {
         tensile_strength_pa: 2e5,
-        ..bond_props(r)
+        ..bond_props(0.05)
     };
     let expected = props.tensile_strength_pa * props.area_m2();
-    let dt = 2e-5;
-    let settings = settings(dt);
-    let mut ice = chain(2, r, props);
-    let mut stepper = Stepper::new(&settings);
-    // Ramp to 1.5× the expected load over 1 s: quasi-static (the axial period is ~1 ms).
-    let rate = 1.5 * expected / 1.0;
-    let broke = relax(
-        &mut ice,
-        &mut stepper,
-        &settings,
-        2000.0,
-        60_000,
-        |step, f, _| {
-            f[1][0] += rate * step as f64 * dt;
-        },
-    )
-    .broke;
-    assert!(broke, "the bond never broke");
-    let load_at_break = rate * (stepper.steps - 1) as f64 * dt;
-    let (bond, failure) = stepper.broken_bonds[0];
+    let (load_at_break, failure, stepper, ice) = ramp_to_break(props, expected, true);
     assert!(
         matches!(failure, BondFailure::Tension { .. }),
         "{failure:?}"
@@ -267,21 +247,37 @@ fn a_bond_pulled_slowly_breaks_in_tension_at_its_strength_times_area() {
         "broke at {load_at_break} N, σ_t A = {expected} N"
     );
     assert!(ice.bonds.is_empty());
+    let bond = stepper.broken_bonds[0].0;
     assert_eq!((bond.i, bond.j), (0, 1));
     assert!(stepper.ledger.fracture_j > 0.0);
 }
 
 #[test]
 fn a_twisted_bond_breaks_in_shear_at_its_strength_times_j_over_r() {
-    let r = 0.05;
     let props = BondProperties {
         shear_strength_pa: 3e5,
-        ..bond_props(r)
+        ..bond_props(0.05)
     };
     let expected = props.shear_strength_pa * props.polar_m4() / props.radius_m;
+    let (load_at_break, failure, _, _) = ramp_to_break(props, expected, false);
+    assert!(matches!(failure, BondFailure::Shear { .. }), "{failure:?}");
+    assert!(
+        (load_at_break / expected - 1.0).abs() < 0.01,
+        "broke at {load_at_break} N·m, σ_s J / R = {expected} N·m"
+    );
+}
+
+/// Ramps a load on sphere 1 of a clamped two-sphere bond (force along x with `force`, else
+/// torque about x) to 1.5 × `expected` over 1 s — quasi-static, the bond periods are ~1 ms —
+/// until the bond breaks: the load at the break and how it failed.
+fn ramp_to_break(
+    props: BondProperties,
+    expected: f64,
+    force: bool,
+) -> (f64, BondFailure, Stepper, Ice) {
     let dt = 2e-5;
     let settings = settings(dt);
-    let mut ice = chain(2, r, props);
+    let mut ice = chain(2, 0.05, props);
     let mut stepper = Stepper::new(&settings);
     let rate = 1.5 * expected / 1.0;
     let broke = relax(
@@ -290,17 +286,18 @@ fn a_twisted_bond_breaks_in_shear_at_its_strength_times_j_over_r() {
         &settings,
         2000.0,
         60_000,
-        |step, _, t| {
-            t[1][0] += rate * step as f64 * dt;
+        |step, f, t| {
+            let load = rate * step as f64 * dt;
+            if force {
+                f[1][0] += load;
+            } else {
+                t[1][0] += load;
+            }
         },
     )
     .broke;
     assert!(broke, "the bond never broke");
     let load_at_break = rate * (stepper.steps - 1) as f64 * dt;
     let failure = stepper.broken_bonds[0].1;
-    assert!(matches!(failure, BondFailure::Shear { .. }), "{failure:?}");
-    assert!(
-        (load_at_break / expected - 1.0).abs() < 0.01,
-        "broke at {load_at_break} N·m, σ_s J / R = {expected} N·m"
-    );
+    (load_at_break, failure, stepper, ice)
 }

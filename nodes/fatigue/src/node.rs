@@ -202,22 +202,7 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), NodeError> {
     let params: FatigueParams = ctx.params()?;
     let model = params.model().map_err(NodeError::Settings)?;
     let (sub_condition, speed, distance) = params.condition().map_err(NodeError::Settings)?;
-    let report_path = params
-        .report
-        .as_ref()
-        .map(|r| {
-            ctx.plan()
-                .launch_path
-                .parent()
-                .unwrap_or(std::path::Path::new("."))
-                .join(r)
-        })
-        .or_else(|| {
-            ctx.plan()
-                .output
-                .as_ref()
-                .map(|o| o.with_extension("fatigue.json"))
-        });
+    let report_path = ctx.report_path(params.report.as_deref(), "fatigue.json");
     let mut input = ctx.input::<HotSpotStress>("hot_spot_stress")?;
     let mut output = ctx.output::<DamageSummary>("damage")?;
     if ctx.start()? == Wake::Stop {

@@ -165,6 +165,30 @@ impl NodeContext {
         Ok(input)
     }
 
+    /// Where a node writes its report: `given` relative to the launch file, or else beside the
+    /// run's recording with the extension `extension` (e.g. `"fatigue.json"`); `None` when the
+    /// run records nothing and no path is given.
+    pub fn report_path(
+        &self,
+        given: Option<&std::path::Path>,
+        extension: &str,
+    ) -> Option<std::path::PathBuf> {
+        given
+            .map(|r| {
+                self.plan
+                    .launch_path
+                    .parent()
+                    .unwrap_or(std::path::Path::new("."))
+                    .join(r)
+            })
+            .or_else(|| {
+                self.plan
+                    .output
+                    .as_ref()
+                    .map(|o| o.with_extension(extension))
+            })
+    }
+
     /// Opens the input port of `channel` if the plan routes it to this node (an optional port).
     pub fn input_if_wired<T: Message>(
         &self,
