@@ -9,15 +9,17 @@
 //!    process, and `brash run` with DEM, coupler and recorder as separate processes over
 //!    iceoryx2; the ratio is the cost of the processes (and the recording).
 //!
-//! Prints a Markdown table for BENCHMARKS.md.
+//! 3. `-- resistance [SIM_SECONDS]`: the 120 m ship at 5 kn through 0.7 m ice at 90 %, its mean
+//!    ice resistance once the whole hull is in the ice (from 50 s), beside R_CH and Dubrovin.
+//!
+//! Prints Markdown tables for BENCHMARKS.md.
 
 use std::path::Path;
 use std::process::Command;
 use std::time::Instant;
 
-use brash_coupler::piece_forces::{PieceForces, StillWaterModel};
-use brash_dem::node::{DemParams, align_time_step, apply_hydro_forces, particle_states};
-use brash_dem::scene::ChannelScene;
+use brash_coupler::in_process::run_coupled;
+use brash_dem::node::DemParams;
 
 fn repo() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -35,75 +37,60 @@ fn dem_params(launch: &str) -> (DemParams, f64, u64) {
     (params, plan.duration_s, plan.seed)
 }
 
-struct Measured {
-    wall_s: f64,
-    sim_s: f64,
-    sphere_steps: f64,
-    spheres_end: usize,
-    resistance_n: f64,
-}
-
-/// The DEM and still water in one process, lock-step as the nodes do it, for `sim_s` seconds
-/// after `skip_s` (not timed).
-fn in_process(params: &DemParams, seed: u64, skip_s: f64, sim_s: f64) -> Measured {
-    let mut scene = ChannelScene::new(params.scene.clone(), seed, true).expect("scene");
-    let (dt, per_coupling, _) = align_time_step(
-        scene.settings.dt_s,
-        params.coupling_interval_s,
-        params.load_interval_s,
-    )
-    .expect("intervals");
-    scene.settings.dt_s = dt;
-    let mut water = PieceForces::new(StillWaterModel::default(), params.scene.ice.thickness_m);
-    let mut states = Vec::new();
-    let mut forces = Vec::new();
-    let mut interval = |scene: &mut ChannelScene, count: bool| -> (f64, f64) {
-        particle_states(scene, &mut states);
-        forces.clear();
-        forces.extend(states.iter().map(|p| water.force(p)));
-        apply_hydro_forces(scene, &forces);
-        let (mut sphere_steps, mut fx) = (0.0, 0.0);
-        // As the node does it: the steps of the interval on the thread pool in one go.
-        rayon::scope(|_| {
-            for _ in 0..per_coupling {
-                scene.step();
-                if count {
-                    sphere_steps += scene.sphere_count() as f64;
-                    fx += scene
-                        .stepper
-                        .panel_loads
-                        .iter()
-                        .map(|p| p.force_n[0])
-                        .sum::<f64>();
-                }
-            }
-        });
-        scene.maintain_window().expect("window");
-        (sphere_steps, fx)
+/// The 120 m ship at 5 kn: mean ice resistance with the whole hull in the ice (after 50 s),
+/// over `sim_s`, beside R_CH and Dubrovin.
+fn resistance(sim_s: f64) {
+    use brash_coupler::resistance::{
+        dubrovin_for_hull, fsicr_channel_resistance_n, fsicr_ship_from_hull,
     };
-    let coupling = dt * per_coupling as f64;
-    for _ in 0..(skip_s / coupling).round() as usize {
-        interval(&mut scene, false);
-    }
-    let t0 = Instant::now();
-    let (mut sphere_steps, mut fx, mut steps) = (0.0, 0.0, 0.0);
-    let n = (sim_s / coupling).round() as usize;
-    for _ in 0..n {
-        let (s, f) = interval(&mut scene, true);
-        sphere_steps += s;
-        fx += f;
-        steps += per_coupling as f64;
-    }
-    Measured {
-        wall_s: t0.elapsed().as_secs_f64(),
-        sim_s: n as f64 * coupling,
-        sphere_steps,
-        spheres_end: scene.sphere_count(),
-        resistance_n: -fx / steps,
-    }
+    let (mut params, _, seed) = dem_params("launch/channel-6kn-90.toml");
+    params.scene.speed_kn = 5.0;
+    let m = run_coupled(&params, seed, 50.0, sim_s).expect("scene");
+    let hull = params.scene.hull_params().expect("hull");
+    let ice = &params.scene.ice;
+    let fsicr = fsicr_ship_from_hull(&hull, ice.thickness_m);
+    let dubrovin = dubrovin_for_hull(
+        &hull,
+        ice.thickness_m,
+        ice.density_kg_m3 / 1000.0,
+        ice.friction,
+        5.0 * brash_dem::scene::KNOT_M_S,
+    );
+    println!(
+        "| ship | DEM mean ice resistance, N | FSICR R_CH, N | Dubrovin Eq. 17 (paper units) | wall s |"
+    );
+    println!("|---|---|---|---|---|");
+    println!(
+        "| {} m, {} m ice at {} %, 5 kn, {:.0}–{:.0} s | {:.4e} | {:.4e} | {:.4e} | {:.0} |",
+        hull.length_m,
+        ice.thickness_m,
+        ice.concentration * 100.0,
+        50.0,
+        50.0 + m.sim_s,
+        m.mean_resistance_n,
+        fsicr_channel_resistance_n(&fsicr),
+        dubrovin,
+        m.wall_s
+    );
+    println!(
+        "(FSICR inputs from the hull: L_PAR {} m, A_wf {:.1} m², α {:.1}°, φ₂ {:.1}°, H_M = h; {} spheres)",
+        fsicr.parallel_length_m,
+        fsicr.foreship_waterplane_m2,
+        fsicr.waterline_angle_deg,
+        fsicr.bow_angle_deg,
+        m.spheres_end
+    );
 }
 
 fn main() {
+    if std::env::args().nth(1).as_deref() == Some("resistance") {
+        let sim_s = std::env::args()
+            .nth(2)
+            .and_then(|a| a.parse().ok())
+            .unwrap_or(10.0);
+        resistance(sim_s);
+        return;
+    }
     let sim_s: f64 = std::env::args()
         .skip(1)
         .find_map(|a| a.parse().ok())
@@ -113,7 +100,7 @@ fn main() {
     );
     println!("|---|---|---|---|---|---|---|---|");
     let (paper, _, seed) = dem_params("launch/channel-6kn-90.toml");
-    let m = in_process(&paper, seed, 3.0, sim_s);
+    let m = run_coupled(&paper, seed, 3.0, sim_s).expect("scene");
     println!(
         "| 120 m ship, 6 kn, 0.7 m at 90 % | one process (after 3 s) | {:.2} | {:.1} | {:.4} | {:.3e} | {} | {:.3e} |",
         m.sim_s,
@@ -121,10 +108,10 @@ fn main() {
         m.sim_s / m.wall_s,
         m.sphere_steps / m.wall_s,
         m.spheres_end,
-        m.resistance_n
+        m.mean_resistance_n
     );
     let (small, duration, seed) = dem_params("launch/channel-small.toml");
-    let m = in_process(&small, seed, 0.0, duration);
+    let m = run_coupled(&small, seed, 0.0, duration).expect("scene");
     println!(
         "| small (12 m, 0.4 m ice) | one process | {:.2} | {:.2} | {:.3} | {:.3e} | {} | {:.3e} |",
         m.sim_s,
@@ -132,7 +119,7 @@ fn main() {
         m.sim_s / m.wall_s,
         m.sphere_steps / m.wall_s,
         m.spheres_end,
-        m.resistance_n
+        m.mean_resistance_n
     );
     let exe = repo().join("target/release/brash");
     if exe.is_file() {

@@ -10,6 +10,7 @@
 //!   overlapping spheres by volume quadrature) in still water;
 //! * [`ice_load`] — the DEM's panel loads summed over the bow area and the hull (the ice-load
 //!   channel), and the mean ice resistance;
+//! * [`in_process`] — DEM and still water stepped together in one process (benchmarks, tests);
 //! * [`node`] — the coupler as a process: lock-step answers to the DEM, ice load out;
 //! * [`resistance`] — reference formulas for the ice resistance in a brash channel: the
 //!   Finnish-Swedish Ice Class Rules R_CH and the paper's Dubrovin load (Eq. 17–19).
@@ -20,6 +21,7 @@ pub mod drag;
 pub mod floating;
 pub mod hydrostatics;
 pub mod ice_load;
+pub mod in_process;
 pub mod node;
 pub mod piece_forces;
 pub mod resistance;

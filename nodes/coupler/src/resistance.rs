@@ -78,6 +78,80 @@ pub fn dubrovin_load(
     p1 * c_a + p2 * phi * froude.powf(n)
 }
 
+/// The Finnish-Swedish data of a parametric hull, measured on its surface: L_PAR from the runs;
+/// the foreship waterplane area A_wf = 2 ∫ y(x, T) dx over the bow run; at the quarter breadth
+/// (y = B/4) the waterline angle α (slope of the waterline) and the bow angle φ₂ (slope of the
+/// buttock y = B/4 to the horizontal, from the waterline and 0.5 m below). `channel_thickness_m`
+/// is H_M.
+pub fn fsicr_ship_from_hull(hull: &brash_hull::HullParams, channel_thickness_m: f64) -> FsicrShip {
+    let t = hull.draught_m;
+    let x0 = hull.bow_start_m();
+    let x1 = hull.stem_x_m(t);
+    let n = 2000;
+    let dx = (x1 - x0) / n as f64;
+    let a_wf = 2.0
+        * (0..n)
+            .map(|k| hull.half_breadth_m(x0 + (k as f64 + 0.5) * dx, t) * dx)
+            .sum::<f64>();
+    // x where the half-breadth at height z falls to B/4 (bisection over the bow run).
+    let quarter = |z: f64| {
+        let (mut lo, mut hi) = (x0, hull.stem_x_m(z));
+        for _ in 0..80 {
+            let mid = 0.5 * (lo + hi);
+            if hull.half_breadth_m(mid, z) > 0.25 * hull.breadth_m {
+                lo = mid
+            } else {
+                hi = mid
+            }
+        }
+        0.5 * (lo + hi)
+    };
+    let xq = quarter(t);
+    let h = 1e-3 * hull.length_m;
+    let slope = (hull.half_breadth_m(xq - h, t) - hull.half_breadth_m(xq + h, t)) / (2.0 * h);
+    let dz = 0.5f64.min(0.5 * t);
+    let buttock = (quarter(t) - quarter(t - dz)).abs();
+    FsicrShip {
+        length_m: hull.length_m,
+        breadth_m: hull.breadth_m,
+        draught_m: t,
+        parallel_length_m: hull.length_m - hull.bow_length_m - hull.stern_length_m,
+        foreship_waterplane_m2: a_wf,
+        waterline_angle_deg: slope.atan().to_degrees(),
+        bow_angle_deg: (dz / buttock.max(1e-9)).atan().to_degrees(),
+        channel_thickness_m,
+    }
+}
+
+/// The paper's Dubrovin load (Eq. 17–19) for a parametric hull, with what the paper leaves open
+/// stated here: r = 1 (a fully covered channel), n = 1, the wedge coefficient α_H taken as the
+/// fullness of the bow waterplane A_wf / (L_run B), α₀ the entrance half-angle, Fr = U/√(gL),
+/// ice density in t/m³; the result in the paper's (unstated) unit.
+pub fn dubrovin_for_hull(
+    hull: &brash_hull::HullParams,
+    ice_thickness_m: f64,
+    ice_density_t_m3: f64,
+    friction: f64,
+    speed_m_s: f64,
+) -> f64 {
+    let s = fsicr_ship_from_hull(hull, ice_thickness_m);
+    let run = hull.stem_x_m(hull.draught_m) - hull.bow_start_m();
+    let wedge = s.foreship_waterplane_m2 / (run * hull.breadth_m);
+    let froude = speed_m_s / (9.81 * hull.length_m).sqrt();
+    dubrovin_load(
+        hull.breadth_m,
+        hull.length_m,
+        1.0,
+        ice_thickness_m,
+        ice_density_t_m3,
+        friction,
+        wedge,
+        hull.entrance_half_angle_deg.to_radians(),
+        froude,
+        1.0,
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -135,5 +209,32 @@ mod tests {
         let base = f(0.0);
         let c_a = 0.25 * 400.0 * (0.7f64 * 900.0).sqrt() * (1.0 + 2.0 * 6.0 * 0.1 * 0.6);
         assert!((base - 0.12 * c_a).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_hull_data_follow_from_its_shape() {
+        let hull = brash_hull::HullParams::ice_class_cargo_120m();
+        let s = fsicr_ship_from_hull(&hull, 1.0);
+        assert_eq!(s.parallel_length_m, 50.0);
+        // The bow waterline y = (B/2)(1 − ξ^p): A_wf = 2 (B/2) L_run p / (p + 1).
+        let p = hull.bow_exponent();
+        let run = hull.stem_x_m(hull.draught_m) - hull.bow_start_m();
+        let expected = hull.breadth_m * run * p / (p + 1.0);
+        assert!(
+            (s.foreship_waterplane_m2 / expected - 1.0).abs() < 1e-4,
+            "{}",
+            s.foreship_waterplane_m2
+        );
+        // At B/4 the waterline slope is (B/2) p ξ^(p−1) / L_run with ξ^p = ½.
+        let xi = 0.5f64.powf(1.0 / p);
+        let alpha = (0.5 * hull.breadth_m * p * xi.powf(p - 1.0) / run)
+            .atan()
+            .to_degrees();
+        assert!(
+            (s.waterline_angle_deg - alpha).abs() < 0.05,
+            "{} vs {alpha}",
+            s.waterline_angle_deg
+        );
+        assert!(s.bow_angle_deg > 0.0 && s.bow_angle_deg < 90.0);
     }
 }

@@ -1,0 +1,91 @@
+//! The DEM and the still-water coupler stepped together in one process, lock-step exactly as
+//! the two nodes do it over channels: for benchmarks (the cost of separate processes) and for
+//! tests that need the coupled physics without the dataflow.
+
+use std::time::Instant;
+
+use brash_dem::node::{DemParams, align_time_step, apply_hydro_forces, particle_states};
+use brash_dem::scene::{ChannelScene, SceneError};
+
+use crate::piece_forces::{PieceForces, StillWaterModel};
+
+/// What a coupled run measured.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CoupledRun {
+    /// Wall time of the measured part, s.
+    pub wall_s: f64,
+    /// Simulated time measured, s.
+    pub sim_s: f64,
+    /// Sphere-steps in the measured part.
+    pub sphere_steps: f64,
+    /// Spheres at the end.
+    pub spheres_end: usize,
+    /// Mean ice resistance over the measured part (−F_x of the contacts on the hull), N.
+    pub mean_resistance_n: f64,
+}
+
+/// Runs the DEM scene of `params` with still water, `skip_s` simulated seconds untimed, then
+/// `sim_s` measured.
+pub fn run_coupled(
+    params: &DemParams,
+    seed: u64,
+    skip_s: f64,
+    sim_s: f64,
+) -> Result<CoupledRun, SceneError> {
+    let mut scene = ChannelScene::new(params.scene.clone(), seed, true)?;
+    let (dt, per_coupling, _) = align_time_step(
+        scene.settings.dt_s,
+        params.coupling_interval_s,
+        params.load_interval_s,
+    )
+    .map_err(SceneError)?;
+    scene.settings.dt_s = dt;
+    scene.stepper.energy_interval = per_coupling;
+    let mut water = PieceForces::new(StillWaterModel::default(), params.scene.ice.thickness_m);
+    let mut states = Vec::new();
+    let mut forces = Vec::new();
+    let mut interval = |scene: &mut ChannelScene, count: bool| -> Result<(f64, f64), SceneError> {
+        particle_states(scene, &mut states);
+        forces.clear();
+        forces.extend(states.iter().map(|p| water.force(p)));
+        apply_hydro_forces(scene, &forces);
+        let (mut sphere_steps, mut fx) = (0.0, 0.0);
+        // As the node does it: the steps of the interval on the thread pool in one go.
+        rayon::scope(|_| {
+            for _ in 0..per_coupling {
+                scene.step();
+                if count {
+                    sphere_steps += scene.sphere_count() as f64;
+                    fx += scene
+                        .stepper
+                        .panel_loads
+                        .iter()
+                        .map(|p| p.force_n[0])
+                        .sum::<f64>();
+                }
+            }
+        });
+        scene.maintain_window()?;
+        Ok((sphere_steps, fx))
+    };
+    let coupling = dt * per_coupling as f64;
+    for _ in 0..(skip_s / coupling).round() as usize {
+        interval(&mut scene, false)?;
+    }
+    let t0 = Instant::now();
+    let (mut sphere_steps, mut fx, mut steps) = (0.0, 0.0, 0.0);
+    let n = (sim_s / coupling).round() as usize;
+    for _ in 0..n {
+        let (s, f) = interval(&mut scene, true)?;
+        sphere_steps += s;
+        fx += f;
+        steps += per_coupling as f64;
+    }
+    Ok(CoupledRun {
+        wall_s: t0.elapsed().as_secs_f64(),
+        sim_s: n as f64 * coupling,
+        sphere_steps,
+        spheres_end: scene.sphere_count(),
+        mean_resistance_n: -fx / steps.max(1.0),
+    })
+}
