@@ -1,23 +1,25 @@
-//! # brash-dem — discrete-element brash ice (paper §2.2, Eq. 9–13)
+//! # brash-dem — discrete-element brash ice (paper §2.2, §3.1, §4.1; Eq. 3–13)
 //!
-//! Work in progress (issue 4). What exists:
+//! The ice as data, the physics that steps it, the channel scene, and the node around them:
 //!
-//! * [`broad_phase`] — candidate pairs from a cell grid, in a fixed order;
-//! * [`bond`] — parallel bonds (Eq. 3–8): loads, stresses, failure;
-//! * [`channel`] — the brash ice channel filled to a concentration by the inverse method;
-//! * [`clump`] — multi-sphere clumps: mass properties of overlapping spheres, free rotation;
-//! * [`material`] — elastic materials and the effective contact values E*, R*, m*, G*;
-//! * [`mesh_contact`] — sphere–triangle contact with shared edges and vertices counted once;
-//! * [`normal`] — the Hertz normal contact law with viscous damping from the coefficient of
-//!   restitution, including the no-tension clamp done right (damping recalibrated so that the
-//!   rebound still equals the target);
-//! * [`tangential`] — the Mindlin tangential spring with Coulomb limit and history kept in the
-//!   tangent plane;
-//! * [`system`] — spheres stepped in time with contacts, walls and gravity (velocity Verlet);
-//! * [`timestep`] — the Rayleigh time and the Hertz contact time, and the refusal of an unsafe
-//!   time step with the stable bound in the message.
+//! * contact laws — [`material`] (E*, R*, m*, G*), [`normal`] (Hertz with damping from the
+//!   restitution coefficient, the no-tension clamp recalibrated so that the rebound still equals
+//!   the target), [`tangential`] (Mindlin spring, Coulomb limit, history in the tangent plane),
+//!   [`bond`] (parallel bonds, Eq. 3–8: loads, stresses, failure);
+//! * the ice — [`particles`] (spheres, rigid clumps, bonds, external loads), [`clump`] (mass
+//!   properties of overlapping spheres, torque-free rotation), [`pieces`] (plate pieces and
+//!   their exact-through-thickness mass properties);
+//! * stepping — [`broad_phase`] (cell grid for sphere pairs, triangle grid for the hull),
+//!   [`pair_list`] (the Verlet list with per-pair histories), [`mesh_contact`] (sphere–triangle
+//!   contact, shared edges and vertices once), [`system`] (the stepper: forces, bonds, walls,
+//!   hull, clumps, velocity Verlet, the energy ledger), [`timestep`] (stable bounds and the
+//!   refusal of an unsafe step), [`monitor`] (blow-ups caught and named);
+//! * the scene — [`channel`] (filling by the inverse method), [`scene`] (hull, channel,
+//!   level-ice edges, moving window);
+//! * [`node`] — the DEM node: the scene as a process (dry, or lock-step with the coupler).
 //!
-//! Verified against Chung & Ooi (2011) tests 1–7 (tests 4–7 in the sliding regime) (`tests/chung_ooi.rs`).
+//! Verified against Chung & Ooi (2011) tests 1–7 (tests 4–7 in the sliding regime), bonds
+//! (cantilever chain, stiffness, breaking), clumps and the hard cases of issue 4 (`tests/`).
 
 #![warn(missing_docs)]
 
