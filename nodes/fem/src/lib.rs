@@ -2,6 +2,9 @@
 //!
 //! Work in progress (issue 5). What exists:
 //!
+//! * [`beam`] — the 2-node Timoshenko beam (axial, torsion, bending with shear), consistent and
+//!   lumped mass;
+//! * [`frame`] — beams assembled densely: static response and natural frequencies;
 //! * [`newmark`] — Newmark time integration (average acceleration, β = ¼, γ = ½) of
 //!   M ü + C u̇ + K u = f(t), with the effective stiffness factored once;
 //! * [`reference`] — closed-form solutions the element and solver tests check against: the
@@ -10,5 +13,7 @@
 
 #![warn(missing_docs)]
 
+pub mod beam;
+pub mod frame;
 pub mod newmark;
 pub mod reference;
