@@ -93,6 +93,24 @@ fn ice_thickness(ctx: &NodeContext, params: &CouplerParams) -> Option<f64> {
     })
 }
 
+/// Publishes one ice-load message and the bow panels' loads of the same step.
+fn send_load(
+    load_out: &mut Option<brash_runtime::Output<IceLoad>>,
+    panels_out: &mut Option<brash_runtime::Output<PanelIceLoad>>,
+    step: u64,
+    t: f64,
+    total: IceLoad,
+    panels: &[PanelIceLoad],
+) -> Result<(), RuntimeError> {
+    if let Some(out) = load_out.as_mut() {
+        out.send(step, t, &[total])?;
+    }
+    if let Some(out) = panels_out.as_mut() {
+        out.send(step, t, panels)?;
+    }
+    Ok(())
+}
+
 /// Runs the coupler node.
 pub fn run(ctx: &mut NodeContext) -> Result<(), CouplerError> {
     let params: CouplerParams = ctx.params()?;
@@ -179,32 +197,34 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), CouplerError> {
                 ctx.progress(msg.header().step, msg.header().sim_time_s)?;
             }
         }
+        // Panel loads are summed as they arrive; only those that come before the hull mesh is
+        // complete are held (copied) until it is.
+        if let Some(s) = summer.as_mut() {
+            for (step, t, l) in pending.drain(..) {
+                let total = s.sum(&l, &mut panel_msg);
+                send_load(&mut load_out, &mut panels_out, step, t, total, &panel_msg)?;
+                load_samples += 1;
+            }
+        }
         if let Some(input) = loads.as_mut() {
             while let Some(msg) = input.try_recv()? {
                 if msg.is_end_of_stream() {
                     break;
                 }
-                pending.push((
-                    msg.header().step,
-                    msg.header().sim_time_s,
-                    msg.items().to_vec(),
-                ));
-            }
-        }
-        if let Some(s) = summer.as_mut() {
-            for (step, t, l) in pending.drain(..) {
-                let total = s.sum(&l, &mut panel_msg);
-                if let Some(out) = load_out.as_mut() {
-                    out.send(step, t, &[total])?;
+                let (step, t) = (msg.header().step, msg.header().sim_time_s);
+                match summer.as_mut() {
+                    Some(s) => {
+                        let total = s.sum(msg.items(), &mut panel_msg);
+                        send_load(&mut load_out, &mut panels_out, step, t, total, &panel_msg)?;
+                        load_samples += 1;
+                        ctx.progress(step, t)?;
+                    }
+                    None => pending.push((step, t, msg.items().to_vec())),
                 }
-                if let Some(out) = panels_out.as_mut() {
-                    out.send(step, t, &panel_msg)?;
-                }
-                load_samples += 1;
-                ctx.progress(step, t)?;
             }
         }
     }
+
     close_all(&mut [
         forces_out.as_mut().map(|o| o as &mut dyn CloseOutput),
         load_out.as_mut().map(|o| o as &mut dyn CloseOutput),

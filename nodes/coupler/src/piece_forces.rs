@@ -21,7 +21,7 @@
 
 use std::collections::BTreeMap;
 
-use brash_dem::pieces::{SPHERE_SHAPE, plate_counts};
+use brash_dem::pieces::plate_counts;
 use brash_schemas::messages::{HydroForce, ParticleState};
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 
@@ -227,7 +227,8 @@ impl PieceForces {
 
     /// Projected area of the submerged part along unit direction `n` (world), m².
     fn projected_area(&mut self, p: &ParticleState, v_sub: f64, n: &Vector3<f64>) -> f64 {
-        if p.shape_id == SPHERE_SHAPE || plate_counts(p.shape_id).is_none() {
+        // A free sphere (`SPHERE_SHAPE`, or any id that is not a plate).
+        if plate_counts(p.shape_id).is_none() {
             let r = p.equivalent_radius_m;
             let s = v_sub / (4.0 / 3.0 * std::f64::consts::PI * r.powi(3));
             return std::f64::consts::PI * r * r * s.clamp(0.0, 1.0).sqrt();

@@ -85,13 +85,9 @@ fn a_90_percent_field_pushed_by_the_bow_stays_outside_the_hull_and_gains_no_ener
         // constant up to the ledger's discretisation error; it must not rise.
         let l = &scene.stepper.ledger;
         let balance = e.total() + l.dissipated_j() - l.supplied_j() + l.removed_j;
-        if let Some(b0) = e_prev {
-            let _: f64 = b0;
-        } else {
-            e_prev = Some(balance);
-        }
+        let start = *e_prev.get_or_insert(balance);
         let scale = l.supplied_j().max(1.0);
-        worst_gain = worst_gain.max((balance - e_prev.unwrap()) / scale);
+        worst_gain = worst_gain.max((balance - start) / scale);
         peak_load = peak_load.max(
             scene
                 .stepper

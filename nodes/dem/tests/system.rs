@@ -109,8 +109,9 @@ fn a_tall_pile_settles_without_energy_gain_deep_overlaps_or_escapes() {
     );
 }
 
-#[test]
-fn a_10_m_s_head_on_impact_rebounds_with_its_restitution_and_bounded_overlap() {
+/// Two spheres of R = 0.25 m 1 cm apart closing at 10 m/s: the spheres, the contact's effective
+/// values and its Hertz contact time.
+fn head_on() -> (f64, Spheres, Effective, f64) {
     let r = 0.25;
     let mut s = Spheres::default();
     s.push([0.0, 0.0, 0.0], r);
@@ -120,6 +121,12 @@ fn a_10_m_s_head_on_impact_rebounds_with_its_restitution_and_bounded_overlap() {
     let m = ICE.sphere_mass_kg(r);
     let eff = Effective::spheres(&ICE, r, m, &ICE, r, m);
     let tc = brash_dem::timestep::hertz_contact_time_s(&eff, 10.0);
+    (r, s, eff, tc)
+}
+
+#[test]
+fn a_10_m_s_head_on_impact_rebounds_with_its_restitution_and_bounded_overlap() {
+    let (r, mut s, eff, tc) = head_on();
     let settings = SceneSettings {
         walls: vec![],
         gravity_m_s2: [0.0; 3],
@@ -293,15 +300,7 @@ fn a_blow_up_from_an_oversized_time_step_is_caught_and_named() {
     // The same 10 m/s head-on impact, stepped with more than the contact time per step (the
     // stepper itself takes what it is given; the scene's check refuses this before a run, the
     // monitor catches it in one).
-    let r = 0.25;
-    let mut s = Spheres::default();
-    s.push([0.0, 0.0, 0.0], r);
-    s.push([2.0 * r + 0.01, 0.0, 0.0], r);
-    s.velocity_m_s[0] = [5.0, 0.0, 0.0];
-    s.velocity_m_s[1] = [-5.0, 0.0, 0.0];
-    let m = ICE.sphere_mass_kg(r);
-    let eff = Effective::spheres(&ICE, r, m, &ICE, r, m);
-    let tc = brash_dem::timestep::hertz_contact_time_s(&eff, 10.0);
+    let (_, s, _, tc) = head_on();
     let settings = SceneSettings {
         walls: vec![],
         gravity_m_s2: [0.0; 3],
@@ -332,12 +331,7 @@ fn a_blow_up_from_an_oversized_time_step_is_caught_and_named() {
         ..settings
     };
     let mut stepper = Stepper::new(&settings);
-    let mut s = Spheres::default();
-    s.push([0.0, 0.0, 0.0], r);
-    s.push([2.0 * r + 0.01, 0.0, 0.0], r);
-    s.velocity_m_s[0] = [5.0, 0.0, 0.0];
-    s.velocity_m_s[1] = [-5.0, 0.0, 0.0];
-    let mut ice = Ice::from_spheres(s);
+    let mut ice = Ice::from_spheres(head_on().1);
     let mut monitor = Monitor::default();
     for _ in 0..200 {
         stepper.advance(&mut ice, None, &settings);
