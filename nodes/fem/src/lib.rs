@@ -2,11 +2,20 @@
 //!
 //! Work in progress (issue 5). What exists:
 //!
+//! * [`shell`] — flat shells with six degrees of freedom per node: the 4-node MITC4 + QM6 quad
+//!   and the 3-node MITC3 triangle, a drilling penalty, warping correction, surface stresses;
 //! * [`beam`] — the 2-node Timoshenko beam (axial, torsion, bending with shear), consistent and
 //!   lumped mass;
+//! * [`structure`] — a model of shells and beams (with offsets) checked element by element and
+//!   node by node, its free degrees of freedom and sparse pattern, assembled stiffness and mass,
+//!   static solutions;
+//! * [`sparse`] — the sparse pattern and faer's supernodal Cholesky with the symbolic analysis
+//!   reused;
 //! * [`frame`] — beams assembled densely: static response and natural frequencies;
 //! * [`newmark`] — Newmark time integration (average acceleration, β = ¼, γ = ½) of
 //!   M ü + C u̇ + K u = f(t), with the effective stiffness factored once;
+//! * [`problems`] — the shell problems of `verification.md` (Scordelis–Lo, pinched cylinder,
+//!   pinched hemisphere, twisted beam, Navier plate) as structures;
 //! * [`reference`] — closed-form solutions the element and solver tests check against: the
 //!   undamped and damped single-degree-of-freedom response to a step and a ramp, and the Navier
 //!   series of a simply supported plate.
@@ -16,4 +25,8 @@
 pub mod beam;
 pub mod frame;
 pub mod newmark;
+pub mod problems;
 pub mod reference;
+pub mod shell;
+pub mod sparse;
+pub mod structure;
