@@ -12,8 +12,9 @@
 //! * [`sparse`] — the sparse pattern and faer's supernodal Cholesky with the symbolic analysis
 //!   reused;
 //! * [`frame`] — beams assembled densely: static response and natural frequencies;
-//! * [`newmark`] — Newmark time integration (average acceleration, β = ¼, γ = ½) of
-//!   M ü + C u̇ + K u = f(t), with the effective stiffness factored once;
+//! * [`dynamics`] — the response to a load history: direct Newmark (average acceleration),
+//!   shift-invert Lanczos modes, modal superposition with static correction, quasi-static
+//!   influence coefficients; Rayleigh damping;
 //! * [`problems`] — the shell problems of `verification.md` (Scordelis–Lo, pinched cylinder,
 //!   pinched hemisphere, twisted beam, Navier plate) as structures;
 //! * [`reference`] — closed-form solutions the element and solver tests check against: the
@@ -23,8 +24,8 @@
 #![warn(missing_docs)]
 
 pub mod beam;
+pub mod dynamics;
 pub mod frame;
-pub mod newmark;
 pub mod problems;
 pub mod reference;
 pub mod shell;

@@ -6,6 +6,7 @@
 use nalgebra::{SMatrix, SymmetricEigen, Vector3};
 
 use crate::beam::{self, BeamSection, Matrix12};
+use crate::dynamics::{LinearSystem, Rayleigh, SparseVector};
 use crate::shell::quad::Mitc4;
 use crate::shell::tri::Mitc3;
 use crate::shell::{ElementGeometryError, ShellSection};
@@ -429,6 +430,53 @@ impl Model {
             node: self.structure.node_name(node),
             dof: DOF_NAMES[dof],
         }
+    }
+
+    /// The linear system for dynamics: stiffness, mass (lumped or consistent), damping.
+    pub fn linear_system(&self, lumped: bool, damping: Rayleigh) -> LinearSystem {
+        LinearSystem {
+            pattern: self.pattern.clone(),
+            stiffness: self.stiffness(),
+            mass: self.mass(lumped),
+            damping,
+        }
+    }
+
+    /// The surface stresses of shell `element` at natural coordinates (ξ, η) (ignored for a
+    /// triangle, whose stresses are constant) as six rows over the free degrees of freedom:
+    /// σx, σy, τxy at the bottom, then the top, in the element's local axes (Pa per m or rad).
+    /// `None` for a beam.
+    pub fn stress_rows(&self, element: usize, xi: f64, eta: f64) -> Option<[SparseVector; 6]> {
+        let (op, nodes): (Vec<[f64; 6]>, &[usize]) = match &self.elements[element] {
+            Element::Quad(q, n) => {
+                let m = q.stress_operator(xi, eta);
+                (
+                    (0..24)
+                        .map(|c| std::array::from_fn(|r| m[(r, c)]))
+                        .collect(),
+                    n,
+                )
+            }
+            Element::Tri(t, n) => {
+                let m = t.stress_operator();
+                (
+                    (0..18)
+                        .map(|c| std::array::from_fn(|r| m[(r, c)]))
+                        .collect(),
+                    n,
+                )
+            }
+            Element::Beam(..) => return None,
+        };
+        Some(std::array::from_fn(|r| {
+            op.iter()
+                .enumerate()
+                .filter_map(|(c, column)| {
+                    let g = self.dof_index[6 * nodes[c / 6] + c % 6];
+                    (g != FIXED && column[r] != 0.0).then_some((g, column[r]))
+                })
+                .collect()
+        }))
     }
 
     /// Static displacements per node under nodal loads and prescribed values of fixed degrees
