@@ -26,6 +26,8 @@
 pub mod beam;
 pub mod dynamics;
 pub mod frame;
+pub mod hotspot;
+pub mod mapping;
 pub mod problems;
 pub mod reference;
 pub mod shell;

@@ -296,6 +296,11 @@ impl Mitc4 {
         local * t
     }
 
+    /// The bilinear shape functions N₁…N₄ at (ξ, η).
+    pub fn shape_functions(xi: f64, eta: f64) -> [f64; 4] {
+        shape(xi, eta).0
+    }
+
     /// The local in-plane position (m) of natural coordinates (ξ, η).
     pub fn local_position(&self, xi: f64, eta: f64) -> [f64; 2] {
         let (n, _, _) = shape(xi, eta);
