@@ -313,6 +313,38 @@ pub fn square_plate(n: usize, a: f64, section: ShellSection, q: f64, triangles: 
     }
 }
 
+/// A cantilever plate strip along x (length `l`, width `b` centred on y = 0, in the plane z = 0)
+/// of `nl` × `nw` quads, clamped at x = 0, with a tip force (N, global) shared over the tip nodes
+/// as a uniform line load would be. Node (i, j) — i along the length — has index i (nw + 1) + j.
+pub fn cantilever_strip(
+    l: f64,
+    b: f64,
+    nl: usize,
+    nw: usize,
+    section: ShellSection,
+    tip_force_n: [f64; 3],
+) -> (Structure, Vec<(usize, [f64; 6])>) {
+    let (nodes, q) = grid(nl, nw, |x, y| [x * l, b * (y - 0.5), 0.0]);
+    let mut s = Structure {
+        nodes,
+        shells: quads(q),
+        shell_sections: vec![section],
+        ..Default::default()
+    };
+    let id = |i: usize, j: usize| i * (nw + 1) + j;
+    for j in 0..=nw {
+        s.fixed.extend((0..6).map(|d| (id(0, j), d)));
+    }
+    let loads = (0..=nw)
+        .map(|j| {
+            let share = if j == 0 || j == nw { 0.5 } else { 1.0 } / nw as f64;
+            let f = tip_force_n.map(|c| c * share);
+            (id(nl, j), [f[0], f[1], f[2], 0.0, 0.0, 0.0])
+        })
+        .collect();
+    (s, loads)
+}
+
 fn dedup(v: &mut Vec<(usize, usize)>) {
     v.sort_unstable();
     v.dedup();

@@ -11,24 +11,16 @@ use brash_fem::shell::ShellSection;
 use brash_fem::structure::Model;
 use std::f64::consts::PI;
 
-fn steel(t: f64) -> ShellSection {
-    ShellSection {
-        thickness_m: t,
-        young_pa: 2.06e11,
-        poisson: 0.3,
-        density_kg_m3: 7850.0,
-    }
-}
-
 /// A simply supported square steel plate, 1 m × 10 mm, n × n quads.
 fn plate(n: usize) -> Model {
-    Model::new(problems::square_plate(n, 1.0, steel(0.01), 0.0, false).structure).unwrap()
+    Model::new(problems::square_plate(n, 1.0, ShellSection::steel(0.01), 0.0, false).structure)
+        .unwrap()
 }
 
 #[test]
 fn plate_frequencies_match_the_analytic_ones() {
     // ω_mn = π² (m² + n²)/a² √(D/(ρt)): modes (1,1), (1,2) = (2,1), (2,2), (1,3) = (3,1).
-    let s = steel(0.01);
+    let s = ShellSection::steel(0.01);
     let d = s.young_pa * s.thickness_m.powi(3) / (12.0 * (1.0 - s.poisson.powi(2)));
     let w =
         |m: f64, n: f64| PI * PI * (m * m + n * n) * (d / (s.density_kg_m3 * s.thickness_m)).sqrt();

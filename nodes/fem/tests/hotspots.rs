@@ -6,7 +6,7 @@
 use brash_fem::hotspot::{HotSpot, Surface};
 use brash_fem::problems;
 use brash_fem::shell::ShellSection;
-use brash_fem::structure::{Model, Shell, ShellNodes, Structure};
+use brash_fem::structure::Model;
 use nalgebra::Vector3;
 
 #[test]
@@ -52,42 +52,11 @@ fn surface_extrapolation_recovers_the_stress_at_the_toe() {
     // gives its value at the toe (x₀ = 0.3): 5.25 MPa.
     let (l, b, t, p) = (1.0, 0.2, 0.02, 100.0);
     let (nl, nw) = ((l / t) as usize, (b / t) as usize);
-    let id = |i: usize, j: usize| i * (nw + 1) + j;
-    let mut s = Structure {
-        shell_sections: vec![ShellSection {
-            thickness_m: t,
-            young_pa: 2.06e11,
-            poisson: 0.0,
-            density_kg_m3: 7850.0,
-        }],
-        ..Default::default()
+    let section = ShellSection {
+        poisson: 0.0,
+        ..ShellSection::steel(t)
     };
-    for i in 0..=nl {
-        for j in 0..=nw {
-            s.nodes.push([
-                l * i as f64 / nl as f64,
-                b * (j as f64 / nw as f64 - 0.5),
-                0.0,
-            ]);
-        }
-    }
-    for i in 0..nl {
-        for j in 0..nw {
-            s.shells.push(Shell {
-                nodes: ShellNodes::Quad([id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]),
-                section: 0,
-            });
-        }
-    }
-    for j in 0..=nw {
-        s.fixed.extend((0..6).map(|d| (id(0, j), d)));
-    }
-    let loads: Vec<(usize, [f64; 6])> = (0..=nw)
-        .map(|j| {
-            let share = if j == 0 || j == nw { 0.5 } else { 1.0 } / nw as f64;
-            (id(nl, j), [0.0, 0.0, -p * share, 0.0, 0.0, 0.0])
-        })
-        .collect();
+    let (s, loads) = problems::cantilever_strip(l, b, nl, nw, section, [0.0, 0.0, -p]);
     let model = Model::new(s).unwrap();
     let u = model.solve_static(&loads).unwrap();
     let free: Vec<f64> = {

@@ -78,21 +78,28 @@ fn twisted_beam() {
     }
 }
 
-fn steel(t: f64) -> ShellSection {
-    ShellSection {
-        thickness_m: t,
-        young_pa: 2.06e11,
-        poisson: 0.3,
-        density_kg_m3: 7850.0,
-    }
-}
-
 #[test]
 fn navier_plate_with_quads_and_with_triangles() {
     // Simply supported square plate, a/t = 100: w = 0.0040624 q a⁴/D at the centre.
-    let quads = [4, 8, 16].map(|n| ratio(problems::square_plate(n, 1.0, steel(0.01), 1e3, false)));
+    let quads = [4, 8, 16].map(|n| {
+        ratio(problems::square_plate(
+            n,
+            1.0,
+            ShellSection::steel(0.01),
+            1e3,
+            false,
+        ))
+    });
     converges("Navier plate, quads 4, 8, 16", &quads, 0.02);
-    let tris = [8, 16, 32].map(|n| ratio(problems::square_plate(n, 1.0, steel(0.01), 1e3, true)));
+    let tris = [8, 16, 32].map(|n| {
+        ratio(problems::square_plate(
+            n,
+            1.0,
+            ShellSection::steel(0.01),
+            1e3,
+            true,
+        ))
+    });
     converges("Navier plate, triangles 8, 16, 32", &tris, 0.02);
 }
 
@@ -247,7 +254,7 @@ fn the_patch_tests_pass() {
 
 #[test]
 fn elements_have_exactly_six_rigid_body_modes_even_when_warped() {
-    let section = steel(0.02);
+    let section = ShellSection::steel(0.02);
     let warped = [
         [0.0, 0.0, 0.0],
         [1.0, 0.1, 0.03],
@@ -304,28 +311,11 @@ fn a_stiffener_with_offset_gives_the_composite_section() {
         density_kg_m3: 7850.0,
     };
     let web = BeamSection::rectangle(tw, hw, e, 0.0, 7850.0);
+    let p = 1e4;
+    let (mut s, loads) = problems::cantilever_strip(l, b, nl, nw, plate, [0.0, 0.0, -p]);
+    s.beam_sections.push(web);
     let id = |i: usize, j: usize| i * (nw + 1) + j;
-    let mut s = Structure {
-        shell_sections: vec![plate],
-        beam_sections: vec![web],
-        ..Default::default()
-    };
-    for i in 0..=nl {
-        for j in 0..=nw {
-            s.nodes.push([
-                l * i as f64 / nl as f64,
-                b * (j as f64 / nw as f64 - 0.5),
-                0.0,
-            ]);
-        }
-    }
     for i in 0..nl {
-        for j in 0..nw {
-            s.shells.push(Shell {
-                nodes: ShellNodes::Quad([id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]),
-                section: 0,
-            });
-        }
         s.beams.push(Beam {
             nodes: [id(i, nw / 2), id(i + 1, nw / 2)],
             section: 0,
@@ -333,16 +323,6 @@ fn a_stiffener_with_offset_gives_the_composite_section() {
             offset_m: [0.0, 0.0, -(tp + hw) / 2.0],
         });
     }
-    for j in 0..=nw {
-        s.fixed.extend((0..6).map(|d| (id(0, j), d)));
-    }
-    let p = 1e4;
-    let loads: Vec<(usize, [f64; 6])> = (0..=nw)
-        .map(|j| {
-            let share = if j == 0 || j == nw { 0.5 } else { 1.0 } / nw as f64;
-            (id(nl, j), [0.0, 0.0, -p * share, 0.0, 0.0, 0.0])
-        })
-        .collect();
     let model = Model::new(s).unwrap();
     let u = model.solve_static(&loads).unwrap();
     let w = -u[id(nl, nw / 2)][2];

@@ -49,6 +49,16 @@ pub struct ShellSection {
 }
 
 impl ShellSection {
+    /// Hull steel of thickness `t` (m): E = 206 GPa, ν = 0.3, ρ = 7850 kg/m³.
+    pub fn steel(thickness_m: f64) -> ShellSection {
+        ShellSection {
+            thickness_m,
+            young_pa: 2.06e11,
+            poisson: 0.3,
+            density_kg_m3: 7850.0,
+        }
+    }
+
     /// Plane-stress elasticity matrix (σx, σy, τxy from εx, εy, γxy), Pa.
     pub fn plane_stress(&self) -> Matrix3<f64> {
         let (e, nu) = (self.young_pa, self.poisson);
