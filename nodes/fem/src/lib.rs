@@ -31,5 +31,6 @@ pub mod mapping;
 pub mod problems;
 pub mod reference;
 pub mod shell;
+pub mod ship;
 pub mod sparse;
 pub mod structure;

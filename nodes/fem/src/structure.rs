@@ -79,6 +79,61 @@ pub struct Structure {
 }
 
 impl Structure {
+    /// The same structure without the nodes no element uses (a generator's leftovers, e.g. the
+    /// grid inside an opening): elements, supports and labels renumbered.
+    pub fn without_unused_nodes(mut self) -> Structure {
+        let mut used = vec![false; self.nodes.len()];
+        for sh in &self.shells {
+            for &n in sh.nodes.as_slice() {
+                used[n] = true;
+            }
+        }
+        for b in &self.beams {
+            for n in b.nodes {
+                used[n] = true;
+            }
+        }
+        let mut new_index = vec![usize::MAX; self.nodes.len()];
+        let mut kept = 0;
+        for (i, u) in used.iter().enumerate() {
+            if *u {
+                new_index[i] = kept;
+                kept += 1;
+            }
+        }
+        self.nodes = std::mem::take(&mut self.nodes)
+            .into_iter()
+            .zip(&used)
+            .filter(|(_, u)| **u)
+            .map(|(p, _)| p)
+            .collect();
+        if !self.node_labels.is_empty() {
+            self.node_labels = self
+                .node_labels
+                .into_iter()
+                .zip(&used)
+                .filter(|(_, u)| **u)
+                .map(|(l, _)| l)
+                .collect();
+        }
+        for sh in &mut self.shells {
+            sh.nodes = match sh.nodes {
+                ShellNodes::Quad(q) => ShellNodes::Quad(q.map(|n| new_index[n])),
+                ShellNodes::Tri(t) => ShellNodes::Tri(t.map(|n| new_index[n])),
+            };
+        }
+        for b in &mut self.beams {
+            b.nodes = b.nodes.map(|n| new_index[n]);
+        }
+        self.fixed = self
+            .fixed
+            .into_iter()
+            .filter(|&(n, _)| used[n])
+            .map(|(n, d)| (new_index[n], d))
+            .collect();
+        self
+    }
+
     /// How messages name node `i`.
     pub fn node_name(&self, i: usize) -> String {
         match self.node_labels.get(i) {
@@ -234,6 +289,8 @@ pub struct Model {
     pub free_dofs: usize,
     /// The pattern of the stiffness and mass on the free degrees of freedom.
     pub pattern: Pattern,
+    /// For each equation, its degree of freedom 6 × node + dof (the inverse of `dof_index`).
+    pub equations: Vec<usize>,
 }
 
 impl Model {
@@ -323,12 +380,16 @@ impl Model {
             }
         }
         let pattern = pattern(n, &elements, &dof_index, free_dofs);
+        let equations = (0..dof_index.len())
+            .filter(|&d| dof_index[d] != FIXED)
+            .collect();
         Ok(Model {
             structure,
             elements,
             dof_index,
             free_dofs,
             pattern,
+            equations,
         })
     }
 
@@ -410,12 +471,16 @@ impl Model {
 
     /// The node and degree of freedom of equation `g`.
     pub fn equation_dof(&self, g: usize) -> (usize, usize) {
-        let d = self
-            .dof_index
-            .iter()
-            .position(|&x| x == g)
-            .expect("an equation number");
+        let d = self.equations[g];
         (d / 6, d % 6)
+    }
+
+    /// The free vector (one value per equation) of per-node displacements.
+    pub fn restrict(&self, per_node: &[[f64; 6]]) -> Vec<f64> {
+        self.equations
+            .iter()
+            .map(|&d| per_node[d / 6][d % 6])
+            .collect()
     }
 
     /// Factors a matrix on the pattern, turning a failure into a named [`StructureError`].

@@ -65,6 +65,12 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 /// Modal superposition on a set of modes, each modal equation q̈ + 2ζω q̇ + ω² q = Γ F by the
 /// average-acceleration Newmark rule (the same as the direct integration, so the two differ only
 /// by the modes left out), plus optionally the static correction of those modes.
+///
+/// The correction keeps the stiffness-proportional damping of the modes left out: far above
+/// the load's frequencies their inertia is negligible and K(u + b u̇) = f, so their share of each
+/// output follows r + b ṙ = R F(t) (a first-order lag of time constant b, by the trapezoidal
+/// rule like the rest), not R F(t) itself. Measured on the ship model (tests/ship.rs), the
+/// plain correction stalls at about 1 % at a locally loaded hot spot with b = 0.5 ms.
 #[derive(Debug, Clone)]
 pub struct ModalResponse {
     omega: Vec<f64>,
@@ -75,6 +81,8 @@ pub struct ModalResponse {
     output_shapes: Vec<Vec<f64>>,
     /// H K⁻¹ B − Σ ψᵢ Γᵢ / ωᵢ² (outputs × loads), when corrected.
     residual: Option<Vec<Vec<f64>>>,
+    /// The stiffness-proportional damping coefficient b, s.
+    lag_s: f64,
 }
 
 impl ModalResponse {
@@ -127,6 +135,7 @@ impl ModalResponse {
             participation,
             output_shapes,
             residual,
+            lag_s: system.damping.stiffness_s,
         })
     }
 
@@ -144,15 +153,17 @@ impl ModalResponse {
                 w * w + 2.0 * z * w * g / (b * dt) + 1.0 / (b * dt * dt)
             })
             .collect();
-        let output = |q: &[f64], f: &[f64]| -> Vec<f64> {
-            (0..self.output_shapes.len())
-                .map(|k| {
-                    let mut y = dot(&self.output_shapes[k], q);
-                    if let Some(r) = &self.residual {
-                        y += dot(&r[k], f);
-                    }
-                    y
-                })
+        let outputs = self.output_shapes.len();
+        // The residual share r of each output: r + b ṙ = R F.
+        let static_residual = |f: &[f64]| -> Vec<f64> {
+            match &self.residual {
+                Some(r) => r.iter().map(|row| dot(row, f)).collect(),
+                None => vec![0.0; outputs],
+            }
+        };
+        let output = |q: &[f64], r: &[f64]| -> Vec<f64> {
+            (0..outputs)
+                .map(|k| dot(&self.output_shapes[k], q) + r[k])
                 .collect()
         };
         let mut out = Vec::with_capacity(history.values.len());
@@ -162,8 +173,16 @@ impl ModalResponse {
         for (i, ai) in a.iter_mut().enumerate() {
             *ai = force(first, i);
         }
-        out.push(output(&q, first));
+        let mut g_old = static_residual(first);
+        let mut r = g_old.clone();
+        out.push(output(&q, &r));
+        let lag = self.lag_s / dt;
         for f in history.values.iter().skip(1) {
+            let g_new = static_residual(f);
+            for k in 0..outputs {
+                r[k] = (0.5 * (g_new[k] + g_old[k]) + (lag - 0.5) * r[k]) / (lag + 0.5);
+            }
+            g_old = g_new;
             for i in 0..modes {
                 let (w, z) = (self.omega[i], self.zeta[i]);
                 let c = 2.0 * z * w;
@@ -179,7 +198,7 @@ impl ModalResponse {
                 q[i] = q_new;
                 a[i] = a_new;
             }
-            out.push(output(&q, f));
+            out.push(output(&q, &r));
         }
         out
     }

@@ -1,0 +1,659 @@
+//! The ship structure generated from the shared parametric hull (paper §5.2): the bow region and
+//! a mid-ship hold, in the hull frame of the DEM and fluid nodes (x from midship, y to port, z
+//! from the keel), so that the ice load's panel centroids fall on its shell.
+//!
+//! What is built, from the aft cut (clamped: the rest of the ship is much stiffer than the bow
+//! plating) to the stem:
+//!
+//! * side shell (both sides, meeting on the stem line), bottom and deck plating — MITC4 quads,
+//!   with triangle fans where the bottom and deck close at the stem;
+//! * a hatch opening in the deck over the hold, with its vertical coaming plate;
+//! * longitudinal stiffeners on side, bottom and deck, and transverse frames at every frame
+//!   station, all flat bars as Timoshenko beams offset inward by half the plate thickness plus
+//!   half the web (their eccentricity);
+//! * hot spots: HS1 at the forward port hatch corner (deck top surface, stress along x), and
+//!   side-shell hot spots at a longitudinal's weld toe (inner surface, stress across the
+//!   stiffener), each at a station and height given in the parameters.
+//!
+//! The mesh is a tensor grid: stations along the ship (vertical in the mid-body, fanning to the
+//! raked stem in the bow run), levels up the side, and lines across bottom and deck. Around each
+//! hot spot the lines are graded from t (the plate thickness, so the elements there are t × t as
+//! surface extrapolation needs) to the base element size by the growth ratio. Grading a tensor
+//! grid refines whole strips through the hot spot, not only a patch: simple and conforming, at
+//! the price of long thin elements along those strips (aspect up to size / t) and more degrees of
+//! freedom than a local refinement would need.
+
+use serde::{Deserialize, Serialize};
+
+use brash_hull::HullParams;
+
+use crate::beam::BeamSection;
+use crate::hotspot::{HotSpot, Surface};
+use crate::shell::ShellSection;
+use crate::structure::{Beam, Shell, ShellNodes, Structure};
+
+/// A flat-bar stiffener or frame web.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FlatBar {
+    /// Web height, m.
+    pub height_m: f64,
+    /// Web thickness, m.
+    pub thickness_m: f64,
+}
+
+/// The hatch opening over the hold.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Hatch {
+    /// Aft end of the opening, m from the aft perpendicular.
+    pub x_from_m: f64,
+    /// Forward end, m from the aft perpendicular (HS1 is at this end, port side).
+    pub x_to_m: f64,
+    /// Half-width of the opening, m.
+    pub half_width_m: f64,
+    /// Coaming height above the deck, m.
+    pub coaming_height_m: f64,
+    /// Coaming plate thickness, m.
+    pub coaming_thickness_m: f64,
+}
+
+/// A side-shell hot spot: at a longitudinal stiffener's weld toe on the port side.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SideHotSpot {
+    /// Name, e.g. "HS2".
+    pub name: String,
+    /// Station: x at the waterline, m from the aft perpendicular.
+    pub x_m: f64,
+    /// Height above the keel, m; the toe is at the nearest longitudinal stiffener.
+    pub z_m: f64,
+}
+
+/// Everything the ship structure is built from. SI units; x in construction coordinates (m
+/// from the aft perpendicular) as in [`HullParams`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ShipStructureParams {
+    /// Aft cut of the model (clamped), m from the aft perpendicular.
+    pub aft_end_m: f64,
+    /// Side shell thickness, m.
+    pub side_thickness_m: f64,
+    /// Bottom plating thickness, m.
+    pub bottom_thickness_m: f64,
+    /// Deck plating thickness, m.
+    pub deck_thickness_m: f64,
+    /// Longitudinal stiffener spacing, m (side: from the keel up; bottom and deck: from the
+    /// centreline out).
+    pub stiffener_spacing_m: f64,
+    /// Longitudinal stiffener.
+    pub stiffener: FlatBar,
+    /// Transverse frame spacing, m (from the aft cut forward).
+    pub frame_spacing_m: f64,
+    /// Transverse frame web.
+    pub frame: FlatBar,
+    /// The hatch.
+    pub hatch: Hatch,
+    /// Side-shell hot spots (HS2 …).
+    pub side_hot_spots: Vec<SideHotSpot>,
+    /// Base element size, m.
+    pub element_size_m: f64,
+    /// Growth ratio of element sizes away from a hot spot (1 < r ≤ 2).
+    pub growth_ratio: f64,
+    /// Young's modulus, Pa.
+    pub young_pa: f64,
+    /// Poisson's ratio.
+    pub poisson: f64,
+    /// Density, kg/m³.
+    pub density_kg_m3: f64,
+}
+
+impl Default for ShipStructureParams {
+    /// Scantlings of an ice-class cargo ship of about 120 m (stated assumptions, as the hull):
+    /// side 18 mm, bottom 16 mm, deck 14 mm; flat-bar longitudinals 200 × 12 at 0.7 m; frames
+    /// 400 × 12 at 2.8 m; a 20 m hatch, 16 m wide, ending 5 m aft of the bow run; HS2 below
+    /// the waterline, HS3 at it, HS4 further forward in the direct contact area.
+    fn default() -> Self {
+        ShipStructureParams {
+            aft_end_m: 55.0,
+            side_thickness_m: 0.018,
+            bottom_thickness_m: 0.016,
+            deck_thickness_m: 0.014,
+            stiffener_spacing_m: 0.7,
+            stiffener: FlatBar {
+                height_m: 0.2,
+                thickness_m: 0.012,
+            },
+            frame_spacing_m: 2.8,
+            frame: FlatBar {
+                height_m: 0.4,
+                thickness_m: 0.012,
+            },
+            hatch: Hatch {
+                x_from_m: 60.0,
+                x_to_m: 80.0,
+                half_width_m: 8.0,
+                coaming_height_m: 1.0,
+                coaming_thickness_m: 0.014,
+            },
+            side_hot_spots: vec![
+                SideHotSpot {
+                    name: "HS2".into(),
+                    x_m: 100.0,
+                    z_m: 4.2,
+                },
+                SideHotSpot {
+                    name: "HS3".into(),
+                    x_m: 100.0,
+                    z_m: 7.0,
+                },
+                SideHotSpot {
+                    name: "HS4".into(),
+                    x_m: 112.0,
+                    z_m: 7.0,
+                },
+            ],
+            element_size_m: 0.7,
+            growth_ratio: 1.5,
+            young_pa: 2.06e11,
+            poisson: 0.3,
+            density_kg_m3: 7850.0,
+        }
+    }
+}
+
+/// The generated model: the structure, its hot spots (HS1 first), and counts for the report.
+#[derive(Debug, Clone)]
+pub struct ShipStructure {
+    /// The structure, in the hull frame.
+    pub structure: Structure,
+    /// The hot spots.
+    pub hot_spots: Vec<HotSpot>,
+}
+
+/// Parameters that do not make a structure; names the key.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("ship structure: {0}")]
+pub struct ShipStructureError(pub String);
+
+/// Grid lines from `a` to `b` through the `hard` points, no wider than `size`, graded down to
+/// `fine` (and t × t for three elements) around each of `centres`.
+fn lines(a: f64, b: f64, hard: &[f64], size: f64, centres: &[(f64, f64)], growth: f64) -> Vec<f64> {
+    let spacing = |x: f64| -> f64 {
+        let mut s = size;
+        for &(c, fine) in centres {
+            let d = ((x - c).abs() - 3.0 * fine).max(0.0);
+            s = s.min(fine + d * (growth - 1.0));
+        }
+        s.max(1e-6)
+    };
+    let mut points: Vec<f64> = hard
+        .iter()
+        .copied()
+        .chain(centres.iter().map(|c| c.0))
+        .chain([a, b])
+        .filter(|&x| x >= a - 1e-9 && x <= b + 1e-9)
+        .collect();
+    points.sort_by(f64::total_cmp);
+    points.dedup_by(|x, y| (*x - *y).abs() < 1e-6);
+    let mut out = vec![points[0]];
+    for w in points.windows(2) {
+        let (lo, hi) = (w[0], w[1]);
+        // March with the local spacing; the last step ends on `hi` (between 0.5 and 1.5 of
+        // the local spacing).
+        let mut x = lo;
+        loop {
+            // The step equals the spacing at its own midpoint (a contraction: the spacing's
+            // slope is at most (r − 1) ≤ 1, halved).
+            let mut step = spacing(x);
+            for _ in 0..30 {
+                step = spacing((x + 0.5 * step).min(hi));
+            }
+            if x + 1.5 * step >= hi {
+                break;
+            }
+            x += step;
+            out.push(x);
+        }
+        out.push(hi);
+    }
+    out.dedup_by(|x, y| (*x - *y).abs() < 1e-9);
+    out
+}
+
+fn nearest(values: &[f64], x: f64) -> usize {
+    (0..values.len())
+        .min_by(|&a, &b| (values[a] - x).abs().total_cmp(&(values[b] - x).abs()))
+        .expect("non-empty")
+}
+
+impl ShipStructureParams {
+    fn check(&self, hull: &HullParams) -> Result<(), ShipStructureError> {
+        let bad = |k: &str, why: String| Err(ShipStructureError(format!("{k}: {why}")));
+        for (k, v) in [
+            ("side_thickness_m", self.side_thickness_m),
+            ("bottom_thickness_m", self.bottom_thickness_m),
+            ("deck_thickness_m", self.deck_thickness_m),
+            ("stiffener_spacing_m", self.stiffener_spacing_m),
+            ("frame_spacing_m", self.frame_spacing_m),
+            ("element_size_m", self.element_size_m),
+            ("stiffener.height_m", self.stiffener.height_m),
+            ("stiffener.thickness_m", self.stiffener.thickness_m),
+            ("frame.height_m", self.frame.height_m),
+            ("frame.thickness_m", self.frame.thickness_m),
+            ("hatch.coaming_height_m", self.hatch.coaming_height_m),
+            ("hatch.coaming_thickness_m", self.hatch.coaming_thickness_m),
+            ("young_pa", self.young_pa),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return bad(k, format!("{v} must be > 0"));
+            }
+        }
+        if !(self.growth_ratio > 1.0 && self.growth_ratio <= 2.0) {
+            return bad(
+                "growth_ratio",
+                format!("{} must lie in (1, 2]", self.growth_ratio),
+            );
+        }
+        let bow = hull.bow_start_m();
+        if !(self.aft_end_m > 0.0 && self.aft_end_m < bow) {
+            return bad(
+                "aft_end_m",
+                format!("{} must lie in the mid-body, (0, {bow})", self.aft_end_m),
+            );
+        }
+        let h = &self.hatch;
+        if !(h.x_from_m > self.aft_end_m && h.x_to_m > h.x_from_m && h.x_to_m < bow) {
+            return bad(
+                "hatch",
+                format!(
+                    "x_from_m = {} .. x_to_m = {} must lie in the mid-body between aft_end_m = {} and the bow run at {bow} m",
+                    h.x_from_m, h.x_to_m, self.aft_end_m
+                ),
+            );
+        }
+        if !(h.half_width_m > 0.0
+            && h.half_width_m < 0.5 * hull.breadth_m - self.stiffener_spacing_m)
+        {
+            return bad(
+                "hatch.half_width_m",
+                format!(
+                    "{} must leave at least one stiffener spacing of deck beside the opening (< {})",
+                    h.half_width_m,
+                    0.5 * hull.breadth_m - self.stiffener_spacing_m
+                ),
+            );
+        }
+        for hs in &self.side_hot_spots {
+            if !(hs.x_m > self.aft_end_m
+                && hs.x_m < hull.length_m
+                && hs.z_m > 0.0
+                && hs.z_m < hull.depth_m)
+            {
+                return bad(
+                    &format!("side_hot_spots.{}", hs.name),
+                    format!(
+                        "({}, {}) must lie on the modelled side: x in ({}, {}), z in (0, {})",
+                        hs.x_m, hs.z_m, self.aft_end_m, hull.length_m, hull.depth_m
+                    ),
+                );
+            }
+        }
+        Ok(())
+    }
+
+    /// Builds the structure on `hull`.
+    pub fn build(&self, hull: &HullParams) -> Result<ShipStructure, ShipStructureError> {
+        hull.validate()
+            .map_err(|e| ShipStructureError(e.to_string()))?;
+        self.check(hull)?;
+        let (l, d) = (hull.length_m, hull.depth_m);
+        let x0 = 0.5 * l;
+        let bow = hull.bow_start_m();
+        let half = 0.5 * hull.breadth_m;
+        let g = self.growth_ratio;
+        let size = self.element_size_m;
+        // Stations (x at the waterline).
+        let frames: Vec<f64> = (0..)
+            .map(|k| self.aft_end_m + k as f64 * self.frame_spacing_m)
+            .take_while(|&x| x < l - 1e-6)
+            .collect();
+        let mut hard_x = frames.clone();
+        hard_x.extend([bow, self.hatch.x_from_m]);
+        let mut centres_x = vec![(self.hatch.x_to_m, self.deck_thickness_m)];
+        centres_x.extend(
+            self.side_hot_spots
+                .iter()
+                .map(|h| (h.x_m, self.side_thickness_m)),
+        );
+        let xs = lines(self.aft_end_m, l, &hard_x, size, &centres_x, g);
+        // Levels up the side: longitudinal stiffeners, the waterline, hot spots at stiffeners.
+        let stiffener_z: Vec<f64> = (1..)
+            .map(|k| k as f64 * self.stiffener_spacing_m)
+            .take_while(|&z| z < d - 0.5 * self.stiffener_spacing_m)
+            .collect();
+        if stiffener_z.is_empty() {
+            return Err(ShipStructureError(format!(
+                "stiffener_spacing_m = {}: no longitudinal fits the depth {d} m",
+                self.stiffener_spacing_m
+            )));
+        }
+        let hs_z: Vec<f64> = self
+            .side_hot_spots
+            .iter()
+            .map(|h| stiffener_z[nearest(&stiffener_z, h.z_m)])
+            .collect();
+        let mut hard_z = stiffener_z.clone();
+        hard_z.push(hull.draught_m);
+        let centres_z: Vec<(f64, f64)> = hs_z.iter().map(|&z| (z, self.side_thickness_m)).collect();
+        let zs = lines(0.0, d, &hard_z, size, &centres_z, g);
+        // Lines across bottom and deck as a fraction η of the local half-breadth.
+        let eta_h = self.hatch.half_width_m / half;
+        let stiffener_eta: Vec<f64> = (1..)
+            .map(|k| k as f64 * self.stiffener_spacing_m / half)
+            .take_while(|&e| e < 1.0 - 0.5 * self.stiffener_spacing_m / half)
+            .collect();
+        let mut hard_eta: Vec<f64> = stiffener_eta.iter().flat_map(|&e| [e, -e]).collect();
+        hard_eta.extend([0.0, eta_h, -eta_h]);
+        let etas = lines(
+            -1.0,
+            1.0,
+            &hard_eta,
+            size / half,
+            &[(eta_h, self.deck_thickness_m / half)],
+            g,
+        );
+
+        let station_x = |xw: f64, z: f64| -> f64 {
+            if xw <= bow {
+                xw
+            } else {
+                bow + (xw - bow) / (l - bow) * (hull.stem_x_m(z) - bow)
+            }
+        };
+        let mut s = Structure {
+            shell_sections: vec![
+                self.section(self.side_thickness_m),
+                self.section(self.bottom_thickness_m),
+                self.section(self.deck_thickness_m),
+                self.section(self.hatch.coaming_thickness_m),
+            ],
+            beam_sections: vec![
+                BeamSection::rectangle(
+                    self.stiffener.thickness_m,
+                    self.stiffener.height_m,
+                    self.young_pa,
+                    self.poisson,
+                    self.density_kg_m3,
+                ),
+                BeamSection::rectangle(
+                    self.frame.thickness_m,
+                    self.frame.height_m,
+                    self.young_pa,
+                    self.poisson,
+                    self.density_kg_m3,
+                ),
+            ],
+            ..Default::default()
+        };
+        let (nx, nz, ne) = (xs.len(), zs.len(), etas.len());
+        let last = nx - 1;
+        // Side nodes: side[sign][i][j]; the stem station is shared by both sides.
+        let mut side = vec![vec![vec![usize::MAX; nz]; nx]; 2];
+        for j in 0..nz {
+            for i in 0..nx {
+                let x = station_x(xs[i], zs[j]);
+                for (k, sign) in [(0usize, 1.0), (1, -1.0)] {
+                    if i == last && k == 1 {
+                        side[1][i][j] = side[0][i][j];
+                        continue;
+                    }
+                    let y = if i == last {
+                        0.0
+                    } else {
+                        sign * hull.half_breadth_m(x, zs[j])
+                    };
+                    side[k][i][j] = s.nodes.len();
+                    s.nodes.push([x - x0, y, zs[j]]);
+                }
+            }
+        }
+        // Bottom (j = 0) and deck (j = nz − 1) nodes across: η = ±1 are the side nodes.
+        let across = |s: &mut Structure, j: usize| -> Vec<Vec<usize>> {
+            let mut grid = vec![vec![usize::MAX; ne]; nx];
+            for i in 0..nx {
+                for (k, &eta) in etas.iter().enumerate() {
+                    grid[i][k] = if k == 0 {
+                        side[1][i][j]
+                    } else if k == ne - 1 || i == last {
+                        side[0][i][j]
+                    } else {
+                        let x = station_x(xs[i], zs[j]);
+                        let y = eta * hull.half_breadth_m(x, zs[j]);
+                        s.nodes.push([x - x0, y, zs[j]]);
+                        s.nodes.len() - 1
+                    };
+                }
+            }
+            grid
+        };
+        let bottom = across(&mut s, 0);
+        let deck = across(&mut s, nz - 1);
+
+        let quad = |s: &mut Structure, n: [usize; 4], section: usize| {
+            if n[0] == n[1] && n[2] == n[3] {
+                return;
+            }
+            let nodes = if n[1] == n[2] {
+                ShellNodes::Tri([n[0], n[1], n[3]])
+            } else if n[2] == n[3] {
+                ShellNodes::Tri([n[0], n[1], n[2]])
+            } else {
+                ShellNodes::Quad(n)
+            };
+            s.shells.push(Shell { nodes, section });
+        };
+        // Side shell, outward normals: port (+y) a, d, c, b order; starboard a, b, c, d.
+        for i in 0..last {
+            for j in 0..nz - 1 {
+                let p = &side[0];
+                quad(
+                    &mut s,
+                    [p[i][j], p[i][j + 1], p[i + 1][j + 1], p[i + 1][j]],
+                    0,
+                );
+                let q = &side[1];
+                quad(
+                    &mut s,
+                    [q[i][j], q[i + 1][j], q[i + 1][j + 1], q[i][j + 1]],
+                    0,
+                );
+            }
+        }
+        // Bottom (outward −z) and deck (outward +z, with the hatch opening).
+        let in_hatch = |i: usize, k: usize| {
+            let xm = 0.5 * (xs[i] + xs[i + 1]);
+            let em = 0.5 * (etas[k] + etas[k + 1]);
+            xm > self.hatch.x_from_m && xm < self.hatch.x_to_m && em.abs() < eta_h
+        };
+        for i in 0..last {
+            for k in 0..ne - 1 {
+                let b = &bottom;
+                let n = [b[i][k], b[i][k + 1], b[i + 1][k + 1], b[i + 1][k]];
+                // At the stem station all nodes coincide: the last interval closes as a fan.
+                if i + 1 == last {
+                    s.shells.push(Shell {
+                        nodes: ShellNodes::Tri([n[0], n[1], n[2]]),
+                        section: 1,
+                    });
+                } else {
+                    quad(&mut s, n, 1);
+                }
+                if in_hatch(i, k) {
+                    continue;
+                }
+                let t = &deck;
+                let n = [t[i][k], t[i + 1][k], t[i + 1][k + 1], t[i][k + 1]];
+                if i + 1 == last {
+                    s.shells.push(Shell {
+                        nodes: ShellNodes::Tri([n[0], n[1], n[3]]),
+                        section: 2,
+                    });
+                } else {
+                    quad(&mut s, n, 2);
+                }
+            }
+        }
+        // The coaming: a vertical plate on the opening's edge, two elements high.
+        let i_from = nearest(&xs, self.hatch.x_from_m);
+        let i_to = nearest(&xs, self.hatch.x_to_m);
+        let k_lo = nearest(&etas, -eta_h);
+        let k_hi = nearest(&etas, eta_h);
+        let mut edge: Vec<usize> = Vec::new();
+        edge.extend((i_from..=i_to).map(|i| deck[i][k_lo]));
+        edge.extend((k_lo + 1..=k_hi).map(|k| deck[i_to][k]));
+        edge.extend((i_from..i_to).rev().map(|i| deck[i][k_hi]));
+        edge.extend((k_lo + 1..k_hi).rev().map(|k| deck[i_from][k]));
+        let levels = 2;
+        let mut rings = vec![edge.clone()];
+        for lev in 1..=levels {
+            let dz = self.hatch.coaming_height_m * lev as f64 / levels as f64;
+            let ring: Vec<usize> = edge
+                .iter()
+                .map(|&n| {
+                    let p = s.nodes[n];
+                    s.nodes.push([p[0], p[1], p[2] + dz]);
+                    s.nodes.len() - 1
+                })
+                .collect();
+            rings.push(ring);
+        }
+        for lev in 0..levels {
+            for m in 0..edge.len() {
+                let m2 = (m + 1) % edge.len();
+                let (a, b) = (&rings[lev], &rings[lev + 1]);
+                quad(&mut s, [a[m], a[m2], b[m2], b[m]], 3);
+            }
+        }
+
+        // Longitudinals (beam section 0) and frames (section 1), offset inward.
+        let beam =
+            |s: &mut Structure, a: usize, b: usize, inward: [f64; 3], section: usize, t: f64| {
+                let web = if section == 0 {
+                    self.stiffener.height_m
+                } else {
+                    self.frame.height_m
+                };
+                let (pa, pb) = (s.nodes[a], s.nodes[b]);
+                let dir = [pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]];
+                let e = 0.5 * t + 0.5 * web;
+                // up = inward × dir makes the web's height lie along `inward`.
+                let up = [
+                    inward[1] * dir[2] - inward[2] * dir[1],
+                    inward[2] * dir[0] - inward[0] * dir[2],
+                    inward[0] * dir[1] - inward[1] * dir[0],
+                ];
+                s.beams.push(Beam {
+                    nodes: [a, b],
+                    section,
+                    up,
+                    offset_m: inward.map(|c| c * e),
+                });
+            };
+        // The inward normal of a side (y = ±b(x, z)), horizontal: (∂b/∂x, ∓1, 0) normalised.
+        let side_inward = |s: &Structure, a: usize, sign: f64| -> [f64; 3] {
+            let p = s.nodes[a];
+            let (x, z, dx) = (p[0] + x0, p[2], 0.05);
+            let slope =
+                (hull.half_breadth_m(x + dx, z) - hull.half_breadth_m(x - dx, z)) / (2.0 * dx);
+            let norm = (slope * slope + 1.0).sqrt();
+            [slope / norm, -sign / norm, 0.0]
+        };
+        for (k, sign) in [(0usize, 1.0), (1, -1.0)] {
+            for &zj in &stiffener_z {
+                let j = nearest(&zs, zj);
+                for i in 0..last - 1 {
+                    let (a, b) = (side[k][i][j], side[k][i + 1][j]);
+                    let inward = side_inward(&s, a, sign);
+                    beam(&mut s, a, b, inward, 0, self.side_thickness_m);
+                }
+            }
+            for &xf in frames.iter().skip(1) {
+                let i = nearest(&xs, xf);
+                for j in 0..nz - 1 {
+                    let (a, b) = (side[k][i][j], side[k][i][j + 1]);
+                    let inward = side_inward(&s, a, sign);
+                    beam(&mut s, a, b, inward, 1, self.side_thickness_m);
+                }
+            }
+        }
+        for (grid, inward, t, hatch) in [
+            (&bottom, [0.0, 0.0, 1.0], self.bottom_thickness_m, false),
+            (&deck, [0.0, 0.0, -1.0], self.deck_thickness_m, true),
+        ] {
+            for &e in &stiffener_eta {
+                for eta in [e, -e] {
+                    let k = nearest(&etas, eta);
+                    for i in 0..last - 1 {
+                        if hatch && in_hatch(i, k.min(ne - 2)) && in_hatch(i, k.saturating_sub(1)) {
+                            continue;
+                        }
+                        beam(&mut s, grid[i][k], grid[i + 1][k], inward, 0, t);
+                    }
+                }
+            }
+            for &xf in frames.iter().skip(1) {
+                let i = nearest(&xs, xf);
+                for k in 0..ne - 1 {
+                    if hatch && i > 0 && in_hatch(i - 1, k) && i < last && in_hatch(i, k) {
+                        continue;
+                    }
+                    beam(&mut s, grid[i][k], grid[i][k + 1], inward, 1, t);
+                }
+            }
+        }
+        // Clamp the aft cut.
+        let mut cut: Vec<usize> = (0..nz)
+            .flat_map(|j| [side[0][0][j], side[1][0][j]])
+            .collect();
+        cut.extend((0..ne).map(|k| bottom[0][k]));
+        cut.extend((0..ne).map(|k| deck[0][k]));
+        cut.sort_unstable();
+        cut.dedup();
+        for n in cut {
+            s.fixed.extend((0..6).map(|dof| (n, dof)));
+        }
+
+        // Hot spots.
+        let mut hot_spots = vec![HotSpot {
+            name: "HS1".into(),
+            toe_m: s.nodes[deck[i_to][k_hi]],
+            direction: [1.0, 0.0, 0.0],
+            surface: Surface::Top,
+        }];
+        for (h, &z) in self.side_hot_spots.iter().zip(&hs_z) {
+            let i = nearest(&xs, h.x_m);
+            let j = nearest(&zs, z);
+            let (a, b) = (s.nodes[side[0][i][j]], s.nodes[side[0][i][j + 1]]);
+            hot_spots.push(HotSpot {
+                name: h.name.clone(),
+                toe_m: a,
+                direction: [b[0] - a[0], b[1] - a[1], b[2] - a[2]],
+                surface: Surface::Bottom,
+            });
+        }
+        Ok(ShipStructure {
+            structure: s.without_unused_nodes(),
+            hot_spots,
+        })
+    }
+
+    fn section(&self, t: f64) -> ShellSection {
+        ShellSection {
+            thickness_m: t,
+            young_pa: self.young_pa,
+            poisson: self.poisson,
+            density_kg_m3: self.density_kg_m3,
+        }
+    }
+}
