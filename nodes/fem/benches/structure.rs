@@ -123,8 +123,7 @@ fn scaling(repeats: usize) {
                 .collect(),
         };
         let t = Instant::now();
-        let modal = ModalResponse::new(&sys, &modes, &loads, &outputs, true).unwrap();
-        let y = modal.respond(&history);
+        let y = ModalResponse::respond(&sys, &modes, &loads, &outputs, &history, true).unwrap();
         let t_modal = t.elapsed().as_secs_f64();
         assert_eq!(y.len(), samples + 1);
         println!(

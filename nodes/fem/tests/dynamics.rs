@@ -171,29 +171,16 @@ fn modal_superposition_with_static_correction_matches_direct_newmark() {
     sys.damping = Rayleigh::from_two_frequencies(0.02, probe.omega_rad_s[0], probe.omega_rad_s[9]);
     let (loads, history) = impacts(&model);
     let outputs = stress_outputs(&model, n);
-    let direct = direct::respond(
-        &sys,
-        &loads,
-        &history,
-        &outputs,
-        direct::NewmarkParams::AVERAGE_ACCELERATION,
-    )
-    .unwrap();
+    let direct = direct::respond(&sys, &loads, &history, &outputs).unwrap();
     let peak = direct
         .iter()
         .flat_map(|y| y.iter())
         .fold(0.0f64, |a, v| a.max(v.abs()));
     assert!(peak > 1e6, "the impacts stress the plate: peak {peak} Pa");
     let modes = lowest_modes(&sys, 30, 0.0, 1e-10).unwrap();
-    let corrected = ModalResponse::new(&sys, &modes, &loads, &outputs, true)
-        .unwrap()
-        .respond(&history);
-    let plain = ModalResponse::new(&sys, &modes, &loads, &outputs, false)
-        .unwrap()
-        .respond(&history);
-    let quasi = QuasiStatic::new(&sys, &loads, &outputs)
-        .unwrap()
-        .respond(&history);
+    let corrected = ModalResponse::respond(&sys, &modes, &loads, &outputs, &history, true).unwrap();
+    let plain = ModalResponse::respond(&sys, &modes, &loads, &outputs, &history, false).unwrap();
+    let quasi = QuasiStatic::respond(&sys, &loads, &outputs, &history).unwrap();
     let (e_corr, e_plain, e_quasi) = (
         worst_relative(&corrected, &direct),
         worst_relative(&plain, &direct),

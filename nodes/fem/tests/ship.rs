@@ -201,14 +201,7 @@ fn modal_superposition_matches_direct_newmark_at_the_hot_spots() {
     let mut sys = model.linear_system(true, Rayleigh::NONE);
     let all = lowest_modes(&sys, 400, 0.0, 1e-8).unwrap();
     sys.damping = Rayleigh::from_two_frequencies(0.02, all.omega_rad_s[0], all.omega_rad_s[39]);
-    let reference = direct::respond(
-        &sys,
-        &loads,
-        &history,
-        &outputs,
-        direct::NewmarkParams::AVERAGE_ACCELERATION,
-    )
-    .unwrap();
+    let reference = direct::respond(&sys, &loads, &history, &outputs).unwrap();
     // The error against direct Newmark as modes are added: the hatch corner (global response)
     // converges by a hundred modes; the bow hot spot, loaded locally, needs the local plate
     // modes too.
@@ -219,9 +212,7 @@ fn modal_superposition_matches_direct_newmark_at_the_hot_spots() {
             shapes: all.shapes[..count].to_vec(),
             steps: all.steps,
         };
-        let modal = ModalResponse::new(&sys, &modes, &loads, &outputs, true)
-            .unwrap()
-            .respond(&history);
+        let modal = ModalResponse::respond(&sys, &modes, &loads, &outputs, &history, true).unwrap();
         last.clear();
         for (k, hs) in ship.hot_spots.iter().enumerate() {
             let peak = reference.iter().map(|y| y[k].abs()).fold(0.0, f64::max);

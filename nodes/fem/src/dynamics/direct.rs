@@ -4,6 +4,7 @@
 //! (ωΔt/2)/atan(ωΔt/2) − 1 ≈ (ωΔt)²/12. The effective stiffness K + γ/(βΔt) C + 1/(βΔt²) M is
 //! factored once; a step is two sparse products and one solve, in buffers kept here.
 
+use super::stream::Method;
 use super::{LinearSystem, LoadBasis, LoadHistory, OutputMap};
 use crate::sparse::{Cholesky, NotPositiveDefinite};
 
@@ -146,25 +147,8 @@ pub fn respond(
     loads: &LoadBasis,
     history: &LoadHistory,
     outputs: &OutputMap,
-    p: NewmarkParams,
 ) -> Result<Vec<Vec<f64>>, NotPositiveDefinite> {
-    let n = system.pattern.dim();
-    let mut f = vec![0.0; n];
-    let first = history.values.first().map(Vec::as_slice).unwrap_or(&[]);
-    loads.apply(first, &mut f);
-    let mut integrator = Newmark::new(system, history.dt_s, p, &f)?;
-    let mut out = Vec::with_capacity(history.values.len());
-    let mut y = vec![0.0; outputs.len()];
-    outputs.apply(&integrator.u, &mut y);
-    out.push(y.clone());
-    for amplitudes in history.values.iter().skip(1) {
-        f.fill(0.0);
-        loads.apply(amplitudes, &mut f);
-        integrator.step(&f);
-        outputs.apply(&integrator.u, &mut y);
-        out.push(y.clone());
-    }
-    Ok(out)
+    super::modal::run(system, loads, outputs, history, Method::Direct, None, false)
 }
 
 #[cfg(test)]

@@ -12,13 +12,16 @@
 //!   (mode acceleration: y = H K⁻¹ B F − Σ ψᵢ Γᵢ F / ωᵢ²), all precomputed so that a step costs
 //!   O(modes × (loads + outputs)) whatever the mesh size;
 //! * [`modal::QuasiStatic`] — influence coefficients y = H K⁻¹ B F, where the dynamics do not
-//!   matter.
+//!   matter;
+//! * [`stream::StreamingResponse`] — any of the three sample by sample, as the FEM node receives
+//!   its load (the whole-history functions above run it).
 //!
 //! Damping is Rayleigh's, C = a M + b K ([`Rayleigh`]), diagonal in the modes.
 
 pub mod direct;
 pub mod lanczos;
 pub mod modal;
+pub mod stream;
 
 use crate::sparse::Pattern;
 

@@ -1,0 +1,262 @@
+//! The response computed sample by sample, as a node receives its load: the same three methods
+//! as [`super::direct`] and [`super::modal`], with load patterns added as they first appear (a
+//! bow panel's load mapped onto the nodes the first time it carries load).
+
+use super::direct::{Newmark, NewmarkParams};
+use super::lanczos::Modes;
+use super::{LinearSystem, OutputMap, SparseVector};
+use crate::sparse::{Cholesky, NotPositiveDefinite};
+
+/// Which method a scene runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// Influence coefficients: y = H K⁻¹ B F (no dynamics).
+    QuasiStatic,
+    /// Modal superposition with static correction.
+    Modal,
+    /// Direct Newmark on the full system.
+    Direct,
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Per load column: its nodal vector, and what the reduced methods precompute from it.
+#[derive(Debug, Clone)]
+struct Column {
+    nodal: SparseVector,
+    /// H K⁻¹ b (quasi-static) or H K⁻¹ b − Σ ψᵢ Γᵢ/ωᵢ² (modal residual).
+    influence: Vec<f64>,
+    /// Γ = Φᵀ b (modal).
+    participation: Vec<f64>,
+}
+
+/// State of one method as samples arrive.
+pub struct StreamingResponse<'a> {
+    system: &'a LinearSystem,
+    outputs: &'a OutputMap,
+    method: Method,
+    dt: f64,
+    factor: Option<Cholesky>,
+    modes: Option<&'a Modes>,
+    /// ψ = H Φ, outputs × modes.
+    psi: Vec<Vec<f64>>,
+    columns: Vec<Column>,
+    newmark: Option<Newmark<'a>>,
+    force: Vec<f64>,
+    q: Vec<f64>,
+    v: Vec<f64>,
+    a: Vec<f64>,
+    static_correction: bool,
+    modal_force: Vec<f64>,
+    residual: Vec<f64>,
+    residual_target: Vec<f64>,
+    residual_target_prev: Vec<f64>,
+    y: Vec<f64>,
+    started: bool,
+}
+
+impl std::fmt::Debug for StreamingResponse<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("StreamingResponse")
+            .field("method", &self.method)
+            .field("columns", &self.columns.len())
+            .finish()
+    }
+}
+
+impl<'a> StreamingResponse<'a> {
+    /// Prepares `method` on the system with time step `dt` (s); `modes` is needed for
+    /// [`Method::Modal`], whose static correction can be left out (`static_correction`) to
+    /// measure what it brings.
+    pub fn new(
+        system: &'a LinearSystem,
+        outputs: &'a OutputMap,
+        method: Method,
+        dt: f64,
+        modes: Option<&'a Modes>,
+        static_correction: bool,
+    ) -> Result<Self, NotPositiveDefinite> {
+        let factor = match method {
+            Method::Direct => None,
+            Method::Modal if !static_correction => None,
+            _ => Some(Cholesky::new(&system.pattern, &system.stiffness)?),
+        };
+        let n_modes = modes.map_or(0, |m| m.shapes.len());
+        assert!(method != Method::Modal || n_modes > 0, "modal needs modes");
+        let mut psi = vec![vec![0.0; n_modes]; outputs.len()];
+        let mut y = vec![0.0; outputs.len()];
+        if let Some(m) = modes {
+            for (i, phi) in m.shapes.iter().enumerate() {
+                outputs.apply(phi, &mut y);
+                for (k, &v) in y.iter().enumerate() {
+                    psi[k][i] = v;
+                }
+            }
+        }
+        Ok(StreamingResponse {
+            system,
+            outputs,
+            method,
+            dt,
+            factor,
+            modes: if method == Method::Modal { modes } else { None },
+            psi,
+            columns: Vec::new(),
+            newmark: None,
+            force: vec![0.0; system.pattern.dim()],
+            q: vec![0.0; n_modes],
+            v: vec![0.0; n_modes],
+            a: vec![0.0; n_modes],
+            static_correction,
+            modal_force: vec![0.0; n_modes],
+            residual: vec![0.0; outputs.len()],
+            residual_target: vec![0.0; outputs.len()],
+            residual_target_prev: vec![0.0; outputs.len()],
+            y: vec![0.0; outputs.len()],
+            started: false,
+        })
+    }
+
+    /// Adds a load pattern (a nodal vector on the free degrees of freedom); returns its index
+    /// in the amplitudes [`StreamingResponse::step`] takes. The reduced methods solve once here.
+    pub fn add_load(&mut self, nodal: SparseVector) -> usize {
+        let mut influence = vec![0.0; self.outputs.len()];
+        let mut participation = Vec::new();
+        if let Some(factor) = self.factor.as_mut() {
+            let mut x = vec![0.0; self.system.pattern.dim()];
+            for &(i, v) in &nodal {
+                x[i] += v;
+            }
+            factor.solve_in_place(&mut x);
+            self.outputs.apply(&x, &mut influence);
+        }
+        if let Some(modes) = self.modes {
+            participation = modes
+                .shapes
+                .iter()
+                .map(|phi| nodal.iter().map(|&(i, v)| v * phi[i]).sum())
+                .collect();
+            if self.static_correction {
+                for (k, g) in influence.iter_mut().enumerate() {
+                    for (i, w) in modes.omega_rad_s.iter().enumerate() {
+                        *g -= self.psi[k][i] * participation[i] / (w * w);
+                    }
+                }
+            }
+        }
+        self.columns.push(Column {
+            nodal,
+            influence,
+            participation,
+        });
+        self.columns.len() - 1
+    }
+
+    /// Number of load patterns.
+    pub fn loads(&self) -> usize {
+        self.columns.len()
+    }
+
+    /// The outputs for the next sample of load amplitudes (one per pattern; missing ones are
+    /// zero). The first call is the state at rest under that load.
+    pub fn step(&mut self, amplitudes: &[f64]) -> Result<&[f64], NotPositiveDefinite> {
+        let amp = |j: usize| amplitudes.get(j).copied().unwrap_or(0.0);
+        match self.method {
+            Method::QuasiStatic => {
+                self.y.fill(0.0);
+                for (j, c) in self.columns.iter().enumerate() {
+                    let f = amp(j);
+                    if f != 0.0 {
+                        self.y
+                            .iter_mut()
+                            .zip(&c.influence)
+                            .for_each(|(y, g)| *y += g * f);
+                    }
+                }
+            }
+            Method::Direct => {
+                self.force.fill(0.0);
+                for (j, c) in self.columns.iter().enumerate() {
+                    let f = amp(j);
+                    if f != 0.0 {
+                        for &(i, v) in &c.nodal {
+                            self.force[i] += v * f;
+                        }
+                    }
+                }
+                match self.newmark.as_mut() {
+                    None => {
+                        self.newmark = Some(Newmark::new(
+                            self.system,
+                            self.dt,
+                            NewmarkParams::AVERAGE_ACCELERATION,
+                            &self.force,
+                        )?)
+                    }
+                    Some(n) => n.step(&self.force),
+                }
+                let u = &self.newmark.as_ref().expect("started").u;
+                self.outputs.apply(u, &mut self.y);
+            }
+            Method::Modal => {
+                let modes = self.modes.expect("modal has modes");
+                let dt = self.dt;
+                let (b, g) = (0.25, 0.5);
+                // The modal forces Γ F and the residual's target R F.
+                self.residual_target.fill(0.0);
+                self.modal_force.fill(0.0);
+                for (j, c) in self.columns.iter().enumerate() {
+                    let f = amp(j);
+                    if f != 0.0 {
+                        self.residual_target
+                            .iter_mut()
+                            .zip(&c.influence)
+                            .for_each(|(r, g)| *r += g * f);
+                        self.modal_force
+                            .iter_mut()
+                            .zip(&c.participation)
+                            .for_each(|(p, g)| *p += g * f);
+                    }
+                }
+                if !self.started {
+                    self.a.copy_from_slice(&self.modal_force);
+                    self.residual.copy_from_slice(&self.residual_target);
+                } else {
+                    for i in 0..self.q.len() {
+                        let w = modes.omega_rad_s[i];
+                        let c = 2.0 * self.system.damping.ratio_at(w) * w;
+                        let eff = w * w + c * g / (b * dt) + 1.0 / (b * dt * dt);
+                        let (q, v, a) = (self.q[i], self.v[i], self.a[i]);
+                        let rhs = self.modal_force[i]
+                            + (q / (b * dt * dt) + v / (b * dt) + (0.5 / b - 1.0) * a)
+                            + c * (g / (b * dt) * q
+                                + (g / b - 1.0) * v
+                                + dt * (0.5 * g / b - 1.0) * a);
+                        let q_new = rhs / eff;
+                        let a_new =
+                            (q_new - q) / (b * dt * dt) - v / (b * dt) - (0.5 / b - 1.0) * a;
+                        self.v[i] = v + dt * ((1.0 - g) * a + g * a_new);
+                        self.q[i] = q_new;
+                        self.a[i] = a_new;
+                    }
+                    // r + b ṙ = R F by the trapezoidal rule.
+                    let lag = self.system.damping.stiffness_s / dt;
+                    for k in 0..self.residual.len() {
+                        let target = 0.5 * (self.residual_target[k] + self.residual_target_prev[k]);
+                        self.residual[k] = (target + (lag - 0.5) * self.residual[k]) / (lag + 0.5);
+                    }
+                }
+                self.residual_target_prev
+                    .copy_from_slice(&self.residual_target);
+                for k in 0..self.y.len() {
+                    self.y[k] = dot(&self.psi[k], &self.q) + self.residual[k];
+                }
+            }
+        }
+        self.started = true;
+        Ok(&self.y)
+    }
+}
