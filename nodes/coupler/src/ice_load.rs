@@ -4,54 +4,10 @@
 
 use std::collections::BTreeMap;
 
-use brash_schemas::messages::{HullPanelLoad, HullTriangle, IceLoad, PanelIceLoad};
+use brash_schemas::messages::{HullPanelLoad, IceLoad, PanelIceLoad};
 use serde::{Deserialize, Serialize};
 
-/// Geometry of one hull panel (from the hull mesh).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct PanelGeometry {
-    /// Area, m².
-    pub area_m2: f64,
-    /// Area-weighted centroid (hull frame), m.
-    pub centroid_m: [f64; 3],
-    /// Area-weighted outward unit normal.
-    pub normal: [f64; 3],
-}
-
-/// Panel geometry from the hull triangles.
-pub fn panel_geometry(triangles: &[HullTriangle]) -> BTreeMap<u32, PanelGeometry> {
-    let mut acc: BTreeMap<u32, (f64, [f64; 3], [f64; 3])> = BTreeMap::new();
-    for t in triangles {
-        let [a, b, c] = t.vertices_m;
-        let e1 = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-        let e2 = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
-        let n = [
-            e1[1] * e2[2] - e1[2] * e2[1],
-            e1[2] * e2[0] - e1[0] * e2[2],
-            e1[0] * e2[1] - e1[1] * e2[0],
-        ];
-        let area = 0.5 * (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
-        let e = acc.entry(t.panel_id).or_default();
-        e.0 += area;
-        for k in 0..3 {
-            e.1[k] += area * (a[k] + b[k] + c[k]) / 3.0;
-            e.2[k] += 0.5 * n[k];
-        }
-    }
-    acc.into_iter()
-        .map(|(id, (area, m, n))| {
-            let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt().max(1e-300);
-            (
-                id,
-                PanelGeometry {
-                    area_m2: area,
-                    centroid_m: m.map(|v| v / area.max(1e-300)),
-                    normal: n.map(|v| v / len),
-                },
-            )
-        })
-        .collect()
-}
+pub use brash_hull::{PanelGeometry, panel_geometry};
 
 /// Which panels make the bow high-pressure area: listed by id, or every panel whose centroid
 /// (hull frame: x from midship, z from the keel) lies in the given box.
@@ -182,6 +138,7 @@ impl IceLoadSummer {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use brash_schemas::messages::HullTriangle;
 
     fn tri(panel: u32, x0: f64) -> HullTriangle {
         HullTriangle {

@@ -197,14 +197,7 @@ impl ChannelSceneConfig {
                 .map_err(|e| SceneError(format!("hull_params: {e}")))?;
             return Ok(p);
         }
-        match self.hull.as_str() {
-            "cargo-120m" => Ok(HullParams::ice_class_cargo_120m()),
-            "hsva-full" => Ok(HullParams::hsva_panamax_bulker(1.0)),
-            "hsva-model" => Ok(HullParams::hsva_panamax_bulker(30.66)),
-            other => Err(SceneError(format!(
-                "hull = {other:?} is not a preset (allowed: \"cargo-120m\", \"hsva-full\", \"hsva-model\"; or give hull_params)"
-            ))),
-        }
+        HullParams::preset(&self.hull).map_err(|e| SceneError(e.0))
     }
 
     fn check(&self) -> Result<(), SceneError> {

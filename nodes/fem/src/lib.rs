@@ -28,6 +28,7 @@ pub mod dynamics;
 pub mod frame;
 pub mod hotspot;
 pub mod mapping;
+pub mod node;
 pub mod problems;
 pub mod reference;
 pub mod shell;

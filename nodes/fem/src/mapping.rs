@@ -105,4 +105,23 @@ impl Model {
             })
             .collect())
     }
+
+    /// Nodal moments equivalent to a moment `moment_nm` (a free vector) about `point`: shared as
+    /// Nᵢ M over the nodes of the element it lies on.
+    pub fn point_moment(
+        &self,
+        point: [f64; 3],
+        moment_nm: [f64; 3],
+        max_distance_m: f64,
+    ) -> Result<Vec<(usize, [f64; 6])>, NotOnMesh> {
+        let at = self.locate(point, max_distance_m)?;
+        let (n, nodes) = self.shape_at(&at);
+        Ok(n.iter()
+            .zip(nodes)
+            .map(|(ni, &i)| {
+                let m = moment_nm.map(|c| c * ni);
+                (i, [0.0, 0.0, 0.0, m[0], m[1], m[2]])
+            })
+            .collect())
+    }
 }

@@ -111,7 +111,7 @@ pub struct ShipStructureParams {
 impl Default for ShipStructureParams {
     /// Scantlings of an ice-class cargo ship of about 120 m (stated assumptions, as the hull):
     /// side 18 mm, bottom 16 mm, deck 14 mm; flat-bar longitudinals 200 × 12 at 0.7 m; frames
-    /// 400 × 12 at 2.8 m; a 20 m hatch, 16 m wide, ending 5 m aft of the bow run; HS2 below
+    /// 400 × 12 at 2.8 m; a 20 m hatch, 12 m wide, ending 5 m aft of the bow run; HS2 below
     /// the waterline, HS3 at it, HS4 further forward in the direct contact area.
     fn default() -> Self {
         ShipStructureParams {
@@ -132,7 +132,7 @@ impl Default for ShipStructureParams {
             hatch: Hatch {
                 x_from_m: 60.0,
                 x_to_m: 80.0,
-                half_width_m: 8.0,
+                half_width_m: 6.0,
                 coaming_height_m: 1.0,
                 coaming_thickness_m: 0.014,
             },
@@ -228,6 +228,54 @@ fn nearest(values: &[f64], x: f64) -> usize {
 }
 
 impl ShipStructureParams {
+    /// The defaults (drawn for the 120 m ship) scaled to `hull` by geometric similarity: the aft
+    /// cut and the hatch keep their distances aft of the bow run's start (scaled by L/120), the
+    /// side hot spots their fractions of the bow run, heights scale by D/10, breadths by B/20,
+    /// thicknesses, spacings, bars and the element size by L/120. For the 120 m ship it is
+    /// [`Default::default`].
+    pub fn for_hull(hull: &HullParams) -> ShipStructureParams {
+        let d = ShipStructureParams::default();
+        let reference = HullParams::ice_class_cargo_120m();
+        let sx = hull.length_m / 120.0;
+        let (bow0, bow) = (reference.bow_start_m(), hull.bow_start_m());
+        let aft = |x: f64| bow - (bow0 - x) * sx;
+        let run = |x: f64| bow + (x - bow0) / reference.bow_length_m * hull.bow_length_m;
+        let sz = hull.depth_m / 10.0;
+        let sy = hull.breadth_m / 20.0;
+        let bar = |b: FlatBar| FlatBar {
+            height_m: b.height_m * sx,
+            thickness_m: b.thickness_m * sx,
+        };
+        ShipStructureParams {
+            aft_end_m: aft(d.aft_end_m),
+            side_thickness_m: d.side_thickness_m * sx,
+            bottom_thickness_m: d.bottom_thickness_m * sx,
+            deck_thickness_m: d.deck_thickness_m * sx,
+            stiffener_spacing_m: d.stiffener_spacing_m * sx,
+            stiffener: bar(d.stiffener),
+            frame_spacing_m: d.frame_spacing_m * sx,
+            frame: bar(d.frame),
+            hatch: Hatch {
+                x_from_m: aft(d.hatch.x_from_m),
+                x_to_m: aft(d.hatch.x_to_m),
+                half_width_m: d.hatch.half_width_m * sy,
+                coaming_height_m: d.hatch.coaming_height_m * sz,
+                coaming_thickness_m: d.hatch.coaming_thickness_m * sx,
+            },
+            side_hot_spots: d
+                .side_hot_spots
+                .iter()
+                .map(|h| SideHotSpot {
+                    name: h.name.clone(),
+                    x_m: run(h.x_m),
+                    z_m: h.z_m * sz,
+                })
+                .collect(),
+            element_size_m: d.element_size_m * sx,
+            ..d
+        }
+    }
+
     fn check(&self, hull: &HullParams) -> Result<(), ShipStructureError> {
         let bad = |k: &str, why: String| Err(ShipStructureError(format!("{k}: {why}")));
         for (k, v) in [

@@ -22,5 +22,5 @@
 mod mesh;
 mod params;
 
-pub use mesh::{HullMesh, Panel};
+pub use mesh::{HullMesh, Panel, PanelGeometry, panel_geometry};
 pub use params::{HullError, HullParams};

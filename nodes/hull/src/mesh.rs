@@ -143,21 +143,30 @@ impl HullParams {
     }
 }
 
-fn panels_of(triangles: &[HullTriangle], per_surface: u32) -> Vec<Panel> {
+/// Geometry of one hull panel.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PanelGeometry {
+    /// Area, m².
+    pub area_m2: f64,
+    /// Area-weighted centroid (hull frame), m.
+    pub centroid_m: [f64; 3],
+    /// Area-weighted outward unit normal.
+    pub normal: [f64; 3],
+}
+
+/// The geometry of every panel of a set of hull triangles (e.g. a received `hull_mesh`), by id.
+pub fn panel_geometry(
+    triangles: &[HullTriangle],
+) -> std::collections::BTreeMap<u32, PanelGeometry> {
     let mut by_id: std::collections::BTreeMap<u32, (f64, [f64; 3], [f64; 3])> = Default::default();
     for t in triangles {
         let [a, b, c] = t.vertices_m;
         let n = cross(sub(b, a), sub(c, a));
         let area = triangle_area(t);
-        let centroid = [
-            (a[0] + b[0] + c[0]) / 3.0,
-            (a[1] + b[1] + c[1]) / 3.0,
-            (a[2] + b[2] + c[2]) / 3.0,
-        ];
         let e = by_id.entry(t.panel_id).or_insert((0.0, [0.0; 3], [0.0; 3]));
         e.0 += area;
         for k in 0..3 {
-            e.1[k] += centroid[k] * area;
+            e.1[k] += (a[k] + b[k] + c[k]) / 3.0 * area;
             e.2[k] += 0.5 * n[k];
         }
     }
@@ -167,13 +176,27 @@ fn panels_of(triangles: &[HullTriangle], per_surface: u32) -> Vec<Panel> {
             let len = (normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2])
                 .sqrt()
                 .max(1e-300);
-            Panel {
+            (
                 id,
-                surface: (id / per_surface) as u8,
-                area_m2: area,
-                centroid_m: [moment[0] / area, moment[1] / area, moment[2] / area],
-                normal: [normal[0] / len, normal[1] / len, normal[2] / len],
-            }
+                PanelGeometry {
+                    area_m2: area,
+                    centroid_m: moment.map(|m| m / area.max(1e-300)),
+                    normal: normal.map(|n| n / len),
+                },
+            )
+        })
+        .collect()
+}
+
+fn panels_of(triangles: &[HullTriangle], per_surface: u32) -> Vec<Panel> {
+    panel_geometry(triangles)
+        .into_iter()
+        .map(|(id, g)| Panel {
+            id,
+            surface: (id / per_surface) as u8,
+            area_m2: g.area_m2,
+            centroid_m: g.centroid_m,
+            normal: g.normal,
         })
         .collect()
 }

@@ -67,6 +67,22 @@ impl HullParams {
         }
     }
 
+    /// The preset names [`HullParams::preset`] knows.
+    pub const PRESETS: [&'static str; 3] = ["cargo-120m", "hsva-full", "hsva-model"];
+
+    /// A named preset: `cargo-120m` ([`HullParams::ice_class_cargo_120m`]), `hsva-full` and
+    /// `hsva-model` ([`HullParams::hsva_panamax_bulker`] at scale 1 and 30.66).
+    pub fn preset(name: &str) -> Result<HullParams, HullError> {
+        match name {
+            "cargo-120m" => Ok(HullParams::ice_class_cargo_120m()),
+            "hsva-full" => Ok(HullParams::hsva_panamax_bulker(1.0)),
+            "hsva-model" => Ok(HullParams::hsva_panamax_bulker(30.66)),
+            other => Err(HullError(format!(
+                "hull = {other:?} is not a preset (allowed: \"cargo-120m\", \"hsva-full\", \"hsva-model\"; or give hull_params)"
+            ))),
+        }
+    }
+
     /// Checks the dimensions; errors name the key and what is allowed.
     pub fn validate(&self) -> Result<(), HullError> {
         let positive = [

@@ -91,6 +91,18 @@ pub const BUILTIN_KINDS: &[KindSpec] = &[
         },
         doc: "still water on the ice (buoyancy, drag) in lock-step with the DEM; the ice load on the bow and hull from the DEM's panel loads (params: see brash-coupler node.rs)",
     },
+    KindSpec {
+        name: "fem",
+        ports: KindPorts::Fixed {
+            inputs: &[
+                ("hull_mesh", MessageType::HullTriangle),
+                ("ice_load_panels", MessageType::PanelIceLoad),
+            ],
+            outputs: &[("hot_spot_stress", MessageType::HotSpotStress)],
+            optional: &[],
+        },
+        doc: "the ship structure (shells, offset stiffeners and frames) under the bow panels' ice load: hot-spot stresses by quasi-static, modal or direct response (params: see brash-fem node.rs)",
+    },
 ];
 
 /// The built-in kind of that name.
