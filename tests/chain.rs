@@ -58,3 +58,76 @@ fn the_small_chain_runs_to_damage_and_the_fem_stage_replays_bit_exactly() {
         String::from_utf8_lossy(&rerun.stdout)
     );
 }
+
+#[test]
+fn the_fem_node_takes_a_users_nastran_model() {
+    // The small ship's plating written as a Nastran deck, read by the FEM node instead of its
+    // generated structure, with the hot spots listed in the launch file.
+    let dir = scratch();
+    let hull: brash_hull::HullParams = serde_json::from_value(serde_json::json!({
+        "length_m": 12.0, "breadth_m": 3.0, "draught_m": 1.0, "depth_m": 2.0, "bow_length_m": 4.0,
+        "stern_length_m": 3.0, "stem_angle_deg": 30.0, "entrance_half_angle_deg": 30.0, "flare_deg": 10.0
+    }))
+    .unwrap();
+    let mut params = brash_fem::ship::ShipStructureParams::for_hull(&hull);
+    params.side_thickness_m = 0.006;
+    params.bottom_thickness_m = 0.006;
+    params.deck_thickness_m = 0.005;
+    params.hatch.coaming_thickness_m = 0.005;
+    params.stiffener_spacing_m = 0.25;
+    params.frame_spacing_m = 1.0;
+    params.element_size_m = 0.3;
+    params.growth_ratio = 2.0;
+    let ship = params.build(&hull).unwrap();
+    std::fs::write(
+        dir.path().join("ship.bdf"),
+        brash_fem::nastran::write(&ship.structure),
+    )
+    .unwrap();
+    let hot_spots = serde_json::to_string(&ship.hot_spots).unwrap();
+    let launch = std::fs::read_to_string(repo().join("launch/chain-small.toml"))
+        .unwrap()
+        .replace("duration_s = 2.0", "duration_s = 0.5")
+        .replace(
+            "method = \"direct\"",
+            &format!(
+                "method = \"direct\"\nmodel = \"ship.bdf\"\nhot_spots = {}",
+                json_to_toml_array(&hot_spots)
+            ),
+        )
+        .replace(
+            "output = \"../recordings/out/chain-small.mcap\"",
+            "output = \"nastran.mcap\"",
+        );
+    let path = dir.path().join("nastran.toml");
+    std::fs::write(&path, launch).unwrap();
+    let run = run_brash(dir.path(), &["run", path.to_str().unwrap()]);
+    assert_ok(&run);
+    let out = dir.path().join("nastran.mcap");
+    assert_eq!(payloads(&out, "/hot_spot_stress").len(), 100);
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("nastran.fem.json")).unwrap())
+            .unwrap();
+    assert_eq!(report["beams"], 0, "the deck has the plating only");
+    assert_eq!(report["hot_spots"].as_array().unwrap().len(), 4);
+}
+
+/// A JSON array of objects as a TOML inline array of inline tables.
+fn json_to_toml_array(json: &str) -> String {
+    let v: serde_json::Value = serde_json::from_str(json).unwrap();
+    let items: Vec<String> = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|o| {
+            let fields: Vec<String> = o
+                .as_object()
+                .unwrap()
+                .iter()
+                .map(|(k, v)| format!("{k} = {v}"))
+                .collect();
+            format!("{{ {} }}", fields.join(", "))
+        })
+        .collect();
+    format!("[{}]", items.join(", "))
+}

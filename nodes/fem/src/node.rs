@@ -14,6 +14,8 @@
 //! |---|---|---|
 //! | `hull`, `hull_params` | preset name or full hull parameters (must match the DEM's; needed to replay this node alone) | the DEM node's scene (the producer of `hull_mesh`) |
 //! | `structure` | keys of [`ShipStructureParams`] to change | its defaults scaled to the hull ([`ShipStructureParams::for_hull`]) |
+//! | `model` | a user's model instead: Nastran bulk data (GRID, CQUAD4, CTRIA3, CBAR, PSHELL, PBAR, MAT1, SPC1; see [`crate::nastran`]) in the hull frame, SI units | — |
+//! | `hot_spots` | with `model`: `[{ name, toe_m, direction, surface = "top" \| "bottom" }, …]` | — |
 //! | `method` | `"quasi_static"`, `"modal"` or `"direct"` | `"modal"` |
 //! | `modes` | modes kept by the modal method (and bounding the damping band) | 100 |
 //! | `damping_ratio` | Rayleigh damping ratio at the first and the last kept mode | 0.02 |
@@ -51,6 +53,11 @@ pub struct FemParams {
     pub hull_params: Option<HullParams>,
     /// Changes to the structure's parameters.
     pub structure: Option<serde_json::Value>,
+    /// A user's model instead of the generated one: a Nastran bulk data file (relative to the
+    /// launch file), in the hull frame and SI units.
+    pub model: Option<std::path::PathBuf>,
+    /// The hot spots of a user's model (required with `model`).
+    pub hot_spots: Option<Vec<HotSpot>>,
     /// The method.
     pub method: Method,
     /// Modes kept.
@@ -75,6 +82,8 @@ impl Default for FemParams {
             hull: None,
             hull_params: None,
             structure: None,
+            model: None,
+            hot_spots: None,
             method: Method::Modal,
             modes: 100,
             damping_ratio: 0.02,
@@ -284,9 +293,34 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), FemNodeError> {
     if !(dt > 0.0 && dt.is_finite()) {
         return Err(FemNodeError::Params(format!("dt_s = {dt} must be > 0")));
     }
-    let ship = structure
-        .build(&hull)
-        .map_err(|e| FemNodeError::Params(e.to_string()))?;
+    let ship = match &params.model {
+        None => structure
+            .build(&hull)
+            .map_err(|e| FemNodeError::Params(e.to_string()))?,
+        Some(file) => {
+            let path = ctx
+                .plan()
+                .launch_path
+                .parent()
+                .unwrap_or(std::path::Path::new("."))
+                .join(file);
+            let text = std::fs::read_to_string(&path)
+                .map_err(|e| FemNodeError::Params(format!("model {}: {e}", path.display())))?;
+            let (structure, _) = crate::nastran::read(&path.display().to_string(), &text)
+                .map_err(|e| FemNodeError::Params(e.to_string()))?;
+            let hot_spots = params
+                .hot_spots
+                .clone()
+                .filter(|h| !h.is_empty())
+                .ok_or_else(|| {
+                    FemNodeError::Params("model is given: list its hot_spots too".into())
+                })?;
+            crate::ship::ShipStructure {
+                structure,
+                hot_spots,
+            }
+        }
+    };
     let model = Model::new(ship.structure.clone())?;
     let mut hot_spot_rows = Vec::new();
     let mut hot_spots = Vec::new();

@@ -11,7 +11,8 @@
 //! * longitudinal stiffeners on side, bottom and deck, and transverse frames at every frame
 //!   station, all flat bars as Timoshenko beams offset inward by half the plate thickness plus
 //!   half the web (their eccentricity);
-//! * hot spots: HS1 at the forward port hatch corner (deck top surface, stress along x), and
+//! * hot spots: HS1 on the deck at the port side coaming near the forward hatch corner (top
+//!   surface, stress across the coaming weld; see [`Hatch::hot_spot_aft_m`]), and
 //!   side-shell hot spots at a longitudinal's weld toe (inner surface, stress across the
 //!   stiffener), each at a station and height given in the parameters.
 //!
@@ -48,7 +49,7 @@ pub struct FlatBar {
 pub struct Hatch {
     /// Aft end of the opening, m from the aft perpendicular.
     pub x_from_m: f64,
-    /// Forward end, m from the aft perpendicular (HS1 is at this end, port side).
+    /// Forward end, m from the aft perpendicular (HS1 is near this end, port side).
     pub x_to_m: f64,
     /// Half-width of the opening, m.
     pub half_width_m: f64,
@@ -56,6 +57,11 @@ pub struct Hatch {
     pub coaming_height_m: f64,
     /// Coaming plate thickness, m.
     pub coaming_thickness_m: f64,
+    /// HS1 lies on the deck at the port side coaming's weld toe, this far aft of the forward
+    /// end of the opening, m. (Not at the corner itself: a sharp corner is a singular point of a
+    /// shell model — the stress read at 0.5 t and 1.5 t from it grows without bound as the mesh
+    /// follows t — while the real corner is rounded and often reinforced.)
+    pub hot_spot_aft_m: f64,
 }
 
 /// A side-shell hot spot: at a longitudinal stiffener's weld toe on the port side.
@@ -135,6 +141,7 @@ impl Default for ShipStructureParams {
                 half_width_m: 6.0,
                 coaming_height_m: 1.0,
                 coaming_thickness_m: 0.014,
+                hot_spot_aft_m: 1.4,
             },
             side_hot_spots: vec![
                 SideHotSpot {
@@ -261,6 +268,7 @@ impl ShipStructureParams {
                 half_width_m: d.hatch.half_width_m * sy,
                 coaming_height_m: d.hatch.coaming_height_m * sz,
                 coaming_thickness_m: d.hatch.coaming_thickness_m * sx,
+                hot_spot_aft_m: d.hatch.hot_spot_aft_m * sx,
             },
             side_hot_spots: d
                 .side_hot_spots
@@ -320,6 +328,16 @@ impl ShipStructureParams {
                 ),
             );
         }
+        if !(h.hot_spot_aft_m > 0.0 && h.hot_spot_aft_m < h.x_to_m - h.x_from_m) {
+            return bad(
+                "hatch.hot_spot_aft_m",
+                format!(
+                    "{} must lie in (0, {}): on the side of the opening",
+                    h.hot_spot_aft_m,
+                    h.x_to_m - h.x_from_m
+                ),
+            );
+        }
         if !(h.half_width_m > 0.0
             && h.half_width_m < 0.5 * hull.breadth_m - self.stiffener_spacing_m)
         {
@@ -367,8 +385,9 @@ impl ShipStructureParams {
             .take_while(|&x| x < l - 1e-6)
             .collect();
         let mut hard_x = frames.clone();
-        hard_x.extend([bow, self.hatch.x_from_m]);
-        let mut centres_x = vec![(self.hatch.x_to_m, self.deck_thickness_m)];
+        hard_x.extend([bow, self.hatch.x_from_m, self.hatch.x_to_m]);
+        let hs1_x = self.hatch.x_to_m - self.hatch.hot_spot_aft_m;
+        let mut centres_x = vec![(hs1_x, self.deck_thickness_m)];
         centres_x.extend(
             self.side_hot_spots
                 .iter()
@@ -675,8 +694,8 @@ impl ShipStructureParams {
         // Hot spots.
         let mut hot_spots = vec![HotSpot {
             name: "HS1".into(),
-            toe_m: s.nodes[deck[i_to][k_hi]],
-            direction: [1.0, 0.0, 0.0],
+            toe_m: s.nodes[deck[nearest(&xs, hs1_x)][k_hi]],
+            direction: [0.0, 1.0, 0.0],
             surface: Surface::Top,
         }];
         for (h, &z) in self.side_hot_spots.iter().zip(&hs_z) {
