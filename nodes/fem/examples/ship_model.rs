@@ -52,20 +52,7 @@ fn main() {
     );
     let t = Instant::now();
     let sys = model.linear_system(true, Rayleigh::NONE);
-    let mass: f64 = {
-        let ones: Vec<f64> = (0..model.free_dofs)
-            .map(|g| {
-                if model.equation_dof(g).1 == 0 {
-                    1.0
-                } else {
-                    0.0
-                }
-            })
-            .collect();
-        let mut m1 = vec![0.0; model.free_dofs];
-        sys.pattern.mul_vec(&sys.mass, &ones, &mut m1);
-        m1.iter().zip(&ones).map(|(a, b)| a * b).sum()
-    };
+    let mass = model.free_mass_along(&sys.mass, 0);
     println!(
         "assembled in {:.2} s; free mass along x {:.1} t",
         t.elapsed().as_secs_f64(),

@@ -278,15 +278,12 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), FemNodeError> {
     }
     let dt = match params.dt_s {
         Some(dt) => dt,
+        // The DEM's load interval (the producer of the panel loads the coupler sums); in a
+        // replay of this node alone there is none, and a mismatch is refused at the second sample.
         None => ctx
             .plan()
-            .channel("ice_load_panels")
+            .channel("hull_panel_loads")
             .and_then(|c| ctx.plan().nodes.iter().find(|n| n.name == c.producer))
-            .and_then(|coupler| {
-                let panels = ctx.plan().channel("hull_panel_loads")?;
-                let _ = coupler;
-                ctx.plan().nodes.iter().find(|n| n.name == panels.producer)
-            })
             .and_then(|dem| dem.params["load_interval_s"].as_f64())
             .unwrap_or(0.005),
     };

@@ -507,6 +507,19 @@ impl Model {
         }
     }
 
+    /// The mass a rigid translation along global axis `axis` (0, 1, 2) of the free degrees of
+    /// freedom carries, uᵀ M u (kg): the structure's mass less what sits on the supports.
+    pub fn free_mass_along(&self, mass: &[f64], axis: usize) -> f64 {
+        let u: Vec<f64> = self
+            .equations
+            .iter()
+            .map(|&d| if d % 6 == axis { 1.0 } else { 0.0 })
+            .collect();
+        let mut mu = vec![0.0; self.free_dofs];
+        self.pattern.mul_vec(mass, &u, &mut mu);
+        u.iter().zip(&mu).map(|(a, b)| a * b).sum()
+    }
+
     /// The surface stresses of shell `element` at natural coordinates (ξ, η) (ignored for a
     /// triangle, whose stresses are constant) as six rows over the free degrees of freedom:
     /// σx, σy, τxy at the bottom, then the top, in the element's local axes (Pa per m or rad).

@@ -84,18 +84,7 @@ fn the_structure_builds_faces_outward_and_holds_its_mass() {
     );
     // The translational mass (lumped) is the plating plus the beams.
     let sys = model.linear_system(true, Rayleigh::NONE);
-    let along_x: Vec<f64> = (0..model.free_dofs)
-        .map(|g| {
-            if model.equation_dof(g).1 == 0 {
-                1.0
-            } else {
-                0.0
-            }
-        })
-        .collect();
-    let mut m1 = vec![0.0; model.free_dofs];
-    sys.pattern.mul_vec(&sys.mass, &along_x, &mut m1);
-    let free_mass: f64 = m1.iter().zip(&along_x).map(|(a, b)| a * b).sum();
+    let free_mass = model.free_mass_along(&sys.mass, 0);
     let plating: f64 = area
         .iter()
         .zip(&ship.structure.shell_sections)
