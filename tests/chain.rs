@@ -62,7 +62,8 @@ fn the_small_chain_runs_to_damage_and_the_fem_stage_replays_bit_exactly() {
 #[test]
 fn the_fem_node_takes_a_users_nastran_model() {
     // The small ship's plating written as a Nastran deck, read by the FEM node instead of its
-    // generated structure, with the hot spots listed in the launch file.
+    // generated structure, with the hot spots listed in the launch file; the modal method with
+    // its validation window.
     let dir = scratch();
     let hull: brash_hull::HullParams = serde_json::from_value(serde_json::json!({
         "length_m": 12.0, "breadth_m": 3.0, "draught_m": 1.0, "depth_m": 2.0, "bow_length_m": 4.0,
@@ -91,7 +92,7 @@ fn the_fem_node_takes_a_users_nastran_model() {
         .replace(
             "method = \"direct\"",
             &format!(
-                "method = \"direct\"\nmodel = \"ship.bdf\"\nhot_spots = {}",
+                "method = \"modal\"\nmodes = 20\nvalidation_s = 0.2\nmodel = \"ship.bdf\"\nhot_spots = {}",
                 json_to_toml_array(&hot_spots)
             ),
         )
@@ -110,6 +111,22 @@ fn the_fem_node_takes_a_users_nastran_model() {
             .unwrap();
     assert_eq!(report["beams"], 0, "the deck has the plating only");
     assert_eq!(report["hot_spots"].as_array().unwrap().len(), 4);
+    // The modal method, checked against direct Newmark run alongside for the first 0.2 s
+    // (41 samples): an error per hot spot, and the direct peaks it is relative to.
+    assert_eq!(report["validation_samples"], 41, "{report}");
+    let errors = report["error_against_direct"].as_array().unwrap();
+    assert_eq!(errors.len(), 4);
+    assert!(
+        errors.iter().all(|e| e.as_f64().unwrap().is_finite()),
+        "{report}"
+    );
+    assert_eq!(
+        report["validation_direct_peak_pa"]
+            .as_array()
+            .unwrap()
+            .len(),
+        4
+    );
 }
 
 /// A JSON array of objects as a TOML inline array of inline tables.
