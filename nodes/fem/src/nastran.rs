@@ -60,33 +60,30 @@ fn cards(text: &str) -> Vec<Card> {
         if !in_bulk || line.trim().is_empty() {
             continue;
         }
-        let (fields, large) = if line.contains(',') {
-            (
-                line.split(',')
-                    .map(|f| f.trim().to_string())
-                    .collect::<Vec<_>>(),
-                false,
-            )
+        let fields: Vec<String> = if line.contains(',') {
+            line.split(',').map(|f| f.trim().to_string()).collect()
         } else {
+            // Fixed fields: the name in 1–8, then 8 fields of 8 (small) or 4 of 16 (large, `*`);
+            // the continuation marker in field 10 is dropped.
             let large = line
                 .split_whitespace()
                 .next()
                 .is_some_and(|f| f.ends_with('*'))
                 || line.starts_with('*');
+            let (width, count) = if large { (16, 4) } else { (8, 8) };
             let mut f = vec![
                 line.get(0..8.min(line.len()))
                     .unwrap_or("")
                     .trim()
                     .to_string(),
             ];
-            let width = if large { 16 } else { 8 };
             let mut pos = 8;
-            while pos < line.len().min(8 + 4 * 16) && f.len() < if large { 5 } else { 9 } {
+            while pos < line.len() && f.len() <= count {
                 let end = (pos + width).min(line.len());
                 f.push(line.get(pos..end).unwrap_or("").trim().to_string());
                 pos = end;
             }
-            (f, large)
+            f
         };
         let first = fields[0].clone();
         let is_continuation = first.is_empty() || first.starts_with('+') || first.starts_with('*');
@@ -94,15 +91,12 @@ fn cards(text: &str) -> Vec<Card> {
             last.fields.extend(fields.into_iter().skip(1));
             continue;
         }
-        let _ = large;
         out.push(Card {
             name: first.trim_end_matches('*').to_ascii_uppercase(),
             fields: fields.into_iter().skip(1).collect(),
             line: k + 1,
         });
     }
-    // Small-field continuation markers in field 10 are dropped with the excess fields: a card
-    // keeps its data fields 2–9 of each physical line.
     out
 }
 

@@ -246,15 +246,9 @@ pub fn twisted_strip(n_long: usize, n_wide: usize, in_plane: bool, twist: f64) -
         s.fixed.extend((0..6).map(|d| (id(0, j), d)));
     }
     let dir = if in_plane { 2 } else { 1 };
-    // The unit load shared over the tip nodes as a uniform line load would be.
-    let loads = (0..=n_wide)
-        .map(|j| {
-            let share = if j == 0 || j == n_wide { 0.5 } else { 1.0 } / n_wide as f64;
-            let mut f = [0.0; 6];
-            f[dir] = share;
-            (id(n_long, j), f)
-        })
-        .collect();
+    let mut unit = [0.0; 3];
+    unit[dir] = 1.0;
+    let loads = line_load((0..=n_wide).map(|j| id(n_long, j)).collect(), unit);
     Problem {
         structure: s,
         loads,
@@ -335,14 +329,24 @@ pub fn cantilever_strip(
     for j in 0..=nw {
         s.fixed.extend((0..6).map(|d| (id(0, j), d)));
     }
-    let loads = (0..=nw)
-        .map(|j| {
-            let share = if j == 0 || j == nw { 0.5 } else { 1.0 } / nw as f64;
-            let f = tip_force_n.map(|c| c * share);
-            (id(nl, j), [f[0], f[1], f[2], 0.0, 0.0, 0.0])
-        })
-        .collect();
+    let loads = line_load((0..=nw).map(|j| id(nl, j)).collect(), tip_force_n);
     (s, loads)
+}
+
+/// A total force (N) shared over a row of equally spaced nodes as a uniform line load would be:
+/// half shares at the two ends.
+fn line_load(nodes: Vec<usize>, total_n: [f64; 3]) -> Vec<(usize, [f64; 6])> {
+    let intervals = (nodes.len() - 1) as f64;
+    let last = nodes.len() - 1;
+    nodes
+        .into_iter()
+        .enumerate()
+        .map(|(k, node)| {
+            let share = if k == 0 || k == last { 0.5 } else { 1.0 } / intervals;
+            let f = total_n.map(|c| c * share);
+            (node, [f[0], f[1], f[2], 0.0, 0.0, 0.0])
+        })
+        .collect()
 }
 
 fn dedup(v: &mut Vec<(usize, usize)>) {

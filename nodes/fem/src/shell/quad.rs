@@ -105,8 +105,7 @@ impl Mitc4 {
     /// Membrane strain rows of the four incompatible modes (1 − ξ², 1 − η² in u and in v),
     /// with the Jacobian of the centre and the factor det J₀ / det J so that the element passes
     /// the patch test.
-    fn incompatible_rows(&self, xi: f64, eta: f64, p: &Point) -> SMatrix<f64, 3, 4> {
-        let centre = self.point(0.0, 0.0);
+    fn incompatible_rows(xi: f64, eta: f64, p: &Point, centre: &Point) -> SMatrix<f64, 3, 4> {
         let inv0 = centre.jac.try_inverse().expect("invertible at the centre");
         let scale = centre.det / p.det;
         // Natural derivatives of the two modes.
@@ -162,13 +161,22 @@ impl Mitc4 {
         b
     }
 
-    /// The MITC4 shear rows (γxz, γyz) at a point: covariant strains tied at the edge midpoints,
-    /// γ_ξ from (0, ∓1), γ_η from (∓1, 0), then turned Cartesian with J⁻¹.
-    fn shear_rows(&self, xi: f64, eta: f64, p: &Point) -> SMatrix<f64, 2, 24> {
-        let g_xi = self.covariant_shear_row(0.0, -1.0, true) * (0.5 * (1.0 - eta))
-            + self.covariant_shear_row(0.0, 1.0, true) * (0.5 * (1.0 + eta));
-        let g_eta = self.covariant_shear_row(-1.0, 0.0, false) * (0.5 * (1.0 - xi))
-            + self.covariant_shear_row(1.0, 0.0, false) * (0.5 * (1.0 + xi));
+    /// The covariant shear rows at the four tying points (edge midpoints): γ_ξ at (0, −1) and
+    /// (0, 1), γ_η at (−1, 0) and (1, 0). They do not depend on the integration point.
+    fn tying_rows(&self) -> [Row24; 4] {
+        [
+            self.covariant_shear_row(0.0, -1.0, true),
+            self.covariant_shear_row(0.0, 1.0, true),
+            self.covariant_shear_row(-1.0, 0.0, false),
+            self.covariant_shear_row(1.0, 0.0, false),
+        ]
+    }
+
+    /// The MITC4 shear rows (γxz, γyz) at a point: the covariant strains interpolated from the
+    /// tying points ([`Mitc4::tying_rows`]), then turned Cartesian with J⁻¹.
+    fn shear_rows(xi: f64, eta: f64, p: &Point, tying: &[Row24; 4]) -> SMatrix<f64, 2, 24> {
+        let g_xi = tying[0] * (0.5 * (1.0 - eta)) + tying[1] * (0.5 * (1.0 + eta));
+        let g_eta = tying[2] * (0.5 * (1.0 - xi)) + tying[3] * (0.5 * (1.0 + xi));
         let inv = p.jac.try_inverse().expect("invertible");
         let mut b = SMatrix::<f64, 2, 24>::zeros();
         for c in 0..24 {
@@ -194,10 +202,11 @@ impl Mitc4 {
         let mut kcc = Matrix24::zeros();
         let mut kci = SMatrix::<f64, 24, 4>::zeros();
         let mut kii = SMatrix::<f64, 4, 4>::zeros();
+        let centre = self.point(0.0, 0.0);
         for (xi, eta) in Self::gauss_points() {
             let p = self.point(xi, eta);
             let bc = Self::membrane_rows(&p);
-            let bi = self.incompatible_rows(xi, eta, &p);
+            let bi = Self::incompatible_rows(xi, eta, &p, &centre);
             kcc += bc.transpose() * cm * bc * p.det;
             kci += bc.transpose() * cm * bi * p.det;
             kii += bi.transpose() * cm * bi * p.det;
@@ -214,10 +223,11 @@ impl Mitc4 {
             .expect("the incompatible modes are independent");
         let mut k = kcc - kci * kii_inv * kci.transpose();
         let drill = DRILLING_PENALTY * self.section.shear_pa() * self.section.thickness_m;
+        let tying = self.tying_rows();
         for (xi, eta) in Self::gauss_points() {
             let p = self.point(xi, eta);
             let bb = Self::bending_rows(&p);
-            let bs = self.shear_rows(xi, eta, &p);
+            let bs = Self::shear_rows(xi, eta, &p, &tying);
             let bd = Self::drilling_row(&p);
             k += bb.transpose() * cb * bb * p.det;
             k += bs.transpose() * bs * (shear * p.det);
@@ -272,13 +282,14 @@ impl Mitc4 {
     /// at (ξ, η): rows σx, σy, τxy at the bottom, then at the top (local axes, Pa). The
     /// incompatible modes are recovered from the nodal displacements.
     pub fn stress_operator(&self, xi: f64, eta: f64) -> SMatrix<f64, 6, 24> {
-        let (kcc, kci, kii) = self.membrane_blocks();
-        let _ = kcc;
+        let (_, kci, kii) = self.membrane_blocks();
         let kii_inv = kii.try_inverse().expect("independent modes");
         // α = −K_ii⁻¹ K_ic u (local).
         let recover = -kii_inv * kci.transpose();
         let p = self.point(xi, eta);
-        let membrane = Self::membrane_rows(&p) + self.incompatible_rows(xi, eta, &p) * recover;
+        let centre = self.point(0.0, 0.0);
+        let membrane =
+            Self::membrane_rows(&p) + Self::incompatible_rows(xi, eta, &p, &centre) * recover;
         let curvature = Self::bending_rows(&p);
         let c: Matrix3<f64> = self.section.plane_stress();
         let half = self.section.thickness_m / 2.0;
