@@ -22,6 +22,7 @@ pub fn run(kind: &str, args: Vec<String>) -> ExitCode {
         "dem" => run_node(args, brash_dem::node::run),
         "coupler" => run_node(args, brash_coupler::node::run),
         "fem" => run_node(args, brash_fem::node::run),
+        "fluid" => run_node(args, brash_fluid::node::run),
         other => {
             let kinds: Vec<_> = brash_launch::BUILTIN_KINDS.iter().map(|k| k.name).collect();
             eprintln!(

@@ -13,6 +13,10 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// Flow at one point of the fluid node's evaluation grid (§2.1): what the coupler interpolates.
+/// The grid is regular and moves with the ship: positions are in the *ship frame* (origin
+/// midship on the centreline at the waterline, x forward, y to port, z up), nodes x fastest,
+/// then y, then z. Velocities and gradients are the water's own, earth-fixed (zero far from the
+/// ship).
 #[repr(C)]
 #[derive(
     Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
@@ -20,9 +24,9 @@ use serde::{Deserialize, Serialize};
 #[type_name("brash.FlowFieldNode.v1")]
 #[serde(deny_unknown_fields)]
 pub struct FlowFieldNode {
-    /// Grid point, m.
+    /// Grid point (ship frame), m.
     pub position_m: [f64; 3],
-    /// Water velocity, m/s.
+    /// Water velocity (earth-fixed frame), m/s.
     pub velocity_m_s: [f64; 3],
     /// Velocity gradient ∂u_i/∂x_j (row i, column j), 1/s.
     pub velocity_gradient_1_s: [[f64; 3]; 3],

@@ -74,6 +74,7 @@ pub const BUILTIN_KINDS: &[KindSpec] = &[
                 ("particle_states", MessageType::ParticleState),
                 ("hull_mesh", MessageType::HullTriangle),
                 ("hull_panel_loads", MessageType::HullPanelLoad),
+                ("flow_field", MessageType::FlowFieldNode),
             ],
             outputs: &[
                 ("hydro_forces", MessageType::HydroForce),
@@ -84,12 +85,22 @@ pub const BUILTIN_KINDS: &[KindSpec] = &[
                 "particle_states",
                 "hull_mesh",
                 "hull_panel_loads",
+                "flow_field",
                 "hydro_forces",
                 "ice_load",
                 "ice_load_panels",
             ],
         },
         doc: "still water on the ice (buoyancy, drag) in lock-step with the DEM; the ice load on the bow and hull from the DEM's panel loads (params: see brash-coupler node.rs)",
+    },
+    KindSpec {
+        name: "fluid",
+        ports: KindPorts::Fixed {
+            inputs: &[],
+            outputs: &[("flow_field", MessageType::FlowFieldNode)],
+            optional: &[],
+        },
+        doc: "the steady potential flow around the hull at the run's speed (Hess-Smith source panels, double body, Kelvin waves above a Froude number), sampled once on a ship-frame grid (params: see brash-fluid node.rs)",
     },
     KindSpec {
         name: "fem",

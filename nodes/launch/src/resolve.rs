@@ -584,7 +584,7 @@ from = "feed"
         );
         let e = error_of(&GOOD.replace("kind = \"player\"", "kind = \"plyer\""));
         assert!(
-            e.contains("nodes.feed.kind = \"plyer\" is not a node kind (allowed: player, fatigue, dem, coupler, fem)"),
+            e.contains("nodes.feed.kind = \"plyer\" is not a node kind (allowed: player, fatigue, dem, coupler, fluid, fem)"),
             "{e}"
         );
     }
