@@ -129,7 +129,7 @@ message_types! {
     /// State of one ice piece (rigid clump).
     ParticleState = ParticleState, "brash.ParticleState", 1;
     /// Hydrodynamic force and torque on one ice piece.
-    HydroForce = HydroForce, "brash.HydroForce", 1;
+    HydroForce = HydroForce, "brash.HydroForce", 2;
     /// Ice contact load summed over one hull panel.
     HullPanelLoad = HullPanelLoad, "brash.HullPanelLoad", 1;
     /// Total ice load on the bow area and on the whole hull.

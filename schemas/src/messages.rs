@@ -65,15 +65,19 @@ pub struct ParticleState {
 #[derive(
     Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
 )]
-#[type_name("brash.HydroForce.v1")]
+#[type_name("brash.HydroForce.v2")]
 #[serde(deny_unknown_fields)]
 pub struct HydroForce {
     /// The piece this force acts on.
     pub particle_id: u64,
-    /// Force at the centre of mass (buoyancy, drag, lift, added mass), N.
+    /// Force at the centre of mass (buoyancy, drag, lift, and of the added mass the part that
+    /// does not depend on the piece's own acceleration: C_vm ρ V Du/Dt), N.
     pub force_n: [f64; 3],
     /// Torque about the centre of mass, N·m.
     pub torque_nm: [f64; 3],
+    /// Added mass C_vm ρ V_sub (Eq. 16), kg: the DEM integrates the piece's translation with
+    /// its mass plus this (implicitly, so that it stays stable however light the ice is).
+    pub added_mass_kg: f64,
 }
 
 /// Ice contact load summed over one hull panel during one DEM step.

@@ -47,6 +47,9 @@ pub struct Outcome {
     pub wall_s: f64,
     /// The recording, if the scene records.
     pub recording: Option<PathBuf>,
+    /// Each node process: name, CPU time (user + system) and wall time from its start to its
+    /// exit, s.
+    pub nodes: Vec<(String, f64, f64)>,
 }
 
 impl Outcome {
@@ -61,9 +64,17 @@ impl Outcome {
             Some(p) => format!("; recording {}", p.display()),
             None => String::new(),
         };
+        let split: Vec<String> = self
+            .nodes
+            .iter()
+            .map(|(name, cpu, _)| format!("{name} {cpu:.2}"))
+            .collect();
         format!(
-            "run '{}' finished: {:.3} s simulated in {:.2} s wall ({rtf:.2}x real time){rec}",
-            self.scene, self.sim_time_s, self.wall_s
+            "run '{}' finished: {:.3} s simulated in {:.2} s wall ({rtf:.2}x real time){rec}\n  CPU s per node: {}",
+            self.scene,
+            self.sim_time_s,
+            self.wall_s,
+            split.join(", ")
         )
     }
 }
@@ -205,6 +216,13 @@ impl Watch<'_> {
             sim_time_s: reached,
             wall_s: started.elapsed().as_secs_f64(),
             recording: self.plan.output.clone(),
+            nodes: children
+                .iter()
+                .map(|c| {
+                    let (cpu, wall) = c.times().unwrap_or_default();
+                    (c.name().to_string(), cpu, wall)
+                })
+                .collect(),
         })
     }
 

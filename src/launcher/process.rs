@@ -13,6 +13,20 @@ pub struct NodeProcess {
     child: Child,
     log: PathBuf,
     exit: Option<Result<(), String>>,
+    started: std::time::Instant,
+    /// CPU time (user + system) and wall time of the process, s, once it has ended.
+    times: Option<(f64, f64)>,
+}
+
+/// CPU time (user + system) of every child process reaped so far, s.
+fn children_cpu_s() -> f64 {
+    // SAFETY: getrusage(2) writes into the struct we pass.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    unsafe {
+        libc::getrusage(libc::RUSAGE_CHILDREN, &mut usage);
+    }
+    let t = |v: libc::timeval| v.tv_sec as f64 + v.tv_usec as f64 * 1e-6;
+    t(usage.ru_utime) + t(usage.ru_stime)
 }
 
 impl NodeProcess {
@@ -61,6 +75,8 @@ impl NodeProcess {
             child,
             log,
             exit: None,
+            started: std::time::Instant::now(),
+            times: None,
         })
     }
 
@@ -74,11 +90,23 @@ impl NodeProcess {
         self.child.id()
     }
 
+    /// CPU time and wall time of the process, s, once it has ended. The CPU time is the
+    /// growth of the launcher's reaped-children total across this child's reaping (children
+    /// are reaped one at a time, so it is this child's own).
+    pub fn times(&self) -> Option<(f64, f64)> {
+        self.times
+    }
+
     /// `None` while running; then `Ok` for a clean exit or `Err(how it ended)`.
     pub fn poll(&mut self) -> Option<Result<(), String>> {
+        let before = children_cpu_s();
         if self.exit.is_none()
             && let Ok(Some(status)) = self.child.try_wait()
         {
+            self.times = Some((
+                children_cpu_s() - before,
+                self.started.elapsed().as_secs_f64(),
+            ));
             use std::os::unix::process::ExitStatusExt;
             self.exit = Some(if status.success() {
                 Ok(())

@@ -7,7 +7,7 @@ use std::time::Instant;
 use brash_dem::node::{DemParams, align_time_step, apply_hydro_forces, particle_states};
 use brash_dem::scene::{ChannelScene, SceneError};
 
-use crate::piece_forces::{PieceForces, StillWaterModel};
+use crate::piece_forces::{PieceForces, WaterModel};
 
 /// What a coupled run measured.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -41,7 +41,7 @@ pub fn run_coupled(
     .map_err(SceneError)?;
     scene.settings.dt_s = dt;
     scene.stepper.energy_interval = per_coupling;
-    let mut water = PieceForces::new(StillWaterModel::default(), params.scene.ice.thickness_m);
+    let mut water = PieceForces::new(WaterModel::default(), params.scene.ice.thickness_m);
     let mut states = Vec::new();
     let mut forces = Vec::new();
     let mut interval = |scene: &mut ChannelScene, count: bool| -> Result<(f64, f64), SceneError> {

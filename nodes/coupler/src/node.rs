@@ -5,6 +5,7 @@
 //! | port | type | what |
 //! |---|---|---|
 //! | in `particle_states` | `ParticleState` | the DEM's pieces, every coupling step |
+//! | in `flow_field` | `FlowFieldNode` | once: the fluid node's grid (`fluid = "potential"`) |
 //! | out `hydro_forces` | `HydroForce` | the answer to each `particle_states` message, same step |
 //! | in `hull_mesh` | `HullTriangle` | once: the panel geometry (areas, centroids, normals) |
 //! | in `hull_panel_loads` | `HullPanelLoad` | the DEM's contact loads per panel |
@@ -15,20 +16,22 @@
 //!
 //! | key | meaning | default |
 //! |---|---|---|
-//! | `fluid` | `"still"` (calm water, z = 0): the only model so far | `"still"` |
-//! | `water` | `{ density_kg_m3, gravity_m_s2, drag_coefficient, rotation_damping }` | 1025, 9.81, 1.0, 1.0 |
+//! | `fluid` | `"still"` (calm water, z = 0) or `"potential"` (the fluid node's flow around the hull, on `flow_field`) | `"potential"` if `flow_field` is wired, else `"still"` |
+//! | `water` | `{ density_kg_m3, gravity_m_s2, drag_coefficient, rotation_damping, added_mass_coefficient, lift, lift_coefficient, viscosity_pa_s }` | 1025, 9.81, 1.0, 1.0, 0.5, false, 1.615, 1.88e-3 |
 //! | `ice_thickness_m` | thickness of the plate pieces (default: the DEM node's `scene.ice.thickness_m`) | — |
 //! | `bow` | `{ panels = [...] }` or `{ x_from_m, z_range_m }` (hull frame: x from midship, z from the keel) | the forward quarter of the hull, from the keel to the deck |
 //! | `report` | JSON report path (relative to the launch file) | beside the recording, `NAME.coupler.json` |
 
+use brash_dem::scene::ChannelSceneConfig;
+use brash_fluid::grid::FlowGrid;
 use brash_runtime::{CloseOutput, Input, NodeContext, RuntimeError, Wake, close_all};
 use brash_schemas::messages::{
-    HullPanelLoad, HullTriangle, HydroForce, IceLoad, PanelIceLoad, ParticleState,
+    FlowFieldNode, HullPanelLoad, HullTriangle, HydroForce, IceLoad, PanelIceLoad, ParticleState,
 };
 use serde::{Deserialize, Serialize};
 
 use crate::ice_load::{BowArea, IceLoadSummer, panel_geometry};
-use crate::piece_forces::{PieceForces, StillWaterModel};
+use crate::piece_forces::{PieceForces, WaterModel};
 
 /// Parameters of the coupler node.
 #[derive(Debug, Clone, Serialize, Deserialize, Default)]
@@ -37,7 +40,7 @@ pub struct CouplerParams {
     /// Fluid model.
     pub fluid: Option<String>,
     /// Water and coefficients.
-    pub water: StillWaterModel,
+    pub water: WaterModel,
     /// Ice thickness, m.
     pub ice_thickness_m: Option<f64>,
     /// The bow high-pressure area.
@@ -111,16 +114,84 @@ fn send_load(
     Ok(())
 }
 
+/// Where the ship is: its waterline origin (midship, centreline) in the world at a time, and
+/// its speed — from the DEM node's scene (the producer of `particle_states`).
+struct ShipTrack {
+    scene: ChannelSceneConfig,
+    hull: brash_hull::HullParams,
+}
+
+impl ShipTrack {
+    fn of(ctx: &NodeContext) -> Result<ShipTrack, CouplerError> {
+        let scene = ctx
+            .plan()
+            .channel("particle_states")
+            .and_then(|c| ctx.plan().nodes.iter().find(|n| n.name == c.producer))
+            .map(|n| n.params.get("scene").cloned().unwrap_or_default())
+            .ok_or_else(|| {
+                CouplerError::Params(
+                    "fluid = \"potential\" needs the DEM node's scene (particle_states wired from a DEM node) to place the flow around the ship".into(),
+                )
+            })?;
+        let scene: ChannelSceneConfig = if scene.is_null() {
+            ChannelSceneConfig::default()
+        } else {
+            serde_json::from_value(scene)
+                .map_err(|e| CouplerError::Params(format!("the DEM node's scene: {e}")))?
+        };
+        let hull = scene
+            .hull_params()
+            .map_err(|e| CouplerError::Params(format!("the DEM node's scene: {e}")))?;
+        Ok(ShipTrack { scene, hull })
+    }
+
+    fn waterline_origin_m(&self, time_s: f64) -> [f64; 3] {
+        let o = self.scene.hull_origin_m(&self.hull, time_s);
+        [o[0], o[1], o[2] + self.hull.draught_m]
+    }
+
+    fn speed_m_s(&self) -> f64 {
+        self.scene.speed_kn * brash_dem::scene::KNOT_M_S
+    }
+}
+
 /// Runs the coupler node.
 pub fn run(ctx: &mut NodeContext) -> Result<(), CouplerError> {
     let params: CouplerParams = ctx.params()?;
-    if let Some(f) = &params.fluid
-        && f != "still"
-    {
-        return Err(CouplerError::Params(format!(
-            "fluid = {f:?} is not available (allowed: \"still\"; the potential-flow model is not built yet)"
-        )));
+    let mut flow_in: Option<Input<FlowFieldNode>> = ctx.input_if_wired("flow_field")?;
+    let fluid = params.fluid.clone().unwrap_or_else(|| {
+        if flow_in.is_some() {
+            "potential"
+        } else {
+            "still"
+        }
+        .into()
+    });
+    match (fluid.as_str(), flow_in.is_some()) {
+        ("still", false) | ("potential", true) => {}
+        ("still", true) => {
+            return Err(CouplerError::Params(
+                "fluid = \"still\" but flow_field is wired to this node: give fluid = \"potential\" or unwire it".into(),
+            ));
+        }
+        ("potential", false) => {
+            return Err(CouplerError::Params(
+                "fluid = \"potential\" needs the flow_field channel from a fluid node wired to this node".into(),
+            ));
+        }
+        (other, _) => {
+            return Err(CouplerError::Params(format!(
+                "fluid = {other:?} is not a model (allowed: \"still\", \"potential\")"
+            )));
+        }
     }
+    let track = if flow_in.is_some() {
+        Some(ShipTrack::of(ctx)?)
+    } else {
+        None
+    };
+    let mut flow: Option<FlowGrid> = None;
+    let mut flow_nodes: Vec<FlowFieldNode> = Vec::new();
     let mut states: Option<Input<ParticleState>> = ctx.input_if_wired("particle_states")?;
     let mut mesh: Option<Input<HullTriangle>> = ctx.input_if_wired("hull_mesh")?;
     let mut loads: Option<Input<HullPanelLoad>> = ctx.input_if_wired("hull_panel_loads")?;
@@ -183,13 +254,39 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), CouplerError> {
                 summer = Some(IceLoadSummer::new(bow.select(&geometry), geometry));
             }
         }
-        if let Some(input) = states.as_mut() {
+        if let Some(input) = flow_in.as_mut() {
+            while let Some(msg) = input.try_recv()? {
+                if !msg.is_end_of_stream() {
+                    flow_nodes.extend_from_slice(msg.items());
+                }
+            }
+            if input.is_finished() && flow.is_none() {
+                flow = Some(
+                    FlowGrid::from_nodes(std::mem::take(&mut flow_nodes))
+                        .map_err(|e| CouplerError::Params(e.to_string()))?,
+                );
+            }
+        }
+        // With the potential flow, the pieces are answered once its grid is in.
+        let ready = flow_in.is_none() || flow.is_some();
+        if let Some(input) = states.as_mut().filter(|_| ready) {
             while let Some(msg) = input.try_recv()? {
                 if msg.is_end_of_stream() {
                     break;
                 }
                 answer.clear();
-                answer.extend(msg.items().iter().map(|p| pieces.force(p)));
+                match (&flow, &track) {
+                    (Some(grid), Some(track)) => {
+                        let o = track.waterline_origin_m(msg.header().sim_time_s);
+                        let u = track.speed_m_s();
+                        answer.extend(msg.items().iter().map(|p| {
+                            let x = p.position_m;
+                            let here = grid.sample([x[0] - o[0], x[1] - o[1], x[2] - o[2]]);
+                            pieces.force_in(p, &here, u)
+                        }));
+                    }
+                    _ => answer.extend(msg.items().iter().map(|p| pieces.force(p))),
+                }
                 if let Some(out) = forces_out.as_mut() {
                     out.send(msg.header().step, msg.header().sim_time_s, &answer)?;
                 }

@@ -1,6 +1,22 @@
-//! Hydrodynamic force and torque on whole ice pieces in still water (§2.3): buoyancy of the
-//! submerged part of the piece at its centroid (so plates get righting moments), Morison drag
-//! (Eq. 14) on the submerged projected area, and a quadratic damping of rotation.
+//! Hydrodynamic force and torque on whole ice pieces (§2.3), in still water or in the flow
+//! around the ship ([`brash_fluid::grid::FlowSample`] at the piece): buoyancy of the submerged
+//! part of the piece below the local free surface, at its centroid (so plates get righting
+//! moments); Morison drag (Eq. 14) on the submerged projected area with the velocity relative to
+//! the water; added mass (Eq. 16); Saffman lift (Eq. 15, optional); a quadratic damping of
+//! rotation.
+//!
+//! Added mass (Eq. 16), F_a = C_vm ρ V (Du/Dt − dv/dt): the part C_vm ρ V Du/Dt (the water's
+//! acceleration following it, ((u − U x̂)·∇)u for a flow steady in the ship frame) is a force;
+//! the part −m_a dv/dt goes to the left-hand side — the DEM integrates the piece with
+//! m + m_a, which it gets in [`HydroForce::added_mass_kg`] — so it is stable however light the
+//! piece. As m_a changes with the submergence, the Lagrangian ½(m + m_a(z))|w|² (w = v − u)
+//! adds −ṁ_a w + ½ (∂m_a/∂z)|w|² ẑ with ∂m_a/∂z = −C_vm ρ A_wp (A_wp the waterplane area),
+//! without which the heave would gain energy. Rotational added inertia is not modelled.
+//!
+//! Lift (Eq. 15, as corrected on the reference sheet): F = C_L d² (ρ μ)^½ |ω|^(−½) (u − v) × ω,
+//! ω = ∇ × u the water's vorticity, d the equivalent diameter, times the submerged fraction.
+//! Potential flow has no vorticity, so it vanishes there; it matters only for a flow with
+//! shear (a recorded or measured flow field); off by default.
 //!
 //! A plate's spheres overlap, so buoyancy is *not* a sum of sphere caps: the piece's volume is
 //! represented by columns (the plan grid of [`brash_dem::pieces`] at r/8 spacing, each cell
@@ -17,21 +33,21 @@
 //! Not modelled: wave radiation, which in reality damps a floe's heave and roll quickly; here a
 //! disturbed piece rocks for tens of seconds, damped by drag alone.
 //!
-//! Not yet: added mass (Eq. 16) and lift (Eq. 15) for whole pieces in the DEM exchange.
 
 use std::collections::BTreeMap;
 
 use brash_dem::pieces::plate_counts;
+use brash_fluid::grid::FlowSample;
 use brash_schemas::messages::{HydroForce, ParticleState};
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 
 use crate::drag::drag_force_n;
-use crate::hydrostatics::{cap_centroid_from_center_m, cap_volume_m3};
+use crate::hydrostatics::{cap_centroid_from_center_m, cap_volume_m3, waterplane_area_m2};
 
 /// Water and coefficients.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields, default)]
-pub struct StillWaterModel {
+pub struct WaterModel {
     /// Water density, kg/m³.
     pub density_kg_m3: f64,
     /// Gravity, m/s².
@@ -44,17 +60,40 @@ pub struct StillWaterModel {
     /// ½ C_d ρ s h (a⁴ + b⁴) / 32 ω|ω|; s the submerged fraction). A free sphere gets
     /// C_r ρ R⁵ |ω| ω with C_r = 0.1 × this multiplier.
     pub rotation_damping: f64,
+    /// Added-mass coefficient C_vm (Eq. 16; ½ for a sphere in unbounded water).
+    pub added_mass_coefficient: f64,
+    /// Saffman lift on (Eq. 15).
+    pub lift: bool,
+    /// Lift coefficient C_L (1.615 in the literature; the paper prints 1.515).
+    pub lift_coefficient: f64,
+    /// Dynamic viscosity of the water, Pa·s (sea water near 0 °C).
+    pub viscosity_pa_s: f64,
 }
 
-impl Default for StillWaterModel {
+impl Default for WaterModel {
     fn default() -> Self {
-        StillWaterModel {
+        WaterModel {
             density_kg_m3: 1025.0,
             gravity_m_s2: 9.81,
             drag_coefficient: 1.0,
             rotation_damping: 1.0,
+            added_mass_coefficient: 0.5,
+            lift: false,
+            lift_coefficient: 1.615,
+            viscosity_pa_s: 1.88e-3,
         }
     }
+}
+
+/// What lies under the water of a piece: volume, its centroid, and the waterplane area.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Submerged {
+    /// Submerged volume, m³.
+    pub volume_m3: f64,
+    /// Its centroid (world), m.
+    pub centroid_m: [f64; 3],
+    /// Horizontal area of the piece where the surface cuts it, m².
+    pub waterplane_m2: f64,
 }
 
 /// Quadrature of one plate shape: columns (centre x, y and half-height t in the shape frame)
@@ -107,14 +146,14 @@ fn plate_quadrature(nx: u32, ny: u32, r: f64) -> PlateQuadrature {
 #[derive(Debug, Clone)]
 pub struct PieceForces {
     /// The water model.
-    pub model: StillWaterModel,
+    pub model: WaterModel,
     radius_m: f64,
     plates: BTreeMap<u32, PlateQuadrature>,
 }
 
 impl PieceForces {
     /// For ice of thickness `thickness_m` (plate spheres of radius h/2).
-    pub fn new(model: StillWaterModel, thickness_m: f64) -> PieceForces {
+    pub fn new(model: WaterModel, thickness_m: f64) -> PieceForces {
         PieceForces {
             model,
             radius_m: 0.5 * thickness_m,
@@ -122,16 +161,25 @@ impl PieceForces {
         }
     }
 
-    /// Submerged volume (m³) and its centroid (world, m) of a piece.
+    /// Submerged volume (m³) and its centroid (world, m) of a piece in still water.
     pub fn submerged(&mut self, p: &ParticleState) -> (f64, [f64; 3]) {
+        let s = self.submerged_below(p, 0.0);
+        (s.volume_m3, s.centroid_m)
+    }
+
+    /// What of a piece lies below a flat surface at height `surface_m`.
+    pub fn submerged_below(&mut self, p: &ParticleState, surface_m: f64) -> Submerged {
         let x = p.position_m;
         match plate_counts(p.shape_id) {
             None => {
                 let r = p.equivalent_radius_m;
-                let h = (r - x[2]).clamp(0.0, 2.0 * r);
-                let v = cap_volume_m3(r, h);
+                let h = (r - (x[2] - surface_m)).clamp(0.0, 2.0 * r);
                 let d = cap_centroid_from_center_m(r, h);
-                (v, [x[0], x[1], x[2] - d])
+                Submerged {
+                    volume_m3: cap_volume_m3(r, h),
+                    centroid_m: [x[0], x[1], x[2] - d],
+                    waterplane_m2: waterplane_area_m2(r, h),
+                }
             }
             Some((nx, ny)) => {
                 let r = self.radius_m;
@@ -141,7 +189,7 @@ impl PieceForces {
                     .or_insert_with(|| plate_quadrature(nx, ny, r));
                 let o = p.orientation_wxyz;
                 let rot = UnitQuaternion::from_quaternion(Quaternion::new(o[0], o[1], o[2], o[3]));
-                let (mut v, mut m) = (0.0, Vector3::zeros());
+                let (mut v, mut m, mut waterplane) = (0.0, Vector3::zeros(), 0.0);
                 let r = rot.to_rotation_matrix();
                 let (ex, ey, up) = (
                     r.matrix().column(0).into_owned(),
@@ -154,48 +202,101 @@ impl PieceForces {
                     let mid = origin + ex * col[0] + ey * col[1];
                     let (a, b) = (mid - up * col[2], mid + up * col[2]);
                     let (lo, hi) = if a.z <= b.z { (a, b) } else { (b, a) };
-                    if lo.z >= 0.0 {
+                    let (lo_z, hi_z) = (lo.z - surface_m, hi.z - surface_m);
+                    if lo_z >= 0.0 {
                         continue;
                     }
-                    // Fraction of the segment below z = 0, from its low end.
-                    let f = if hi.z <= 0.0 {
+                    // Fraction of the segment below the surface, from its low end; a column
+                    // the surface cuts adds its horizontal section (cell / |cos tilt|).
+                    let f = if hi_z <= 0.0 {
                         1.0
                     } else {
-                        -lo.z / (hi.z - lo.z)
+                        waterplane += q.cell_m2 / up.z.abs().max(0.1);
+                        -lo_z / (hi_z - lo_z)
                     };
                     let dv = 2.0 * col[2] * q.cell_m2 * f;
                     v += dv;
                     m += (lo + (hi - lo) * (0.5 * f)) * dv;
                 }
                 let c = if v > 0.0 { m / v } else { Vector3::from(x) };
-                (v, c.into())
+                Submerged {
+                    volume_m3: v,
+                    centroid_m: c.into(),
+                    waterplane_m2: waterplane,
+                }
             }
         }
     }
 
-    /// Force and torque (about the centre of mass) on one piece.
+    /// Force and torque (about the centre of mass) on one piece in still water.
     pub fn force(&mut self, p: &ParticleState) -> HydroForce {
+        self.force_in(p, &FlowSample::default(), 0.0)
+    }
+
+    /// Force, torque and added mass of one piece in the water `flow` sampled at its centre,
+    /// the flow steady in a ship frame moving at `ship_speed_m_s` along x.
+    pub fn force_in(
+        &mut self,
+        p: &ParticleState,
+        flow: &FlowSample,
+        ship_speed_m_s: f64,
+    ) -> HydroForce {
         let m = self.model;
-        let (v_sub, c) = self.submerged(p);
+        let sub = self.submerged_below(p, flow.elevation_m);
+        let v_sub = sub.volume_m3;
         let x = Vector3::from(p.position_m);
-        let buoyancy = Vector3::new(0.0, 0.0, m.density_kg_m3 * m.gravity_m_s2 * v_sub);
+        let rho = m.density_kg_m3;
+        let buoyancy = Vector3::new(0.0, 0.0, rho * m.gravity_m_s2 * v_sub);
         let mut force = buoyancy;
-        let mut torque = (Vector3::from(c) - x).cross(&buoyancy);
-        let u = Vector3::from(p.velocity_m_s);
-        let speed = u.norm();
+        let mut torque = (Vector3::from(sub.centroid_m) - x).cross(&buoyancy);
+        let water = Vector3::from(flow.velocity_m_s);
+        let relative = Vector3::from(p.velocity_m_s) - water;
+        let speed = relative.norm();
         if v_sub > 0.0 && speed > 0.0 {
-            let area = self.projected_area(p, v_sub, &(u / speed));
-            let f = drag_force_n(m.drag_coefficient, m.density_kg_m3, area, speed);
-            force += u / speed * f;
+            let area = self.projected_area(p, v_sub, &(relative / speed));
+            let f = drag_force_n(m.drag_coefficient, rho, area, speed);
+            force += relative / speed * f;
         }
-        let w = Vector3::from(p.angular_velocity_rad_s);
+        // Added mass (Eq. 16): the water's own acceleration, and the rate of change of the
+        // added mass with the submergence (see the module doc).
+        let added = m.added_mass_coefficient * rho * v_sub;
+        let g = &flow.gradient_1_s;
+        let convecting = [water.x - ship_speed_m_s, water.y, water.z];
+        for i in 0..3 {
+            force[i] += added * (0..3).map(|j| convecting[j] * g[i][j]).sum::<f64>();
+        }
+        let dma_dz = -m.added_mass_coefficient * rho * sub.waterplane_m2;
+        if dma_dz != 0.0 {
+            let dma_dt = dma_dz * relative.z;
+            force += -relative * dma_dt + Vector3::z() * (0.5 * dma_dz * relative.norm_squared());
+        }
+        if m.lift && v_sub > 0.0 {
+            let vorticity = Vector3::new(g[2][1] - g[1][2], g[0][2] - g[2][0], g[1][0] - g[0][1]);
+            let w = vorticity.norm();
+            if w > 0.0 {
+                let d = 2.0 * p.equivalent_radius_m;
+                let fraction = (v_sub / self.volume_m3(p)).clamp(0.0, 1.0);
+                force += (-relative).cross(&vorticity)
+                    * (m.lift_coefficient * d * d * (rho * m.viscosity_pa_s / w).sqrt() * fraction);
+            }
+        }
+        let spin = Vector3::from(p.angular_velocity_rad_s);
         if v_sub > 0.0 {
-            torque += self.rotation_drag(p, v_sub, &w);
+            torque += self.rotation_drag(p, v_sub, &spin);
         }
         HydroForce {
             particle_id: p.particle_id,
             force_n: force.into(),
             torque_nm: torque.into(),
+            added_mass_kg: added,
+        }
+    }
+
+    /// Volume of a piece, m³.
+    fn volume_m3(&self, p: &ParticleState) -> f64 {
+        match self.plates.get(&p.shape_id) {
+            Some(q) => q.total,
+            None => 4.0 / 3.0 * std::f64::consts::PI * p.equivalent_radius_m.powi(3),
         }
     }
 
@@ -264,7 +365,7 @@ mod tests {
     #[test]
     fn a_one_sphere_plate_buoys_like_its_exact_cap() {
         let r = 0.35;
-        let mut f = PieceForces::new(StillWaterModel::default(), 2.0 * r);
+        let mut f = PieceForces::new(WaterModel::default(), 2.0 * r);
         let id = brash_dem::pieces::plate_shape_id(1, 1);
         for z in [0.2, 0.0, -0.15] {
             let (v, c) = f.submerged(&state(id, z, r));
@@ -278,7 +379,7 @@ mod tests {
     #[test]
     fn a_plate_floats_where_buoyancy_equals_its_weight_and_rights_itself() {
         let r = 0.35;
-        let mut f = PieceForces::new(StillWaterModel::default(), 2.0 * r);
+        let mut f = PieceForces::new(WaterModel::default(), 2.0 * r);
         let id = brash_dem::pieces::plate_shape_id(4, 3);
         let (props, _) = brash_dem::pieces::plate_mass_properties(4, 3, r, 1e-4);
         let weight = 910.0 * props.volume_m3 * 9.81;

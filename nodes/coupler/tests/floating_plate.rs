@@ -4,7 +4,7 @@
 //! still rocks by a couple of degrees after 30 s; the checks are on the mean state and on the
 //! decay.
 
-use brash_coupler::piece_forces::{PieceForces, StillWaterModel};
+use brash_coupler::piece_forces::{PieceForces, WaterModel};
 use brash_dem::material::Material;
 use brash_dem::node::clump_state as state;
 use brash_dem::particles::Ice;
@@ -48,7 +48,7 @@ fn a_clump_plate_released_tilted_floats_level_at_its_equilibrium_height() {
         dt_s: 1e-3,
     };
     let mut stepper = Stepper::new(&settings);
-    let mut water = PieceForces::new(StillWaterModel::default(), thickness);
+    let mut water = PieceForces::new(WaterModel::default(), thickness);
     let (mut normal_sum, mut z_sum, mut late) = (Vector3::zeros(), 0.0, 0usize);
     let mut late_tilt = 0.0f64;
     for it in 0..30_000 {

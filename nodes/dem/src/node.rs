@@ -233,22 +233,28 @@ pub fn apply_hydro_forces(scene: &mut ChannelScene, forces: &[HydroForce]) {
     ext.sphere_force_n.resize(n, [0.0; 3]);
     ext.sphere_torque_nm.clear();
     ext.sphere_torque_nm.resize(n, [0.0; 3]);
+    ext.sphere_added_mass_kg.clear();
+    ext.sphere_added_mass_kg.resize(n, 0.0);
     for i in 0..n {
         if ice.spheres.clump_of[i] == FREE
             && let Some(f) = by_id.get(&ice.spheres.particle_id[i])
         {
             ext.sphere_force_n[i] = f.force_n;
             ext.sphere_torque_nm[i] = f.torque_nm;
+            ext.sphere_added_mass_kg[i] = f.added_mass_kg;
         }
     }
     ext.clump_force_n.clear();
     ext.clump_torque_nm.clear();
+    ext.clump_added_mass_kg.clear();
     for c in &ice.clumps {
         let f = by_id.get(&c.particle_id);
         ext.clump_force_n
             .push(f.map(|f| f.force_n).unwrap_or_default());
         ext.clump_torque_nm
             .push(f.map(|f| f.torque_nm).unwrap_or_default());
+        ext.clump_added_mass_kg
+            .push(f.map(|f| f.added_mass_kg).unwrap_or_default());
     }
 }
 

@@ -172,6 +172,12 @@ pub struct ExternalLoads {
     pub clump_force_n: Vec<Vec3>,
     /// Torque on each clump about its centre of mass, N·m.
     pub clump_torque_nm: Vec<Vec3>,
+    /// Added mass of each sphere (free spheres only), kg: its translation is integrated with
+    /// m + m_a, the force on it scaled by m/(m + m_a) (the reaction −m_a a of the water it
+    /// entrains counted as external work).
+    pub sphere_added_mass_kg: Vec<f64>,
+    /// Added mass of each clump, kg (as for spheres).
+    pub clump_added_mass_kg: Vec<f64>,
 }
 
 /// The ice: spheres, clumps, bonds and external loads.

@@ -200,6 +200,18 @@ impl ChannelSceneConfig {
         HullParams::preset(&self.hull).map_err(|e| SceneError(e.0))
     }
 
+    /// World position of the hull frame's origin (midship, keel, centreline) at `time_s` for
+    /// the hull `hull` of this configuration: the bow at the waterline starts `start_gap_m`
+    /// before the ice (which begins at x = 0) and sails at `speed_kn` along x, m.
+    pub fn hull_origin_m(&self, hull: &HullParams, time_s: f64) -> [f64; 3] {
+        let bow_hull_x = hull.stem_x_m(hull.draught_m) - 0.5 * hull.length_m;
+        [
+            -self.start_gap_m - bow_hull_x + self.speed_kn * KNOT_M_S * time_s,
+            0.0,
+            -hull.draught_m,
+        ]
+    }
+
     fn check(&self) -> Result<(), SceneError> {
         let bad = |key: &str, v: f64, allowed: &str| {
             Err(SceneError(format!(
@@ -354,9 +366,7 @@ impl ChannelScene {
             walls: Vec::new(),
             dt_s: dt,
         };
-        // Bow at the waterline starts `start_gap_m` before the ice, which begins at x = 0.
-        let bow_hull_x = hull.stem_x_m(hull.draught_m) - 0.5 * hull.length_m;
-        let hull_origin0 = [-config.start_gap_m - bow_hull_x, 0.0, -hull.draught_m];
+        let hull_origin0 = config.hull_origin_m(&hull, 0.0);
         let triangles = hull_mesh
             .triangles
             .iter()

@@ -780,41 +780,40 @@ impl Stepper {
                         add_to(t, p.torque_j);
                     }
                 }
-                if nw == 0 || state.kinematic[i] {
-                    continue;
-                }
-                let r = state.radius_m[i];
-                for (w, wall) in walls.iter().enumerate() {
-                    let height = dot(sub(state.position_m[i], wall.point_m), wall.normal);
-                    let delta = r - height;
-                    let bit = 1u32 << w;
-                    let hist = &mut wall_hist[k * stride + w];
-                    if delta <= 0.0 {
-                        if wall_bits[k] & bit != 0 {
-                            *hist = TangentialHistory::default();
-                            wall_bits[k] &= !bit;
+                if nw > 0 && !state.kinematic[i] {
+                    let r = state.radius_m[i];
+                    for (w, wall) in walls.iter().enumerate() {
+                        let height = dot(sub(state.position_m[i], wall.point_m), wall.normal);
+                        let delta = r - height;
+                        let bit = 1u32 << w;
+                        let hist = &mut wall_hist[k * stride + w];
+                        if delta <= 0.0 {
+                            if wall_bits[k] & bit != 0 {
+                                *hist = TangentialHistory::default();
+                                wall_bits[k] &= !bit;
+                            }
+                            continue;
                         }
-                        continue;
+                        wall_bits[k] |= bit;
+                        let c = rigid_contact(
+                            state,
+                            i,
+                            mass[i],
+                            &settings.wall,
+                            wall.normal,
+                            delta,
+                            [0.0; 3],
+                            hist,
+                            settings,
+                            beta,
+                        );
+                        add_to(f, c.force_n);
+                        add_to(t, c.torque_nm);
+                        sums.elastic_j += c.elastic_j;
+                        sums.damping_j += c.damping_j;
+                        sums.friction_j += c.friction_j;
+                        sums.max_overlap = sums.max_overlap.max(delta / r);
                     }
-                    wall_bits[k] |= bit;
-                    let c = rigid_contact(
-                        state,
-                        i,
-                        mass[i],
-                        &settings.wall,
-                        wall.normal,
-                        delta,
-                        [0.0; 3],
-                        hist,
-                        settings,
-                        beta,
-                    );
-                    add_to(f, c.force_n);
-                    add_to(t, c.torque_nm);
-                    sums.elastic_j += c.elastic_j;
-                    sums.damping_j += c.damping_j;
-                    sums.friction_j += c.friction_j;
-                    sums.max_overlap = sums.max_overlap.max(delta / r);
                 }
             }
             sums
@@ -873,6 +872,15 @@ impl Stepper {
                 kinematic_j -= dot(self.force[i], ice.spheres.velocity_m_s[i]) * dt;
             }
         }
+        // Added mass of free spheres: their translation integrated with m + m_a (Eq. 16,
+        // implicit), once every force on them — pairs, walls, bonds, hull — is summed.
+        for (i, &added) in ice.external.sphere_added_mass_kg.iter().enumerate().take(n) {
+            let s = &ice.spheres;
+            if added > 0.0 && s.clump_of[i] == FREE && !s.kinematic[i] {
+                external_j +=
+                    with_added_mass(&mut self.force[i], mass[i], added, s.velocity_m_s[i], dt);
+            }
+        }
         // Member forces onto their clumps: F = Σ F_i + M g, τ = Σ (x_i − x) × F_i + τ_i.
         for (k, c) in ice.clumps.iter().enumerate() {
             let mut f = scale(settings.gravity_m_s2, c.mass_kg);
@@ -892,6 +900,9 @@ impl Stepper {
             if let Some(&e) = ice.external.clump_torque_nm.get(k) {
                 add_to(&mut t, e);
                 external_j += dot(e, c.angular_velocity_rad_s()) * dt;
+            }
+            if let Some(&added) = ice.external.clump_added_mass_kg.get(k) {
+                external_j += with_added_mass(&mut f, c.mass_kg, added, c.velocity_m_s, dt);
             }
             self.clump_force[k] = f;
             self.clump_torque[k] = t;
@@ -1258,4 +1269,19 @@ impl Stepper {
         self.ledger.hull_work_j += work_j;
         (damping_j, friction_j)
     }
+}
+
+/// Scales the total force `f` on a body of mass `mass_kg` carrying `added_kg` of entrained
+/// water to the force that gives the body the acceleration f/(m + m_a) (Eq. 16 integrated
+/// implicitly: stable for any m_a/m). Returns the work of the difference — the reaction
+/// −m_a a of the entrained water — over the step, J (external work: it goes into the water's
+/// kinetic energy).
+fn with_added_mass(f: &mut Vec3, mass_kg: f64, added_kg: f64, velocity: Vec3, dt: f64) -> f64 {
+    if added_kg <= 0.0 {
+        return 0.0;
+    }
+    let scaled = scale(*f, mass_kg / (mass_kg + added_kg));
+    let work = dot(sub(scaled, *f), velocity) * dt;
+    *f = scaled;
+    work
 }

@@ -120,10 +120,10 @@ pub fn wetted_hull(hull: &HullParams, n: HullPanelling) -> Result<PanelBody, Hul
     })
 }
 
-/// Whether a ship-frame point lies inside the hull below the waterline (for the grid: the
-/// flow is not sampled there).
+/// Whether a ship-frame point lies inside the double body of the hull (below the waterline,
+/// or above it within its mirror image; for the grid: the flow is not sampled there).
 pub fn inside_hull(hull: &HullParams, p_m: [f64; 3]) -> bool {
-    let z = p_m[2] + hull.draught_m;
+    let z = hull.draught_m - p_m[2].abs();
     if !(0.0..=hull.draught_m).contains(&z) {
         return false;
     }

@@ -16,6 +16,11 @@ use std::f64::consts::PI;
 /// σ A (relative error of its velocity there below 1e-3, tested).
 pub const FAR_FIELD_DIAMETERS: f64 = 8.0;
 
+/// Between this many diameters and [`FAR_FIELD_DIAMETERS`] a panel acts as point sources at
+/// its Gauss points (2 × 2 on a quadrilateral, 3 on a triangle; relative error below 1e-3 at
+/// the switch, tested), closer it is integrated exactly.
+pub const MID_FIELD_DIAMETERS: f64 = 2.5;
+
 /// Most corners a panel may have.
 pub const MAX_CORNERS: usize = 4;
 
@@ -35,6 +40,9 @@ pub struct SourcePanel {
     pub area_m2: f64,
     /// Largest distance between two corners, m.
     pub diameter_m: f64,
+    /// Gauss points (world) and their areas, for the mid field.
+    gauss: [([f64; 3], f64); MAX_CORNERS],
+    gauss_count: usize,
 }
 
 pub(crate) fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -133,6 +141,65 @@ impl SourcePanel {
             mean[1] + e1[1] * cx + e2[1] * cy,
             mean[2] + e1[2] * cx + e2[2] * cy,
         ];
+        let world = |q: [f64; 2]| {
+            [
+                centroid[0] + e1[0] * q[0] + e2[0] * q[1],
+                centroid[1] + e1[1] * q[0] + e2[1] * q[1],
+                centroid[2] + e1[2] * q[0] + e2[2] * q[1],
+            ]
+        };
+        let c = &corners;
+        let mut gauss = [([0.0; 3], 0.0); MAX_CORNERS];
+        let gauss_count = if local.len() == 3 {
+            for (k, b) in [
+                [2.0 / 3.0, 1.0 / 6.0, 1.0 / 6.0],
+                [1.0 / 6.0, 2.0 / 3.0, 1.0 / 6.0],
+                [1.0 / 6.0, 1.0 / 6.0, 2.0 / 3.0],
+            ]
+            .iter()
+            .enumerate()
+            {
+                let q = [
+                    b[0] * c[0][0] + b[1] * c[1][0] + b[2] * c[2][0],
+                    b[0] * c[0][1] + b[1] * c[1][1] + b[2] * c[2][1],
+                ];
+                gauss[k] = (world(q), area / 3.0);
+            }
+            3
+        } else {
+            // Bilinear map of the unit square, corners at (−1, −1), (1, −1), (1, 1), (−1, 1).
+            let g = 1.0 / 3f64.sqrt();
+            for (k, (xi, eta)) in [(-g, -g), (g, -g), (g, g), (-g, g)].into_iter().enumerate() {
+                let shape = [
+                    0.25 * (1.0 - xi) * (1.0 - eta),
+                    0.25 * (1.0 + xi) * (1.0 - eta),
+                    0.25 * (1.0 + xi) * (1.0 + eta),
+                    0.25 * (1.0 - xi) * (1.0 + eta),
+                ];
+                let d_xi = [
+                    -0.25 * (1.0 - eta),
+                    0.25 * (1.0 - eta),
+                    0.25 * (1.0 + eta),
+                    -0.25 * (1.0 + eta),
+                ];
+                let d_eta = [
+                    -0.25 * (1.0 - xi),
+                    -0.25 * (1.0 + xi),
+                    0.25 * (1.0 + xi),
+                    0.25 * (1.0 - xi),
+                ];
+                let (mut q, mut a, mut b) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+                for m in 0..4 {
+                    for d in 0..2 {
+                        q[d] += shape[m] * c[m][d];
+                        a[d] += d_xi[m] * c[m][d];
+                        b[d] += d_eta[m] * c[m][d];
+                    }
+                }
+                gauss[k] = (world(q), (a[0] * b[1] - a[1] * b[0]).abs());
+            }
+            4
+        };
         Some(SourcePanel {
             centroid_m: centroid,
             normal: n,
@@ -141,7 +208,39 @@ impl SourcePanel {
             corner_count: local.len(),
             area_m2: area,
             diameter_m: extent,
+            gauss,
+            gauss_count,
         })
+    }
+
+    /// Velocity and gradient of point sources at the Gauss points (or the centroid alone).
+    fn point_sources(&self, p_m: [f64; 3], gauss: bool) -> ([f64; 3], [[f64; 3]; 3]) {
+        let single = [(self.centroid_m, self.area_m2)];
+        let points: &[([f64; 3], f64)] = if gauss {
+            &self.gauss[..self.gauss_count]
+        } else {
+            &single
+        };
+        let (mut v, mut g) = ([0.0; 3], [[0.0; 3]; 3]);
+        for &(q, w) in points {
+            let d = sub(p_m, q);
+            let r2 = dot(d, d);
+            let r = r2.sqrt();
+            let k = w / (4.0 * PI * r2 * r);
+            for i in 0..3 {
+                v[i] += k * d[i];
+                for j in 0..3 {
+                    let delta = if i == j { 1.0 } else { 0.0 };
+                    g[i][j] += k * (delta - 3.0 * d[i] * d[j] / r2);
+                }
+            }
+        }
+        (v, g)
+    }
+
+    /// Whether `p_m` is in the mid field (Gauss points) but not the far field.
+    fn is_mid(&self, p_m: [f64; 3]) -> bool {
+        norm(sub(p_m, self.centroid_m)) > MID_FIELD_DIAMETERS * self.diameter_m
     }
 
     /// Corners of the projected polygon, world frame, m.
@@ -169,6 +268,8 @@ impl SourcePanel {
     pub fn velocity(&self, p_m: [f64; 3]) -> [f64; 3] {
         if self.is_far(p_m) {
             self.point_source_velocity(p_m)
+        } else if self.is_mid(p_m) {
+            self.point_sources(p_m, true).0
         } else {
             self.exact_velocity(p_m, false)
         }
@@ -244,22 +345,14 @@ impl SourcePanel {
     }
 
     /// Velocity and its gradient ∂V_i/∂x_j at `p_m` per unit density: analytic for the point
-    /// source, central differences (step 1e-5 diameters) of the exact form near the panel.
+    /// sources of the far and mid field, central differences (step 1e-5 diameters) of the
+    /// exact form near the panel.
     pub fn velocity_and_gradient(&self, p_m: [f64; 3]) -> ([f64; 3], [[f64; 3]; 3]) {
         if self.is_far(p_m) {
-            let d = sub(p_m, self.centroid_m);
-            let r2 = dot(d, d);
-            let r = r2.sqrt();
-            let q = self.area_m2 / (4.0 * PI);
-            let v = scale(d, q / (r2 * r));
-            let mut g = [[0.0; 3]; 3];
-            for (i, row) in g.iter_mut().enumerate() {
-                for (j, entry) in row.iter_mut().enumerate() {
-                    let delta = if i == j { 1.0 } else { 0.0 };
-                    *entry = q * (delta / (r2 * r) - 3.0 * d[i] * d[j] / (r2 * r2 * r));
-                }
-            }
-            return (v, g);
+            return self.point_sources(p_m, false);
+        }
+        if self.is_mid(p_m) {
+            return self.point_sources(p_m, true);
         }
         let h = 1e-5 * self.diameter_m;
         let v = self.exact_velocity(p_m, false);
@@ -333,6 +426,30 @@ mod tests {
         println!("far-field error at the switch {e:.3e}");
         assert!(e < 1e-3, "{e}");
         assert!(exact[0] > 0.0);
+        // The mid field (Gauss points) at its switch, in any direction.
+        for dir in [
+            [1.0, 0.0, 0.0],
+            [0.6, 0.0, 0.8],
+            [0.0, 0.0, 1.0],
+            [0.5, 0.5, std::f64::consts::FRAC_1_SQRT_2],
+        ] {
+            let r = MID_FIELD_DIAMETERS * panel.diameter_m * 1.001;
+            let p = [dir[0] * r, dir[1] * r, dir[2] * r];
+            let (exact, mid) = (panel.exact_velocity(p, false), panel.velocity(p));
+            let e = norm(sub(exact, mid)) / norm(exact);
+            assert!(e < 1e-3, "mid field at {p:?}: {e}");
+        }
+        let triangle =
+            SourcePanel::from_polygon(&[[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.3, 1.5, 0.0]])
+                .unwrap();
+        let p = [0.0, MID_FIELD_DIAMETERS * triangle.diameter_m * 1.001, 0.5];
+        let p = [
+            p[0] + triangle.centroid_m[0],
+            p[1] + triangle.centroid_m[1],
+            p[2],
+        ];
+        let (exact, mid) = (triangle.exact_velocity(p, false), triangle.velocity(p));
+        assert!(norm(sub(exact, mid)) / norm(exact) < 1e-3);
     }
 
     #[test]

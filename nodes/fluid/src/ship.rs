@@ -54,6 +54,8 @@ pub struct ShipFlow {
     gravity_m_s2: f64,
     flow: PotentialFlow,
     waves: Option<KelvinWaves>,
+    /// How far off the hull nodes are evaluated (a quarter of a panel's length), m.
+    clearance_m: f64,
 }
 
 /// The grid's accuracy away from the hull and next to it.
@@ -123,6 +125,7 @@ impl ShipFlow {
             gravity_m_s2,
             flow,
             waves,
+            clearance_m: 0.25 * hull.length_m / panels.stations as f64,
         })
     }
 
@@ -146,18 +149,30 @@ impl ShipFlow {
         self.speed_m_s
     }
 
-    /// Where the flow is evaluated for a grid node: inside the hull, the point moved out
-    /// through the side (the value there continues the outside flow smoothly enough for
-    /// interpolation in the cells cut by the hull).
+    /// Where the flow is evaluated for a grid node. Constant-strength panels make the velocity
+    /// logarithmically infinite on their edges, so a node on or just off the hull (within a
+    /// quarter of a panel's length, `clearance_m`) — or inside it — is evaluated at that
+    /// clearance outside the side (or below the keel): the value there continues the outside
+    /// flow for the interpolation in the cells the hull cuts.
     fn evaluation_point(&self, p: [f64; 3]) -> [f64; 3] {
-        if !inside_hull(&self.hull, p) {
+        let h = &self.hull;
+        let c = self.clearance_m;
+        let x = p[0] + 0.5 * h.length_m;
+        let height = h.draught_m - p[2].abs();
+        if !(-c..=h.draught_m).contains(&height) || x < 0.0 || x > h.stem_x_m(height.max(0.0)) {
             return p;
         }
-        let x = p[0] + 0.5 * self.hull.length_m;
-        let z = p[2] + self.hull.draught_m;
-        let half = self.hull.half_breadth_m(x, z);
+        let half = h.half_breadth_m(x, height.max(0.0));
+        if p[1].abs() >= half + c {
+            return p;
+        }
         let side = if p[1] >= 0.0 { 1.0 } else { -1.0 };
-        [p[0], side * (half + 1e-3 * self.hull.breadth_m), p[2]]
+        if height < 0.0 {
+            // Just below the keel (or above the image's deck): move away from the bottom.
+            let sign = if p[2] <= 0.0 { -1.0 } else { 1.0 };
+            return [p[0], p[1], sign * (h.draught_m + c)];
+        }
+        [p[0], side * (half + c), p[2]]
     }
 
     /// Double-body part: earth-frame velocity, gradient, and the elevation of Bernoulli's
