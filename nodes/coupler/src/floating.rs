@@ -3,10 +3,12 @@
 //!
 //! Added mass is integrated implicitly: m_a = C_vm ρ V_sub moves to the left-hand side, which stays
 //! stable however light the ice is compared with the water it displaces (an explicit added-mass
-//! force is unstable when m_a > m). Because m_a changes as the sphere rises and sinks, the
-//! equation of motion from the Lagrangian ½(m + m_a(z)) ż² − U(z) is
-//! (m + m_a) z̈ = F − ½ (dm_a/dz) ż², with dm_a/dz = −C_vm ρ A_wp; without the last term the
-//! model would gain energy.
+//! force is unstable when m_a > m). Because m_a changes as the sphere rises and sinks
+//! (ṁ_a = (dm_a/dz) ż, dm_a/dz = −C_vm ρ A_wp), sinking deeper it must set the extra water
+//! moving: (m + m_a) z̈ = F − ṁ_a ż while ṁ_a > 0 (momentum balance, an inelastic entry);
+//! rising, the entrained water is left behind and nothing is added. The mechanical energy can
+//! then only fall (the same rule as the coupler's, [`crate::piece_forces`]); without the entry
+//! term the model would gain energy.
 
 use std::f64::consts::PI;
 
@@ -69,7 +71,12 @@ impl HeavingSphere {
         } else {
             0.0
         };
-        let rate_term = -0.5 * dma_dz * self.w_m_s * self.w_m_s;
+        let dma_dt = dma_dz * self.w_m_s;
+        let rate_term = if dma_dt > 0.0 {
+            -dma_dt * self.w_m_s
+        } else {
+            0.0
+        };
         (
             buoyancy + drag + rate_term,
             water.added_mass_coefficient * water.density_kg_m3 * v_sub,
@@ -101,12 +108,14 @@ impl HeavingSphere {
             ..*water
         });
         let r = self.radius_m;
-        // ∫_{z}^{R} ρ g V(R − ζ) dζ = ρ g ∫_0^{R−z} V(h) dh, V(h) = π h²(3R − h)/3.
-        let h = self.cap_depth_m();
+        // ∫_{z}^{R} ρ g V(R − ζ) dζ = ρ g ∫_0^{R−z} V(h) dh, V(h) = π h²(3R − h)/3 up to
+        // h = 2R, the whole volume 4πR³/3 deeper.
+        let depth = (r - self.z_m).max(0.0);
+        let h = depth.min(2.0 * r);
         let buoyancy_potential = water.density_kg_m3
             * water.gravity_m_s2
-            * PI
-            * (r * h.powi(3) / 3.0 - h.powi(4) / 12.0);
+            * (PI * (r * h.powi(3) / 3.0 - h.powi(4) / 12.0)
+                + 4.0 / 3.0 * PI * r.powi(3) * (depth - h));
         0.5 * (self.mass_kg + added) * self.w_m_s.powi(2)
             + self.mass_kg * water.gravity_m_s2 * self.z_m
             + buoyancy_potential

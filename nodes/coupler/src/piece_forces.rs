@@ -9,9 +9,14 @@
 //! acceleration following it, ((u − U x̂)·∇)u for a flow steady in the ship frame) is a force;
 //! the part −m_a dv/dt goes to the left-hand side — the DEM integrates the piece with
 //! m + m_a, which it gets in [`HydroForce::added_mass_kg`] — so it is stable however light the
-//! piece. As m_a changes with the submergence, the Lagrangian ½(m + m_a(z))|w|² (w = v − u)
-//! adds −ṁ_a w + ½ (∂m_a/∂z)|w|² ẑ with ∂m_a/∂z = −C_vm ρ A_wp (A_wp the waterplane area),
-//! without which the heave would gain energy. Rotational added inertia is not modelled.
+//! piece. As m_a changes with the submergence (ṁ_a = (∂m_a/∂z) w_z, ∂m_a/∂z = −C_vm ρ A_wp,
+//! A_wp the waterplane area, w = v − u), a piece going deeper must set the extra water moving:
+//! the momentum balance d/dt((m + m_a) w) = F adds −ṁ_a w while ṁ_a > 0 (an inelastic entry,
+//! like a slam: it dissipates ½ ṁ_a |w|²). Coming out, the entrained water is left behind and
+//! no force is added (its kinetic energy ½ |ṁ_a| |w|² is lost to the water). Both ways the
+//! mechanical energy can only fall — a model without the entry term would gain energy, and the
+//! conservative Lagrangian form would hand the water's kinetic energy back to a piece leaving
+//! it, flinging light pieces out of the water. Rotational added inertia is not modelled.
 //!
 //! Lift (Eq. 15, as corrected on the reference sheet): F = C_L d² (ρ μ)^½ |ω|^(−½) (u − v) × ω,
 //! ω = ∇ × u the water's vorticity, d the equivalent diameter, times the submerged fraction.
@@ -265,10 +270,9 @@ impl PieceForces {
         for i in 0..3 {
             force[i] += added * (0..3).map(|j| convecting[j] * g[i][j]).sum::<f64>();
         }
-        let dma_dz = -m.added_mass_coefficient * rho * sub.waterplane_m2;
-        if dma_dz != 0.0 {
-            let dma_dt = dma_dz * relative.z;
-            force += -relative * dma_dt + Vector3::z() * (0.5 * dma_dz * relative.norm_squared());
+        let dma_dt = -m.added_mass_coefficient * rho * sub.waterplane_m2 * relative.z;
+        if dma_dt > 0.0 {
+            force -= relative * dma_dt;
         }
         if m.lift && v_sub > 0.0 {
             let vorticity = Vector3::new(g[2][1] - g[1][2], g[0][2] - g[2][0], g[1][0] - g[0][1]);
@@ -412,5 +416,89 @@ mod tests {
         s.orientation_wxyz = [q.w, q.i, q.j, q.k];
         let t = f.force(&s).torque_nm;
         assert!(t[0] < 0.0, "righting torque {t:?}");
+    }
+
+    fn submerged_sphere(z: f64) -> ParticleState {
+        state(SPHERE_SHAPE_ID, z, 0.5)
+    }
+
+    const SPHERE_SHAPE_ID: u32 = brash_dem::pieces::SPHERE_SHAPE;
+
+    #[test]
+    fn in_a_flow_the_water_sets_buoyancy_drag_added_mass_and_lift() {
+        let model = WaterModel {
+            lift: true,
+            ..WaterModel::default()
+        };
+        let mut f = PieceForces::new(model, 1.0);
+        let r: f64 = 0.5;
+        // Buoyancy follows the local surface: 0.1 m of elevation is the same as the piece
+        // 0.1 m lower in still water.
+        let raised = FlowSample {
+            elevation_m: 0.1,
+            ..Default::default()
+        };
+        let a = f.force_in(&submerged_sphere(0.2), &raised, 0.0);
+        let b = f.force(&submerged_sphere(0.1));
+        assert!((a.force_n[2] - b.force_n[2]).abs() < 1e-9 * b.force_n[2]);
+        // A piece at rest in a current is dragged along it: ½ C_d ρ A |u| u.
+        let current = FlowSample {
+            velocity_m_s: [0.5, 0.0, 0.0],
+            ..Default::default()
+        };
+        let deep = submerged_sphere(-2.0);
+        let drag = f.force_in(&deep, &current, 0.0).force_n[0];
+        let expected = 0.5 * 1.0 * 1025.0 * std::f64::consts::PI * r * r * 0.25;
+        assert!(
+            (drag / expected - 1.0).abs() < 1e-12,
+            "{drag} vs {expected}"
+        );
+        // Added mass: m_a = C_vm ρ V, and the force m_a ((u − U x̂)·∇)u of the water's own
+        // acceleration (a flow steady in a frame moving at U = 3 m/s along x).
+        let gradient = [[0.2, 0.0, 0.0], [0.0, -0.1, 0.0], [0.0, 0.0, -0.1]];
+        let accelerating = FlowSample {
+            velocity_m_s: [0.5, 0.0, 0.0],
+            gradient_1_s: gradient,
+            elevation_m: 0.0,
+        };
+        let moving = ParticleState {
+            velocity_m_s: [0.5, 0.0, 0.0],
+            ..deep
+        };
+        let h = f.force_in(&moving, &accelerating, 3.0);
+        let volume = 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+        assert!((h.added_mass_kg - 0.5 * 1025.0 * volume).abs() < 1e-9);
+        let expected = h.added_mass_kg * (0.5 - 3.0) * 0.2;
+        assert!(
+            (h.force_n[0] - expected).abs() < 1e-9 * expected.abs(),
+            "{h:?}"
+        );
+        // Lift in a shear u = G z x̂ (vorticity G ŷ) on a sphere sliding against it along x:
+        // C_L d² (ρ μ)^½ |G|^½ |u − v|, along (u − v) × ω.
+        let g = 0.4;
+        let shear = FlowSample {
+            gradient_1_s: [[0.0, 0.0, g], [0.0; 3], [0.0; 3]],
+            ..Default::default()
+        };
+        let sliding = ParticleState {
+            velocity_m_s: [-0.3, 0.0, 0.0],
+            ..deep
+        };
+        let lift = f.force_in(&sliding, &shear, 0.0).force_n[2]
+            - f.force_in(&sliding, &FlowSample::default(), 0.0).force_n[2];
+        let expected = 1.615 * 1.0 * (1025.0f64 * 1.88e-3 * g).sqrt() * 0.3;
+        assert!(
+            (lift / expected - 1.0).abs() < 1e-12,
+            "{lift} vs {expected}"
+        );
+        // Potential flow has no vorticity: no lift.
+        let irrotational = FlowSample {
+            gradient_1_s: [[0.0, 0.0, g], [0.0; 3], [g, 0.0, 0.0]],
+            ..Default::default()
+        };
+        assert_eq!(
+            f.force_in(&sliding, &irrotational, 0.0).force_n[2],
+            f.force_in(&sliding, &FlowSample::default(), 0.0).force_n[2]
+        );
     }
 }

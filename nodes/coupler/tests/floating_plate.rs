@@ -56,6 +56,7 @@ fn a_clump_plate_released_tilted_floats_level_at_its_equilibrium_height() {
         let f = water.force(&state(&ice.clumps[0]));
         ice.external.clump_force_n = vec![f.force_n];
         ice.external.clump_torque_nm = vec![f.torque_nm];
+        ice.external.clump_added_mass_kg = vec![f.added_mass_kg];
         stepper.advance(&mut ice, None, &settings);
         if it >= 20_000 {
             // The last 10 s: the mean state, and the largest tilt.
