@@ -9,7 +9,10 @@
 //!    process, and `brash run` with DEM, coupler and recorder as separate processes over
 //!    iceoryx2; the ratio is the cost of the processes (and the recording).
 //!
-//! 3. `-- resistance [SIM_SECONDS]`: the 120 m ship at 5 kn through 0.7 m ice at 90 %, its mean
+//! 3. The small scene in the potential flow (`launch/channel-small-potential.toml`), the same
+//!    two ways, with each process's CPU time (how the wall time splits across the processes).
+//!
+//! 4. `-- resistance [SIM_SECONDS]`: the 120 m ship at 5 kn through 0.7 m ice at 90 %, its mean
 //!    ice resistance once the whole hull is in the ice (from 50 s), beside R_CH and Dubrovin.
 //!
 //! Prints Markdown tables for BENCHMARKS.md.
@@ -148,7 +151,66 @@ fn main() {
         );
         let _ = std::fs::remove_file(&out);
         let _ = std::fs::remove_file(out.with_extension("coupler.json"));
+        potential(&exe);
     } else {
         println!("\n(build `cargo build --release` for the multi-process comparison)");
+    }
+}
+
+/// The small scene in the potential flow (`launch/channel-small-potential.toml`): the fluid's
+/// set-up and the coupled steps in one process, beside `brash run` with fluid, DEM, coupler and
+/// recorder as processes — the wall time and each process's CPU time.
+fn potential(exe: &Path) {
+    use brash_coupler::in_process::run_coupled_in;
+    use brash_fluid::node::{FluidParams, grid_box, ship_flow};
+    let launch = "launch/channel-small-potential.toml";
+    let (params, duration, seed) = dem_params(launch);
+    let plan = brash_launch::load(&repo().join(launch)).expect("launch file loads");
+    let fluid: FluidParams = serde_json::from_value(
+        plan.nodes
+            .iter()
+            .find(|n| n.name == "fluid")
+            .expect("a fluid node")
+            .params
+            .clone(),
+    )
+    .expect("fluid params");
+    let hull = params.scene.hull_params().expect("hull");
+    let t0 = Instant::now();
+    let grid = grid_box(&hull, &fluid.grid).expect("grid");
+    let flow = ship_flow(
+        &fluid,
+        &hull,
+        params.scene.speed_kn * brash_dem::scene::KNOT_M_S,
+        &grid,
+    )
+    .expect("flow");
+    let sampled = flow.sample_grid(grid);
+    let fluid_s = t0.elapsed().as_secs_f64();
+    let m = run_coupled_in(&params, seed, 0.0, duration, Some(&sampled)).expect("scene");
+    let one = fluid_s + m.wall_s;
+    let out = std::env::temp_dir().join(format!("brash-potential-bench-{}.mcap", std::process::id()));
+    let t0 = Instant::now();
+    let run = Command::new(exe)
+        .args(["run", launch, "--output"])
+        .arg(&out)
+        .current_dir(repo())
+        .output()
+        .expect("brash runs");
+    let wall = t0.elapsed().as_secs_f64();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{stderr}");
+    let split = stderr
+        .lines()
+        .find_map(|l| l.trim().strip_prefix("CPU s per node: "))
+        .unwrap_or("—")
+        .to_string();
+    println!("\n| small scene in the potential flow | wall s | fluid set-up s | DEM + coupler s | CPU s per process |");
+    println!("|---|---|---|---|---|");
+    println!("| one process | {one:.2} | {fluid_s:.2} | {:.2} | — |", m.wall_s);
+    println!("| `brash run`: fluid + dem + coupler + recorder | {wall:.2} | — | — | {split} |");
+    println!("\nprocesses over one process (wall, start-up included): {:.2}x", wall / one);
+    for ext in ["mcap", "coupler.json", "fluid.json"] {
+        let _ = std::fs::remove_file(out.with_extension(ext));
     }
 }

@@ -106,3 +106,35 @@ fn the_coupled_channel_scene_floats_the_ice_and_sums_the_ice_load() {
         "median height {median} m, floating {floating} m"
     );
 }
+
+#[test]
+fn the_channel_scene_in_the_potential_flow_runs_fluid_dem_and_coupler_together() {
+    let (dir, out, run) = run_launch("launch/channel-small-potential.toml", "potential.mcap");
+    let summary = String::from_utf8_lossy(&run.stderr);
+    assert!(summary.contains("CPU s per node: coupler"), "{summary}");
+    let fluid: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("potential.fluid.json")).unwrap())
+            .unwrap();
+    // Fr 0.28 at 6 kn on the 12 m hull: the waves are on.
+    assert!(fluid["froude"].as_f64().unwrap() > 0.25, "{fluid}");
+    assert!(fluid["wave_quadrature_nodes"].as_u64().unwrap() > 0, "{fluid}");
+    // The grid is published once, recorded exactly, every node in one message.
+    let nodes = fluid["grid_nodes"].as_u64().unwrap() as usize;
+    let flow = payloads(&out, "/flow_field");
+    assert_eq!(flow.len(), 1);
+    let message: serde_json::Value = serde_json::from_slice(&flow[0]).unwrap();
+    assert_eq!(message["items"].as_array().unwrap().len(), nodes);
+    // Away from the hull the grid holds the direct evaluation to about 1 % of U.
+    let away = &fluid["interpolation"]["away"];
+    assert!(away["rms_velocity_over_speed"].as_f64().unwrap() < 0.01, "{away}");
+    // The coupler answered every exchange in the flow, and the ice still loads the bow.
+    let coupler: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("potential.coupler.json")).unwrap())
+            .unwrap();
+    assert_eq!(coupler["exchanges"], 200, "{coupler}");
+    assert!(coupler["mean_ice_resistance_n"].as_f64().unwrap() > 0.0, "{coupler}");
+    println!(
+        "mean ice resistance in the potential flow {:.4e} N",
+        coupler["mean_ice_resistance_n"].as_f64().unwrap()
+    );
+}

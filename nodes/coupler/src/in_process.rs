@@ -1,11 +1,12 @@
-//! The DEM and the still-water coupler stepped together in one process, lock-step exactly as
-//! the two nodes do it over channels: for benchmarks (the cost of separate processes) and for
-//! tests that need the coupled physics without the dataflow.
+//! The DEM and the coupler (still water, or a flow grid of the fluid node) stepped together in
+//! one process, lock-step exactly as the nodes do it over channels: for benchmarks (the cost of
+//! separate processes) and for tests that need the coupled physics without the dataflow.
 
 use std::time::Instant;
 
 use brash_dem::node::{DemParams, align_time_step, apply_hydro_forces, particle_states};
-use brash_dem::scene::{ChannelScene, SceneError};
+use brash_dem::scene::{ChannelScene, KNOT_M_S, SceneError};
+use brash_fluid::grid::FlowGrid;
 
 use crate::piece_forces::{PieceForces, WaterModel};
 
@@ -32,6 +33,19 @@ pub fn run_coupled(
     skip_s: f64,
     sim_s: f64,
 ) -> Result<CoupledRun, SceneError> {
+    run_coupled_in(params, seed, skip_s, sim_s, None)
+}
+
+/// As [`run_coupled`], in the flow `flow` (the fluid node's grid, ship frame) when given.
+pub fn run_coupled_in(
+    params: &DemParams,
+    seed: u64,
+    skip_s: f64,
+    sim_s: f64,
+    flow: Option<&FlowGrid>,
+) -> Result<CoupledRun, SceneError> {
+    let hull = params.scene.hull_params()?;
+    let speed = params.scene.speed_kn * KNOT_M_S;
     let mut scene = ChannelScene::new(params.scene.clone(), seed, true)?;
     let (dt, per_coupling, _) = align_time_step(
         scene.settings.dt_s,
@@ -47,7 +61,18 @@ pub fn run_coupled(
     let mut interval = |scene: &mut ChannelScene, count: bool| -> Result<(f64, f64), SceneError> {
         particle_states(scene, &mut states);
         forces.clear();
-        forces.extend(states.iter().map(|p| water.force(p)));
+        match flow {
+            Some(grid) => {
+                let mut o = params.scene.hull_origin_m(&hull, scene.time_s);
+                o[2] += hull.draught_m;
+                forces.extend(states.iter().map(|p| {
+                    let x = p.position_m;
+                    let here = grid.sample([x[0] - o[0], x[1] - o[1], x[2] - o[2]]);
+                    water.force_in(p, &here, speed)
+                }));
+            }
+            None => forces.extend(states.iter().map(|p| water.force(p))),
+        }
         apply_hydro_forces(scene, &forces);
         let (mut sphere_steps, mut fx) = (0.0, 0.0);
         // As the node does it: the steps of the interval on the thread pool in one go.

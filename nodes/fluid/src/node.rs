@@ -244,6 +244,42 @@ pub fn grid_box(hull: &HullParams, g: &GridParams) -> Result<GridBox, String> {
     })
 }
 
+/// The flow the parameters ask for around `hull` at `speed_m_s`, for the grid `grid` (whose
+/// extent sets the wave model's reach): the double body solved, the waves on above the Froude
+/// number of `params.waves`.
+pub fn ship_flow(
+    params: &FluidParams,
+    hull: &HullParams,
+    speed_m_s: f64,
+    grid: &GridBox,
+) -> Result<ShipFlow, FluidNodeError> {
+    let (g, speed) = (params.gravity_m_s2, speed_m_s);
+    let froude = speed / (g * hull.length_m).sqrt();
+    let forebody_only = match params.waves.sources.as_str() {
+        "forebody" => true,
+        "hull" => false,
+        other => {
+            return Err(FluidNodeError::Params(format!(
+                "waves.sources = {other:?} (allowed: \"forebody\", \"hull\")"
+            )));
+        }
+    };
+    let transverse = 2.0 * std::f64::consts::PI * speed * speed / g;
+    let waves = (froude > params.waves.above_froude).then(|| {
+        let shortest = params
+            .waves
+            .shortest_wavelength_m
+            .unwrap_or((0.5 * transverse).max(6.0 * grid.spacing_m[0].max(grid.spacing_m[1])));
+        let extent = [0, 1].map(|d| grid.spacing_m[d] * (grid.counts[d] - 1) as f64);
+        WaveSettings {
+            shortest_wavelength_m: shortest,
+            reach_m: (extent[0].powi(2) + extent[1].powi(2)).sqrt(),
+            forebody_only,
+        }
+    });
+    Ok(ShipFlow::new(hull, speed, g, params.panels, waves)?)
+}
+
 /// Runs the fluid node.
 pub fn run(ctx: &mut NodeContext) -> Result<(), FluidNodeError> {
     let params: FluidParams = ctx.params()?;
@@ -276,32 +312,9 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), FluidNodeError> {
         return Ok(());
     }
     let speed = speed_kn * KNOT_M_S;
-    let g = params.gravity_m_s2;
-    let froude = speed / (g * hull.length_m).sqrt();
-    let forebody_only = match params.waves.sources.as_str() {
-        "forebody" => true,
-        "hull" => false,
-        other => {
-            return Err(FluidNodeError::Params(format!(
-                "waves.sources = {other:?} (allowed: \"forebody\", \"hull\")"
-            )));
-        }
-    };
-    let transverse = 2.0 * std::f64::consts::PI * speed * speed / g;
-    let waves = (froude > params.waves.above_froude).then(|| {
-        let shortest = params
-            .waves
-            .shortest_wavelength_m
-            .unwrap_or((0.5 * transverse).max(6.0 * grid.spacing_m[0].max(grid.spacing_m[1])));
-        let extent = [0, 1].map(|d| grid.spacing_m[d] * (grid.counts[d] - 1) as f64);
-        WaveSettings {
-            shortest_wavelength_m: shortest,
-            reach_m: (extent[0].powi(2) + extent[1].powi(2)).sqrt(),
-            forebody_only,
-        }
-    });
+    let froude = speed / (params.gravity_m_s2 * hull.length_m).sqrt();
     let t0 = Instant::now();
-    let flow = ShipFlow::new(&hull, speed, g, params.panels, waves)?;
+    let flow = ship_flow(&params, &hull, speed, &grid)?;
     let solve_s = t0.elapsed().as_secs_f64();
     let t0 = Instant::now();
     let sampled = flow.sample_grid(grid);
