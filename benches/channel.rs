@@ -189,7 +189,8 @@ fn potential(exe: &Path) {
     let fluid_s = t0.elapsed().as_secs_f64();
     let m = run_coupled_in(&params, seed, 0.0, duration, Some(&sampled)).expect("scene");
     let one = fluid_s + m.wall_s;
-    let out = std::env::temp_dir().join(format!("brash-potential-bench-{}.mcap", std::process::id()));
+    let out =
+        std::env::temp_dir().join(format!("brash-potential-bench-{}.mcap", std::process::id()));
     let t0 = Instant::now();
     let run = Command::new(exe)
         .args(["run", launch, "--output"])
@@ -205,11 +206,19 @@ fn potential(exe: &Path) {
         .find_map(|l| l.trim().strip_prefix("CPU s per node: "))
         .unwrap_or("—")
         .to_string();
-    println!("\n| small scene in the potential flow | wall s | fluid set-up s | DEM + coupler s | CPU s per process |");
+    println!(
+        "\n| small scene in the potential flow | wall s | fluid set-up s | DEM + coupler s | CPU s per process |"
+    );
     println!("|---|---|---|---|---|");
-    println!("| one process | {one:.2} | {fluid_s:.2} | {:.2} | — |", m.wall_s);
+    println!(
+        "| one process | {one:.2} | {fluid_s:.2} | {:.2} | — |",
+        m.wall_s
+    );
     println!("| `brash run`: fluid + dem + coupler + recorder | {wall:.2} | — | — | {split} |");
-    println!("\nprocesses over one process (wall, start-up included): {:.2}x", wall / one);
+    println!(
+        "\nprocesses over one process (wall, start-up included): {:.2}x",
+        wall / one
+    );
     for ext in ["mcap", "coupler.json", "fluid.json"] {
         let _ = std::fs::remove_file(out.with_extension(ext));
     }

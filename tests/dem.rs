@@ -117,7 +117,10 @@ fn the_channel_scene_in_the_potential_flow_runs_fluid_dem_and_coupler_together()
             .unwrap();
     // Fr 0.28 at 6 kn on the 12 m hull: the waves are on.
     assert!(fluid["froude"].as_f64().unwrap() > 0.25, "{fluid}");
-    assert!(fluid["wave_quadrature_nodes"].as_u64().unwrap() > 0, "{fluid}");
+    assert!(
+        fluid["wave_quadrature_nodes"].as_u64().unwrap() > 0,
+        "{fluid}"
+    );
     // The grid is published once, recorded exactly, every node in one message.
     let nodes = fluid["grid_nodes"].as_u64().unwrap() as usize;
     let flow = payloads(&out, "/flow_field");
@@ -126,13 +129,19 @@ fn the_channel_scene_in_the_potential_flow_runs_fluid_dem_and_coupler_together()
     assert_eq!(message["items"].as_array().unwrap().len(), nodes);
     // Away from the hull the grid holds the direct evaluation to about 1 % of U.
     let away = &fluid["interpolation"]["away"];
-    assert!(away["rms_velocity_over_speed"].as_f64().unwrap() < 0.01, "{away}");
+    assert!(
+        away["rms_velocity_over_speed"].as_f64().unwrap() < 0.01,
+        "{away}"
+    );
     // The coupler answered every exchange in the flow, and the ice still loads the bow.
     let coupler: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.path().join("potential.coupler.json")).unwrap())
             .unwrap();
     assert_eq!(coupler["exchanges"], 200, "{coupler}");
-    assert!(coupler["mean_ice_resistance_n"].as_f64().unwrap() > 0.0, "{coupler}");
+    assert!(
+        coupler["mean_ice_resistance_n"].as_f64().unwrap() > 0.0,
+        "{coupler}"
+    );
     println!(
         "mean ice resistance in the potential flow {:.4e} N",
         coupler["mean_ice_resistance_n"].as_f64().unwrap()

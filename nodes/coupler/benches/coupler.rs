@@ -19,9 +19,17 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn main() {
-    let launch = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../launch/channel-small-potential.toml");
+    let launch =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../launch/channel-small-potential.toml");
     let plan = brash_launch::load(&launch).expect("launch file");
-    let node = |name: &str| plan.nodes.iter().find(|n| n.name == name).expect("node").params.clone();
+    let node = |name: &str| {
+        plan.nodes
+            .iter()
+            .find(|n| n.name == name)
+            .expect("node")
+            .params
+            .clone()
+    };
     let dem: DemParams = serde_json::from_value(node("dem")).expect("dem params");
     let fluid: FluidParams = serde_json::from_value(node("fluid")).expect("fluid params");
     let hull = dem.scene.hull_params().expect("hull");
@@ -30,8 +38,12 @@ fn main() {
     let flow = ship_flow(&fluid, &hull, speed, &grid).expect("flow");
     let sampled = flow.sample_grid(grid);
     let mut scene = ChannelScene::new(dem.scene.clone(), plan.seed, true).expect("scene");
-    let (dt, _, _) = align_time_step(scene.settings.dt_s, dem.coupling_interval_s, dem.load_interval_s)
-        .expect("time step");
+    let (dt, _, _) = align_time_step(
+        scene.settings.dt_s,
+        dem.coupling_interval_s,
+        dem.load_interval_s,
+    )
+    .expect("time step");
     scene.settings.dt_s = dt;
     for _ in 0..(1.0 / dt) as usize {
         scene.step();
@@ -77,7 +89,9 @@ fn main() {
                     .iter()
                     .map(|p| {
                         let x = p.position_m;
-                        sampled.sample([x[0] - o[0], x[1] - o[1], x[2] - o[2]]).elevation_m
+                        sampled
+                            .sample([x[0] - o[0], x[1] - o[1], x[2] - o[2]])
+                            .elevation_m
                     })
                     .sum();
                 std::hint::black_box(s);

@@ -1,16 +1,19 @@
 //! # brash-coupler — water on the ice, ice on the hull (paper §2.3, §4.3–4.4)
 //!
-//! Issue 6, in part: still water and the ice load exist; the potential-flow model does not yet.
+//! The water is still, or the potential flow around the ship that the fluid node computes
+//! ([`brash_fluid`]) and publishes as a grid; the coupler samples it at every piece.
 //!
 //! * [`hydrostatics`] — the submerged spherical cap of a sphere at the free surface: volume,
 //!   centroid, waterplane area, and the equilibrium draft of a floating sphere;
-//! * [`floating`] — a sphere heaving in still water: buoyancy, drag, implicit added mass;
+//! * [`floating`] — a sphere heaving in still water: buoyancy, drag, implicit added mass (the
+//!   analytic reference of the piece model's heave);
 //! * [`drag`] — Morison drag (Eq. 14) and the terminal velocity it gives;
-//! * [`piece_forces`] — buoyancy, drag and rotational damping on whole pieces (plates of
-//!   overlapping spheres by column quadrature of their union) in still water;
+//! * [`piece_forces`] — buoyancy, drag, added mass, lift and rotational damping on whole
+//!   pieces (plates of overlapping spheres by column quadrature of their union), in still water
+//!   or in the flow;
 //! * [`ice_load`] — the DEM's panel loads summed over the bow area and the hull (the ice-load
 //!   channel), and the mean ice resistance;
-//! * [`in_process`] — DEM and still water stepped together in one process (benchmarks, tests);
+//! * [`in_process`] — DEM and coupler stepped together in one process (benchmarks, tests);
 //! * [`node`] — the coupler as a process: lock-step answers to the DEM, ice load out;
 //! * [`resistance`] — reference formulas for the ice resistance in a brash channel: the
 //!   Finnish-Swedish Ice Class Rules R_CH (with its ship data measured on the parametric hull)

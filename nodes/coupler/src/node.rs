@@ -73,6 +73,10 @@ pub enum CouplerError {
 pub struct CouplerReport {
     /// Parameters.
     pub params: CouplerParams,
+    /// The water model used: `still` or `potential`.
+    pub fluid: String,
+    /// Nodes of the flow grid received (0 in still water).
+    pub flow_grid_nodes: usize,
     /// Bow panel ids.
     pub bow_panels: Vec<u32>,
     /// Mean ice resistance −F_x on the hull over the run, N.
@@ -338,6 +342,8 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), CouplerError> {
         if let Some(path) = path {
             let report = CouplerReport {
                 params: params.clone(),
+                fluid: fluid.clone(),
+                flow_grid_nodes: flow.as_ref().map_or(0, |g| g.nodes().len()),
                 bow_panels: s.bow_panels().to_vec(),
                 mean_ice_resistance_n: s.mean_resistance_n(),
                 peak_bow_load_n: s.peak_bow_n,

@@ -28,12 +28,14 @@
 //! carrying the union's column |z| ≤ t(x, y) in the piece's frame). A column is a straight
 //! segment however the piece is turned, so its submerged part and that part's centroid are exact;
 //! only the plan is discretised (error < 1 % against the exact cap of a single sphere, tested
-//! below). A free sphere uses the exact spherical cap.
+//! below). A free sphere uses the exact spherical cap. In the flow the surface at a piece is
+//! taken flat at the elevation sampled at its centre (its slope across a piece is neglected:
+//! the waves kept are several piece lengths long).
 //!
 //! Projected area for drag: a plate of plan extents a × b and thickness h, a fraction s of
 //! its volume submerged, shows |n_x| b h s + |n_y| a h s + |n_z| a b min(1, 2s) along the unit
 //! flow direction n in its own frame (a box estimate; stated, not fitted). Rotation is damped by
-//! the strip-theory drag of the plate (see [`StillWaterModel::rotation_damping`]).
+//! the strip-theory drag of the plate (see [`WaterModel::rotation_damping`]).
 //!
 //! Not modelled: wave radiation, which in reality damps a floe's heave and roll quickly; here a
 //! disturbed piece rocks for tens of seconds, damped by drag alone.
@@ -304,7 +306,7 @@ impl PieceForces {
         }
     }
 
-    /// Drag torque on a rotating piece (see [`StillWaterModel::rotation_damping`]), N·m.
+    /// Drag torque on a rotating piece (see [`WaterModel::rotation_damping`]), N·m.
     fn rotation_drag(&self, p: &ParticleState, v_sub: f64, w: &Vector3<f64>) -> Vector3<f64> {
         let m = self.model;
         let Some(q) = self.plates.get(&p.shape_id) else {

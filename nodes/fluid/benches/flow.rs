@@ -27,7 +27,9 @@ fn main() {
     let bow = [stem + 1.0, 0.0, 0.0];
     let shoulder = [20.0, 0.5 * hull.breadth_m + 2.0, -1.0];
     println!("## Panel solve (double body, waves off), 10 kn\n");
-    println!("| panels (stations × levels, across) | solve s | bow rise ζ (m) | speed beside the shoulder / U | Δ bow rise vs finest | Δ speed vs finest |");
+    println!(
+        "| panels (stations × levels, across) | solve s | bow rise ζ (m) | speed beside the shoulder / U | Δ bow rise vs finest | Δ speed vs finest |"
+    );
     println!("|---|---|---|---|---|---|");
     let speed = 10.0 * KNOT_M_S;
     let mut rows = Vec::new();
@@ -43,7 +45,13 @@ fn main() {
         let rise = flow.at(bow).elevation_m;
         let v = flow.at(shoulder).velocity_m_s;
         let beside = ((v[0] - speed).powi(2) + v[1].powi(2) + v[2].powi(2)).sqrt() / speed;
-        rows.push((flow.potential().body().panels.len(), panels, solve, rise, beside));
+        rows.push((
+            flow.potential().body().panels.len(),
+            panels,
+            solve,
+            rise,
+            beside,
+        ));
     }
     let (_, _, _, rise_f, beside_f) = *rows.last().unwrap();
     for (n, p, solve, rise, beside) in &rows {
@@ -62,11 +70,17 @@ fn main() {
             "\n## The grid at {knots} kn (Fr {:.3})\n",
             speed / (9.81 * hull.length_m).sqrt()
         );
-        println!("| spacing (m) | nodes | build s | where | max |Δu|/U | rms |Δu|/U | max |Δζ| (m) | direct µs/point | grid µs/point |");
+        println!(
+            "| spacing (m) | nodes | build s | where | max |Δu|/U | rms |Δu|/U | max |Δζ| (m) | direct µs/point | grid µs/point |"
+        );
         println!("|---|---|---|---|---|---|---|---|---|");
         let params = FluidParams::default();
         for factor in [2.0, 1.0, 0.5] {
-            let base = [hull.length_m / 120.0, hull.breadth_m / 20.0, hull.draught_m / 8.0];
+            let base = [
+                hull.length_m / 120.0,
+                hull.breadth_m / 20.0,
+                hull.draught_m / 8.0,
+            ];
             let spacing = base.map(|s| s * factor);
             let grid = grid_box(
                 &hull,

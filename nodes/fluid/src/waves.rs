@@ -1,9 +1,9 @@
 //! The ship's steady wave pattern from its sources (Kelvin waves, linear theory).
 //!
 //! In the ship frame the water streams past at −U x̂. A point source of volume flux m at depth
-//! f makes, downstream of it, the free-wave potential (the residue part of the Havelock source;
-//! stationary-phase standard, derived in the tests' comment and checked against Michell's
-//! integral there)
+//! f makes, downstream of it, the free-wave potential (the residue part of the Havelock source
+//! under the radiation condition; the Lagally force of this field on the sources is exactly
+//! Michell's wave resistance, which `tests/potential_flow.rs` checks)
 //!
 //! φ_w(x, y, z) = (m/π) ∫_{−θ_max}^{θ_max} κ e^{κ(z − f)} sin(κ ϖ) dθ,
 //! κ = k₀ sec²θ, k₀ = g/U², ϖ = (x − x_s) cos θ + (y − y_s) sin θ,
