@@ -12,6 +12,7 @@ use brash_coupler::piece_forces::{PieceForces, WaterModel};
 use brash_dem::node::{DemParams, align_time_step, particle_states};
 use brash_dem::scene::{ChannelScene, KNOT_M_S};
 use brash_fluid::node::{FluidParams, grid_box, ship_flow};
+use brash_schemas::messages::ParticleState;
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -53,52 +54,26 @@ fn main() {
     let mut water = PieceForces::new(WaterModel::default(), dem.scene.ice.thickness_m);
     let mut o = dem.scene.hull_origin_m(&hull, scene.time_s);
     o[2] += hull.draught_m;
-    let passes = 15;
-    let still = median(
-        (0..passes)
-            .map(|_| {
-                let t0 = Instant::now();
-                let s: f64 = states.iter().map(|p| water.force(p).force_n[2]).sum();
-                std::hint::black_box(s);
-                t0.elapsed().as_secs_f64() / states.len() as f64
-            })
-            .collect(),
-    );
-    let in_flow = median(
-        (0..passes)
-            .map(|_| {
-                let t0 = Instant::now();
-                let s: f64 = states
-                    .iter()
-                    .map(|p| {
-                        let x = p.position_m;
-                        let here = sampled.sample([x[0] - o[0], x[1] - o[1], x[2] - o[2]]);
-                        water.force_in(p, &here, speed).force_n[2]
-                    })
-                    .sum();
-                std::hint::black_box(s);
-                t0.elapsed().as_secs_f64() / states.len() as f64
-            })
-            .collect(),
-    );
-    let sample = median(
-        (0..passes)
-            .map(|_| {
-                let t0 = Instant::now();
-                let s: f64 = states
-                    .iter()
-                    .map(|p| {
-                        let x = p.position_m;
-                        sampled
-                            .sample([x[0] - o[0], x[1] - o[1], x[2] - o[2]])
-                            .elevation_m
-                    })
-                    .sum();
-                std::hint::black_box(s);
-                t0.elapsed().as_secs_f64() / states.len() as f64
-            })
-            .collect(),
-    );
+    // Seconds per piece of one pass of `per_piece` over every piece, median of 15 passes.
+    let mut timed = |per_piece: &mut dyn FnMut(&mut PieceForces, &ParticleState) -> f64| {
+        median(
+            (0..15)
+                .map(|_| {
+                    let t0 = Instant::now();
+                    let s: f64 = states.iter().map(|p| per_piece(&mut water, p)).sum();
+                    std::hint::black_box(s);
+                    t0.elapsed().as_secs_f64() / states.len() as f64
+                })
+                .collect(),
+        )
+    };
+    let at = |p: &ParticleState| {
+        let x = p.position_m;
+        sampled.sample([x[0] - o[0], x[1] - o[1], x[2] - o[2]])
+    };
+    let still = timed(&mut |w, p| w.force(p).force_n[2]);
+    let in_flow = timed(&mut |w, p| w.force_in(p, &at(p), speed).force_n[2]);
+    let sample = timed(&mut |_, p| at(p).elevation_m);
     println!("| pieces | water | µs per piece per exchange | of which the grid sample |");
     println!("|---|---|---|---|");
     println!("| {} | still | {:.2} | — |", states.len(), still * 1e6);

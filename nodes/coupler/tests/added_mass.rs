@@ -32,6 +32,15 @@ fn settings(density: f64, dt: f64) -> SceneSettings {
     }
 }
 
+/// Water without drag or rotational damping: a conservative heave.
+fn frictionless() -> WaterModel {
+    WaterModel {
+        drag_coefficient: 0.0,
+        rotation_damping: 0.0,
+        ..WaterModel::default()
+    }
+}
+
 fn sphere_state(ice: &Ice, r: f64) -> ParticleState {
     ParticleState {
         particle_id: ice.spheres.particle_id[0],
@@ -57,11 +66,7 @@ fn a_very_light_sphere_heaves_stably_and_gains_no_energy() {
     let mut spheres = Spheres::default();
     spheres.push([0.0, 0.0, -0.6], r);
     let mut ice = Ice::from_spheres(spheres);
-    let model = WaterModel {
-        drag_coefficient: 0.0,
-        rotation_damping: 0.0,
-        ..WaterModel::default()
-    };
+    let model = frictionless();
     let mut water = PieceForces::new(model, 2.0 * r);
     let mass = density * 4.0 / 3.0 * PI * r.powi(3);
     let reference = StillWater {
@@ -209,12 +214,7 @@ fn small_heave_through_the_exchange_has_the_analytic_period() {
     let mut spheres = Spheres::default();
     spheres.push([0.0, 0.0, z_eq + a], r);
     let mut ice = Ice::from_spheres(spheres);
-    let model = WaterModel {
-        drag_coefficient: 0.0,
-        rotation_damping: 0.0,
-        ..WaterModel::default()
-    };
-    let mut water = PieceForces::new(model, 2.0 * r);
+    let mut water = PieceForces::new(frictionless(), 2.0 * r);
     let mut stepper = Stepper::new(&settings);
     let (mut crossings, mut prev, mut t) = (Vec::new(), a, 0.0);
     while crossings.len() < 6 && t < 60.0 {
