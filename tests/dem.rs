@@ -147,3 +147,28 @@ fn the_channel_scene_in_the_potential_flow_runs_fluid_dem_and_coupler_together()
         coupler["mean_ice_resistance_n"].as_f64().unwrap()
     );
 }
+
+#[test]
+fn a_coupler_told_still_water_with_a_flow_wired_is_refused_naming_the_key() {
+    let dir = scratch();
+    let text = std::fs::read_to_string(repo().join("launch/channel-small-potential.toml")).unwrap();
+    let edited = text.replacen("fluid = \"potential\"", "fluid = \"still\"", 1);
+    assert_ne!(text, edited);
+    let scene = dir.path().join("scene.toml");
+    std::fs::write(&scene, edited).unwrap();
+    let out = run_brash(
+        dir.path(),
+        &[
+            "run",
+            scene.to_str().unwrap(),
+            "--output",
+            dir.path().join("x.mcap").to_str().unwrap(),
+        ],
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(
+        err.contains("fluid = \"still\" but flow_field is wired to this node"),
+        "{err}"
+    );
+}

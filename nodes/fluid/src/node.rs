@@ -376,3 +376,36 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), FluidNodeError> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bad_grid_and_wave_parameters_are_named() {
+        let hull = HullParams::ice_class_cargo_120m();
+        let bad = |g: GridParams| grid_box(&hull, &g).unwrap_err();
+        let e = bad(GridParams {
+            depth_m: Some(-1.0),
+            ..Default::default()
+        });
+        assert!(e.contains("grid.depth_m = -1 must be >= 0"), "{e}");
+        let e = bad(GridParams {
+            spacing_m: Some([1.0, 0.0, 1.0]),
+            ..Default::default()
+        });
+        assert!(e.contains("grid.spacing_m"), "{e}");
+        let e = bad(GridParams {
+            spacing_m: Some([0.01, 0.01, 0.01]),
+            ..Default::default()
+        });
+        assert!(e.contains("at most 2e7"), "{e}");
+        let mut params = FluidParams::default();
+        params.waves.sources = "stern".into();
+        let grid = grid_box(&hull, &GridParams::default()).unwrap();
+        let e = ship_flow(&params, &hull, 5.0, &grid)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("waves.sources = \"stern\""), "{e}");
+    }
+}
