@@ -12,7 +12,10 @@
 //! 3. The small scene in the potential flow (`launch/channel-small-potential.toml`), the same
 //!    two ways, with each process's CPU time (how the wall time splits across the processes).
 //!
-//! 4. `-- resistance [SIM_SECONDS]`: the 120 m ship at 5 kn through 0.7 m ice at 90 %, its mean
+//! 4. `-- flow [SIM_SECONDS]`: the water model as a knob — the small scene at 3, 6 and 9 kn in
+//!    still water and in the potential flow: mean ice resistance and cost.
+//!
+//! 5. `-- resistance [SIM_SECONDS]`: the 120 m ship at 5 kn through 0.7 m ice at 90 %, its mean
 //!    ice resistance once the whole hull is in the ice (from 50 s), beside R_CH and Dubrovin.
 //!
 //! Prints Markdown tables for BENCHMARKS.md.
@@ -85,7 +88,70 @@ fn resistance(sim_s: f64) {
     );
 }
 
+/// The water model as a knob: the small scene at three speeds in still water and in the
+/// potential flow (waves on above Fr 0.1), `sim_s` simulated each after 2 s: the mean ice
+/// resistance, and the wall time of the fluid's set-up and of the coupled steps.
+fn flow_knob(sim_s: f64) {
+    use brash_coupler::in_process::run_coupled_in;
+    use brash_fluid::node::{FluidParams, grid_box, ship_flow};
+    let launch = "launch/channel-small-potential.toml";
+    let (base, _, seed) = dem_params(launch);
+    let plan = brash_launch::load(&repo().join(launch)).expect("launch file loads");
+    let fluid: FluidParams = serde_json::from_value(
+        plan.nodes
+            .iter()
+            .find(|n| n.name == "fluid")
+            .expect("a fluid node")
+            .params
+            .clone(),
+    )
+    .expect("fluid params");
+    let hull = base.scene.hull_params().expect("hull");
+    println!("| speed kn | Fr | water | mean ice resistance N | fluid set-up s | coupled steps s |");
+    println!("|---|---|---|---|---|---|");
+    for knots in [3.0, 6.0, 9.0] {
+        let mut params = base.clone();
+        params.scene.speed_kn = knots;
+        let speed = knots * brash_dem::scene::KNOT_M_S;
+        let froude = speed / (9.81 * hull.length_m).sqrt();
+        let still = run_coupled_in(&params, seed, 2.0, sim_s, None).expect("scene");
+        println!(
+            "| {knots} | {froude:.3} | still | {:.4e} | — | {:.2} |",
+            still.mean_resistance_n, still.wall_s
+        );
+        // The double body alone (waves off), then with the waves where the Froude number
+        // switches them on.
+        let mut double_body = fluid.clone();
+        double_body.waves.above_froude = f64::INFINITY;
+        for model in [&double_body, &fluid] {
+            let t0 = Instant::now();
+            let grid = grid_box(&hull, &model.grid).expect("grid");
+            let flow = ship_flow(model, &hull, speed, &grid).expect("flow");
+            if std::ptr::eq(model, &fluid) && flow.waves().is_none() {
+                continue;
+            }
+            let sampled = flow.sample_grid(grid);
+            let setup = t0.elapsed().as_secs_f64();
+            let m = run_coupled_in(&params, seed, 2.0, sim_s, Some(&sampled)).expect("scene");
+            println!(
+                "| {knots} | {froude:.3} | potential{} | {:.4e} | {setup:.2} | {:.2} |",
+                if flow.waves().is_some() { " + waves" } else { ", double body only" },
+                m.mean_resistance_n,
+                m.wall_s
+            );
+        }
+    }
+}
+
 fn main() {
+    if std::env::args().nth(1).as_deref() == Some("flow") {
+        let sim_s = std::env::args()
+            .nth(2)
+            .and_then(|a| a.parse().ok())
+            .unwrap_or(4.0);
+        flow_knob(sim_s);
+        return;
+    }
     if std::env::args().nth(1).as_deref() == Some("resistance") {
         let sim_s = std::env::args()
             .nth(2)

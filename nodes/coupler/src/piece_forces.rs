@@ -5,8 +5,12 @@
 //! the water; added mass (Eq. 16); Saffman lift (Eq. 15, optional); a quadratic damping of
 //! rotation.
 //!
-//! Added mass (Eq. 16), F_a = C_vm ρ V (Du/Dt − dv/dt): the part C_vm ρ V Du/Dt (the water's
-//! acceleration following it, ((u − U x̂)·∇)u for a flow steady in the ship frame) is a force;
+//! The pressure field of the flow acts on a piece through the buoyancy against the local
+//! surface (vertically) and, horizontally, as the Froude–Krylov force ρ V Du/Dt, Du/Dt the
+//! water's acceleration following it (((u − U x̂)·∇)u for a flow steady in the ship frame): the
+//! slope of the surface a floating piece sits on.
+//!
+//! Added mass (Eq. 16), F_a = C_vm ρ V (Du/Dt − dv/dt): the part C_vm ρ V Du/Dt is a force;
 //! the part −m_a dv/dt goes to the left-hand side — the DEM integrates the piece with
 //! m + m_a, which it gets in [`HydroForce::added_mass_kg`] — so it is stable however light the
 //! piece. As m_a changes with the submergence (ṁ_a = (∂m_a/∂z) w_z, ∂m_a/∂z = −C_vm ρ A_wp,
@@ -264,13 +268,17 @@ impl PieceForces {
             let f = drag_force_n(m.drag_coefficient, rho, area, speed);
             force += relative / speed * f;
         }
-        // Added mass (Eq. 16): the water's own acceleration, and the rate of change of the
-        // added mass with the submergence (see the module doc).
+        // The water's own acceleration Du/Dt = ((u − U x̂)·∇)u (steady in the ship frame):
+        // the added-mass force C_vm ρ V Du/Dt (Eq. 16), and horizontally the pressure gradient
+        // that drives it, ρ V Du/Dt (Froude–Krylov; its vertical part is the buoyancy against
+        // the local surface, which already holds the dynamic pressure).
         let added = m.added_mass_coefficient * rho * v_sub;
         let g = &flow.gradient_1_s;
         let convecting = [water.x - ship_speed_m_s, water.y, water.z];
         for i in 0..3 {
-            force[i] += added * (0..3).map(|j| convecting[j] * g[i][j]).sum::<f64>();
+            let accel: f64 = (0..3).map(|j| convecting[j] * g[i][j]).sum();
+            let pressure = if i < 2 { rho * v_sub } else { 0.0 };
+            force[i] += (added + pressure) * accel;
         }
         let dma_dt = -m.added_mass_coefficient * rho * sub.waterplane_m2 * relative.z;
         if dma_dt > 0.0 {
@@ -455,8 +463,9 @@ mod tests {
             (drag / expected - 1.0).abs() < 1e-12,
             "{drag} vs {expected}"
         );
-        // Added mass: m_a = C_vm ρ V, and the force m_a ((u − U x̂)·∇)u of the water's own
-        // acceleration (a flow steady in a frame moving at U = 3 m/s along x).
+        // Added mass: m_a = C_vm ρ V, and along x the force (m_a + ρ V) ((u − U x̂)·∇)u of the
+        // water's own acceleration (added mass and pressure gradient; a flow steady in a frame
+        // moving at U = 3 m/s along x).
         let gradient = [[0.2, 0.0, 0.0], [0.0, -0.1, 0.0], [0.0, 0.0, -0.1]];
         let accelerating = FlowSample {
             velocity_m_s: [0.5, 0.0, 0.0],
@@ -470,7 +479,7 @@ mod tests {
         let h = f.force_in(&moving, &accelerating, 3.0);
         let volume = 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
         assert!((h.added_mass_kg - 0.5 * 1025.0 * volume).abs() < 1e-9);
-        let expected = h.added_mass_kg * (0.5 - 3.0) * 0.2;
+        let expected = (h.added_mass_kg + 1025.0 * volume) * (0.5 - 3.0) * 0.2;
         assert!(
             (h.force_n[0] - expected).abs() < 1e-9 * expected.abs(),
             "{h:?}"
