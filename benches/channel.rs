@@ -107,7 +107,9 @@ fn flow_knob(sim_s: f64) {
     )
     .expect("fluid params");
     let hull = base.scene.hull_params().expect("hull");
-    println!("| speed kn | Fr | water | mean ice resistance N | fluid set-up s | coupled steps s |");
+    println!(
+        "| speed kn | Fr | water | mean ice resistance N | fluid set-up s | coupled steps s |"
+    );
     println!("|---|---|---|---|---|---|");
     for knots in [3.0, 6.0, 9.0] {
         let mut params = base.clone();
@@ -135,7 +137,11 @@ fn flow_knob(sim_s: f64) {
             let m = run_coupled_in(&params, seed, 2.0, sim_s, Some(&sampled)).expect("scene");
             println!(
                 "| {knots} | {froude:.3} | potential{} | {:.4e} | {setup:.2} | {:.2} |",
-                if flow.waves().is_some() { " + waves" } else { ", double body only" },
+                if flow.waves().is_some() {
+                    " + waves"
+                } else {
+                    ", double body only"
+                },
                 m.mean_resistance_n,
                 m.wall_s
             );

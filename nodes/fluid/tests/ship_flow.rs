@@ -105,3 +105,43 @@ fn the_grid_interpolation_error_falls_as_the_grid_is_refined() {
     assert!(rms[1] < 0.6 * rms[0], "{rms:?}");
     assert!(rms[1] < 0.015, "{rms:?}");
 }
+
+/// The same hull, speed, grid and thread count give the same bits (every node is computed on
+/// its own, the panel rows too; faer's parallel LU blocks by the thread count, so one thread and
+/// two agree to rounding only — that difference is bounded here).
+#[test]
+fn the_flow_grid_is_deterministic_for_a_thread_count() {
+    let hull = small_hull();
+    let build = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let flow = ShipFlow::new(
+                &hull,
+                6.0 * KNOT_M_S,
+                9.81,
+                HullPanelling::default(),
+                Some(waves(20.0)),
+            )
+            .unwrap();
+            let params = GridParams {
+                spacing_m: Some([0.5, 0.4, 0.3]),
+                ..GridParams::default()
+            };
+            flow.sample_grid(grid_box(&hull, &params).unwrap())
+                .nodes()
+                .to_vec()
+        })
+    };
+    let (a, b, c) = (build(1), build(2), build(2));
+    assert!(b == c, "two runs on two threads differ");
+    let worst = a
+        .iter()
+        .zip(&b)
+        .flat_map(|(p, q)| (0..3).map(move |k| (p.velocity_m_s[k] - q.velocity_m_s[k]).abs()))
+        .fold(0.0, f64::max);
+    println!("one thread against two: largest velocity difference {worst:.2e} m/s");
+    assert!(worst < 1e-9, "{worst}");
+}
