@@ -7,7 +7,7 @@
 
 use std::path::Path;
 
-use brash_coupler::in_process::run_coupled;
+use brash_coupler::in_process::{run_coupled, run_coupled_in};
 use brash_coupler::resistance::{
     dubrovin_for_hull, fsicr_channel_resistance_n, fsicr_ship_from_hull,
 };
@@ -23,6 +23,26 @@ fn ice_resistance_at_5_kn_beside_fsicr_and_dubrovin() {
     params.scene.speed_kn = 5.0;
     let run = run_coupled(&params, plan.seed, 6.0, 4.0).unwrap();
     let hull = params.scene.hull_params().unwrap();
+    // The same in the potential flow around the hull (the fluid node's default model and grid
+    // of launch/channel-small-potential.toml; Fr 0.24, waves on).
+    let potential = {
+        use brash_fluid::node::{FluidParams, grid_box, ship_flow};
+        let plan =
+            brash_launch::load(&launch.with_file_name("channel-small-potential.toml")).unwrap();
+        let fluid: FluidParams = serde_json::from_value(
+            plan.nodes
+                .iter()
+                .find(|n| n.name == "fluid")
+                .unwrap()
+                .params
+                .clone(),
+        )
+        .unwrap();
+        let grid = grid_box(&hull, &fluid.grid).unwrap();
+        let flow = ship_flow(&fluid, &hull, 5.0 * KNOT_M_S, &grid).unwrap();
+        let sampled = flow.sample_grid(grid);
+        run_coupled_in(&params, plan.seed, 6.0, 4.0, Some(&sampled)).unwrap()
+    };
     let ice = &params.scene.ice;
     let fsicr = fsicr_ship_from_hull(&hull, ice.thickness_m);
     let r_ch = fsicr_channel_resistance_n(&fsicr);
@@ -34,16 +54,17 @@ fn ice_resistance_at_5_kn_beside_fsicr_and_dubrovin() {
         5.0 * KNOT_M_S,
     );
     println!(
-        "| ship | DEM mean ice resistance, N | FSICR R_CH, N | Dubrovin Eq. 17 (paper units) |"
+        "| ship | DEM mean ice resistance, N: still water | in the potential flow | FSICR R_CH, N | Dubrovin Eq. 17 (paper units) |"
     );
-    println!("|---|---|---|---|");
+    println!("|---|---|---|---|---|");
     println!(
-        "| {} m × {} m, {} m ice at {} %, 5 kn | {:.4e} | {:.4e} | {:.4e} |",
+        "| {} m × {} m, {} m ice at {} %, 5 kn | {:.4e} | {:.4e} | {:.4e} | {:.4e} |",
         hull.length_m,
         hull.breadth_m,
         ice.thickness_m,
         ice.concentration * 100.0,
         run.mean_resistance_n,
+        potential.mean_resistance_n,
         r_ch,
         dubrovin
     );
@@ -56,6 +77,7 @@ fn ice_resistance_at_5_kn_beside_fsicr_and_dubrovin() {
     );
     for (what, v) in [
         ("DEM", run.mean_resistance_n),
+        ("DEM in the flow", potential.mean_resistance_n),
         ("R_CH", r_ch),
         ("Dubrovin", dubrovin),
     ] {
