@@ -117,6 +117,47 @@ impl Default for FluidParams {
     }
 }
 
+impl FluidParams {
+    /// Checks what can be checked before the run starts; errors name the key and what is
+    /// allowed.
+    pub fn check(&self) -> Result<(), String> {
+        if self.model != "potential" {
+            return Err(format!(
+                "model = {:?} is not a fluid-node model (allowed: \"potential\"; still water needs no fluid node — give the coupler fluid = \"still\")",
+                self.model
+            ));
+        }
+        if !matches!(self.waves.sources.as_str(), "forebody" | "hull") {
+            return Err(format!(
+                "waves.sources = {:?} (allowed: \"forebody\", \"hull\")",
+                self.waves.sources
+            ));
+        }
+        if let Some(l) = self.waves.shortest_wavelength_m
+            && !(l.is_finite() && l > 0.0)
+        {
+            return Err(format!("waves.shortest_wavelength_m = {l} must be > 0"));
+        }
+        if self.waves.above_froude.is_nan() || self.waves.above_froude < 0.0 {
+            return Err(format!(
+                "waves.above_froude = {} must be >= 0",
+                self.waves.above_froude
+            ));
+        }
+        let p = &self.panels;
+        if p.stations < 4 || p.levels < 1 || p.across < 1 {
+            return Err(format!(
+                "panels = {{ stations = {}, levels = {}, across = {} }}: needs stations >= 4, levels >= 1, across >= 1",
+                p.stations, p.levels, p.across
+            ));
+        }
+        if !(self.gravity_m_s2.is_finite() && self.gravity_m_s2 > 0.0) {
+            return Err(format!("gravity_m_s2 = {} must be > 0", self.gravity_m_s2));
+        }
+        Ok(())
+    }
+}
+
 /// Errors of the fluid node.
 #[derive(Debug, thiserror::Error)]
 pub enum FluidNodeError {
@@ -253,17 +294,10 @@ pub fn ship_flow(
     speed_m_s: f64,
     grid: &GridBox,
 ) -> Result<ShipFlow, FluidNodeError> {
+    params.check().map_err(FluidNodeError::Params)?;
     let (g, speed) = (params.gravity_m_s2, speed_m_s);
     let froude = speed / (g * hull.length_m).sqrt();
-    let forebody_only = match params.waves.sources.as_str() {
-        "forebody" => true,
-        "hull" => false,
-        other => {
-            return Err(FluidNodeError::Params(format!(
-                "waves.sources = {other:?} (allowed: \"forebody\", \"hull\")"
-            )));
-        }
-    };
+    let forebody_only = params.waves.sources == "forebody";
     let transverse = 2.0 * std::f64::consts::PI * speed * speed / g;
     let waves = (froude > params.waves.above_froude).then(|| {
         let shortest = params
@@ -283,12 +317,7 @@ pub fn ship_flow(
 /// Runs the fluid node.
 pub fn run(ctx: &mut NodeContext) -> Result<(), FluidNodeError> {
     let params: FluidParams = ctx.params()?;
-    if params.model != "potential" {
-        return Err(FluidNodeError::Params(format!(
-            "model = {:?} is not a fluid-node model (allowed: \"potential\"; still water needs no fluid node — give the coupler fluid = \"still\")",
-            params.model
-        )));
-    }
+    params.check().map_err(FluidNodeError::Params)?;
     let scene = dem_scene(ctx);
     let hull = hull_of(&params, scene.as_ref()).map_err(FluidNodeError::Params)?;
     let speed_kn = params
@@ -407,5 +436,26 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("waves.sources = \"stern\""), "{e}");
+        let mut params = FluidParams::default();
+        params.waves.shortest_wavelength_m = Some(0.0);
+        assert!(
+            params
+                .check()
+                .unwrap_err()
+                .contains("waves.shortest_wavelength_m = 0")
+        );
+        let mut params = FluidParams::default();
+        params.panels.stations = 2;
+        assert!(params.check().unwrap_err().contains("stations >= 4"));
+        let params = FluidParams {
+            model: "still".into(),
+            ..FluidParams::default()
+        };
+        assert!(
+            params
+                .check()
+                .unwrap_err()
+                .contains("give the coupler fluid = \"still\"")
+        );
     }
 }
