@@ -1,7 +1,8 @@
-//! Added mass (Eq. 16) through the DEM exchange: the coupler sends C_vm ρ V_sub with its forces
-//! and the DEM integrates the piece with m + m_a. Stable for ice far lighter than the water it
-//! displaces (an explicit added-mass force is unstable once m_a > m), and no energy gain in
-//! still water over 10⁵ steps.
+//! The hydrodynamics through the DEM exchange, as the coupler and the DEM run it: the coupler's
+//! forces and added mass (Eq. 16, C_vm ρ V_sub) each step, the DEM integrating the piece with
+//! m + m_a. Stable for ice far lighter than the water it displaces (an explicit added-mass force
+//! is unstable once m_a > m), no energy gain in still water over 10⁵ steps, and the analytic
+//! draft, heave period and terminal speed.
 
 use std::f64::consts::PI;
 
@@ -239,5 +240,68 @@ fn small_heave_through_the_exchange_has_the_analytic_period() {
     assert!(
         (period / expected - 1.0).abs() < 0.02,
         "{period} vs {expected}"
+    );
+}
+
+/// An ice sphere (900 kg/m³) released touching the water, through the exchange with drag:
+/// after 300 s it heaves about the analytic draft of the spherical-cap balance, the mean depth
+/// over the last 20 s within 0.1 % of it.
+#[test]
+fn a_released_sphere_settles_through_the_exchange_to_its_analytic_draft() {
+    use brash_coupler::hydrostatics::floating_draft_m;
+    let (r, density, dt) = (0.5, 900.0, 1e-3);
+    let settings = settings(density, dt);
+    let mut spheres = Spheres::default();
+    spheres.push([0.0, 0.0, r], r);
+    let mut ice = Ice::from_spheres(spheres);
+    let mut water = PieceForces::new(WaterModel::default(), 2.0 * r);
+    let mut stepper = Stepper::new(&settings);
+    let draft = floating_draft_m(r, density, 1025.0).unwrap();
+    let (mut sum, mut count) = (0.0, 0usize);
+    for k in 0..300_000 {
+        let f = water.force(&sphere_state(&ice, r));
+        ice.external.sphere_force_n = vec![f.force_n];
+        ice.external.sphere_torque_nm = vec![f.torque_nm];
+        ice.external.sphere_added_mass_kg = vec![f.added_mass_kg];
+        stepper.advance(&mut ice, None, &settings);
+        if k >= 280_000 {
+            sum += r - ice.spheres.position_m[0][2];
+            count += 1;
+        }
+    }
+    let mean = sum / count as f64;
+    println!("settled draft {mean:.5} m, analytic {draft:.5} m");
+    assert!((mean / draft - 1.0).abs() < 1e-3, "{mean} vs {draft}");
+}
+
+/// A dense sphere (2500 kg/m³, r = 5 cm, C_d = 0.47) released at rest under water, through the
+/// exchange: it reaches the analytic terminal speed (8 r g (ρ_p − ρ)/(3 C_d ρ))^½ within 0.5 %.
+#[test]
+fn a_sinking_sphere_reaches_its_terminal_speed_through_the_exchange() {
+    use brash_coupler::drag::terminal_speed_m_s;
+    let (r, density, dt) = (0.05, 2500.0, 1e-4);
+    let settings = settings(density, dt);
+    let mut spheres = Spheres::default();
+    spheres.push([0.0, 0.0, -1.0], r);
+    let mut ice = Ice::from_spheres(spheres);
+    let model = WaterModel {
+        drag_coefficient: 0.47,
+        ..WaterModel::default()
+    };
+    let mut water = PieceForces::new(model, 2.0 * r);
+    let mut stepper = Stepper::new(&settings);
+    for _ in 0..30_000 {
+        let f = water.force(&sphere_state(&ice, r));
+        ice.external.sphere_force_n = vec![f.force_n];
+        ice.external.sphere_torque_nm = vec![f.torque_nm];
+        ice.external.sphere_added_mass_kg = vec![f.added_mass_kg];
+        stepper.advance(&mut ice, None, &settings);
+    }
+    let speed = -ice.spheres.velocity_m_s[0][2];
+    let expected = terminal_speed_m_s(r, density, 1025.0, 0.47, 9.81);
+    println!("sinking speed {speed:.5} m/s, terminal {expected:.5} m/s");
+    assert!(
+        (speed / expected - 1.0).abs() < 5e-3,
+        "{speed} vs {expected}"
     );
 }
