@@ -43,6 +43,17 @@ fn dem_params(launch: &str) -> (DemParams, f64, u64) {
     (params, plan.duration_s, plan.seed)
 }
 
+/// The fluid node's parameters of a launch file.
+fn fluid_params(launch: &str) -> brash_fluid::node::FluidParams {
+    let plan = brash_launch::load(&repo().join(launch)).expect("launch file loads");
+    let node = plan
+        .nodes
+        .iter()
+        .find(|n| n.name == "fluid")
+        .expect("a fluid node");
+    serde_json::from_value(node.params.clone()).expect("fluid params")
+}
+
 /// The 120 m ship at 5 kn: mean ice resistance with the whole hull in the ice (after 50 s),
 /// over `sim_s`, beside R_CH and Dubrovin.
 fn resistance(sim_s: f64) {
@@ -93,19 +104,10 @@ fn resistance(sim_s: f64) {
 /// resistance, and the wall time of the fluid's set-up and of the coupled steps.
 fn flow_knob(sim_s: f64) {
     use brash_coupler::in_process::run_coupled_in;
-    use brash_fluid::node::{FluidParams, grid_box, ship_flow};
+    use brash_fluid::node::{grid_box, ship_flow};
     let launch = "launch/channel-small-potential.toml";
     let (base, _, seed) = dem_params(launch);
-    let plan = brash_launch::load(&repo().join(launch)).expect("launch file loads");
-    let fluid: FluidParams = serde_json::from_value(
-        plan.nodes
-            .iter()
-            .find(|n| n.name == "fluid")
-            .expect("a fluid node")
-            .params
-            .clone(),
-    )
-    .expect("fluid params");
+    let fluid = fluid_params(launch);
     let hull = base.scene.hull_params().expect("hull");
     println!(
         "| speed kn | Fr | water | mean ice resistance N | fluid set-up s | coupled steps s |"
@@ -234,19 +236,10 @@ fn main() {
 /// recorder as processes — the wall time and each process's CPU time.
 fn potential(exe: &Path) {
     use brash_coupler::in_process::run_coupled_in;
-    use brash_fluid::node::{FluidParams, grid_box, ship_flow};
+    use brash_fluid::node::{grid_box, ship_flow};
     let launch = "launch/channel-small-potential.toml";
     let (params, duration, seed) = dem_params(launch);
-    let plan = brash_launch::load(&repo().join(launch)).expect("launch file loads");
-    let fluid: FluidParams = serde_json::from_value(
-        plan.nodes
-            .iter()
-            .find(|n| n.name == "fluid")
-            .expect("a fluid node")
-            .params
-            .clone(),
-    )
-    .expect("fluid params");
+    let fluid = fluid_params(launch);
     let hull = params.scene.hull_params().expect("hull");
     let t0 = Instant::now();
     let grid = grid_box(&hull, &fluid.grid).expect("grid");

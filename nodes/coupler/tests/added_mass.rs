@@ -42,6 +42,22 @@ fn frictionless() -> WaterModel {
     }
 }
 
+/// One coupling step of a single free sphere of radius `r`: the coupler's answer to its state
+/// set as its external load and added mass, then one DEM step.
+fn exchange(
+    water: &mut PieceForces,
+    ice: &mut Ice,
+    stepper: &mut Stepper,
+    settings: &SceneSettings,
+    r: f64,
+) {
+    let f = water.force(&sphere_state(ice, r));
+    ice.external.sphere_force_n = vec![f.force_n];
+    ice.external.sphere_torque_nm = vec![f.torque_nm];
+    ice.external.sphere_added_mass_kg = vec![f.added_mass_kg];
+    stepper.advance(ice, None, settings);
+}
+
 fn sphere_state(ice: &Ice, r: f64) -> ParticleState {
     ParticleState {
         particle_id: ice.spheres.particle_id[0],
@@ -90,11 +106,7 @@ fn a_very_light_sphere_heaves_stably_and_gains_no_energy() {
     let scale = mass * 9.81 * r;
     let (mut worst, mut top, mut peak_speed) = (0.0f64, f64::NEG_INFINITY, 0.0f64);
     for _ in 0..100_000 {
-        let f = water.force(&sphere_state(&ice, r));
-        ice.external.sphere_force_n = vec![f.force_n];
-        ice.external.sphere_torque_nm = vec![f.torque_nm];
-        ice.external.sphere_added_mass_kg = vec![f.added_mass_kg];
-        stepper.advance(&mut ice, None, &settings);
+        exchange(&mut water, &mut ice, &mut stepper, &settings, r);
         worst = worst.max(energy(&ice) - e0);
         top = top.max(ice.spheres.position_m[0][2]);
         peak_speed = peak_speed.max(ice.spheres.velocity_m_s[0][2].abs());
@@ -219,11 +231,7 @@ fn small_heave_through_the_exchange_has_the_analytic_period() {
     let mut stepper = Stepper::new(&settings);
     let (mut crossings, mut prev, mut t) = (Vec::new(), a, 0.0);
     while crossings.len() < 6 && t < 60.0 {
-        let f = water.force(&sphere_state(&ice, r));
-        ice.external.sphere_force_n = vec![f.force_n];
-        ice.external.sphere_torque_nm = vec![f.torque_nm];
-        ice.external.sphere_added_mass_kg = vec![f.added_mass_kg];
-        stepper.advance(&mut ice, None, &settings);
+        exchange(&mut water, &mut ice, &mut stepper, &settings, r);
         t += dt;
         let x = ice.spheres.position_m[0][2] - z_eq;
         if prev < 0.0 && x >= 0.0 {
@@ -259,11 +267,7 @@ fn a_released_sphere_settles_through_the_exchange_to_its_analytic_draft() {
     let draft = floating_draft_m(r, density, 1025.0).unwrap();
     let (mut sum, mut count) = (0.0, 0usize);
     for k in 0..300_000 {
-        let f = water.force(&sphere_state(&ice, r));
-        ice.external.sphere_force_n = vec![f.force_n];
-        ice.external.sphere_torque_nm = vec![f.torque_nm];
-        ice.external.sphere_added_mass_kg = vec![f.added_mass_kg];
-        stepper.advance(&mut ice, None, &settings);
+        exchange(&mut water, &mut ice, &mut stepper, &settings, r);
         if k >= 280_000 {
             sum += r - ice.spheres.position_m[0][2];
             count += 1;
@@ -291,11 +295,7 @@ fn a_sinking_sphere_reaches_its_terminal_speed_through_the_exchange() {
     let mut water = PieceForces::new(model, 2.0 * r);
     let mut stepper = Stepper::new(&settings);
     for _ in 0..30_000 {
-        let f = water.force(&sphere_state(&ice, r));
-        ice.external.sphere_force_n = vec![f.force_n];
-        ice.external.sphere_torque_nm = vec![f.torque_nm];
-        ice.external.sphere_added_mass_kg = vec![f.added_mass_kg];
-        stepper.advance(&mut ice, None, &settings);
+        exchange(&mut water, &mut ice, &mut stepper, &settings, r);
     }
     let speed = -ice.spheres.velocity_m_s[0][2];
     let expected = terminal_speed_m_s(r, density, 1025.0, 0.47, 9.81);
