@@ -65,11 +65,11 @@ pub fn run_coupled_in(
             Some(grid) => {
                 let mut o = params.scene.hull_origin_m(&hull, scene.time_s);
                 o[2] += hull.draught_m;
-                forces.extend(states.iter().map(|p| {
-                    let x = p.position_m;
-                    let here = grid.sample([x[0] - o[0], x[1] - o[1], x[2] - o[2]]);
-                    water.force_in(p, &here, speed)
-                }));
+                forces.extend(
+                    states
+                        .iter()
+                        .map(|p| water.force_in_grid(p, grid, o, speed)),
+                );
             }
             None => forces.extend(states.iter().map(|p| water.force(p))),
         }

@@ -283,11 +283,11 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), CouplerError> {
                     (Some(grid), Some(track)) => {
                         let o = track.waterline_origin_m(msg.header().sim_time_s);
                         let u = track.speed_m_s();
-                        answer.extend(msg.items().iter().map(|p| {
-                            let x = p.position_m;
-                            let here = grid.sample([x[0] - o[0], x[1] - o[1], x[2] - o[2]]);
-                            pieces.force_in(p, &here, u)
-                        }));
+                        answer.extend(
+                            msg.items()
+                                .iter()
+                                .map(|p| pieces.force_in_grid(p, grid, o, u)),
+                        );
                     }
                     _ => answer.extend(msg.items().iter().map(|p| pieces.force(p))),
                 }

@@ -48,7 +48,7 @@
 use std::collections::BTreeMap;
 
 use brash_dem::pieces::plate_counts;
-use brash_fluid::grid::FlowSample;
+use brash_fluid::grid::{FlowGrid, FlowSample};
 use brash_schemas::messages::{HydroForce, ParticleState};
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 
@@ -304,6 +304,21 @@ impl PieceForces {
             torque_nm: torque.into(),
             added_mass_kg: added,
         }
+    }
+
+    /// As [`PieceForces::force_in`], the flow sampled from `grid` (the fluid node's, ship frame)
+    /// at the piece's centre; `waterline_origin_m` is where the ship frame's origin (midship,
+    /// centreline, waterline) is in the world now.
+    pub fn force_in_grid(
+        &mut self,
+        p: &ParticleState,
+        grid: &FlowGrid,
+        waterline_origin_m: [f64; 3],
+        ship_speed_m_s: f64,
+    ) -> HydroForce {
+        let (x, o) = (p.position_m, waterline_origin_m);
+        let here = grid.sample([x[0] - o[0], x[1] - o[1], x[2] - o[2]]);
+        self.force_in(p, &here, ship_speed_m_s)
     }
 
     /// Volume of a piece, m³.
