@@ -137,6 +137,18 @@ fn main() {
         "settling: {} spheres, {steps} steps of 2e-4 s",
         SIDE * SIDE * SIDE
     );
+    // `-- 1` (or `-- 2`) after the step count: brash alone on that many threads, no peer (for
+    // comparing two builds side by side).
+    if let Some(threads) = std::env::args()
+        .skip(2)
+        .find_map(|a| a.parse::<usize>().ok())
+    {
+        let (rate, ke, _) = brash(threads, steps);
+        println!(
+            "brash     {threads} thread(s): {rate:.4e} particle-steps/s (kinetic energy at the end {ke:.6e} J)"
+        );
+        return;
+    }
     let mut rows = Vec::new();
     for threads in [1usize, 2] {
         let (rate, ke, contacts) = brash(threads, steps);

@@ -51,6 +51,18 @@ impl Effective {
         }
     }
 
+    /// Two spheres of one material whose E* and G* are those of `moduli` (from
+    /// [`Effective::spheres`] of that material once): the same bits as `spheres`, without
+    /// recomputing the moduli for every contact.
+    pub fn spheres_of(moduli: &Effective, ra: f64, ma: f64, rb: f64, mb: f64) -> Effective {
+        Effective {
+            young_pa: moduli.young_pa,
+            shear_pa: moduli.shear_pa,
+            radius_m: 1.0 / (1.0 / ra + 1.0 / rb),
+            mass_kg: ma * mb / (ma + mb),
+        }
+    }
+
     /// A sphere against a wall of another material (a flat: infinite radius and mass).
     pub fn sphere_wall(a: &Material, ra: f64, ma: f64, wall: &Material) -> Effective {
         Effective {

@@ -305,7 +305,7 @@ struct BondLoad {
 fn pair_contact(
     s: &Spheres,
     mass: &[f64],
-    mat: &Material,
+    moduli: &Effective,
     settings: &SceneSettings,
     beta: f64,
     hist: &mut TangentialHistory,
@@ -328,7 +328,7 @@ fn pair_contact(
     let dist = dist2.sqrt();
     let delta = reach - dist;
     let nrm = scale(d, 1.0 / dist); // from i to j
-    let eff = Effective::spheres(mat, ri, mass[iu], mat, rj, mass[ju]);
+    let eff = Effective::spheres_of(moduli, ri, mass[iu], rj, mass[ju]);
     let law = NormalLaw {
         effective: eff,
         restitution: settings.restitution,
@@ -646,7 +646,9 @@ impl Stepper {
             &ice.spheres.clump_of,
             self.skin_ratio * rmax,
         );
-        // Pair forces in parallel, one result per pair slot (the slot keeps its history).
+        // Pair forces in parallel, one result per pair slot (the slot keeps its history). The
+        // effective moduli of two ice spheres are the same for every pair.
+        let moduli = Effective::spheres(mat, 1.0, 1.0, mat, 1.0, 1.0);
         let beta = self.beta;
         let state = &ice.spheres;
         // One pass over the pair slots: each slot's loads, its history updated in place, and
@@ -674,7 +676,7 @@ impl Stepper {
                     let c = pair_contact(
                         state,
                         &mass,
-                        mat,
+                        &moduli,
                         settings,
                         beta,
                         &mut history[k],
