@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use crate::FatigueError;
 use crate::rainflow::Cycle;
 
-/// Bin edges, increasing; bin i is [edges[i], edges[i+1]) and the last bin includes its upper edge.
+/// Bin edges, increasing; bin i is `[edges[i], edges[i+1])` and the last bin includes its upper edge.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Bins {
     /// The edges.

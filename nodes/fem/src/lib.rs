@@ -23,7 +23,7 @@
 //! * [`node`] — the `fem` node: bow panel loads in, hot-spot stresses out;
 //! * [`frame`] — beams assembled densely (the beam element's tests);
 //! * [`problems`] — the shell problems of `verification.md` as structures;
-//! * [`reference`] — closed-form solutions the tests check against.
+//! * [`reference`](mod@reference) — closed-form solutions the tests check against.
 
 #![warn(missing_docs)]
 
