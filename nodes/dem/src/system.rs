@@ -251,8 +251,6 @@ pub struct Stepper {
     pub energy_interval: u64,
     bond_results: Vec<BondLoad>,
     mass: Vec<f64>,
-    /// Half-kick factors per sphere, [Δt/2m, Δt/2I] (zero where the kick does not apply).
-    kick: Vec<[f64; 2]>,
     mesh_history: Vec<((u32, u32), TangentialHistory)>,
     next_mesh_history: Vec<((u32, u32), TangentialHistory)>,
     mesh_contacts: Vec<crate::mesh_contact::MeshContact>,
@@ -507,7 +505,6 @@ impl Stepper {
             energy_interval: 1,
             bond_results: Vec::new(),
             mass: Vec::new(),
-            kick: Vec::new(),
             mesh_history: Vec::new(),
             next_mesh_history: Vec::new(),
             mesh_contacts: Vec::new(),
@@ -592,36 +589,13 @@ impl Stepper {
                     .map(mass_of),
             );
         }
-        // Half-kick factors Δt/2m and Δt/2I of the free spheres (zero for clump members and
-        // kinematic spheres, which the kicks then leave alone).
-        let mut kick = std::mem::take(&mut self.kick);
-        kick.clear();
-        {
-            let s = &ice.spheres;
-            let factor = |i: usize| {
-                if s.clump_of[i] != FREE || s.kinematic[i] {
-                    [0.0; 2]
-                } else {
-                    let inertia = 0.4 * mass[i] * s.radius_m[i].powi(2);
-                    [0.5 * dt / mass[i], 0.5 * dt / inertia]
-                }
-            };
-            if n >= PARALLEL_MIN {
-                (0..n)
-                    .into_par_iter()
-                    .map(factor)
-                    .collect_into_vec(&mut kick);
-            } else {
-                kick.extend((0..n).map(factor));
-            }
-        }
         // Particles added since the last step start without a force.
         self.force.resize(n, [0.0; 3]);
         self.torque.resize(n, [0.0; 3]);
         self.clump_force.resize(ice.clumps.len(), [0.0; 3]);
         self.clump_torque.resize(ice.clumps.len(), [0.0; 3]);
         // Half kick with the last forces and drift, in one pass.
-        self.half_kick(ice, &kick, dt, true);
+        self.half_kick(ice, &mass, dt, true);
         for c in &mut ice.clumps {
             add_to(&mut c.position_m, scale(c.velocity_m_s, dt));
             let mut rotor = FreeRotor {
@@ -910,7 +884,7 @@ impl Stepper {
             self.clump_torque[k] = t;
         }
         // Second half kick.
-        self.half_kick(ice, &kick, dt, false);
+        self.half_kick(ice, &mass, dt, false);
         ice.place_members(false);
         let s = &ice.spheres;
         let due = (self.steps + 1).is_multiple_of(self.energy_interval.max(1));
@@ -958,23 +932,28 @@ impl Stepper {
         self.ledger.kinematic_work_j += kinematic_j;
         self.energy = energy;
         self.mass = mass;
-        self.kick = kick;
         self.steps += 1;
     }
 
     /// Half a velocity-Verlet kick with the current forces: free spheres v += F Δt/2m,
-    /// ω += τ Δt/2I (solid spheres, I = 2/5 m r², factors in `kick`); clumps v += F/M Δt/2,
-    /// L += τ Δt/2. Kinematic spheres keep their velocities. With `drift` the free spheres then
-    /// move by v Δt in the same pass.
-    fn half_kick(&self, ice: &mut Ice, kick: &[[f64; 2]], dt: f64, drift: bool) {
+    /// ω += τ Δt/2I (solid spheres, I = 2/5 m r², the factors computed in the pass: reading
+    /// them from a table costs more than the two divisions); clumps v += F/M Δt/2, L += τ Δt/2.
+    /// Kinematic spheres keep their velocities. With `drift` the free spheres then move by v Δt
+    /// in the same pass.
+    fn half_kick(&self, ice: &mut Ice, mass: &[f64], dt: f64, drift: bool) {
         let s = &mut ice.spheres;
-        let clump_of = &s.clump_of;
+        let (clump_of, kinematic, radius) = (&s.clump_of, &s.kinematic, &s.radius_m);
         let (force, torque) = (&self.force, &self.torque);
         let step = |(i, ((v, w), x)): (usize, ((&mut Vec3, &mut Vec3), &mut Vec3))| {
-            let [kv, kw] = kick[i];
-            add_to(v, scale(force[i], kv));
-            add_to(w, scale(torque[i], kw));
-            if drift && clump_of[i] == FREE {
+            if clump_of[i] != FREE {
+                return;
+            }
+            if !kinematic[i] {
+                let inertia = 0.4 * mass[i] * radius[i].powi(2);
+                add_to(v, scale(force[i], 0.5 * dt / mass[i]));
+                add_to(w, scale(torque[i], 0.5 * dt / inertia));
+            }
+            if drift {
                 add_to(x, scale(*v, dt));
             }
         };
