@@ -58,14 +58,6 @@ pub enum CouplerError {
     /// A parameter.
     #[error("params: {0}")]
     Params(String),
-    /// Report.
-    #[error("report {path}: {message}")]
-    Report {
-        /// Path.
-        path: String,
-        /// Why.
-        message: String,
-    },
 }
 
 /// The run's summary, written as the report.
@@ -350,14 +342,7 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), CouplerError> {
                 load_samples,
                 exchanges,
             };
-            std::fs::write(
-                &path,
-                serde_json::to_string_pretty(&report).expect("report serializes"),
-            )
-            .map_err(|e| CouplerError::Report {
-                path: path.display().to_string(),
-                message: e.to_string(),
-            })?;
+            brash_runtime::write_report(&path, &report)?;
         }
     }
     Ok(())

@@ -187,14 +187,6 @@ pub enum NodeError {
     /// Settings.
     #[error("params: {0}")]
     Settings(FatigueError),
-    /// Report.
-    #[error("report {path}: {message}")]
-    Report {
-        /// Path.
-        path: String,
-        /// Why.
-        message: String,
-    },
 }
 
 /// Runs the fatigue node.
@@ -300,11 +292,7 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), NodeError> {
     output.send(last_step, last_time, &summaries)?;
     output.end_of_stream()?;
     if let Some(path) = report_path {
-        let text = serde_json::to_string_pretty(&report).expect("report serializes");
-        std::fs::write(&path, text).map_err(|e| NodeError::Report {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
+        brash_runtime::write_report(&path, &report)?;
     }
     Ok(())
 }

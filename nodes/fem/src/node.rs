@@ -131,14 +131,6 @@ pub enum FemNodeError {
         /// The time step, s.
         dt: f64,
     },
-    /// Report.
-    #[error("report {path}: {message}")]
-    Report {
-        /// Path.
-        path: String,
-        /// What failed.
-        message: String,
-    },
 }
 
 /// What the node writes to `NAME.fem.json`.
@@ -564,14 +556,7 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), FemNodeError> {
             validation_samples,
             validation_direct_peak_pa: (validation_samples > 0).then_some(reference_peak),
         };
-        std::fs::write(
-            &path,
-            serde_json::to_string_pretty(&report).expect("serializes"),
-        )
-        .map_err(|e| FemNodeError::Report {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
+        brash_runtime::write_report(&path, &report)?;
     }
     Ok(())
 }

@@ -170,14 +170,6 @@ pub enum FluidNodeError {
     /// The flow.
     #[error(transparent)]
     Flow(#[from] ShipFlowError),
-    /// Report.
-    #[error("report {path}: {message}")]
-    Report {
-        /// Path.
-        path: String,
-        /// Why.
-        message: String,
-    },
 }
 
 /// What the node computed, written as the report.
@@ -394,14 +386,7 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), FluidNodeError> {
             elevation_range_m: elevation,
             interpolation,
         };
-        std::fs::write(
-            &path,
-            serde_json::to_string_pretty(&report).expect("report serializes"),
-        )
-        .map_err(|e| FluidNodeError::Report {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
+        brash_runtime::write_report(&path, &report)?;
     }
     Ok(())
 }

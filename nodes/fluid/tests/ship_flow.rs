@@ -1,4 +1,4 @@
-//! The flow around the small hull of `launch/chain-small.toml` (12 m × 3 m × 1 m at 6 kn,
+//! The flow around the small hull of `launch/channel-small-potential.toml` (12 m × 3 m × 1 m at 6 kn,
 //! Fr 0.28): the double-body flow, its waves, and the grid the coupler reads — its
 //! interpolation error against direct evaluation as the grid is refined (a table).
 
@@ -9,18 +9,18 @@ use brash_fluid::node::{GridParams, KNOT_M_S, grid_box};
 use brash_fluid::ship::{ShipFlow, WaveSettings};
 use brash_hull::HullParams;
 
+/// The hull of the small potential-flow scene, read from its launch file (the DEM node's
+/// `scene.hull_params`), so the test and the scene see the same ship.
 fn small_hull() -> HullParams {
-    HullParams {
-        length_m: 12.0,
-        breadth_m: 3.0,
-        draught_m: 1.0,
-        depth_m: 2.0,
-        bow_length_m: 4.0,
-        stern_length_m: 3.0,
-        stem_angle_deg: 30.0,
-        entrance_half_angle_deg: 30.0,
-        flare_deg: 10.0,
-    }
+    let launch = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../launch/channel-small-potential.toml");
+    let plan = brash_launch::load(&launch).expect("launch file loads");
+    let dem = plan
+        .nodes
+        .iter()
+        .find(|n| n.name == "dem")
+        .expect("a dem node");
+    serde_json::from_value(dem.params["scene"]["hull_params"].clone()).expect("hull_params")
 }
 
 /// Waves down to half the transverse wavelength (6.1 m at 6 kn), from the forebody.

@@ -36,6 +36,14 @@ pub enum RuntimeError {
     /// A message could not be sent because the run is stopping.
     #[error("the run is stopping")]
     Stopping,
+    /// The node's report could not be written.
+    #[error("report {path}: {message}")]
+    Report {
+        /// The report file.
+        path: String,
+        /// Why.
+        message: String,
+    },
 }
 
 impl RuntimeError {

@@ -48,9 +48,12 @@ mod launcher_link;
 mod ports;
 mod session;
 
+mod report;
+
 pub use args::NodeArgs;
 pub use context::{NodeContext, Wake, run_node};
 pub use error::RuntimeError;
 pub use launcher_link::{LauncherLink, StatusEvent};
 pub use ports::{CloseOutput, Input, Output, Received, close_all};
+pub use report::write_report;
 pub use session::Session;
