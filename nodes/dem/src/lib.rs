@@ -5,15 +5,18 @@
 //! * contact laws — [`material`] (E*, R*, m*, G*), [`normal`] (Hertz with damping from the
 //!   restitution coefficient, the no-tension clamp recalibrated so that the rebound still equals
 //!   the target), [`tangential`] (Mindlin spring, Coulomb limit, history in the tangent plane),
-//!   [`bond`] (parallel bonds, Eq. 3–8: loads, stresses, failure);
+//!   [`hertz_mindlin`] (the two in one evaluation, for the hot loop), [`bond`] (parallel bonds,
+//!   Eq. 3–8: loads, stresses, failure);
 //! * the ice — [`particles`] (spheres, rigid clumps, bonds, external loads), [`clump`] (mass
 //!   properties of overlapping spheres, torque-free rotation), [`pieces`] (plate pieces and
 //!   their exact-through-thickness mass properties);
 //! * stepping — [`broad_phase`] (cell grid for sphere pairs, triangle grid for the hull),
 //!   [`pair_list`] (the Verlet list with per-pair histories), [`mesh_contact`] (sphere–triangle
-//!   contact, shared edges and vertices once), [`system`] (the stepper: forces, bonds, walls,
-//!   hull, clumps, velocity Verlet, the energy ledger), [`timestep`] (stable bounds and the
-//!   refusal of an unsafe step), [`monitor`] (blow-ups caught and named);
+//!   contact, shared edges and vertices once), [`system`] (the stepper: its passes, bonds,
+//!   walls, hull, clumps, velocity Verlet, the energy ledger), [`force_pass`] (sphere pairs
+//!   scattered onto both spheres in per-thread blocks, the second half kick), [`team`] (the
+//!   stepper's threads, spinning between passes), [`timestep`] (stable bounds and the refusal
+//!   of an unsafe step), [`monitor`] (blow-ups caught and named);
 //! * the scene — [`channel`] (filling by the inverse method), [`scene`] (hull, channel,
 //!   level-ice edges, moving window);
 //! * [`node`] — the DEM node: the scene as a process (dry, or lock-step with the coupler).
@@ -27,6 +30,8 @@ pub mod bond;
 pub mod broad_phase;
 pub mod channel;
 pub mod clump;
+pub mod force_pass;
+pub mod hertz_mindlin;
 pub mod material;
 pub mod mesh_contact;
 pub mod monitor;
@@ -38,4 +43,5 @@ pub mod pieces;
 pub mod scene;
 pub mod system;
 pub mod tangential;
+pub mod team;
 pub mod timestep;

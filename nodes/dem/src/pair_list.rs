@@ -1,13 +1,9 @@
 //! The sphere–sphere pair list between broad-phase rebuilds (a Verlet list): every pair closer
-//! than the sum of radii plus a skin, with each pair's tangential history in its slot and, per
-//! sphere, the list of its pairs (so that forces are gathered per sphere, in parallel, in a
-//! fixed order).
+//! than the sum of radii plus a skin, sorted, with each pair's tangential history in its slot.
 //!
 //! The list is rebuilt when a sphere has moved more than half the skin since the last build
 //! (then no pair can have come into contact unseen), when spheres were added or removed, or when
 //! asked. Histories of touching pairs are carried over a rebuild by pair.
-
-use rayon::prelude::*;
 
 use crate::broad_phase::CellGrid;
 use crate::particles::Vec3;
@@ -19,12 +15,11 @@ pub struct PairList {
     grid: CellGrid,
     /// Tangential history of each pair (default while not touching).
     pub history: Vec<TangentialHistory>,
-    starts: Vec<u32>,
-    entries: Vec<u32>,
     reference: Vec<Vec3>,
     carried: Option<Vec<((u32, u32), TangentialHistory)>>,
     /// Number of rebuilds so far.
     pub rebuilds: u64,
+    skin_m: f64,
 }
 
 impl PairList {
@@ -56,16 +51,30 @@ impl PairList {
         self.reference.clear();
     }
 
-    /// Brings the list up to date for spheres at `positions`: rebuilt (skin `skin_m`, pairs of
-    /// one `group` left out) if a sphere moved more than half the skin since the last build.
-    pub fn update(&mut self, positions: &[Vec3], radii: &[f64], group: &[u32], skin_m: f64) {
-        let stale = self.reference.len() != positions.len() || {
-            let limit = 0.25 * skin_m * skin_m;
-            positions.par_iter().zip(&self.reference).any(|(p, q)| {
-                let d = [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
-                d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > limit
-            })
-        };
+    /// The skin of the last build, m.
+    pub fn skin_m(&self) -> f64 {
+        self.skin_m
+    }
+
+    /// The positions at the last build (empty after [`PairList::invalidate`]), m: the caller
+    /// measures from them how far the spheres have moved.
+    pub fn reference(&self) -> &[Vec3] {
+        &self.reference
+    }
+
+    /// Brings the list up to date for spheres at `positions`, `moved2_m2` being the largest
+    /// squared displacement of a sphere from [`PairList::reference`]: rebuilt (skin `skin_m`,
+    /// pairs of one `group` left out) if a sphere moved more than half the skin since the last
+    /// build, or the spheres are not those of the last build.
+    pub fn update(
+        &mut self,
+        positions: &[Vec3],
+        radii: &[f64],
+        group: &[u32],
+        skin_m: f64,
+        moved2_m2: f64,
+    ) {
+        let stale = self.reference.len() != positions.len() || moved2_m2 > 0.25 * skin_m * skin_m;
         if !stale {
             return;
         }
@@ -86,35 +95,9 @@ impl PairList {
                     TangentialHistory::default()
                 });
         }
-        // Per-sphere pair lists (pair index × 2 + which side), in pair order.
-        let n = positions.len();
-        self.starts.clear();
-        self.starts.resize(n + 1, 0);
-        for &(i, j) in &self.grid.pairs {
-            self.starts[i as usize + 1] += 1;
-            self.starts[j as usize + 1] += 1;
-        }
-        for k in 0..n {
-            self.starts[k + 1] += self.starts[k];
-        }
-        self.entries.clear();
-        self.entries.resize(self.starts[n] as usize, 0);
-        let mut fill: Vec<u32> = self.starts[..n].to_vec();
-        for (k, &(i, j)) in self.grid.pairs.iter().enumerate() {
-            for (sphere, side) in [(i, 0u32), (j, 1)] {
-                let f = &mut fill[sphere as usize];
-                self.entries[*f as usize] = (k as u32) << 1 | side;
-                *f += 1;
-            }
-        }
         self.reference.clear();
         self.reference.extend_from_slice(positions);
+        self.skin_m = skin_m;
         self.rebuilds += 1;
-    }
-
-    /// The pairs of sphere `i`: entries `pair index << 1 | side` (side 0: i is the pair's
-    /// first sphere), in pair order.
-    pub fn of_sphere(&self, i: usize) -> &[u32] {
-        &self.entries[self.starts[i] as usize..self.starts[i + 1] as usize]
     }
 }

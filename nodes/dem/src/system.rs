@@ -1,44 +1,50 @@
-//! The ice stepped in time: broad phase → contact forces (normal + tangential, with per-contact
-//! history) → bonds → walls → hull → reduction onto clumps → velocity Verlet (translation) and a
-//! symplectic splitting for the rotation of clumps. State apart from the stepper: the ice is plain
-//! data ([`Ice`]) passed in on every step; the stepper owns only its scratch buffers, the contact
-//! histories and the energy ledger.
+//! The ice stepped in time (velocity Verlet for translation, a symplectic splitting for the
+//! rotation of clumps), in passes over plain data:
 //!
-//! Deterministic: pairs come sorted from the broad phase; their forces are computed in parallel
-//! (rayon) into one slot per pair and summed in pair order, so the same inputs give bit-identical
-//! states for any number of threads.
+//! 1. clumps: half kick, drift, turn; their member spheres placed;
+//! 2. free spheres: half kick and drift, and every sphere's own loads — gravity, external
+//!    loads, walls — at its new place, in one pass that also measures how far the spheres moved;
+//! 3. the pair list ([`crate::pair_list`]) rebuilt if a sphere moved half its skin;
+//! 4. bonds and hull contacts, as loads on their spheres;
+//! 5. the force pass ([`crate::force_pass`]): sphere–sphere contacts onto both spheres, each
+//!    free sphere's second half kick as soon as its loads are complete;
+//! 6. member loads onto their clumps, the clumps' second half kick; energies when due.
+//!
+//! State apart from the stepper: the ice is plain data ([`Ice`]) passed in on every step; the
+//! stepper owns only its scratch buffers, the contact histories, the energy ledger and its
+//! threads ([`crate::team::Team`], as many as the current rayon pool).
+//!
+//! Deterministic for a given thread count: pairs come sorted from the broad phase, every sphere
+//! sums its loads in one fixed order, and the work is cut into pieces fixed by the data and the
+//! thread count, never by scheduling. (Pass 2's sums are per fixed chunk of spheres and the same
+//! for any thread count; the force pass sums the spheres at its block boundaries in an order
+//! that depends on the thread count.)
 
 #![allow(clippy::needless_range_loop)] // structure-of-arrays: one index runs over several arrays
 
 use crate::bond::BondFailure;
 use crate::broad_phase::TriangleGrid;
 use crate::clump::FreeRotor;
+use crate::force_pass::{ForceInputs, ForcePass, ForceState, OwnLoadSums, SphereLoad, own_loads};
+use crate::hertz_mindlin::ContactLaw;
 use crate::material::{Effective, Material};
 use crate::normal::{NormalLaw, Tension, elastic_energy_j};
 use crate::pair_list::PairList;
 use crate::particles::{Bond, FREE, Ice};
 use crate::tangential::{TangentialHistory, TangentialLaw};
+use crate::team::Team;
 use nalgebra::Vector3;
 use rayon::prelude::*;
+use std::sync::Arc;
 
 /// Spheres per parallel work item; partial sums are formed per chunk and added in chunk order,
 /// so the totals do not depend on the number of threads.
 const CHUNK: usize = 1024;
 
 /// Below this many spheres (or pairs, or bonds) a loop runs on the calling thread: handing
-/// small work to the thread pool costs more than it saves. Both paths give the same bits.
+/// small work to other threads costs more than it saves. (The chunked per-sphere loops give the
+/// same bits either way; the force pass cuts its blocks by thread count.)
 const PARALLEL_MIN: usize = 4096;
-
-/// Per-chunk sums of a step.
-#[derive(Debug, Clone, Copy, Default)]
-struct SphereSums {
-    elastic_j: f64,
-    damping_j: f64,
-    friction_j: f64,
-    external_j: f64,
-    max_overlap: f64,
-    touching: usize,
-}
 
 pub use crate::particles::{Spheres, Vec3};
 
@@ -241,9 +247,19 @@ pub struct Stepper {
     /// from the walls touch only this byte-sized word, not the histories).
     wall_touching: Vec<u32>,
     beta: f64,
-    pair_results: Vec<PairForce>,
-    /// Whether each pair slot touched in the last step (its `pair_results` entry is valid).
+    /// The force pass (its blocks and spill buffers).
+    force_pass: ForcePass,
+    /// The threads of the per-step passes.
+    team: Option<Arc<Team>>,
+    /// Bond and hull loads of the step, by sphere.
+    extra_loads: Vec<SphereLoad>,
+    /// Whether each pair slot touched in the last step (its history is in use).
     pair_touching: Vec<bool>,
+    /// Per sphere, bit w set when wall w was within the skin at the last pair-list rebuild
+    /// (no other wall can be touched before the next one).
+    wall_near: Vec<u32>,
+    /// The walls and pair-list rebuild `wall_near` was made for.
+    wall_near_for: Option<(u64, Vec<Wall>)>,
     /// Pair-list rebuilds seen (a new one invalidates `pair_touching`).
     seen_rebuilds: u64,
     /// Compute the kinetic and potential energies every this many steps (the ledger's
@@ -268,26 +284,6 @@ pub struct Stepper {
     pub steps: u64,
 }
 
-/// The loads of one pair slot in a step (zero while not touching): all the gather reads.
-#[derive(Debug, Clone, Copy, Default)]
-struct PairForce {
-    force_i: Vec3,
-    torque_i: Vec3,
-    torque_j: Vec3,
-}
-
-/// What one sphere–sphere contact contributes in a step.
-#[derive(Debug, Clone, Copy)]
-struct PairContact {
-    force_i: Vec3,
-    torque_i: Vec3,
-    torque_j: Vec3,
-    elastic_j: f64,
-    damping_j: f64,
-    friction_j: f64,
-    overlap_ratio: f64,
-}
-
 /// What one bond contributes in a step.
 #[derive(Debug, Clone, Copy, Default)]
 struct BondLoad {
@@ -296,82 +292,6 @@ struct BondLoad {
     torque_j: Vec3,
     elastic_j: f64,
     failure: Option<BondFailure>,
-}
-
-/// The contact of spheres i and j, if they touch.
-#[allow(clippy::too_many_arguments)]
-fn pair_contact(
-    s: &Spheres,
-    mass: &[f64],
-    moduli: &Effective,
-    settings: &SceneSettings,
-    beta: f64,
-    hist: &mut TangentialHistory,
-    was_touching: bool,
-    i: u32,
-    j: u32,
-) -> Option<PairContact> {
-    // (The pair list never holds two spheres of one clump.)
-    let (iu, ju) = (i as usize, j as usize);
-    let (ri, rj) = (s.radius_m[iu], s.radius_m[ju]);
-    let d = sub(s.position_m[ju], s.position_m[iu]);
-    let dist2 = dot(d, d);
-    let reach = ri + rj;
-    if dist2 >= reach * reach || dist2 == 0.0 || (s.kinematic[iu] && s.kinematic[ju]) {
-        if was_touching {
-            *hist = TangentialHistory::default();
-        }
-        return None;
-    }
-    let dist = dist2.sqrt();
-    let delta = reach - dist;
-    let nrm = scale(d, 1.0 / dist); // from i to j
-    let eff = Effective::spheres_of(moduli, ri, mass[iu], rj, mass[ju]);
-    let law = NormalLaw {
-        effective: eff,
-        restitution: settings.restitution,
-        beta,
-        tension: Tension::Clamped,
-    };
-    // Contact-point velocities: v + ω × (±r n).
-    let vi = add(
-        s.velocity_m_s[iu],
-        cross(s.angular_velocity_rad_s[iu], scale(nrm, ri)),
-    );
-    let vj = add(
-        s.velocity_m_s[ju],
-        cross(s.angular_velocity_rad_s[ju], scale(nrm, -rj)),
-    );
-    let rel = sub(vi, vj);
-    let rate = dot(rel, nrm);
-    let fn_ = law.force(delta, rate);
-    let tlaw = TangentialLaw {
-        effective: eff,
-        friction: settings.friction,
-        beta,
-    };
-    let t = tlaw.force_with_energy(hist, nrm, delta, fn_, rel, settings.dt_s);
-    let ft = t.force_n;
-    // Force on i: −fn n + ft; on j the opposite.
-    let force_i = add(scale(nrm, -fn_), ft);
-    let inertia_i = 0.4 * mass[iu] * ri * ri;
-    let (rolling, rolling_j) = rolling_torque(
-        settings,
-        eff.radius_m,
-        fn_,
-        sub(s.angular_velocity_rad_s[iu], s.angular_velocity_rad_s[ju]),
-        inertia_i,
-    );
-    Some(PairContact {
-        force_i,
-        torque_i: add(cross(scale(nrm, ri), ft), rolling),
-        torque_j: sub(cross(scale(nrm, -rj), scale(ft, -1.0)), rolling),
-        elastic_j: elastic_energy_j(&eff, delta),
-        // Normal dashpot (and the clamp): (F − F_elastic)·δ̇ Δt.
-        damping_j: (fn_ - law.elastic_force(delta)) * rate * settings.dt_s + t.damping_j,
-        friction_j: t.friction_j + rolling_j,
-        overlap_ratio: delta / ri.min(rj),
-    })
 }
 
 /// One step of a parallel bond between spheres i and j (incremental, Potyondy & Cundall): the
@@ -430,7 +350,7 @@ fn bond_step(s: &Spheres, b: &mut Bond, dt: f64) -> BondLoad {
 
 /// Rolling resistance on body i of a contact with normal force `fn_` and relative angular
 /// velocity `w_rel` (i minus j): the torque and the energy it takes out in the step.
-fn rolling_torque(
+pub(crate) fn rolling_torque(
     settings: &SceneSettings,
     r_star: f64,
     fn_: f64,
@@ -499,8 +419,12 @@ impl Stepper {
             wall_history: Vec::new(),
             wall_touching: Vec::new(),
             beta,
-            pair_results: Vec::new(),
+            force_pass: ForcePass::default(),
+            team: None,
+            extra_loads: Vec::new(),
             pair_touching: Vec::new(),
+            wall_near: Vec::new(),
+            wall_near_for: None,
             seen_rebuilds: u64::MAX,
             energy_interval: 1,
             bond_results: Vec::new(),
@@ -515,6 +439,25 @@ impl Stepper {
             panel_loads: Vec::new(),
             broken_bonds: Vec::new(),
             steps: 0,
+        }
+    }
+
+    /// The team for the per-step passes of `n` spheres: as large as the current rayon pool
+    /// from [`PARALLEL_MIN`] spheres on, the calling thread alone below (made again when that
+    /// changes).
+    fn team(&mut self, n: usize) -> Arc<Team> {
+        let threads = if n >= PARALLEL_MIN {
+            rayon::current_num_threads().max(1)
+        } else {
+            1
+        };
+        match &self.team {
+            Some(t) if t.size() == threads => Arc::clone(t),
+            _ => {
+                let t = Arc::new(Team::new(threads));
+                self.team = Some(Arc::clone(&t));
+                t
+            }
         }
     }
 
@@ -563,39 +506,13 @@ impl Stepper {
         let dt = settings.dt_s;
         let n = ice.spheres.len();
         let mat = &settings.material;
-        // Contact mass of each sphere: its own, or its clump's.
-        let mut mass = std::mem::take(&mut self.mass);
-        mass.clear();
-        let mass_of = |(&r, &c): (&f64, &u32)| {
-            if c == FREE {
-                mat.sphere_mass_kg(r)
-            } else {
-                ice.clumps[c as usize].mass_kg
-            }
-        };
-        if n >= PARALLEL_MIN {
-            ice.spheres
-                .radius_m
-                .par_iter()
-                .zip(&ice.spheres.clump_of)
-                .map(mass_of)
-                .collect_into_vec(&mut mass);
-        } else {
-            mass.extend(
-                ice.spheres
-                    .radius_m
-                    .iter()
-                    .zip(&ice.spheres.clump_of)
-                    .map(mass_of),
-            );
-        }
         // Particles added since the last step start without a force.
         self.force.resize(n, [0.0; 3]);
         self.torque.resize(n, [0.0; 3]);
         self.clump_force.resize(ice.clumps.len(), [0.0; 3]);
         self.clump_torque.resize(ice.clumps.len(), [0.0; 3]);
-        // Half kick with the last forces and drift, in one pass.
-        self.half_kick(ice, &mass, dt, true);
+        // Clumps: half kick with the last loads, drift and turn; their members placed.
+        self.kick_clumps(ice, dt);
         for c in &mut ice.clumps {
             add_to(&mut c.position_m, scale(c.velocity_m_s, dt));
             let mut rotor = FreeRotor {
@@ -612,225 +529,63 @@ impl Stepper {
             let d = scale(m.velocity_m_s, dt);
             m.translate(d);
         }
+        // Free spheres: half kick and drift; every sphere: its own loads (gravity, external
+        // loads, walls), in one pass that also finds the contact masses, the largest radius and
+        // how far the spheres moved since the pair list was built.
+        let walls = &settings.walls;
+        let nw = walls.len();
+        assert!(nw <= 32, "at most 32 walls (got {nw})");
+        let stride = nw.max(1);
+        self.wall_history
+            .resize(n * stride, TangentialHistory::default());
+        self.wall_touching.resize(n, 0);
+        let mut mass = std::mem::take(&mut self.mass);
+        let (rmax, moved2, own) = self.kick_drift_and_own_loads(ice, &mut mass, settings);
+        let mut energy = Energy::default();
+        let mut damping_j = own.damping_j;
+        let mut friction_j = own.friction_j;
+        let mut external_j = own.external_j;
+        energy.elastic += own.elastic_j;
+        energy.max_overlap_ratio = own.max_overlap;
         // Pair candidates: the Verlet list, rebuilt when a sphere moved half its skin.
-        let rmax = ice.spheres.radius_m.iter().cloned().fold(0.0, f64::max);
         self.pair_list.update(
             &ice.spheres.position_m,
             &ice.spheres.radius_m,
             &ice.spheres.clump_of,
             self.skin_ratio * rmax,
+            moved2,
         );
-        // Pair forces in parallel, one result per pair slot (the slot keeps its history). The
-        // effective moduli of two ice spheres are the same for every pair.
-        let moduli = Effective::spheres(mat, 1.0, 1.0, mat, 1.0, 1.0);
-        let beta = self.beta;
-        let state = &ice.spheres;
-        // One pass over the pair slots: each slot's loads, its history updated in place, and
-        // the energies summed per fixed chunk of pairs.
-        let pair_sums: Vec<SphereSums> = {
-            let rebuilds = self.pair_list.rebuilds;
-            let (pairs, history) = self.pair_list.pairs_and_history_mut();
-            // (Slots keep stale values where they do not touch; the touch flags say which are
-            // valid, so nothing is cleared.)
-            self.pair_results.resize(pairs.len(), PairForce::default());
-            self.pair_touching.resize(pairs.len(), false);
-            // After a rebuild the slots hold other pairs: treat every history as possibly in
-            // use (a carried history of a pair that no longer touches is then cleared).
-            let fresh = rebuilds != self.seen_rebuilds;
-            self.seen_rebuilds = rebuilds;
-            type PairChunk<'a> = (
-                (&'a [(u32, u32)], &'a mut [TangentialHistory]),
-                (&'a mut [PairForce], &'a mut [bool]),
-            );
-            let contact = |((pairs, history), (out, touching)): PairChunk| {
-                let mut sums = SphereSums::default();
-                for k in 0..pairs.len() {
-                    let (i, j) = pairs[k];
-                    let was = touching[k] || fresh;
-                    let c = pair_contact(
-                        state,
-                        &mass,
-                        &moduli,
-                        settings,
-                        beta,
-                        &mut history[k],
-                        was,
-                        i,
-                        j,
-                    );
-                    touching[k] = c.is_some();
-                    if let Some(c) = c {
-                        out[k] = PairForce {
-                            force_i: c.force_i,
-                            torque_i: c.torque_i,
-                            torque_j: c.torque_j,
-                        };
-                        sums.elastic_j += c.elastic_j;
-                        sums.damping_j += c.damping_j;
-                        sums.friction_j += c.friction_j;
-                        sums.max_overlap = sums.max_overlap.max(c.overlap_ratio);
-                        sums.touching += 1;
+        // The walls each sphere may touch before the next rebuild: those within the skin now.
+        let rebuilds = self.pair_list.rebuilds;
+        let skin = self.pair_list.skin_m();
+        if self
+            .wall_near_for
+            .as_ref()
+            .is_none_or(|(r, w)| *r != rebuilds || w != walls)
+        {
+            let state = &ice.spheres;
+            let near = |(x, &r): (&Vec3, &f64)| {
+                let mut bits = 0u32;
+                for (w, wall) in walls.iter().enumerate() {
+                    if dot(sub(*x, wall.point_m), wall.normal) - r < skin {
+                        bits |= 1 << w;
                     }
                 }
-                sums
+                bits
             };
-            if pairs.len() >= PARALLEL_MIN {
-                pairs
-                    .par_chunks(CHUNK)
-                    .zip(history.par_chunks_mut(CHUNK))
-                    .zip(
-                        self.pair_results
-                            .par_chunks_mut(CHUNK)
-                            .zip(self.pair_touching.par_chunks_mut(CHUNK)),
-                    )
-                    .map(contact)
-                    .collect()
+            if n >= PARALLEL_MIN {
+                (state.position_m.par_iter().zip(&state.radius_m))
+                    .map(near)
+                    .collect_into_vec(&mut self.wall_near);
             } else {
-                pairs
-                    .chunks(CHUNK)
-                    .zip(history.chunks_mut(CHUNK))
-                    .zip(
-                        self.pair_results
-                            .chunks_mut(CHUNK)
-                            .zip(self.pair_touching.chunks_mut(CHUNK)),
-                    )
-                    .map(contact)
-                    .collect()
+                self.wall_near.clear();
+                self.wall_near
+                    .extend(state.position_m.iter().zip(&state.radius_m).map(near));
             }
-        };
-        // Forces on each sphere: gravity, external loads, then its pairs in pair order — the
-        // same bits whatever the number of threads.
-        let mut energy = Energy::default();
-        let ext = &ice.external;
-        let gravity = settings.gravity_m_s2;
-        let (results, touching, list) = (&self.pair_results, &self.pair_touching, &self.pair_list);
-        let walls = &settings.walls;
-        let nw = walls.len();
-        // (One slot per sphere even without walls, so that the chunks below line up.)
-        let stride = nw.max(1);
-        assert!(nw <= 32, "at most 32 walls (got {nw})");
-        self.wall_history
-            .resize(n * stride, TangentialHistory::default());
-        self.wall_touching.resize(n, 0);
-        // (Every entry is overwritten below, in parallel.)
-        self.force.resize(n, [0.0; 3]);
-        self.torque.resize(n, [0.0; 3]);
-        let beta = self.beta;
-        type Chunk<'a> = (
-            usize,
-            (
-                (&'a mut [Vec3], &'a mut [Vec3]),
-                (&'a mut [TangentialHistory], &'a mut [u32]),
-            ),
-        );
-        let sphere_work = |(c, ((force, torque), (wall_hist, wall_bits))): Chunk| {
-            let mut sums = SphereSums::default();
-            for k in 0..force.len() {
-                let i = c * CHUNK + k;
-                let (f, t) = (&mut force[k], &mut torque[k]);
-                *f = [0.0; 3];
-                *t = [0.0; 3];
-                let free = state.clump_of[i] == FREE && !state.kinematic[i];
-                if free {
-                    add_to(f, scale(gravity, mass[i]));
-                    if let Some(&e) = ext.sphere_force_n.get(i) {
-                        add_to(f, e);
-                        sums.external_j += dot(e, state.velocity_m_s[i]) * dt;
-                    }
-                    if let Some(&e) = ext.sphere_torque_nm.get(i) {
-                        add_to(t, e);
-                        sums.external_j += dot(e, state.angular_velocity_rad_s[i]) * dt;
-                    }
-                }
-                for &e in list.of_sphere(i) {
-                    let k = (e >> 1) as usize;
-                    if !touching[k] {
-                        continue;
-                    }
-                    let p = &results[k];
-                    if e & 1 == 0 {
-                        add_to(f, p.force_i);
-                        add_to(t, p.torque_i);
-                    } else {
-                        add_to(f, scale(p.force_i, -1.0));
-                        add_to(t, p.torque_j);
-                    }
-                }
-                if nw > 0 && !state.kinematic[i] {
-                    let r = state.radius_m[i];
-                    for (w, wall) in walls.iter().enumerate() {
-                        let height = dot(sub(state.position_m[i], wall.point_m), wall.normal);
-                        let delta = r - height;
-                        let bit = 1u32 << w;
-                        let hist = &mut wall_hist[k * stride + w];
-                        if delta <= 0.0 {
-                            if wall_bits[k] & bit != 0 {
-                                *hist = TangentialHistory::default();
-                                wall_bits[k] &= !bit;
-                            }
-                            continue;
-                        }
-                        wall_bits[k] |= bit;
-                        let c = rigid_contact(
-                            state,
-                            i,
-                            mass[i],
-                            &settings.wall,
-                            wall.normal,
-                            delta,
-                            [0.0; 3],
-                            hist,
-                            settings,
-                            beta,
-                        );
-                        add_to(f, c.force_n);
-                        add_to(t, c.torque_nm);
-                        sums.elastic_j += c.elastic_j;
-                        sums.damping_j += c.damping_j;
-                        sums.friction_j += c.friction_j;
-                        sums.max_overlap = sums.max_overlap.max(delta / r);
-                    }
-                }
-            }
-            sums
-        };
-        let per_sphere: Vec<SphereSums> = if n >= PARALLEL_MIN {
-            self.force
-                .par_chunks_mut(CHUNK)
-                .zip(self.torque.par_chunks_mut(CHUNK))
-                .zip(
-                    self.wall_history
-                        .par_chunks_mut(CHUNK * stride)
-                        .zip(self.wall_touching.par_chunks_mut(CHUNK)),
-                )
-                .enumerate()
-                .map(sphere_work)
-                .collect()
-        } else {
-            self.force
-                .chunks_mut(CHUNK)
-                .zip(self.torque.chunks_mut(CHUNK))
-                .zip(
-                    self.wall_history
-                        .chunks_mut(CHUNK * stride)
-                        .zip(self.wall_touching.chunks_mut(CHUNK)),
-                )
-                .enumerate()
-                .map(sphere_work)
-                .collect()
-        };
-        let mut damping_j = 0.0;
-        let mut friction_j = 0.0;
-        let mut external_j = 0.0;
-        self.touching = 0;
-        for sums in per_sphere.iter().chain(&pair_sums) {
-            energy.elastic += sums.elastic_j;
-            damping_j += sums.damping_j;
-            friction_j += sums.friction_j;
-            external_j += sums.external_j;
-            energy.max_overlap_ratio = energy.max_overlap_ratio.max(sums.max_overlap);
-            self.touching += sums.touching;
+            self.wall_near_for = Some((rebuilds, walls.clone()));
         }
+        // Bond and hull loads, added in bond order, then in contact order.
+        self.extra_loads.clear();
         self.bond_forces(ice, &mut energy, dt);
         self.panel_loads.clear();
         self.next_mesh_history.clear();
@@ -840,23 +595,59 @@ impl Stepper {
             friction_j += f;
         }
         std::mem::swap(&mut self.mesh_history, &mut self.next_mesh_history);
-        // Work of the prescribed motion of kinematic spheres: their contact forces at their
-        // velocities (taken with the sign of the work done *on* the other particles).
-        let mut kinematic_j = 0.0;
-        for i in 0..n {
-            if ice.spheres.kinematic[i] {
-                kinematic_j -= dot(self.force[i], ice.spheres.velocity_m_s[i]) * dt;
-            }
+        for l in &self.extra_loads {
+            add_to(&mut self.force[l.sphere as usize], l.force_n);
+            add_to(&mut self.torque[l.sphere as usize], l.torque_nm);
         }
-        // Added mass of free spheres: their translation integrated with m + m_a (Eq. 16,
-        // implicit), once every force on them — pairs, walls, bonds, hull — is summed.
-        for (i, &added) in ice.external.sphere_added_mass_kg.iter().enumerate().take(n) {
-            let s = &ice.spheres;
-            if added > 0.0 && s.clump_of[i] == FREE && !s.kinematic[i] {
-                external_j +=
-                    with_added_mass(&mut self.force[i], mass[i], added, s.velocity_m_s[i], dt);
-            }
-        }
+        // The force pass: the pairs onto both spheres, then each free sphere's second kick.
+        let fresh = rebuilds != self.seen_rebuilds;
+        self.seen_rebuilds = rebuilds;
+        let (pairs, history) = self.pair_list.pairs_and_history_mut();
+        self.pair_touching.resize(pairs.len(), false);
+        let s = &mut ice.spheres;
+        let team = self.team.clone().expect("made in the first pass");
+        let sums = self.force_pass.run(
+            &ForceInputs {
+                position_m: &s.position_m,
+                radius_m: &s.radius_m,
+                kinematic: &s.kinematic,
+                clump_of: &s.clump_of,
+                mass: &mass,
+                external: &ice.external,
+                law: {
+                    let moduli = Effective::spheres(mat, 1.0, 1.0, mat, 1.0, 1.0);
+                    ContactLaw::new(
+                        moduli.young_pa,
+                        moduli.shear_pa,
+                        self.beta,
+                        settings.friction,
+                        dt,
+                    )
+                },
+                settings,
+                beta: self.beta,
+            },
+            ForceState {
+                pairs,
+                history,
+                touching: &mut self.pair_touching,
+                fresh,
+                rebuilds,
+                force: &mut self.force,
+                torque: &mut self.torque,
+                velocity_m_s: &mut s.velocity_m_s,
+                angular_velocity_rad_s: &mut s.angular_velocity_rad_s,
+            },
+            &team,
+            PARALLEL_MIN,
+        );
+        damping_j += sums.damping_j;
+        friction_j += sums.friction_j;
+        external_j += sums.external_j;
+        let kinematic_j = sums.kinematic_j;
+        energy.elastic += sums.elastic_j;
+        energy.max_overlap_ratio = energy.max_overlap_ratio.max(sums.max_overlap);
+        self.touching = sums.touching_pairs;
         // Member forces onto their clumps: F = Σ F_i + M g, τ = Σ (x_i − x) × F_i + τ_i.
         for (k, c) in ice.clumps.iter().enumerate() {
             let mut f = scale(settings.gravity_m_s2, c.mass_kg);
@@ -883,8 +674,8 @@ impl Stepper {
             self.clump_force[k] = f;
             self.clump_torque[k] = t;
         }
-        // Second half kick.
-        self.half_kick(ice, &mass, dt, false);
+        // Second half kick of the clumps (the free spheres had theirs in the force pass).
+        self.kick_clumps(ice, dt);
         ice.place_members(false);
         let s = &ice.spheres;
         let due = (self.steps + 1).is_multiple_of(self.energy_interval.max(1));
@@ -935,43 +726,162 @@ impl Stepper {
         self.steps += 1;
     }
 
-    /// Half a velocity-Verlet kick with the current forces: free spheres v += F Δt/2m,
-    /// ω += τ Δt/2I (solid spheres, I = 2/5 m r², the factors computed in the pass: reading
-    /// them from a table costs more than the two divisions); clumps v += F/M Δt/2, L += τ Δt/2.
-    /// Kinematic spheres keep their velocities. With `drift` the free spheres then move by v Δt
-    /// in the same pass.
-    fn half_kick(&self, ice: &mut Ice, mass: &[f64], dt: f64, drift: bool) {
+    /// The first half of a velocity-Verlet step for the free spheres, and every sphere's own
+    /// loads, in one pass: the kick with the last forces (v += F Δt/2m, ω += τ Δt/2I, solid
+    /// spheres I = 2/5 m r²; kinematic spheres keep their velocities), the drift x += v Δt, then
+    /// the sphere's gravity, external loads and wall contacts at its new place (clump members,
+    /// already placed, get their walls). The same pass writes the contact mass of every sphere
+    /// (its own, or its clump's) into `mass` and returns the largest radius, the largest
+    /// squared displacement since the pair list was built (infinite when the list has no
+    /// reference) and the sums of the own loads.
+    ///
+    /// A sphere tests only the walls that were within the skin at the last rebuild, unless it
+    /// moved more than half the skin since (then the list is rebuilt this step) or the walls
+    /// changed: then it tests them all.
+    fn kick_drift_and_own_loads(
+        &mut self,
+        ice: &mut Ice,
+        mass: &mut Vec<f64>,
+        settings: &SceneSettings,
+    ) -> (f64, f64, OwnLoadSums) {
+        let team = self.team(ice.spheres.len());
+        let n = ice.spheres.len();
+        let dt = settings.dt_s;
+        let material = &settings.material;
+        mass.resize(n, 0.0);
+        let reference = self.pair_list.reference();
+        let compare = reference.len() == n;
+        let limit = 0.25 * self.pair_list.skin_m().powi(2);
+        let walls = &settings.walls;
+        let all_walls = if walls.is_empty() {
+            0
+        } else {
+            u32::MAX >> (32 - walls.len())
+        };
+        let near_valid = compare
+            && self.wall_near.len() == n
+            && self
+                .wall_near_for
+                .as_ref()
+                .is_some_and(|(r, w)| *r == self.pair_list.rebuilds && w == walls);
+        let wall_near = &self.wall_near;
+        let stride = walls.len().max(1);
+        let beta = self.beta;
+        let clumps = &ice.clumps;
+        let ext = &ice.external;
         let s = &mut ice.spheres;
         let (clump_of, kinematic, radius) = (&s.clump_of, &s.kinematic, &s.radius_m);
-        let (force, torque) = (&self.force, &self.torque);
-        let step = |(i, ((v, w), x)): (usize, ((&mut Vec3, &mut Vec3), &mut Vec3))| {
-            if clump_of[i] != FREE {
-                return;
+        type Chunk<'a> = (
+            usize,
+            (
+                (
+                    (&'a mut [Vec3], &'a mut [Vec3]),
+                    (&'a mut [Vec3], &'a mut [f64]),
+                ),
+                (
+                    (&'a mut [Vec3], &'a mut [Vec3]),
+                    (&'a mut [TangentialHistory], &'a mut [u32]),
+                ),
+            ),
+        );
+        let pass = |(c, (((v, w), (x, m)), ((f, t), (wall_hist, wall_bits)))): Chunk| {
+            let (mut rmax, mut moved2) = (0.0f64, 0.0f64);
+            let mut sums = OwnLoadSums::default();
+            for k in 0..v.len() {
+                let i = c * CHUNK + k;
+                let r = radius[i];
+                rmax = rmax.max(r);
+                let free = clump_of[i] == FREE;
+                if free {
+                    let mi = material.sphere_mass_kg(r);
+                    m[k] = mi;
+                    if !kinematic[i] {
+                        let inertia = 0.4 * mi * r * r;
+                        add_to(&mut v[k], scale(f[k], 0.5 * dt / mi));
+                        add_to(&mut w[k], scale(t[k], 0.5 * dt / inertia));
+                    }
+                    add_to(&mut x[k], scale(v[k], dt));
+                } else {
+                    m[k] = clumps[clump_of[i] as usize].mass_kg;
+                }
+                let mut d2 = f64::INFINITY;
+                if compare {
+                    let d = sub(x[k], reference[i]);
+                    d2 = dot(d, d);
+                    moved2 = moved2.max(d2);
+                }
+                let candidates = if kinematic[i] {
+                    0
+                } else if near_valid && d2 <= limit {
+                    wall_near[i] | wall_bits[k]
+                } else {
+                    all_walls
+                };
+                let motion = SphereMotion {
+                    radius_m: r,
+                    velocity_m_s: v[k],
+                    angular_velocity_rad_s: w[k],
+                };
+                (f[k], t[k]) = own_loads(
+                    settings,
+                    beta,
+                    &motion,
+                    x[k],
+                    m[k],
+                    free && !kinematic[i],
+                    (ext.sphere_force_n.get(i), ext.sphere_torque_nm.get(i)),
+                    candidates,
+                    &mut wall_hist[k * stride..(k + 1) * stride],
+                    &mut wall_bits[k],
+                    &mut sums,
+                );
             }
-            if !kinematic[i] {
-                let inertia = 0.4 * mass[i] * radius[i].powi(2);
-                add_to(v, scale(force[i], 0.5 * dt / mass[i]));
-                add_to(w, scale(torque[i], 0.5 * dt / inertia));
-            }
-            if drift {
-                add_to(x, scale(*v, dt));
-            }
+            (rmax, moved2, sums)
         };
-        if s.len() >= PARALLEL_MIN {
-            s.velocity_m_s
-                .par_iter_mut()
-                .zip(s.angular_velocity_rad_s.par_iter_mut())
-                .zip(s.position_m.par_iter_mut())
-                .enumerate()
-                .for_each(step);
-        } else {
-            s.velocity_m_s
-                .iter_mut()
-                .zip(s.angular_velocity_rad_s.iter_mut())
-                .zip(s.position_m.iter_mut())
-                .enumerate()
-                .for_each(step);
+        let mut all: Vec<Chunk> = s
+            .velocity_m_s
+            .chunks_mut(CHUNK)
+            .zip(s.angular_velocity_rad_s.chunks_mut(CHUNK))
+            .zip(s.position_m.chunks_mut(CHUNK).zip(mass.chunks_mut(CHUNK)))
+            .zip(
+                self.force
+                    .chunks_mut(CHUNK)
+                    .zip(self.torque.chunks_mut(CHUNK))
+                    .zip(
+                        self.wall_history
+                            .chunks_mut(CHUNK * stride)
+                            .zip(self.wall_touching.chunks_mut(CHUNK)),
+                    ),
+            )
+            .enumerate()
+            .collect();
+        // Consecutive chunks to each member; the per-chunk results in chunk order (so the
+        // sums do not depend on the team's size).
+        let members = team.size();
+        let per = all.len().div_ceil(members).max(1);
+        let mut groups = Vec::with_capacity(members);
+        while !all.is_empty() {
+            let rest = all.split_off(per.min(all.len()));
+            groups.push(std::mem::replace(&mut all, rest));
         }
+        let chunks: Vec<(f64, f64, OwnLoadSums)> = team
+            .run_each(groups, |g| g.into_iter().map(pass).collect::<Vec<_>>())
+            .into_iter()
+            .flatten()
+            .collect();
+        let mut rmax = 0.0f64;
+        let mut moved2 = if compare { 0.0f64 } else { f64::INFINITY };
+        let mut sums = OwnLoadSums::default();
+        for (r, d2, o) in &chunks {
+            rmax = rmax.max(*r);
+            moved2 = moved2.max(*d2);
+            sums.add(o);
+        }
+        (rmax, moved2, sums)
+    }
+
+    /// Half a kick of the clumps with their last loads: v += F/M Δt/2, L += τ Δt/2.
+    fn kick_clumps(&self, ice: &mut Ice, dt: f64) {
         for (k, c) in ice.clumps.iter_mut().enumerate() {
             add_to(
                 &mut c.velocity_m_s,
@@ -1002,17 +912,22 @@ impl Stepper {
                 .extend(ice.bonds.iter_mut().map(|b| bond_step(s, b, dt)));
         }
         for (b, r) in ice.bonds.iter().zip(&self.bond_results) {
-            let (iu, ju) = (b.i as usize, b.j as usize);
             if let Some(f) = r.failure {
                 // A broken bond carries nothing from this step on; its stored energy is released.
                 self.broken_bonds.push((*b, f));
                 self.ledger.fracture_j += r.elastic_j;
                 continue;
             }
-            add_to(&mut self.force[iu], r.force_i);
-            add_to(&mut self.force[ju], scale(r.force_i, -1.0));
-            add_to(&mut self.torque[iu], r.torque_i);
-            add_to(&mut self.torque[ju], r.torque_j);
+            self.extra_loads.push(SphereLoad {
+                sphere: b.i,
+                force_n: r.force_i,
+                torque_nm: r.torque_i,
+            });
+            self.extra_loads.push(SphereLoad {
+                sphere: b.j,
+                force_n: scale(r.force_i, -1.0),
+                torque_nm: r.torque_j,
+            });
             energy.bond += r.elastic_j;
         }
         if !self.broken_bonds.is_empty() {
@@ -1103,22 +1018,31 @@ impl Stepper {
     }
 }
 
+/// The motion of one sphere that a contact reads.
+pub(crate) struct SphereMotion {
+    /// Radius, m.
+    pub radius_m: f64,
+    /// Velocity, m/s.
+    pub velocity_m_s: Vec3,
+    /// Angular velocity, rad/s.
+    pub angular_velocity_rad_s: Vec3,
+}
+
 /// What a contact with a rigid surface does to sphere i in a step.
-struct RigidContact {
-    force_n: Vec3,
-    torque_nm: Vec3,
-    elastic_j: f64,
-    damping_j: f64,
-    friction_j: f64,
+pub(crate) struct RigidContact {
+    pub force_n: Vec3,
+    pub torque_nm: Vec3,
+    pub elastic_j: f64,
+    pub damping_j: f64,
+    pub friction_j: f64,
 }
 
 /// Contact of sphere `i` with a rigid surface (a wall or the hull) of material `surface`:
 /// `normal` points from the surface to the sphere centre, `delta` is the overlap and
 /// `surface_velocity` the velocity of the surface. Updates the tangential `history`.
 #[allow(clippy::too_many_arguments)]
-fn rigid_contact(
-    s: &Spheres,
-    i: usize,
+pub(crate) fn rigid_contact(
+    s: &SphereMotion,
     mass: f64,
     surface: &Material,
     normal: Vec3,
@@ -1128,7 +1052,7 @@ fn rigid_contact(
     settings: &SceneSettings,
     beta: f64,
 ) -> RigidContact {
-    let r = s.radius_m[i];
+    let r = s.radius_m;
     let eff = Effective::sphere_wall(&settings.material, r, mass, surface);
     let law = NormalLaw {
         effective: eff,
@@ -1139,8 +1063,8 @@ fn rigid_contact(
     let into = scale(normal, -1.0); // from the sphere centre towards the surface
     let vc = sub(
         add(
-            s.velocity_m_s[i],
-            cross(s.angular_velocity_rad_s[i], scale(into, r)),
+            s.velocity_m_s,
+            cross(s.angular_velocity_rad_s, scale(into, r)),
         ),
         surface_velocity,
     );
@@ -1157,7 +1081,7 @@ fn rigid_contact(
         settings,
         eff.radius_m,
         fn_,
-        s.angular_velocity_rad_s[i],
+        s.angular_velocity_rad_s,
         inertia,
     );
     RigidContact {
@@ -1203,9 +1127,13 @@ impl Stepper {
                 let tri = index[contact.triangle];
                 let key = (i as u32, tri);
                 let mut hist = find(&self.mesh_history, key);
+                let motion = SphereMotion {
+                    radius_m: s.radius_m[i],
+                    velocity_m_s: s.velocity_m_s[i],
+                    angular_velocity_rad_s: s.angular_velocity_rad_s[i],
+                };
                 let c = rigid_contact(
-                    s,
-                    i,
+                    &motion,
                     mass[i],
                     &m.material,
                     contact.normal,
@@ -1217,8 +1145,11 @@ impl Stepper {
                 );
                 self.next_mesh_history.push((key, hist));
                 let f_sphere = c.force_n;
-                add_to(&mut self.force[i], f_sphere);
-                add_to(&mut self.torque[i], c.torque_nm);
+                self.extra_loads.push(SphereLoad {
+                    sphere: i as u32,
+                    force_n: f_sphere,
+                    torque_nm: c.torque_nm,
+                });
                 energy.elastic += c.elastic_j;
                 damping_j += c.damping_j;
                 friction_j += c.friction_j;
@@ -1257,7 +1188,13 @@ impl Stepper {
 /// implicitly: stable for any m_a/m). Returns the work of the difference — the reaction
 /// −m_a a of the entrained water — over the step, J (external work: it goes into the water's
 /// kinetic energy).
-fn with_added_mass(f: &mut Vec3, mass_kg: f64, added_kg: f64, velocity: Vec3, dt: f64) -> f64 {
+pub(crate) fn with_added_mass(
+    f: &mut Vec3,
+    mass_kg: f64,
+    added_kg: f64,
+    velocity: Vec3,
+    dt: f64,
+) -> f64 {
     if added_kg <= 0.0 {
         return 0.0;
     }

@@ -340,10 +340,13 @@ fn a_blow_up_from_an_oversized_time_step_is_caught_and_named() {
 }
 
 #[test]
-fn one_and_two_threads_give_bit_identical_states_on_the_parallel_paths() {
+fn the_parallel_paths_give_bit_identical_states_for_a_given_thread_count() {
     // 18³ = 5 832 spheres falling into a box: above the size where the stepper hands its loops
-    // to the thread pool (4 096), so that the parallel paths and their chunked sums are the ones
-    // compared; 300 steps reach the first contacts with the floor and between layers.
+    // to its threads (4 096), so that the parallel paths — blocks of spheres per thread, the
+    // spills between them added in block order — are the ones compared; 300 steps reach the
+    // first contacts with the floor and between layers. The same thread count gives the same
+    // bits; another count sums the spheres at the block boundaries in another order, so its
+    // states differ only by rounding.
     let r = 0.1;
     let dt = 0.1 * rayleigh_time_s(&ICE, r);
     let mut settings = boxed(dt, 0.3);
@@ -394,10 +397,27 @@ fn one_and_two_threads_give_bit_identical_states_on_the_parallel_paths() {
             .flat_map(|p| p.iter().map(|v| v.to_bits()))
             .collect::<Vec<_>>()
     };
-    let (a, ea) = run(1);
+    let (a, ea) = run(2);
     let (b, eb) = run(2);
     assert_eq!(bits(&a), bits(&b));
     assert_eq!(ea.total().to_bits(), eb.total().to_bits());
+    let (c, ec) = run(1);
+    let (d, _) = run(1);
+    assert_eq!(bits(&c), bits(&d));
+    // One thread against two: rounding only (positions to 1e-9 m, energy to 1e-9).
+    let gap = a
+        .position_m
+        .iter()
+        .zip(&c.position_m)
+        .flat_map(|(p, q)| (0..3).map(move |k| (p[k] - q[k]).abs()))
+        .fold(0.0, f64::max);
+    assert!(gap < 1e-9, "1 and 2 threads {gap} m apart");
+    assert!(
+        ((ea.total() - ec.total()) / ec.total()).abs() < 1e-9,
+        "{} against {}",
+        ea.total(),
+        ec.total()
+    );
 }
 
 #[test]

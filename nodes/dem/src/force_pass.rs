@@ -1,0 +1,636 @@
+//! The force pass of a step: the sphere–sphere contacts added onto both spheres (Newton's third
+//! law: each pair once) and every free sphere's second half kick, in one walk over the spheres
+//! and their pairs.
+//!
+//! On entry each sphere's force and torque hold its other loads (gravity, external loads,
+//! walls — [`own_loads`], computed in the stepper's first pass — then bonds and hull). For each
+//! sphere in index order the contacts of its pairs with later spheres are computed
+//! ([`crate::hertz_mindlin`]) and added to both; its loads are then complete (a pair (a, i)
+//! has a < i and was met earlier), so the sphere is finished: the work of a kinematic sphere
+//! booked, the added mass of a free one applied (Eq. 16) and its velocities kicked
+//! (v += F Δt/2m, ω += τ Δt/2I). Every sphere sums in one fixed order: its other loads, then
+//! its pairs in pair order.
+//!
+//! On T threads (a [`Team`]) the spheres are cut into T contiguous blocks of about equal work.
+//! A block's thread walks the pairs whose first sphere is in it; a pair reaching a sphere of a
+//! later block adds that sphere's share into the thread's spill buffer (a dense range just past
+//! the block). The spheres a spill can reach (the start of each later block) are finished only
+//! after all blocks are done and the spills added, in block order. So nothing depends on
+//! scheduling: the same inputs and thread count give the same bits (another thread count cuts
+//! the blocks elsewhere and sums the boundary spheres in another order: rounding differs).
+
+use std::ops::Range;
+
+use crate::team::Team;
+
+use crate::hertz_mindlin::{ContactLaw, contact};
+use crate::particles::{ExternalLoads, FREE, Vec3, add, cross};
+use crate::system::{SceneSettings, SphereMotion, rigid_contact, rolling_torque, with_added_mass};
+use crate::tangential::TangentialHistory;
+
+/// Sums of the force pass over one step (energies in J).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ForceSums {
+    /// Elastic energy stored in the normal contacts (pairs and walls).
+    pub elastic_j: f64,
+    /// Dissipated by the normal and tangential dashpots (and the sticking springs' work).
+    pub damping_j: f64,
+    /// Dissipated by sliding friction and rolling resistance.
+    pub friction_j: f64,
+    /// Work of the external loads and of the added mass's reaction.
+    pub external_j: f64,
+    /// Work of kinematic spheres on the others.
+    pub kinematic_j: f64,
+    /// Largest overlap over radius.
+    pub max_overlap: f64,
+    /// Sphere pairs in contact.
+    pub touching_pairs: usize,
+}
+
+impl ForceSums {
+    fn add(&mut self, o: &ForceSums) {
+        self.elastic_j += o.elastic_j;
+        self.damping_j += o.damping_j;
+        self.friction_j += o.friction_j;
+        self.external_j += o.external_j;
+        self.kinematic_j += o.kinematic_j;
+        self.max_overlap = self.max_overlap.max(o.max_overlap);
+        self.touching_pairs += o.touching_pairs;
+    }
+}
+
+/// A load on one sphere from outside the pass (a bond or a hull contact), added with the
+/// sphere's own loads.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SphereLoad {
+    /// The sphere.
+    pub sphere: u32,
+    /// Force, N.
+    pub force_n: Vec3,
+    /// Torque, N·m.
+    pub torque_nm: Vec3,
+}
+
+/// What the pass reads and does not change.
+pub struct ForceInputs<'a> {
+    /// Sphere centres after the drift, m.
+    pub position_m: &'a [Vec3],
+    /// Radii, m.
+    pub radius_m: &'a [f64],
+    /// Prescribed-motion flags.
+    pub kinematic: &'a [bool],
+    /// Clump of each sphere ([`FREE`] for a free sphere).
+    pub clump_of: &'a [u32],
+    /// Contact mass of each sphere (its clump's for a member), kg.
+    pub mass: &'a [f64],
+    /// External loads (hydrodynamics) and added masses.
+    pub external: &'a ExternalLoads,
+    /// The Hertz–Mindlin law of two ice spheres (the same for every pair).
+    pub law: ContactLaw,
+    /// The scene.
+    pub settings: &'a SceneSettings,
+    /// The clamped normal law's damping parameter.
+    pub beta: f64,
+}
+
+/// What the pass updates: contact histories, the loads and the velocities.
+pub struct ForceState<'a> {
+    /// Candidate pairs (i < j), sorted.
+    pub pairs: &'a [(u32, u32)],
+    /// Tangential history of each pair.
+    pub history: &'a mut [TangentialHistory],
+    /// Whether each pair touched in the last step (updated here).
+    pub touching: &'a mut [bool],
+    /// The pair list was rebuilt since the last step: any history may be in use.
+    pub fresh: bool,
+    /// Rebuilds of the pair list so far (a new value invalidates the partition).
+    pub rebuilds: u64,
+    /// Force on each sphere: its other loads on entry, all of them on exit, N.
+    pub force: &'a mut [Vec3],
+    /// Torque on each sphere, as the force, N·m.
+    pub torque: &'a mut [Vec3],
+    /// Velocities: half-step on entry, kicked for free spheres on exit, m/s.
+    pub velocity_m_s: &'a mut [Vec3],
+    /// Angular velocities, as the velocities, rad/s.
+    pub angular_velocity_rad_s: &'a mut [Vec3],
+}
+
+/// One block of the partition.
+#[derive(Debug, Clone)]
+struct Block {
+    spheres: Range<usize>,
+    pairs: Range<usize>,
+    /// One past the largest second sphere of the block's pairs (at least `spheres.end`).
+    reach_end: usize,
+    /// Spheres from `spheres.start` up to this one may get spills from earlier blocks: they
+    /// are finished after the spills are added.
+    deferred_end: usize,
+}
+
+/// The force pass: its partition into blocks (kept while the pair list, the sphere count and
+/// the thread count stay the same) and the spill buffers.
+#[derive(Debug, Default)]
+pub struct ForcePass {
+    blocks: Vec<Block>,
+    /// (pair-list rebuilds, threads, spheres) the partition was made for.
+    made_for: Option<(u64, usize, usize)>,
+    /// Per block, the force and torque added to the spheres past it.
+    spill: Vec<Vec<[Vec3; 2]>>,
+}
+
+/// The velocities during the pass, shared by the blocks' threads.
+///
+/// Safety argument: a sphere's velocities are written only when it is finished, by the thread
+/// of its block, once; before that every pair touching it has been computed by that thread,
+/// except pairs from earlier blocks — and a sphere reachable from an earlier block is deferred,
+/// finished only after all threads are done. So no velocity is written while another thread
+/// may read it, and no `&` or `&mut` to the arrays is used while the pass runs.
+#[derive(Clone, Copy)]
+struct SharedVelocities {
+    v: *mut Vec3,
+    w: *mut Vec3,
+    len: usize,
+}
+
+// SAFETY: see the type's safety argument; the pointers come from `&mut` slices held for the
+// whole pass.
+unsafe impl Send for SharedVelocities {}
+// SAFETY: as above.
+unsafe impl Sync for SharedVelocities {}
+
+impl SharedVelocities {
+    /// Velocity and angular velocity of sphere `i`.
+    ///
+    /// # Safety
+    /// No other thread writes sphere `i` meanwhile (the type's argument).
+    #[inline]
+    unsafe fn get(&self, i: usize) -> (Vec3, Vec3) {
+        assert!(i < self.len);
+        // SAFETY: in bounds; no concurrent write by the caller's contract.
+        unsafe { (*self.v.add(i), *self.w.add(i)) }
+    }
+
+    /// Sets the velocities of sphere `i`.
+    ///
+    /// # Safety
+    /// Only the thread finishing sphere `i` calls this, and no other thread reads it meanwhile.
+    #[inline]
+    unsafe fn set(&self, i: usize, v: Vec3, w: Vec3) {
+        assert!(i < self.len);
+        // SAFETY: in bounds; exclusive by the caller's contract.
+        unsafe {
+            *self.v.add(i) = v;
+            *self.w.add(i) = w;
+        }
+    }
+}
+
+impl ForcePass {
+    /// Runs the pass on the current rayon pool (one block per thread when there are at least
+    /// `parallel_min` pairs) and returns its sums.
+    pub fn run(
+        &mut self,
+        input: &ForceInputs,
+        state: ForceState,
+        team: &Team,
+        parallel_min: usize,
+    ) -> ForceSums {
+        let n = state.force.len();
+        let threads = if state.pairs.len() >= parallel_min {
+            team.size()
+        } else {
+            1
+        };
+        if self.made_for != Some((state.rebuilds, threads, n)) {
+            self.partition(state.pairs, state.history, n, threads);
+            self.made_for = Some((state.rebuilds, threads, n));
+        }
+        assert_eq!(state.velocity_m_s.len(), n);
+        assert_eq!(state.angular_velocity_rad_s.len(), n);
+        let velocities = SharedVelocities {
+            v: state.velocity_m_s.as_mut_ptr(),
+            w: state.angular_velocity_rad_s.as_mut_ptr(),
+            len: n,
+        };
+        let fresh = state.fresh;
+        let (force, torque) = (state.force, state.torque);
+        let mut work = Vec::with_capacity(self.blocks.len());
+        {
+            let (mut f_rest, mut t_rest) = (&mut *force, &mut *torque);
+            let (mut h_rest, mut k_rest) = (state.history, state.touching);
+            for (b, spill) in self.blocks.iter().zip(self.spill.iter_mut()) {
+                let ns = b.spheres.len();
+                let (f, fr) = f_rest.split_at_mut(ns);
+                let (t, tr) = t_rest.split_at_mut(ns);
+                let (h, hr) = h_rest.split_at_mut(b.pairs.len());
+                let (k, kr) = k_rest.split_at_mut(b.pairs.len());
+                (f_rest, t_rest, h_rest, k_rest) = (fr, tr, hr, kr);
+                spill.clear();
+                spill.resize(b.reach_end - b.spheres.end, [[0.0; 3]; 2]);
+                work.push(BlockWork {
+                    block: b,
+                    pairs: &state.pairs[b.pairs.clone()],
+                    history: h,
+                    touching: k,
+                    force: f,
+                    torque: t,
+                    spill,
+                });
+            }
+        }
+        let sums = team.run_each(work, |w| w.run(input, velocities, fresh));
+        let mut total = ForceSums::default();
+        for s in &sums {
+            total.add(s);
+        }
+        // The spills, in block order; then the deferred spheres are finished.
+        for (b, spill) in self.blocks.iter().zip(&self.spill) {
+            let start = b.spheres.end;
+            for (k, [f, t]) in spill.iter().enumerate() {
+                if *f != [0.0; 3] || *t != [0.0; 3] {
+                    add_to(&mut force[start + k], *f);
+                    add_to(&mut torque[start + k], *t);
+                }
+            }
+        }
+        let mut late = ForceSums::default();
+        for b in &self.blocks {
+            for i in b.spheres.start..b.deferred_end {
+                // SAFETY: the threads are done; this is the only access.
+                unsafe { finish(input, velocities, i, &mut force[i], torque[i], &mut late) };
+            }
+        }
+        total.add(&late);
+        total
+    }
+
+    /// Cuts `n` spheres into `threads` blocks of about equal work: a sphere counts 1, a
+    /// candidate pair 1 more, and a pair whose history is in use (it touches) [`TOUCH_COST`]
+    /// more — a settling pile has its contacts at the bottom, its free flight on top.
+    fn partition(
+        &mut self,
+        pairs: &[(u32, u32)],
+        history: &[TangentialHistory],
+        n: usize,
+        threads: usize,
+    ) {
+        self.blocks.clear();
+        let cost = |k: usize| {
+            1 + if history[k] != TangentialHistory::default() {
+                TOUCH_COST
+            } else {
+                0
+            }
+        };
+        let total: usize = n + (0..pairs.len()).map(cost).sum::<usize>();
+        // Block ends: the first sphere at which the running cost reaches each share.
+        let mut ends = Vec::with_capacity(threads);
+        let (mut acc, mut k) = (0usize, 0usize);
+        for i in 0..n {
+            if ends.len() + 1 < threads && acc * threads >= total * (ends.len() + 1) {
+                ends.push(i);
+            }
+            acc += 1;
+            while k < pairs.len() && pairs[k].0 as usize == i {
+                acc += cost(k);
+                k += 1;
+            }
+        }
+        while ends.len() < threads {
+            ends.push(n);
+        }
+        *ends.last_mut().expect("one block at least") = n;
+        let mut start = 0usize;
+        let mut reach = 0usize;
+        for end in ends {
+            let lo = pairs.partition_point(|p| (p.0 as usize) < start);
+            let hi = pairs.partition_point(|p| (p.0 as usize) < end);
+            let reach_end = pairs[lo..hi]
+                .iter()
+                .map(|p| p.1 as usize + 1)
+                .max()
+                .unwrap_or(end)
+                .max(end);
+            self.blocks.push(Block {
+                spheres: start..end,
+                pairs: lo..hi,
+                reach_end,
+                deferred_end: reach.clamp(start, end),
+            });
+            reach = reach.max(reach_end);
+            start = end;
+        }
+        self.spill.resize_with(self.blocks.len(), Vec::new);
+    }
+}
+
+/// The work of a touching pair over that of a sphere or a candidate pair that does not touch
+/// (for cutting the blocks; measured roughly on the settling benchmark).
+const TOUCH_COST: usize = 8;
+
+/// One block's share of the pass.
+struct BlockWork<'a> {
+    block: &'a Block,
+    pairs: &'a [(u32, u32)],
+    history: &'a mut [TangentialHistory],
+    touching: &'a mut [bool],
+    force: &'a mut [Vec3],
+    torque: &'a mut [Vec3],
+    spill: &'a mut Vec<[Vec3; 2]>,
+}
+
+impl BlockWork<'_> {
+    fn run(self, input: &ForceInputs, velocities: SharedVelocities, fresh: bool) -> ForceSums {
+        let mut sums = ForceSums::default();
+        let (first, end) = (self.block.spheres.start, self.block.spheres.end);
+        let mut p = 0;
+        for i in first..end {
+            while p < self.pairs.len() && self.pairs[p].0 as usize == i {
+                let j = self.pairs[p].1 as usize;
+                let was = self.touching[p] || fresh;
+                // SAFETY: i and j are not finished yet (i is finished below, j > i later or
+                // deferred), so no thread writes them now.
+                let c = unsafe { pair_contact(input, velocities, &mut self.history[p], was, i, j) };
+                self.touching[p] = c.is_some();
+                p += 1;
+                let Some(c) = c else { continue };
+                let force_j = [-c.force_i[0], -c.force_i[1], -c.force_i[2]];
+                if j < end {
+                    add_to(&mut self.force[j - first], force_j);
+                    add_to(&mut self.torque[j - first], c.torque_j);
+                } else {
+                    let s = &mut self.spill[j - end];
+                    add_to(&mut s[0], force_j);
+                    add_to(&mut s[1], c.torque_j);
+                }
+                add_to(&mut self.force[i - first], c.force_i);
+                add_to(&mut self.torque[i - first], c.torque_i);
+                sums.elastic_j += c.elastic_j;
+                sums.damping_j += c.damping_j;
+                sums.friction_j += c.friction_j;
+                sums.max_overlap = sums.max_overlap.max(c.overlap_ratio);
+                sums.touching_pairs += 1;
+            }
+            if i >= self.block.deferred_end {
+                let k = i - first;
+                // SAFETY: i is in this block and not deferred: no other thread reads it.
+                unsafe {
+                    finish(
+                        input,
+                        velocities,
+                        i,
+                        &mut self.force[k],
+                        self.torque[k],
+                        &mut sums,
+                    )
+                };
+            }
+        }
+        sums
+    }
+}
+
+/// The loads of sphere `i` apart from its pairs, bonds and hull contacts: gravity and external
+/// loads (a free sphere) and the walls in `candidates` (bit w for wall w; histories
+/// `wall_history`, in-use bits `wall_bits`). `motion`: its radius and half-step velocities;
+/// `mass`: its contact mass. Returns its force and torque.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub(crate) fn own_loads(
+    settings: &SceneSettings,
+    beta: f64,
+    motion: &SphereMotion,
+    position: Vec3,
+    mass: f64,
+    free: bool,
+    external: (Option<&Vec3>, Option<&Vec3>),
+    candidates: u32,
+    wall_history: &mut [TangentialHistory],
+    wall_bits: &mut u32,
+    sums: &mut OwnLoadSums,
+) -> (Vec3, Vec3) {
+    let (mut f, mut t) = ([0.0; 3], [0.0; 3]);
+    if free {
+        f = scale(settings.gravity_m_s2, mass);
+        if let Some(&e) = external.0 {
+            add_to(&mut f, e);
+            sums.external_j += dot(e, motion.velocity_m_s) * settings.dt_s;
+        }
+        if let Some(&e) = external.1 {
+            add_to(&mut t, e);
+            sums.external_j += dot(e, motion.angular_velocity_rad_s) * settings.dt_s;
+        }
+    }
+    if candidates != 0 {
+        wall_loads(
+            settings,
+            beta,
+            motion,
+            position,
+            mass,
+            candidates,
+            wall_history,
+            wall_bits,
+            sums,
+            (&mut f, &mut t),
+        );
+    }
+    (f, t)
+}
+
+/// The wall contacts of [`own_loads`], added to `loads` (out of line: most spheres have none).
+#[allow(clippy::too_many_arguments)]
+#[inline(never)]
+fn wall_loads(
+    settings: &SceneSettings,
+    beta: f64,
+    motion: &SphereMotion,
+    position: Vec3,
+    mass: f64,
+    mut candidates: u32,
+    wall_history: &mut [TangentialHistory],
+    wall_bits: &mut u32,
+    sums: &mut OwnLoadSums,
+    loads: (&mut Vec3, &mut Vec3),
+) {
+    let (f, t) = loads;
+    let r = motion.radius_m;
+    while candidates != 0 {
+        let wi = candidates.trailing_zeros() as usize;
+        let bit = 1u32 << wi;
+        candidates &= !bit;
+        let wall = &settings.walls[wi];
+        let delta = r - dot(sub(position, wall.point_m), wall.normal);
+        let hist = &mut wall_history[wi];
+        if delta <= 0.0 {
+            if *wall_bits & bit != 0 {
+                *hist = TangentialHistory::default();
+                *wall_bits &= !bit;
+            }
+            continue;
+        }
+        *wall_bits |= bit;
+        let c = rigid_contact(
+            motion,
+            mass,
+            &settings.wall,
+            wall.normal,
+            delta,
+            [0.0; 3],
+            hist,
+            settings,
+            beta,
+        );
+        add_to(f, c.force_n);
+        add_to(t, c.torque_nm);
+        sums.elastic_j += c.elastic_j;
+        sums.damping_j += c.damping_j;
+        sums.friction_j += c.friction_j;
+        sums.max_overlap = sums.max_overlap.max(delta / r);
+    }
+}
+
+/// Sums of [`own_loads`] over spheres (energies in J over the step).
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct OwnLoadSums {
+    /// Elastic energy in the wall contacts.
+    pub elastic_j: f64,
+    /// Dissipated by the wall contacts' dashpots.
+    pub damping_j: f64,
+    /// Dissipated by friction at the walls.
+    pub friction_j: f64,
+    /// Work of the external loads.
+    pub external_j: f64,
+    /// Largest overlap over radius at a wall.
+    pub max_overlap: f64,
+}
+
+impl OwnLoadSums {
+    /// Adds `o` to these.
+    pub fn add(&mut self, o: &OwnLoadSums) {
+        self.elastic_j += o.elastic_j;
+        self.damping_j += o.damping_j;
+        self.friction_j += o.friction_j;
+        self.external_j += o.external_j;
+        self.max_overlap = self.max_overlap.max(o.max_overlap);
+    }
+}
+
+/// Finishes sphere `i` whose loads `force`, `t` are complete: a kinematic sphere's work is
+/// booked; a free sphere gets its added mass (Eq. 16; `force` is left scaled by it) and its
+/// second half kick. (Clump members are finished with their clump.)
+///
+/// # Safety
+/// Only this thread accesses sphere `i`'s velocities meanwhile.
+unsafe fn finish(
+    input: &ForceInputs,
+    velocities: SharedVelocities,
+    i: usize,
+    force: &mut Vec3,
+    t: Vec3,
+    sums: &mut ForceSums,
+) {
+    if input.clump_of[i] != FREE {
+        return;
+    }
+    let dt = input.settings.dt_s;
+    // SAFETY: the caller's contract.
+    let (mut v, mut w) = unsafe { velocities.get(i) };
+    if input.kinematic[i] {
+        // (Taken with the sign of the work done *on* the other particles.)
+        sums.kinematic_j -= dot(*force, v) * dt;
+        return;
+    }
+    let m = input.mass[i];
+    if let Some(&added) = input.external.sphere_added_mass_kg.get(i) {
+        // (The scaled force is kept: the next step's first half kick uses it too.)
+        sums.external_j += with_added_mass(force, m, added, v, dt);
+    }
+    let f = *force;
+    let r = input.radius_m[i];
+    let inertia = 0.4 * m * r * r;
+    add_to(&mut v, scale(f, 0.5 * dt / m));
+    add_to(&mut w, scale(t, 0.5 * dt / inertia));
+    // SAFETY: the caller's contract.
+    unsafe { velocities.set(i, v, w) };
+}
+
+/// What one sphere–sphere contact contributes in a step.
+#[derive(Debug, Clone, Copy)]
+struct PairContact {
+    force_i: Vec3,
+    torque_i: Vec3,
+    torque_j: Vec3,
+    elastic_j: f64,
+    damping_j: f64,
+    friction_j: f64,
+    overlap_ratio: f64,
+}
+
+/// The contact of spheres i and j, if they touch (Eq. 9–13). A history that was in use
+/// (`was_touching`) is cleared when they no longer do.
+///
+/// # Safety
+/// No thread writes the velocities of i or j meanwhile.
+unsafe fn pair_contact(
+    input: &ForceInputs,
+    velocities: SharedVelocities,
+    hist: &mut TangentialHistory,
+    was_touching: bool,
+    i: usize,
+    j: usize,
+) -> Option<PairContact> {
+    // (The pair list never holds two spheres of one clump.)
+    let (mass, settings) = (input.mass, input.settings);
+    let (ri, rj) = (input.radius_m[i], input.radius_m[j]);
+    let d = sub(input.position_m[j], input.position_m[i]);
+    let dist2 = dot(d, d);
+    let reach = ri + rj;
+    if dist2 >= reach * reach || dist2 == 0.0 || (input.kinematic[i] && input.kinematic[j]) {
+        if was_touching {
+            *hist = TangentialHistory::default();
+        }
+        return None;
+    }
+    // SAFETY: the caller's contract.
+    let ((vi, wi), (vj, wj)) = unsafe { (velocities.get(i), velocities.get(j)) };
+    let dist = dist2.sqrt();
+    let delta = reach - dist;
+    let nrm = scale(d, 1.0 / dist); // from i to j
+    let radius_star = ri * rj / (ri + rj);
+    let mass_star = mass[i] * mass[j] / (mass[i] + mass[j]);
+    // Contact-point velocities: v + ω × (±r n).
+    let ci = add(vi, cross(wi, scale(nrm, ri)));
+    let cj = add(vj, cross(wj, scale(nrm, -rj)));
+    let rel = sub(ci, cj);
+    let c = contact(&input.law, radius_star, mass_star, delta, nrm, rel, hist);
+    let (fn_, ft) = (c.normal_force_n, c.tangential_force_n);
+    // Force on i: −fn n + ft; on j the opposite.
+    let force_i = add(scale(nrm, -fn_), ft);
+    let inertia_i = 0.4 * mass[i] * ri * ri;
+    let (rolling, rolling_j) = rolling_torque(settings, radius_star, fn_, sub(wi, wj), inertia_i);
+    Some(PairContact {
+        force_i,
+        torque_i: add(cross(scale(nrm, ri), ft), rolling),
+        torque_j: sub(cross(scale(nrm, -rj), scale(ft, -1.0)), rolling),
+        elastic_j: c.elastic_j,
+        damping_j: c.damping_j,
+        friction_j: c.friction_j + rolling_j,
+        overlap_ratio: delta / ri.min(rj),
+    })
+}
+
+fn sub(a: Vec3, b: Vec3) -> Vec3 {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+fn dot(a: Vec3, b: Vec3) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+fn scale(a: Vec3, s: f64) -> Vec3 {
+    [a[0] * s, a[1] * s, a[2] * s]
+}
+fn add_to(a: &mut Vec3, b: Vec3) {
+    a[0] += b[0];
+    a[1] += b[1];
+    a[2] += b[2];
+}
