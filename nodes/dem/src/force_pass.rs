@@ -3,7 +3,7 @@
 //! and their pairs.
 //!
 //! On entry each sphere's force and torque hold its other loads (gravity, external loads,
-//! walls — [`own_loads`], computed in the stepper's first pass — then bonds and hull). For each
+//! walls — `own_loads`, computed in the stepper's first pass — then bonds and hull). For each
 //! sphere in index order the contacts of its pairs with later spheres are computed
 //! ([`crate::hertz_mindlin`]) and added to both; its loads are then complete (a pair (a, i)
 //! has a < i and was met earlier), so the sphere is finished: the work of a kinematic sphere
