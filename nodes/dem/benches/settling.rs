@@ -3,9 +3,11 @@
 //! 2 threads, side by side with LIGGGHTS running the same scene (`settling.liggghts`) when the
 //! Debian `liggghts` is installed.
 //!
-//! `cargo bench -p brash-dem --bench settling [-- STEPS]` (default 2000 steps, the spheres
-//! fall from a simple-cubic lattice of 37³ sites spaced 0.54 m and pile on the floor).
-//! Prints particle-steps per second per run and the ratios; record them in BENCHMARKS.md.
+//! `cargo bench -p brash-dem --bench settling [-- STEPS [--rounds R]]` (default 2000 steps,
+//! one round; the spheres fall from a simple-cubic lattice of 37³ sites spaced 0.54 m and pile
+//! on the floor). Each round runs brash on 1 thread, LIGGGHTS on 1 process, brash on 2 threads,
+//! LIGGGHTS on 2 processes; prints every run and the medians of the rates and of the rounds'
+//! ratios; record them in BENCHMARKS.md.
 
 use std::process::Command;
 use std::time::Instant;
@@ -128,52 +130,94 @@ fn liggghts(procs: usize, steps: usize) -> Option<(f64, f64)> {
     Some((atoms * n / t, ke))
 }
 
+/// The median of `v` (not empty).
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
 fn main() {
-    let steps: usize = std::env::args()
-        .skip(1)
-        .find_map(|a| a.parse().ok())
-        .unwrap_or(2000);
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    // `--rounds R`: R rounds, each brash and LIGGGHTS side by side (the machine is shared and
+    // its speed drifts: medians over alternating runs).
+    let rounds: usize = args
+        .iter()
+        .position(|a| a == "--rounds")
+        .and_then(|k| args.get(k + 1)?.parse().ok())
+        .unwrap_or(1);
+    let plain: Vec<usize> = args
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| *k == 0 || args[*k - 1] != "--rounds")
+        .filter_map(|(_, a)| a.parse().ok())
+        .collect();
+    let steps = plain.first().copied().unwrap_or(2000);
     println!(
         "settling: {} spheres, {steps} steps of 2e-4 s",
         SIDE * SIDE * SIDE
     );
     // `-- 1` (or `-- 2`) after the step count: brash alone on that many threads, no peer (for
     // comparing two builds side by side).
-    if let Some(threads) = std::env::args()
-        .skip(2)
-        .find_map(|a| a.parse::<usize>().ok())
-    {
+    if let Some(&threads) = plain.get(1) {
         let (rate, ke, _) = brash(threads, steps);
         println!(
             "brash     {threads} thread(s): {rate:.4e} particle-steps/s (kinetic energy at the end {ke:.6e} J)"
         );
         return;
     }
-    let mut rows = Vec::new();
-    for threads in [1usize, 2] {
-        let (rate, ke, contacts) = brash(threads, steps);
-        println!(
-            "brash     {threads} thread(s): {rate:.4e} particle-steps/s (kinetic energy at the end {ke:.6e} J, {contacts} contacts)"
-        );
-        rows.push(rate);
+    // Per round: brash on 1 thread, LIGGGHTS on 1 process, brash on 2, LIGGGHTS on 2.
+    let mut rows: Vec<[Option<f64>; 4]> = Vec::new();
+    for round in 1..=rounds {
+        let mut row = [None; 4];
+        for (k, threads) in [1usize, 2].into_iter().enumerate() {
+            let (rate, ke, contacts) = brash(threads, steps);
+            println!(
+                "round {round}: brash     {threads} thread(s):   {rate:.4e} particle-steps/s (kinetic energy at the end {ke:.6e} J, {contacts} contacts)"
+            );
+            row[2 * k] = Some(rate);
+            match liggghts(threads, steps) {
+                Some((rate, ke)) => {
+                    println!(
+                        "round {round}: LIGGGHTS  {threads} process(es): {rate:.4e} particle-steps/s (kinetic energy at the end {ke:.6e} J)"
+                    );
+                    row[2 * k + 1] = Some(rate);
+                }
+                None => println!(
+                    "LIGGGHTS: not found or failed (apt-get install liggghts); brash figures only"
+                ),
+            }
+        }
+        rows.push(row);
     }
-    println!("brash 2-thread speed-up: {:.2}x", rows[1] / rows[0]);
-    let l1 = liggghts(1, steps);
-    let l2 = liggghts(2, steps);
-    match (l1, l2) {
-        (Some((a, ke1)), Some((b, _))) => {
-            println!(
-                "LIGGGHTS  1 process:  {a:.4e} particle-steps/s (kinetic energy at the end {ke1:.6e} J)"
-            );
-            println!("LIGGGHTS  2 processes: {b:.4e} particle-steps/s");
-            println!(
-                "brash / LIGGGHTS: {:.2}x on 1 core, {:.2}x on 2",
-                rows[0] / a,
-                rows[1] / b
-            );
-        }
-        _ => {
-            println!("LIGGGHTS: not found or failed (apt-get install liggghts); brash figures only")
-        }
+    let column = |c: usize| -> Option<f64> {
+        let v: Option<Vec<f64>> = rows.iter().map(|r| r[c]).collect();
+        v.map(median)
+    };
+    let ratio = |a: usize, b: usize| -> Option<f64> {
+        let v: Option<Vec<f64>> = rows.iter().map(|r| Some(r[a]? / r[b]?)).collect();
+        v.map(median)
+    };
+    println!("medians over {rounds} round(s):");
+    let (b1, b2) = (column(0).unwrap_or(0.0), column(2).unwrap_or(0.0));
+    println!("  brash 1 thread {b1:.4e}, 2 threads {b2:.4e} particle-steps/s");
+    if let Some(s) = ratio(2, 0) {
+        println!("  brash 2-thread speed-up: {s:.2}x (median of the rounds' ratios)");
+    }
+    if let (Some(l1), Some(l2)) = (column(1), column(3)) {
+        println!("  LIGGGHTS 1 process {l1:.4e}, 2 processes {l2:.4e} particle-steps/s");
+        println!(
+            "  LIGGGHTS 2-process speed-up: {:.2}x",
+            ratio(3, 1).unwrap_or(f64::NAN)
+        );
+        println!(
+            "  brash / LIGGGHTS: {:.2}x on 1 core, {:.2}x on 2 (medians of the rounds' ratios)",
+            ratio(0, 1).unwrap_or(f64::NAN),
+            ratio(2, 3).unwrap_or(f64::NAN)
+        );
     }
 }

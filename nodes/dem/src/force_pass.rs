@@ -398,7 +398,7 @@ impl BlockWork<'_> {
 #[inline]
 pub(crate) fn own_loads(
     settings: &SceneSettings,
-    beta: f64,
+    wall_law: &ContactLaw,
     motion: &SphereMotion,
     position: Vec3,
     mass: f64,
@@ -424,7 +424,7 @@ pub(crate) fn own_loads(
     if candidates != 0 {
         wall_loads(
             settings,
-            beta,
+            wall_law,
             motion,
             position,
             mass,
@@ -443,7 +443,7 @@ pub(crate) fn own_loads(
 #[inline(never)]
 fn wall_loads(
     settings: &SceneSettings,
-    beta: f64,
+    wall_law: &ContactLaw,
     motion: &SphereMotion,
     position: Vec3,
     mass: f64,
@@ -473,13 +473,12 @@ fn wall_loads(
         let c = rigid_contact(
             motion,
             mass,
-            &settings.wall,
+            wall_law,
             wall.normal,
             delta,
             [0.0; 3],
             hist,
             settings,
-            beta,
         );
         add_to(f, c.force_n);
         add_to(t, c.torque_nm);

@@ -28,10 +28,10 @@ use crate::clump::FreeRotor;
 use crate::force_pass::{ForceInputs, ForcePass, ForceState, OwnLoadSums, SphereLoad, own_loads};
 use crate::hertz_mindlin::ContactLaw;
 use crate::material::{Effective, Material};
-use crate::normal::{NormalLaw, Tension, elastic_energy_j};
+use crate::normal::{NormalLaw, Tension};
 use crate::pair_list::PairList;
 use crate::particles::{Bond, FREE, Ice};
-use crate::tangential::{TangentialHistory, TangentialLaw};
+use crate::tangential::TangentialHistory;
 use crate::team::Team;
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -766,7 +766,7 @@ impl Stepper {
                 .is_some_and(|(r, w)| *r == self.pair_list.rebuilds && w == walls);
         let wall_near = &self.wall_near;
         let stride = walls.len().max(1);
-        let beta = self.beta;
+        let wall_law = surface_law(settings, &settings.wall, self.beta);
         let clumps = &ice.clumps;
         let ext = &ice.external;
         let s = &mut ice.spheres;
@@ -824,7 +824,7 @@ impl Stepper {
                 };
                 (f[k], t[k]) = own_loads(
                     settings,
-                    beta,
+                    &wall_law,
                     &motion,
                     x[k],
                     m[k],
@@ -1044,22 +1044,14 @@ pub(crate) struct RigidContact {
 pub(crate) fn rigid_contact(
     s: &SphereMotion,
     mass: f64,
-    surface: &Material,
+    law: &ContactLaw,
     normal: Vec3,
     delta: f64,
     surface_velocity: Vec3,
     history: &mut TangentialHistory,
     settings: &SceneSettings,
-    beta: f64,
 ) -> RigidContact {
     let r = s.radius_m;
-    let eff = Effective::sphere_wall(&settings.material, r, mass, surface);
-    let law = NormalLaw {
-        effective: eff,
-        restitution: settings.restitution,
-        beta,
-        tension: Tension::Clamped,
-    };
     let into = scale(normal, -1.0); // from the sphere centre towards the surface
     let vc = sub(
         add(
@@ -1068,29 +1060,36 @@ pub(crate) fn rigid_contact(
         ),
         surface_velocity,
     );
-    let rate = dot(vc, into);
-    let fn_ = law.force(delta, rate);
-    let tlaw = TangentialLaw {
-        effective: eff,
-        friction: settings.friction,
-        beta,
-    };
-    let t = tlaw.force_with_energy(history, into, delta, fn_, vc, settings.dt_s);
+    // (A flat: R* = r, m* = m.)
+    let c = crate::hertz_mindlin::contact(law, r, mass, delta, into, vc, history);
     let inertia = 0.4 * mass * r * r;
     let (rolling, rolling_j) = rolling_torque(
         settings,
-        eff.radius_m,
-        fn_,
+        r,
+        c.normal_force_n,
         s.angular_velocity_rad_s,
         inertia,
     );
     RigidContact {
-        force_n: add(scale(normal, fn_), t.force_n),
-        torque_nm: add(cross(scale(into, r), t.force_n), rolling),
-        elastic_j: elastic_energy_j(&eff, delta),
-        damping_j: (fn_ - law.elastic_force(delta)) * rate * settings.dt_s + t.damping_j,
-        friction_j: t.friction_j + rolling_j,
+        force_n: add(scale(normal, c.normal_force_n), c.tangential_force_n),
+        torque_nm: add(cross(scale(into, r), c.tangential_force_n), rolling),
+        elastic_j: c.elastic_j,
+        damping_j: c.damping_j,
+        friction_j: c.friction_j + rolling_j,
     }
+}
+
+/// The Hertz–Mindlin law of the ice spheres against a rigid `surface` (E* and G* of the
+/// pair; R* and m* are the sphere's).
+pub(crate) fn surface_law(settings: &SceneSettings, surface: &Material, beta: f64) -> ContactLaw {
+    let e = Effective::sphere_wall(&settings.material, 1.0, 1.0, surface);
+    ContactLaw::new(
+        e.young_pa,
+        e.shear_pa,
+        beta,
+        settings.friction,
+        settings.dt_s,
+    )
 }
 
 impl Stepper {
@@ -1109,6 +1108,7 @@ impl Stepper {
         let mut nearby = std::mem::take(&mut self.nearby_triangles);
         let mut index = std::mem::take(&mut self.nearby_index);
         let (mut damping_j, mut friction_j, mut work_j) = (0.0, 0.0, 0.0);
+        let hull_law = surface_law(settings, &m.material, self.beta);
         for i in 0..s.len() {
             if s.kinematic[i] {
                 continue;
@@ -1135,13 +1135,12 @@ impl Stepper {
                 let c = rigid_contact(
                     &motion,
                     mass[i],
-                    &m.material,
+                    &hull_law,
                     contact.normal,
                     contact.overlap_m,
                     m.velocity_m_s,
                     &mut hist,
                     settings,
-                    self.beta,
                 );
                 self.next_mesh_history.push((key, hist));
                 let f_sphere = c.force_n;
