@@ -325,8 +325,9 @@ impl ForcePass {
 }
 
 /// The work of a touching pair over that of a sphere or a candidate pair that does not touch
-/// (for cutting the blocks; measured roughly on the settling benchmark).
-const TOUCH_COST: usize = 8;
+/// (for cutting the blocks). On the settling benchmark on 2 threads the two blocks' times over
+/// the last 500 of 3000 steps were 2.36 s and 1.73 s with 8, 2.09 s and 1.96 s with 32.
+const TOUCH_COST: usize = 32;
 
 /// One block's share of the pass.
 struct BlockWork<'a> {
