@@ -24,9 +24,10 @@ use std::ops::Range;
 use crate::team::Team;
 
 use crate::hertz_mindlin::{ContactLaw, contact};
-use crate::particles::{ExternalLoads, FREE, Vec3, add, cross};
+use crate::particles::{ExternalLoads, FREE, Vec3};
 use crate::system::{SceneSettings, SphereMotion, rigid_contact, rolling_torque, with_added_mass};
 use crate::tangential::TangentialHistory;
+use crate::vec3::{add, add_to, cross, dot, scale, sub};
 
 /// Sums of the force pass over one step (energies in J).
 #[derive(Debug, Clone, Copy, Default)]
@@ -618,19 +619,4 @@ unsafe fn pair_contact(
         friction_j: c.friction_j + rolling_j,
         overlap_ratio: delta / ri.min(rj),
     })
-}
-
-fn sub(a: Vec3, b: Vec3) -> Vec3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn dot(a: Vec3, b: Vec3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn scale(a: Vec3, s: f64) -> Vec3 {
-    [a[0] * s, a[1] * s, a[2] * s]
-}
-fn add_to(a: &mut Vec3, b: Vec3) {
-    a[0] += b[0];
-    a[1] += b[1];
-    a[2] += b[2];
 }

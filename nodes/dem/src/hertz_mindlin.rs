@@ -5,6 +5,7 @@
 //! 2/5 F_e δ. The hot loop of the force pass calls this; the tests check it against the two laws.
 
 use crate::tangential::{TangentialHistory, Vec3};
+use crate::vec3::{dot, scale, sub};
 
 /// The constants of one pair of materials (E*, G*, restitution's β, friction, time step).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -120,16 +121,6 @@ pub fn contact(
         damping_j: normal_damping + if sliding { 0.0 } else { removed },
         friction_j: if sliding { removed } else { 0.0 },
     }
-}
-
-fn dot(a: Vec3, b: Vec3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn sub(a: Vec3, b: Vec3) -> Vec3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn scale(a: Vec3, s: f64) -> Vec3 {
-    [a[0] * s, a[1] * s, a[2] * s]
 }
 
 #[cfg(test)]

@@ -45,3 +45,4 @@ pub mod system;
 pub mod tangential;
 pub mod team;
 pub mod timestep;
+pub mod vec3;

@@ -7,15 +7,10 @@
 //! point on each of them; such contacts are merged, so a flat surface split into triangles pushes
 //! exactly like the plane, while two faces of a concave corner both push.
 
-/// A 3-vector.
-pub type Vec3 = [f64; 3];
+use crate::vec3::{dot, sub};
 
-fn sub(a: Vec3, b: Vec3) -> Vec3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn dot(a: Vec3, b: Vec3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
+pub use crate::vec3::Vec3;
+
 fn madd(a: Vec3, b: Vec3, s: f64) -> Vec3 {
     [a[0] + b[0] * s, a[1] + b[1] * s, a[2] + b[2] * s]
 }

@@ -13,9 +13,9 @@ use nalgebra::{UnitQuaternion, Vector3};
 
 use crate::bond::{BondProperties, BondState};
 use crate::clump::{ClumpSphere, MassProperties};
+use crate::vec3::{add, cross};
 
-/// A 3-vector.
-pub type Vec3 = [f64; 3];
+pub use crate::vec3::Vec3;
 
 /// `clump_of` value of a sphere that belongs to no clump.
 pub const FREE: u32 = u32::MAX;
@@ -337,16 +337,4 @@ impl Ice {
         self.external = ExternalLoads::default();
         new_index
     }
-}
-
-pub(crate) fn add(a: Vec3, b: Vec3) -> Vec3 {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-
-pub(crate) fn cross(a: Vec3, b: Vec3) -> Vec3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
 }

@@ -21,6 +21,7 @@ use crate::particles::{Bond, FREE, Ice, Vec3};
 use crate::pieces::PlateLibrary;
 use crate::system::{MovingMesh, SceneSettings, Stepper};
 use crate::timestep::stable_time_step_s;
+use crate::vec3::{add, sub};
 
 /// One knot, m/s.
 pub const KNOT_M_S: f64 = 1852.0 / 3600.0;
@@ -627,12 +628,4 @@ impl Occupancy {
         }
         false
     }
-}
-
-fn sub(a: Vec3, b: Vec3) -> Vec3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn add(a: Vec3, b: Vec3) -> Vec3 {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }

@@ -33,6 +33,7 @@ use crate::pair_list::PairList;
 use crate::particles::{Bond, FREE, Ice};
 use crate::tangential::TangentialHistory;
 use crate::team::Team;
+use crate::vec3::{add, add_to, cross, dot, scale, sub};
 use nalgebra::Vector3;
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -374,22 +375,6 @@ fn in_plane(v: Vec3, n: Vec3) -> Vec3 {
     let w = sub(v, scale(n, dot(v, n)));
     let l = dot(w, w).sqrt();
     if l > 0.0 { scale(w, len / l) } else { w }
-}
-
-fn sub(a: Vec3, b: Vec3) -> Vec3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn dot(a: Vec3, b: Vec3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-use crate::particles::{add, cross};
-fn scale(a: Vec3, s: f64) -> Vec3 {
-    [a[0] * s, a[1] * s, a[2] * s]
-}
-fn add_to(a: &mut Vec3, b: Vec3) {
-    a[0] += b[0];
-    a[1] += b[1];
-    a[2] += b[2];
 }
 
 fn find(h: &[((u32, u32), TangentialHistory)], key: (u32, u32)) -> TangentialHistory {

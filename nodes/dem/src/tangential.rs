@@ -8,25 +8,9 @@
 //! onto the current tangent plane with its length kept, so the history follows a rolling contact.
 
 use crate::material::Effective;
+use crate::vec3::{dot, norm, scale, sub};
 
-/// A 3-vector.
-pub type Vec3 = [f64; 3];
-
-fn dot(a: Vec3, b: Vec3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn scale(a: Vec3, s: f64) -> Vec3 {
-    [a[0] * s, a[1] * s, a[2] * s]
-}
-
-fn sub(a: Vec3, b: Vec3) -> Vec3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn norm(a: Vec3) -> f64 {
-    dot(a, a).sqrt()
-}
+pub use crate::vec3::Vec3;
 
 /// The tangential law of one pair of materials.
 #[derive(Debug, Clone, Copy, PartialEq)]
