@@ -4,7 +4,7 @@
 //! damping is the normal one times √(S_t/S_n) = √(4G*/E*), a constant. The elastic energy is
 //! 2/5 F_e δ. The hot loop of the force pass calls this; the tests check it against the two laws.
 
-use crate::tangential::{TangentialHistory, Vec3};
+use crate::tangential::{TangentialHistory, Vec3, spring_step};
 use crate::vec3::{dot, scale, sub};
 
 /// The constants of one pair of materials (E*, G*, restitution's β, friction, time step).
@@ -82,36 +82,8 @@ pub fn contact(
     let st = 8.0 * law.shear_pa * root;
     let gamma_t = gamma_n * law.tangential_damping_ratio;
     let vt = sub(relative_velocity_m_s, scale(normal, vn));
-    let old = history.displacement_m;
-    let mut xi = sub(old, scale(normal, dot(old, normal)));
-    let l2 = dot(xi, xi);
-    if l2 > 0.0 {
-        xi = scale(xi, (dot(old, old) / l2).sqrt());
-    }
-    xi = [xi[0] + vt[0] * dt, xi[1] + vt[1] * dt, xi[2] + vt[2] * dt];
-    let mut f = [
-        -st * xi[0] - gamma_t * vt[0],
-        -st * xi[1] - gamma_t * vt[1],
-        -st * xi[2] - gamma_t * vt[2],
-    ];
     let limit = law.friction * fn_;
-    let f2 = dot(f, f);
-    let sliding = f2 > limit * limit;
-    if sliding {
-        let fl = f2.sqrt();
-        f = scale(f, limit / fl);
-        xi = if st > 0.0 {
-            [
-                -(f[0] + gamma_t * vt[0]) / st,
-                -(f[1] + gamma_t * vt[1]) / st,
-                -(f[2] + gamma_t * vt[2]) / st,
-            ]
-        } else {
-            [0.0; 3]
-        };
-        history.slid = true;
-    }
-    history.displacement_m = xi;
+    let (f, sliding) = spring_step(history, normal, vt, st, gamma_t, limit, dt);
     let removed = -dot(f, vt) * dt;
     let normal_damping = (fn_ - elastic) * rate * dt;
     ContactStep {

@@ -8,7 +8,7 @@
 //! onto the current tangent plane with its length kept, so the history follows a rolling contact.
 
 use crate::material::Effective;
-use crate::vec3::{dot, norm, scale, sub};
+use crate::vec3::{dot, scale, sub};
 
 pub use crate::vec3::Vec3;
 
@@ -75,43 +75,8 @@ impl TangentialLaw {
             slip_velocity_m_s,
             scale(normal, dot(slip_velocity_m_s, normal)),
         );
-        // Rotate the stored displacement into the current tangent plane, keeping its length.
-        let old = history.displacement_m;
-        let len = norm(old);
-        let mut xi = sub(old, scale(normal, dot(old, normal)));
-        let l = norm(xi);
-        if l > 0.0 {
-            xi = scale(xi, len / l);
-        }
-        xi = [
-            xi[0] + vt[0] * dt_s,
-            xi[1] + vt[1] * dt_s,
-            xi[2] + vt[2] * dt_s,
-        ];
-        let mut f = [
-            -st * xi[0] - gamma * vt[0],
-            -st * xi[1] - gamma * vt[1],
-            -st * xi[2] - gamma * vt[2],
-        ];
         let limit = self.friction * normal_force_n.max(0.0);
-        let fl = norm(f);
-        let mut sliding = false;
-        if fl > limit {
-            f = if fl > 0.0 { scale(f, limit / fl) } else { f };
-            // Spring consistent with the capped force: −S_t ξ − γ v_t = F.
-            xi = if st > 0.0 {
-                [
-                    -(f[0] + gamma * vt[0]) / st,
-                    -(f[1] + gamma * vt[1]) / st,
-                    -(f[2] + gamma * vt[2]) / st,
-                ]
-            } else {
-                [0.0; 3]
-            };
-            history.slid = true;
-            sliding = true;
-        }
-        history.displacement_m = xi;
+        let (f, sliding) = spring_step(history, normal, vt, st, gamma, limit, dt_s);
         // Work of the tangential force on the slip, taken out of the motion: −F·v_t Δt. The
         // spring's content is counted here too (it comes back as negative work when it
         // unloads), so that kinetic + potential + normal elastic + this sum is conserved.
@@ -127,6 +92,57 @@ impl TangentialLaw {
             friction_j,
         }
     }
+}
+
+/// The tangential spring and dashpot over one step `dt_s` (Eq. 12): the stored displacement ξ
+/// turned into the plane normal to `normal` (its length kept) and grown by the tangential slip
+/// velocity `vt`; the force −S_t ξ − γ_t v_t (stiffness `st`, damping `gamma_t`) capped at
+/// `limit` = μ F_n, the spring then reset to match the capped force. Updates `history`; returns
+/// the force on body i and whether the contact slides.
+#[inline]
+pub(crate) fn spring_step(
+    history: &mut TangentialHistory,
+    normal: Vec3,
+    vt: Vec3,
+    st: f64,
+    gamma_t: f64,
+    limit: f64,
+    dt_s: f64,
+) -> (Vec3, bool) {
+    let old = history.displacement_m;
+    let mut xi = sub(old, scale(normal, dot(old, normal)));
+    let l2 = dot(xi, xi);
+    if l2 > 0.0 {
+        xi = scale(xi, (dot(old, old) / l2).sqrt());
+    }
+    xi = [
+        xi[0] + vt[0] * dt_s,
+        xi[1] + vt[1] * dt_s,
+        xi[2] + vt[2] * dt_s,
+    ];
+    let mut f = [
+        -st * xi[0] - gamma_t * vt[0],
+        -st * xi[1] - gamma_t * vt[1],
+        -st * xi[2] - gamma_t * vt[2],
+    ];
+    let f2 = dot(f, f);
+    let sliding = f2 > limit * limit;
+    if sliding {
+        f = scale(f, limit / f2.sqrt());
+        // Spring consistent with the capped force: −S_t ξ − γ v_t = F.
+        xi = if st > 0.0 {
+            [
+                -(f[0] + gamma_t * vt[0]) / st,
+                -(f[1] + gamma_t * vt[1]) / st,
+                -(f[2] + gamma_t * vt[2]) / st,
+            ]
+        } else {
+            [0.0; 3]
+        };
+        history.slid = true;
+    }
+    history.displacement_m = xi;
+    (f, sliding)
 }
 
 /// One step of a tangential contact: its force and energies.
