@@ -60,18 +60,6 @@ impl ForceSums {
     }
 }
 
-/// A load on one sphere from outside the pass (a bond or a hull contact), added with the
-/// sphere's own loads.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SphereLoad {
-    /// The sphere.
-    pub sphere: u32,
-    /// Force, N.
-    pub force_n: Vec3,
-    /// Torque, N·m.
-    pub torque_nm: Vec3,
-}
-
 /// What the pass reads and does not change.
 pub struct ForceInputs<'a> {
     /// Sphere centres after the drift, m.

@@ -25,7 +25,7 @@
 use crate::bond::BondFailure;
 use crate::broad_phase::TriangleGrid;
 use crate::clump::FreeRotor;
-use crate::force_pass::{ForceInputs, ForcePass, ForceState, OwnLoadSums, SphereLoad, own_loads};
+use crate::force_pass::{ForceInputs, ForcePass, ForceState, OwnLoadSums, own_loads};
 use crate::hertz_mindlin::ContactLaw;
 use crate::material::{Effective, Material};
 use crate::normal::{NormalLaw, Tension};
@@ -252,8 +252,6 @@ pub struct Stepper {
     force_pass: ForcePass,
     /// The threads of the per-step passes.
     team: Option<Arc<Team>>,
-    /// Bond and hull loads of the step, by sphere.
-    extra_loads: Vec<SphereLoad>,
     /// Whether each pair slot touched in the last step (its history is in use).
     pair_touching: Vec<bool>,
     /// Per sphere, bit w set when wall w was within the skin at the last pair-list rebuild
@@ -406,7 +404,6 @@ impl Stepper {
             beta,
             force_pass: ForcePass::default(),
             team: None,
-            extra_loads: Vec::new(),
             pair_touching: Vec::new(),
             wall_near: Vec::new(),
             wall_near_for: None,
@@ -570,7 +567,6 @@ impl Stepper {
             self.wall_near_for = Some((rebuilds, walls.clone()));
         }
         // Bond and hull loads, added in bond order, then in contact order.
-        self.extra_loads.clear();
         self.bond_forces(ice, &mut energy, dt);
         self.panel_loads.clear();
         self.next_mesh_history.clear();
@@ -580,10 +576,6 @@ impl Stepper {
             friction_j += f;
         }
         std::mem::swap(&mut self.mesh_history, &mut self.next_mesh_history);
-        for l in &self.extra_loads {
-            add_to(&mut self.force[l.sphere as usize], l.force_n);
-            add_to(&mut self.torque[l.sphere as usize], l.torque_nm);
-        }
         // The force pass: the pairs onto both spheres, then each free sphere's second kick.
         let fresh = rebuilds != self.seen_rebuilds;
         self.seen_rebuilds = rebuilds;
@@ -903,16 +895,11 @@ impl Stepper {
                 self.ledger.fracture_j += r.elastic_j;
                 continue;
             }
-            self.extra_loads.push(SphereLoad {
-                sphere: b.i,
-                force_n: r.force_i,
-                torque_nm: r.torque_i,
-            });
-            self.extra_loads.push(SphereLoad {
-                sphere: b.j,
-                force_n: scale(r.force_i, -1.0),
-                torque_nm: r.torque_j,
-            });
+            let (iu, ju) = (b.i as usize, b.j as usize);
+            add_to(&mut self.force[iu], r.force_i);
+            add_to(&mut self.force[ju], scale(r.force_i, -1.0));
+            add_to(&mut self.torque[iu], r.torque_i);
+            add_to(&mut self.torque[ju], r.torque_j);
             energy.bond += r.elastic_j;
         }
         if !self.broken_bonds.is_empty() {
@@ -1129,11 +1116,8 @@ impl Stepper {
                 );
                 self.next_mesh_history.push((key, hist));
                 let f_sphere = c.force_n;
-                self.extra_loads.push(SphereLoad {
-                    sphere: i as u32,
-                    force_n: f_sphere,
-                    torque_nm: c.torque_nm,
-                });
+                add_to(&mut self.force[i], f_sphere);
+                add_to(&mut self.torque[i], c.torque_nm);
                 energy.elastic += c.elastic_j;
                 damping_j += c.damping_j;
                 friction_j += c.friction_j;
