@@ -162,3 +162,56 @@ fn the_same_seed_gives_the_same_scene_after_many_steps() {
     assert!(a == b, "same seed, different states");
     assert!(run(4) != a);
 }
+
+#[test]
+fn the_parallel_paths_with_clumps_bonds_and_hull_are_deterministic_per_thread_count() {
+    // The small ship with a long window: more than the 4 096 spheres from which the stepper cuts
+    // its work into blocks per thread, so plate clumps, the bonded level-ice edges and the hull
+    // all go through the blocks, their spills and the deferred spheres.
+    let config = || {
+        let mut c = small(6.0);
+        c.window.ahead_m = 80.0;
+        // (Over that many strips some cannot reach 90 % with these pieces: 80 % here.)
+        c.ice.concentration = 0.8;
+        // The bow starts at the ice, so that the hull is in contact within the 1000 steps.
+        c.start_gap_m = 0.0;
+        c
+    };
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut scene = ChannelScene::new(config(), 1, false).unwrap();
+            let spheres = scene.sphere_count();
+            let mut hull_steps = 0;
+            for _ in 0..1000 {
+                scene.step();
+                hull_steps += usize::from(!scene.stepper.panel_loads.is_empty());
+            }
+            assert!(!scene.ice.clumps.is_empty() && !scene.ice.bonds.is_empty());
+            (scene.ice, (spheres, hull_steps))
+        })
+    };
+    let (a, (spheres, hull_steps)) = run(2);
+    assert!(
+        spheres > 4096,
+        "{spheres} spheres: below the parallel paths"
+    );
+    assert!(
+        hull_steps > 100,
+        "the hull touched the ice in {hull_steps} of 1000 steps"
+    );
+    let (b, _) = run(2);
+    assert!(a == b, "2 threads twice, different states");
+    let (c, _) = run(1);
+    let gap = a
+        .spheres
+        .position_m
+        .iter()
+        .zip(&c.spheres.position_m)
+        .flat_map(|(p, q)| (0..3).map(move |k| (p[k] - q[k]).abs()))
+        .fold(0.0, f64::max);
+    assert!(gap < 1e-6, "1 and 2 threads {gap} m apart after 1000 steps");
+}
