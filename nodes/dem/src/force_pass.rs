@@ -29,10 +29,11 @@ use crate::system::{SceneSettings, SphereMotion, rigid_contact, rolling_torque, 
 use crate::tangential::TangentialHistory;
 use crate::vec3::{add, add_to, cross, dot, scale, sub};
 
-/// Sums of the force pass over one step (energies in J).
+/// Sums of a pass over one step (energies in J): the force pass's, and the own loads' of the
+/// stepper's first pass (walls and external loads; no pairs or kinematic work there).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct ForceSums {
-    /// Elastic energy stored in the normal contacts (pairs and walls).
+    /// Elastic energy stored in the normal contacts.
     pub elastic_j: f64,
     /// Dissipated by the normal and tangential dashpots (and the sticking springs' work).
     pub damping_j: f64,
@@ -49,7 +50,8 @@ pub struct ForceSums {
 }
 
 impl ForceSums {
-    fn add(&mut self, o: &ForceSums) {
+    /// Adds `o` to these.
+    pub fn add(&mut self, o: &ForceSums) {
         self.elastic_j += o.elastic_j;
         self.damping_j += o.damping_j;
         self.friction_j += o.friction_j;
@@ -397,7 +399,7 @@ pub(crate) fn own_loads(
     candidates: u32,
     wall_history: &mut [TangentialHistory],
     wall_bits: &mut u32,
-    sums: &mut OwnLoadSums,
+    sums: &mut ForceSums,
 ) -> (Vec3, Vec3) {
     let (mut f, mut t) = ([0.0; 3], [0.0; 3]);
     if free {
@@ -440,7 +442,7 @@ fn wall_loads(
     mut candidates: u32,
     wall_history: &mut [TangentialHistory],
     wall_bits: &mut u32,
-    sums: &mut OwnLoadSums,
+    sums: &mut ForceSums,
     loads: (&mut Vec3, &mut Vec3),
 ) {
     let (f, t) = loads;
@@ -476,32 +478,6 @@ fn wall_loads(
         sums.damping_j += c.damping_j;
         sums.friction_j += c.friction_j;
         sums.max_overlap = sums.max_overlap.max(delta / r);
-    }
-}
-
-/// Sums of [`own_loads`] over spheres (energies in J over the step).
-#[derive(Debug, Clone, Copy, Default)]
-pub(crate) struct OwnLoadSums {
-    /// Elastic energy in the wall contacts.
-    pub elastic_j: f64,
-    /// Dissipated by the wall contacts' dashpots.
-    pub damping_j: f64,
-    /// Dissipated by friction at the walls.
-    pub friction_j: f64,
-    /// Work of the external loads.
-    pub external_j: f64,
-    /// Largest overlap over radius at a wall.
-    pub max_overlap: f64,
-}
-
-impl OwnLoadSums {
-    /// Adds `o` to these.
-    pub fn add(&mut self, o: &OwnLoadSums) {
-        self.elastic_j += o.elastic_j;
-        self.damping_j += o.damping_j;
-        self.friction_j += o.friction_j;
-        self.external_j += o.external_j;
-        self.max_overlap = self.max_overlap.max(o.max_overlap);
     }
 }
 

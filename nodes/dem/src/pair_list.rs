@@ -56,6 +56,13 @@ impl PairList {
         self.skin_m
     }
 
+    /// The squared displacement from [`PairList::reference`] past which the list is stale:
+    /// (half the skin of the last build)², m². Until then no pair can have come into contact
+    /// unseen, nor a sphere reached a wall farther than the skin at the build.
+    pub fn stale_beyond_m2(&self) -> f64 {
+        0.25 * self.skin_m * self.skin_m
+    }
+
     /// The positions at the last build (empty after [`PairList::invalidate`]), m: the caller
     /// measures from them how far the spheres have moved.
     pub fn reference(&self) -> &[Vec3] {
@@ -64,8 +71,8 @@ impl PairList {
 
     /// Brings the list up to date for spheres at `positions`, `moved2_m2` being the largest
     /// squared displacement of a sphere from [`PairList::reference`]: rebuilt (skin `skin_m`,
-    /// pairs of one `group` left out) if a sphere moved more than half the skin since the last
-    /// build, or the spheres are not those of the last build.
+    /// pairs of one `group` left out) if a sphere moved more than half the last build's skin
+    /// ([`PairList::stale_beyond_m2`]), or the spheres are not those of the last build.
     pub fn update(
         &mut self,
         positions: &[Vec3],
@@ -74,7 +81,7 @@ impl PairList {
         skin_m: f64,
         moved2_m2: f64,
     ) {
-        let stale = self.reference.len() != positions.len() || moved2_m2 > 0.25 * skin_m * skin_m;
+        let stale = self.reference.len() != positions.len() || moved2_m2 > self.stale_beyond_m2();
         if !stale {
             return;
         }

@@ -25,7 +25,7 @@
 use crate::bond::BondFailure;
 use crate::broad_phase::TriangleGrid;
 use crate::clump::FreeRotor;
-use crate::force_pass::{ForceInputs, ForcePass, ForceState, OwnLoadSums, own_loads};
+use crate::force_pass::{ForceInputs, ForcePass, ForceState, ForceSums, own_loads};
 use crate::hertz_mindlin::ContactLaw;
 use crate::material::{Effective, Material};
 use crate::normal::{NormalLaw, Tension};
@@ -720,7 +720,7 @@ impl Stepper {
         ice: &mut Ice,
         mass: &mut Vec<f64>,
         settings: &SceneSettings,
-    ) -> (f64, f64, OwnLoadSums) {
+    ) -> (f64, f64, ForceSums) {
         let team = self.team(ice.spheres.len());
         let n = ice.spheres.len();
         let dt = settings.dt_s;
@@ -728,7 +728,7 @@ impl Stepper {
         mass.resize(n, 0.0);
         let reference = self.pair_list.reference();
         let compare = reference.len() == n;
-        let limit = 0.25 * self.pair_list.skin_m().powi(2);
+        let limit = self.pair_list.stale_beyond_m2();
         let walls = &settings.walls;
         let all_walls = if walls.is_empty() {
             0
@@ -763,7 +763,7 @@ impl Stepper {
         );
         let pass = |(c, (((v, w), (x, m)), ((f, t), (wall_hist, wall_bits)))): Chunk| {
             let (mut rmax, mut moved2) = (0.0f64, 0.0f64);
-            let mut sums = OwnLoadSums::default();
+            let mut sums = ForceSums::default();
             for k in 0..v.len() {
                 let i = c * CHUNK + k;
                 let r = radius[i];
@@ -841,14 +841,14 @@ impl Stepper {
             let rest = all.split_off(per.min(all.len()));
             groups.push(std::mem::replace(&mut all, rest));
         }
-        let chunks: Vec<(f64, f64, OwnLoadSums)> = team
+        let chunks: Vec<(f64, f64, ForceSums)> = team
             .run_each(groups, |g| g.into_iter().map(pass).collect::<Vec<_>>())
             .into_iter()
             .flatten()
             .collect();
         let mut rmax = 0.0f64;
         let mut moved2 = if compare { 0.0f64 } else { f64::INFINITY };
-        let mut sums = OwnLoadSums::default();
+        let mut sums = ForceSums::default();
         for (r, d2, o) in &chunks {
             rmax = rmax.max(*r);
             moved2 = moved2.max(*d2);

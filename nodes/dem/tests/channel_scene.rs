@@ -1,6 +1,8 @@
 //! The channel scene on a small ship: a 90 % field of plate pieces pushed by the bow, the
 //! moving window, level-ice edges, an unsafe time step refused, and determinism.
 
+mod common;
+
 use brash_dem::scene::{ChannelScene, ChannelSceneConfig, IceConfig, WindowConfig};
 use brash_hull::HullParams;
 
@@ -178,11 +180,7 @@ fn the_parallel_paths_with_clumps_bonds_and_hull_are_deterministic_per_thread_co
         c
     };
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
+        common::on_threads(threads, || {
             let mut scene = ChannelScene::new(config(), 1, false).unwrap();
             let spheres = scene.sphere_count();
             let mut hull_steps = 0;

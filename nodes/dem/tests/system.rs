@@ -1,6 +1,8 @@
 //! The sphere system on hard cases: a pile settling in a box, a fast head-on impact, and
 //! determinism.
 
+mod common;
+
 use brash_dem::material::{Effective, Material};
 use brash_dem::system::{SceneSettings, Spheres, Stepper, Wall};
 use brash_dem::timestep::{hertz_peak_overlap_m, rayleigh_time_s};
@@ -178,11 +180,7 @@ fn one_and_two_threads_give_bit_identical_states() {
     let dt = 0.1 * rayleigh_time_s(&ICE, 0.9 * r);
     let settings = boxed(dt, 0.3);
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
+        common::on_threads(threads, || {
             let mut s = pile(r);
             let mut stepper = Stepper::new(&settings);
             for _ in 0..2000 {
@@ -355,11 +353,7 @@ fn the_parallel_paths_give_bit_identical_states_for_a_given_thread_count() {
     settings.walls[2].point_m = [size, 0.0, 0.0];
     settings.walls[4].point_m = [0.0, size, 0.0];
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
+        common::on_threads(threads, || {
             let mut s = Spheres::default();
             for k in 0..side {
                 for j in 0..side {
