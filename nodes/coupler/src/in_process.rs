@@ -76,19 +76,18 @@ pub fn run_coupled_in(
         apply_hydro_forces(scene, &forces);
         let (mut sphere_steps, mut fx) = (0.0, 0.0);
         // As the node does it: the steps of the interval on the thread pool in one go.
+        let spheres = scene.sphere_count() as f64;
         rayon::scope(|_| {
-            for _ in 0..per_coupling {
-                scene.step();
+            scene.steps(per_coupling as usize, |stepper| {
                 if count {
-                    sphere_steps += scene.sphere_count() as f64;
-                    fx += scene
-                        .stepper
+                    sphere_steps += spheres;
+                    fx += stepper
                         .panel_loads
                         .iter()
                         .map(|p| p.force_n[0])
                         .sum::<f64>();
                 }
-            }
+            })
         });
         scene.maintain_window()?;
         Ok((sphere_steps, fx))

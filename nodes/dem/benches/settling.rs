@@ -7,12 +7,14 @@
 //! one round; the spheres fall from a simple-cubic lattice of 37³ sites spaced 0.54 m and pile
 //! on the floor). Each round runs brash on 1 thread, LIGGGHTS on 1 process, brash on 2 threads,
 //! LIGGGHTS on 2 processes; prints every run and the medians of the rates and of the rounds'
-//! ratios; record them in BENCHMARKS.md.
+//! ratios; record them in BENCHMARKS.md. `-- STEPS THREADS [--per-step]`: brash alone (the
+//! steps in one stepper call, or one call each).
 
 use std::process::Command;
 use std::time::Instant;
 
 use brash_dem::material::Material;
+use brash_dem::particles::Ice;
 use brash_dem::system::{SceneSettings, Spheres, Stepper, Wall};
 
 const SIDE: usize = 37;
@@ -64,24 +66,32 @@ fn scene() -> (Spheres, SceneSettings) {
 }
 
 /// Particle-steps per second of `steps` steps on `threads` threads, and the final kinetic energy
-/// (a cross-check that both codes did the same thing).
-fn brash(threads: usize, steps: usize) -> (f64, f64, usize) {
+/// (a cross-check that both codes did the same thing). The steps are taken in one call
+/// ([`Stepper::advance_steps`]), or one call each if `per_step` (the same states, each free
+/// sphere read twice a step: to measure what taking them in one call gains).
+fn brash(threads: usize, steps: usize, per_step: bool) -> (f64, f64, usize) {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .unwrap();
     pool.install(|| {
-        let (mut s, settings) = scene();
+        let (s, settings) = scene();
+        let mut ice = Ice::from_spheres(s);
         let mut stepper = Stepper::new(&settings);
         // Energies at the rate LIGGGHTS prints them (thermo 500), and at the end.
         stepper.energy_interval = 500;
         let t0 = Instant::now();
-        for _ in 0..steps - 1 {
-            stepper.step(&mut s, &settings);
+        if per_step {
+            for _ in 0..steps - 1 {
+                stepper.advance(&mut ice, None, &settings);
+            }
+        } else {
+            stepper.advance_steps(&mut ice, None, &settings, steps - 1, |_| {});
         }
         stepper.energy_interval = 1;
-        stepper.step(&mut s, &settings);
+        stepper.advance(&mut ice, None, &settings);
         let wall = t0.elapsed().as_secs_f64();
+        let s = &ice.spheres;
         let contacts = stepper.contact_count();
         eprintln!("  ({} pair-list rebuilds)", stepper.pair_list_rebuilds());
         (
@@ -162,11 +172,17 @@ fn main() {
         SIDE * SIDE * SIDE
     );
     // `-- 1` (or `-- 2`) after the step count: brash alone on that many threads, no peer (for
-    // comparing two builds side by side).
+    // comparing two builds side by side); with `--per-step`, one stepper call per step.
     if let Some(&threads) = plain.get(1) {
-        let (rate, ke, _) = brash(threads, steps);
+        let per_step = args.iter().any(|a| a == "--per-step");
+        let (rate, ke, _) = brash(threads, steps, per_step);
+        let how = if per_step {
+            "one call per step"
+        } else {
+            "one call"
+        };
         println!(
-            "brash     {threads} thread(s): {rate:.4e} particle-steps/s (kinetic energy at the end {ke:.6e} J)"
+            "brash     {threads} thread(s), {how}: {rate:.4e} particle-steps/s (kinetic energy at the end {ke:.6e} J)"
         );
         return;
     }
@@ -175,7 +191,7 @@ fn main() {
     for round in 1..=rounds {
         let mut row = [None; 4];
         for (k, threads) in [1usize, 2].into_iter().enumerate() {
-            let (rate, ke, contacts) = brash(threads, steps);
+            let (rate, ke, contacts) = brash(threads, steps, false);
             println!(
                 "round {round}: brash     {threads} thread(s):   {rate:.4e} particle-steps/s (kinetic energy at the end {ke:.6e} J, {contacts} contacts)"
             );

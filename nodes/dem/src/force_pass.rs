@@ -1,15 +1,18 @@
 //! The force pass of a step: the sphere–sphere contacts added onto both spheres (Newton's third
-//! law: each pair once) and every free sphere's second half kick, in one walk over the spheres
-//! and their pairs.
+//! law: each pair once) and every free sphere's second half kick — and, unless the step is the
+//! last of a call, the next step's first half — in one walk over the spheres and their pairs.
 //!
 //! On entry each sphere's force and torque hold its other loads (gravity, external loads,
-//! walls — `own_loads`, computed in the stepper's first pass — then bonds and hull). For each
-//! sphere in index order the contacts of its pairs with later spheres are computed
+//! walls — its own loads ([`crate::first_half`]) — then bonds and hull). For each sphere in
+//! index order the contacts of its pairs with later spheres are computed
 //! ([`crate::hertz_mindlin`]) and added to both; its loads are then complete (a pair (a, i)
 //! has a < i and was met earlier), so the sphere is finished: the work of a kinematic sphere
 //! booked, the added mass of a free one applied (Eq. 16) and its velocities kicked
-//! (v += F Δt/2m, ω += τ Δt/2I). Every sphere sums in one fixed order: its other loads, then
-//! its pairs in pair order.
+//! (v += F Δt/2m, ω += τ Δt/2I), its energies summed when due. No pair of this step reads the
+//! sphere again, so when another step follows its first half is done right there: kick, drift
+//! and its own loads at the new place (the force and torque then hold those). A sphere's data
+//! are read from memory once per step instead of twice. Every sphere sums in one fixed order:
+//! its own loads, bonds and hull, then its pairs in pair order.
 //!
 //! On T threads (a [`Team`]) the spheres are cut into T contiguous blocks of about equal work.
 //! A block's thread walks the pairs whose first sphere is in it; a pair reaching a sphere of a
@@ -23,14 +26,15 @@ use std::ops::Range;
 
 use crate::team::Team;
 
+use crate::first_half::FirstHalf;
 use crate::hertz_mindlin::{ContactLaw, contact};
 use crate::particles::{ExternalLoads, FREE, Vec3};
-use crate::system::{SceneSettings, SphereMotion, rigid_contact, rolling_torque, with_added_mass};
+use crate::system::{SceneSettings, SphereMotion, rolling_torque, with_added_mass};
 use crate::tangential::TangentialHistory;
 use crate::vec3::{add, add_to, cross, dot, scale, sub};
 
-/// Sums of a pass over one step (energies in J): the force pass's, and the own loads' of the
-/// stepper's first pass (walls and external loads; no pairs or kinematic work there).
+/// Sums of a pass over one step (energies in J): the force pass's, and the own loads' of a first
+/// half (walls and external loads; no pairs or kinematic work there).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct ForceSums {
     /// Elastic energy stored in the normal contacts.
@@ -47,6 +51,15 @@ pub struct ForceSums {
     pub max_overlap: f64,
     /// Sphere pairs in contact.
     pub touching_pairs: usize,
+    /// Largest squared displacement of a sphere from the pair list's reference after its
+    /// drift, m² (infinite without a reference; 0 over no spheres).
+    pub moved2_m2: f64,
+    /// Translational kinetic energy of the free spheres (when the energies are due).
+    pub kinetic_j: f64,
+    /// Rotational kinetic energy of the free spheres (when due).
+    pub rotational_j: f64,
+    /// Gravitational potential energy of the free spheres (when due).
+    pub potential_j: f64,
 }
 
 impl ForceSums {
@@ -59,13 +72,15 @@ impl ForceSums {
         self.kinematic_j += o.kinematic_j;
         self.max_overlap = self.max_overlap.max(o.max_overlap);
         self.touching_pairs += o.touching_pairs;
+        self.moved2_m2 = self.moved2_m2.max(o.moved2_m2);
+        self.kinetic_j += o.kinetic_j;
+        self.rotational_j += o.rotational_j;
+        self.potential_j += o.potential_j;
     }
 }
 
 /// What the pass reads and does not change.
 pub struct ForceInputs<'a> {
-    /// Sphere centres after the drift, m.
-    pub position_m: &'a [Vec3],
     /// Radii, m.
     pub radius_m: &'a [f64],
     /// Prescribed-motion flags.
@@ -82,6 +97,10 @@ pub struct ForceInputs<'a> {
     pub settings: &'a SceneSettings,
     /// The clamped normal law's damping parameter.
     pub beta: f64,
+    /// Sum the free spheres' kinetic and potential energies at the step's end.
+    pub energy_due: bool,
+    /// When another step follows: its first half, given to each free sphere once finished.
+    pub next: Option<FirstHalf<'a>>,
 }
 
 /// What the pass updates: contact histories, the loads and the velocities.
@@ -100,7 +119,18 @@ pub struct ForceState<'a> {
     pub force: &'a mut [Vec3],
     /// Torque on each sphere, as the force, N·m.
     pub torque: &'a mut [Vec3],
-    /// Velocities: half-step on entry, kicked for free spheres on exit, m/s.
+    /// Wall contact histories, sphere-major (`wall_stride` per sphere; used by the next
+    /// step's first half).
+    pub wall_history: &'a mut [TangentialHistory],
+    /// Per sphere, bit w set while its history with wall w is in use.
+    pub wall_touching: &'a mut [u32],
+    /// Wall histories per sphere (at least 1).
+    pub wall_stride: usize,
+    /// Sphere centres after this step's drift, m; after the next one's on exit when it
+    /// follows (free spheres).
+    pub position_m: &'a mut [Vec3],
+    /// Velocities: half-step on entry, kicked for free spheres on exit (and kicked again,
+    /// half-step of the next step, when it follows), m/s.
     pub velocity_m_s: &'a mut [Vec3],
     /// Angular velocities, as the velocities, rad/s.
     pub angular_velocity_rad_s: &'a mut [Vec3],
@@ -129,15 +159,17 @@ pub struct ForcePass {
     spill: Vec<Vec<[Vec3; 2]>>,
 }
 
-/// The velocities during the pass, shared by the blocks' threads.
+/// The spheres' positions and velocities during the pass, shared by the blocks' threads.
 ///
-/// Safety argument: a sphere's velocities are written only when it is finished, by the thread
-/// of its block, once; before that every pair touching it has been computed by that thread,
+/// Safety argument: a sphere's motion is written only when it is finished, by the thread of
+/// its block, once; before that every pair touching it has been computed by that thread,
 /// except pairs from earlier blocks — and a sphere reachable from an earlier block is deferred,
-/// finished only after all threads are done. So no velocity is written while another thread
-/// may read it, and no `&` or `&mut` to the arrays is used while the pass runs.
+/// finished only after all threads are done. No pair reads a sphere after it is finished. So
+/// no motion is written while another thread may read it, and no `&` or `&mut` to the arrays
+/// is used while the pass runs.
 #[derive(Clone, Copy)]
-struct SharedVelocities {
+struct SharedMotion {
+    x: *mut Vec3,
     v: *mut Vec3,
     w: *mut Vec3,
     len: usize,
@@ -145,31 +177,43 @@ struct SharedVelocities {
 
 // SAFETY: see the type's safety argument; the pointers come from `&mut` slices held for the
 // whole pass.
-unsafe impl Send for SharedVelocities {}
+unsafe impl Send for SharedMotion {}
 // SAFETY: as above.
-unsafe impl Sync for SharedVelocities {}
+unsafe impl Sync for SharedMotion {}
 
-impl SharedVelocities {
-    /// Velocity and angular velocity of sphere `i`.
+impl SharedMotion {
+    /// Position of sphere `i`.
     ///
     /// # Safety
     /// No other thread writes sphere `i` meanwhile (the type's argument).
     #[inline]
-    unsafe fn get(&self, i: usize) -> (Vec3, Vec3) {
+    unsafe fn position(&self, i: usize) -> Vec3 {
+        assert!(i < self.len);
+        // SAFETY: in bounds; no concurrent write by the caller's contract.
+        unsafe { *self.x.add(i) }
+    }
+
+    /// Velocity and angular velocity of sphere `i`.
+    ///
+    /// # Safety
+    /// As [`SharedMotion::position`].
+    #[inline]
+    unsafe fn velocities(&self, i: usize) -> (Vec3, Vec3) {
         assert!(i < self.len);
         // SAFETY: in bounds; no concurrent write by the caller's contract.
         unsafe { (*self.v.add(i), *self.w.add(i)) }
     }
 
-    /// Sets the velocities of sphere `i`.
+    /// Sets the position and velocities of sphere `i`.
     ///
     /// # Safety
     /// Only the thread finishing sphere `i` calls this, and no other thread reads it meanwhile.
     #[inline]
-    unsafe fn set(&self, i: usize, v: Vec3, w: Vec3) {
+    unsafe fn set(&self, i: usize, x: Vec3, v: Vec3, w: Vec3) {
         assert!(i < self.len);
         // SAFETY: in bounds; exclusive by the caller's contract.
         unsafe {
+            *self.x.add(i) = x;
             *self.v.add(i) = v;
             *self.w.add(i) = w;
         }
@@ -177,15 +221,15 @@ impl SharedVelocities {
 }
 
 impl ForcePass {
-    /// Runs the pass on the current rayon pool (one block per thread when there are at least
-    /// `parallel_min` pairs) and returns its sums.
+    /// Runs the pass on `team` (one block per member when there are at least `parallel_min`
+    /// pairs) and returns its sums.
     pub fn run(
         &mut self,
         input: &ForceInputs,
         state: ForceState,
         team: &Team,
         parallel_min: usize,
-    ) -> ForceSums {
+    ) -> PassSums {
         let n = state.force.len();
         let threads = if state.pairs.len() >= parallel_min {
             team.size()
@@ -196,26 +240,32 @@ impl ForcePass {
             self.partition(state.pairs, state.history, n, threads);
             self.made_for = Some((state.rebuilds, threads, n));
         }
+        assert_eq!(state.position_m.len(), n);
         assert_eq!(state.velocity_m_s.len(), n);
         assert_eq!(state.angular_velocity_rad_s.len(), n);
-        let velocities = SharedVelocities {
+        let motion = SharedMotion {
+            x: state.position_m.as_mut_ptr(),
             v: state.velocity_m_s.as_mut_ptr(),
             w: state.angular_velocity_rad_s.as_mut_ptr(),
             len: n,
         };
         let fresh = state.fresh;
-        let (force, torque) = (state.force, state.torque);
+        let mut loads = SphereLoads {
+            force: state.force,
+            torque: state.torque,
+            wall_history: state.wall_history,
+            wall_touching: state.wall_touching,
+            stride: state.wall_stride,
+        };
         let mut work = Vec::with_capacity(self.blocks.len());
         {
-            let (mut f_rest, mut t_rest) = (&mut *force, &mut *torque);
+            let mut rest = loads.reborrow();
             let (mut h_rest, mut k_rest) = (state.history, state.touching);
             for (b, spill) in self.blocks.iter().zip(self.spill.iter_mut()) {
-                let ns = b.spheres.len();
-                let (f, fr) = f_rest.split_at_mut(ns);
-                let (t, tr) = t_rest.split_at_mut(ns);
+                let (block_loads, r) = rest.split_at(b.spheres.len());
                 let (h, hr) = h_rest.split_at_mut(b.pairs.len());
                 let (k, kr) = k_rest.split_at_mut(b.pairs.len());
-                (f_rest, t_rest, h_rest, k_rest) = (fr, tr, hr, kr);
+                (rest, h_rest, k_rest) = (r, hr, kr);
                 spill.clear();
                 spill.resize(b.reach_end - b.spheres.end, [[0.0; 3]; 2]);
                 work.push(BlockWork {
@@ -223,14 +273,13 @@ impl ForcePass {
                     pairs: &state.pairs[b.pairs.clone()],
                     history: h,
                     touching: k,
-                    force: f,
-                    torque: t,
+                    loads: block_loads,
                     spill,
                 });
             }
         }
-        let sums = team.run_each(work, |w| w.run(input, velocities, fresh));
-        let mut total = ForceSums::default();
+        let sums = team.run_each(work, |w| w.run(input, motion, fresh));
+        let mut total = PassSums::default();
         for s in &sums {
             total.add(s);
         }
@@ -239,16 +288,16 @@ impl ForcePass {
             let start = b.spheres.end;
             for (k, [f, t]) in spill.iter().enumerate() {
                 if *f != [0.0; 3] || *t != [0.0; 3] {
-                    add_to(&mut force[start + k], *f);
-                    add_to(&mut torque[start + k], *t);
+                    add_to(&mut loads.force[start + k], *f);
+                    add_to(&mut loads.torque[start + k], *t);
                 }
             }
         }
-        let mut late = ForceSums::default();
+        let mut late = PassSums::default();
         for b in &self.blocks {
             for i in b.spheres.start..b.deferred_end {
                 // SAFETY: the threads are done; this is the only access.
-                unsafe { finish(input, velocities, i, &mut force[i], torque[i], &mut late) };
+                unsafe { finish(input, motion, i, loads.sphere(i), &mut late) };
             }
         }
         total.add(&late);
@@ -320,20 +369,102 @@ impl ForcePass {
 /// the last 500 of 3000 steps were 2.36 s and 1.73 s with 8, 2.09 s and 1.96 s with 32.
 const TOUCH_COST: usize = 32;
 
+/// The sums of a force pass.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PassSums {
+    /// This step's: pairs, kinematic work, added masses, the free spheres' energies when due.
+    pub step: ForceSums,
+    /// The next step's first half (when it follows): own loads and displacements.
+    pub next: ForceSums,
+}
+
+impl PassSums {
+    /// Adds `o` to these.
+    fn add(&mut self, o: &PassSums) {
+        self.step.add(&o.step);
+        self.next.add(&o.next);
+    }
+}
+
+/// The loads and wall histories of a range of spheres (all, or one block's).
+struct SphereLoads<'a> {
+    force: &'a mut [Vec3],
+    torque: &'a mut [Vec3],
+    wall_history: &'a mut [TangentialHistory],
+    wall_touching: &'a mut [u32],
+    stride: usize,
+}
+
+/// One sphere's share of [`SphereLoads`].
+struct OneSphereLoads<'a> {
+    force: &'a mut Vec3,
+    torque: &'a mut Vec3,
+    wall_history: &'a mut [TangentialHistory],
+    wall_touching: &'a mut u32,
+}
+
+impl<'a> SphereLoads<'a> {
+    /// The same spheres, borrowed for a shorter time.
+    fn reborrow(&mut self) -> SphereLoads<'_> {
+        SphereLoads {
+            force: self.force,
+            torque: self.torque,
+            wall_history: self.wall_history,
+            wall_touching: self.wall_touching,
+            stride: self.stride,
+        }
+    }
+
+    /// The first `n` spheres and the rest.
+    fn split_at(self, n: usize) -> (SphereLoads<'a>, SphereLoads<'a>) {
+        let (f, fr) = self.force.split_at_mut(n);
+        let (t, tr) = self.torque.split_at_mut(n);
+        let (h, hr) = self.wall_history.split_at_mut(n * self.stride);
+        let (b, br) = self.wall_touching.split_at_mut(n);
+        let stride = self.stride;
+        (
+            SphereLoads {
+                force: f,
+                torque: t,
+                wall_history: h,
+                wall_touching: b,
+                stride,
+            },
+            SphereLoads {
+                force: fr,
+                torque: tr,
+                wall_history: hr,
+                wall_touching: br,
+                stride,
+            },
+        )
+    }
+
+    /// Sphere `k` of the range.
+    #[inline]
+    fn sphere(&mut self, k: usize) -> OneSphereLoads<'_> {
+        OneSphereLoads {
+            force: &mut self.force[k],
+            torque: &mut self.torque[k],
+            wall_history: &mut self.wall_history[k * self.stride..(k + 1) * self.stride],
+            wall_touching: &mut self.wall_touching[k],
+        }
+    }
+}
+
 /// One block's share of the pass.
 struct BlockWork<'a> {
     block: &'a Block,
     pairs: &'a [(u32, u32)],
     history: &'a mut [TangentialHistory],
     touching: &'a mut [bool],
-    force: &'a mut [Vec3],
-    torque: &'a mut [Vec3],
+    loads: SphereLoads<'a>,
     spill: &'a mut Vec<[Vec3; 2]>,
 }
 
 impl BlockWork<'_> {
-    fn run(self, input: &ForceInputs, velocities: SharedVelocities, fresh: bool) -> ForceSums {
-        let mut sums = ForceSums::default();
+    fn run(mut self, input: &ForceInputs, motion: SharedMotion, fresh: bool) -> PassSums {
+        let mut sums = PassSums::default();
         let (first, end) = (self.block.spheres.start, self.block.spheres.end);
         let mut p = 0;
         for i in first..end {
@@ -342,182 +473,110 @@ impl BlockWork<'_> {
                 let was = self.touching[p] || fresh;
                 // SAFETY: i and j are not finished yet (i is finished below, j > i later or
                 // deferred), so no thread writes them now.
-                let c = unsafe { pair_contact(input, velocities, &mut self.history[p], was, i, j) };
+                let c = unsafe { pair_contact(input, motion, &mut self.history[p], was, i, j) };
                 self.touching[p] = c.is_some();
                 p += 1;
                 let Some(c) = c else { continue };
                 let force_j = [-c.force_i[0], -c.force_i[1], -c.force_i[2]];
+                let loads = &mut self.loads;
                 if j < end {
-                    add_to(&mut self.force[j - first], force_j);
-                    add_to(&mut self.torque[j - first], c.torque_j);
+                    add_to(&mut loads.force[j - first], force_j);
+                    add_to(&mut loads.torque[j - first], c.torque_j);
                 } else {
                     let s = &mut self.spill[j - end];
                     add_to(&mut s[0], force_j);
                     add_to(&mut s[1], c.torque_j);
                 }
-                add_to(&mut self.force[i - first], c.force_i);
-                add_to(&mut self.torque[i - first], c.torque_i);
-                sums.elastic_j += c.elastic_j;
-                sums.damping_j += c.damping_j;
-                sums.friction_j += c.friction_j;
-                sums.max_overlap = sums.max_overlap.max(c.overlap_ratio);
-                sums.touching_pairs += 1;
+                add_to(&mut loads.force[i - first], c.force_i);
+                add_to(&mut loads.torque[i - first], c.torque_i);
+                let step = &mut sums.step;
+                step.elastic_j += c.elastic_j;
+                step.damping_j += c.damping_j;
+                step.friction_j += c.friction_j;
+                step.max_overlap = step.max_overlap.max(c.overlap_ratio);
+                step.touching_pairs += 1;
             }
             if i >= self.block.deferred_end {
-                let k = i - first;
                 // SAFETY: i is in this block and not deferred: no other thread reads it.
-                unsafe {
-                    finish(
-                        input,
-                        velocities,
-                        i,
-                        &mut self.force[k],
-                        self.torque[k],
-                        &mut sums,
-                    )
-                };
+                unsafe { finish(input, motion, i, self.loads.sphere(i - first), &mut sums) };
             }
         }
         sums
     }
 }
 
-/// The loads of sphere `i` apart from its pairs, bonds and hull contacts: gravity and external
-/// loads (a free sphere) and the walls in `candidates` (bit w for wall w; histories
-/// `wall_history`, in-use bits `wall_bits`). `motion`: its radius and half-step velocities;
-/// `mass`: its contact mass. Returns its force and torque.
-#[allow(clippy::too_many_arguments)]
-#[inline]
-pub(crate) fn own_loads(
-    settings: &SceneSettings,
-    wall_law: &ContactLaw,
-    motion: &SphereMotion,
-    position: Vec3,
-    mass: f64,
-    free: bool,
-    external: (Option<&Vec3>, Option<&Vec3>),
-    candidates: u32,
-    wall_history: &mut [TangentialHistory],
-    wall_bits: &mut u32,
-    sums: &mut ForceSums,
-) -> (Vec3, Vec3) {
-    let (mut f, mut t) = ([0.0; 3], [0.0; 3]);
-    if free {
-        f = scale(settings.gravity_m_s2, mass);
-        if let Some(&e) = external.0 {
-            add_to(&mut f, e);
-            sums.external_j += dot(e, motion.velocity_m_s) * settings.dt_s;
-        }
-        if let Some(&e) = external.1 {
-            add_to(&mut t, e);
-            sums.external_j += dot(e, motion.angular_velocity_rad_s) * settings.dt_s;
-        }
-    }
-    if candidates != 0 {
-        wall_loads(
-            settings,
-            wall_law,
-            motion,
-            position,
-            mass,
-            candidates,
-            wall_history,
-            wall_bits,
-            sums,
-            (&mut f, &mut t),
-        );
-    }
-    (f, t)
-}
-
-/// The wall contacts of [`own_loads`], added to `loads` (out of line: most spheres have none).
-#[allow(clippy::too_many_arguments)]
-#[inline(never)]
-fn wall_loads(
-    settings: &SceneSettings,
-    wall_law: &ContactLaw,
-    motion: &SphereMotion,
-    position: Vec3,
-    mass: f64,
-    mut candidates: u32,
-    wall_history: &mut [TangentialHistory],
-    wall_bits: &mut u32,
-    sums: &mut ForceSums,
-    loads: (&mut Vec3, &mut Vec3),
-) {
-    let (f, t) = loads;
-    let r = motion.radius_m;
-    while candidates != 0 {
-        let wi = candidates.trailing_zeros() as usize;
-        let bit = 1u32 << wi;
-        candidates &= !bit;
-        let wall = &settings.walls[wi];
-        let delta = r - dot(sub(position, wall.point_m), wall.normal);
-        let hist = &mut wall_history[wi];
-        if delta <= 0.0 {
-            if *wall_bits & bit != 0 {
-                *hist = TangentialHistory::default();
-                *wall_bits &= !bit;
-            }
-            continue;
-        }
-        *wall_bits |= bit;
-        let c = rigid_contact(
-            motion,
-            mass,
-            wall_law,
-            wall.normal,
-            delta,
-            [0.0; 3],
-            hist,
-            settings,
-        );
-        add_to(f, c.force_n);
-        add_to(t, c.torque_nm);
-        sums.elastic_j += c.elastic_j;
-        sums.damping_j += c.damping_j;
-        sums.friction_j += c.friction_j;
-        sums.max_overlap = sums.max_overlap.max(delta / r);
-    }
-}
-
-/// Finishes sphere `i` whose loads `force`, `t` are complete: a kinematic sphere's work is
-/// booked; a free sphere gets its added mass (Eq. 16; `force` is left scaled by it) and its
-/// second half kick. (Clump members are finished with their clump.)
+/// Finishes sphere `i` whose loads are complete: a kinematic sphere's work is booked; a free
+/// sphere gets its added mass (Eq. 16; its force is left scaled by it) and its second half kick,
+/// and its energies are summed when due. When another step follows ([`ForceInputs::next`]) the
+/// sphere gets that step's first half at once: kick with the same loads, drift, and its own
+/// loads at the new place in place of this step's loads (the next step's sums in `sums.next`).
+/// (Clump members are finished with their clump.)
 ///
 /// # Safety
-/// Only this thread accesses sphere `i`'s velocities meanwhile.
+/// Only this thread accesses sphere `i`'s motion meanwhile, and no pair of this step reads it
+/// afterwards.
+#[inline]
 unsafe fn finish(
     input: &ForceInputs,
-    velocities: SharedVelocities,
+    motion: SharedMotion,
     i: usize,
-    force: &mut Vec3,
-    t: Vec3,
-    sums: &mut ForceSums,
+    loads: OneSphereLoads,
+    sums: &mut PassSums,
 ) {
     if input.clump_of[i] != FREE {
         return;
     }
     let dt = input.settings.dt_s;
     // SAFETY: the caller's contract.
-    let (mut v, mut w) = unsafe { velocities.get(i) };
-    if input.kinematic[i] {
+    let ((mut v, mut w), mut x) = unsafe { (motion.velocities(i), motion.position(i)) };
+    let (m, r, kinematic) = (input.mass[i], input.radius_m[i], input.kinematic[i]);
+    if kinematic {
         // (Taken with the sign of the work done *on* the other particles.)
-        sums.kinematic_j -= dot(*force, v) * dt;
-        return;
+        sums.step.kinematic_j -= dot(*loads.force, v) * dt;
+    } else {
+        if let Some(&added) = input.external.sphere_added_mass_kg.get(i) {
+            // (The scaled force is kept: the next step's first half kick uses it too.)
+            sums.step.external_j += with_added_mass(loads.force, m, added, v, dt);
+        }
+        let inertia = 0.4 * m * r * r;
+        add_to(&mut v, scale(*loads.force, 0.5 * dt / m));
+        add_to(&mut w, scale(*loads.torque, 0.5 * dt / inertia));
+        if input.energy_due {
+            sums.step.kinetic_j += 0.5 * m * dot(v, v);
+            sums.step.rotational_j += 0.5 * inertia * dot(w, w);
+            sums.step.potential_j -= m * dot(input.settings.gravity_m_s2, x);
+        }
     }
-    let m = input.mass[i];
-    if let Some(&added) = input.external.sphere_added_mass_kg.get(i) {
-        // (The scaled force is kept: the next step's first half kick uses it too.)
-        sums.external_j += with_added_mass(force, m, added, v, dt);
+    if let Some(next) = &input.next {
+        next.kick_and_drift(
+            m,
+            r,
+            kinematic,
+            *loads.force,
+            *loads.torque,
+            &mut x,
+            &mut v,
+            &mut w,
+        );
+        let now = SphereMotion {
+            radius_m: r,
+            velocity_m_s: v,
+            angular_velocity_rad_s: w,
+        };
+        (*loads.force, *loads.torque, _) = next.own_loads(
+            i,
+            x,
+            &now,
+            m,
+            true,
+            kinematic,
+            loads.wall_history,
+            loads.wall_touching,
+            &mut sums.next,
+        );
     }
-    let f = *force;
-    let r = input.radius_m[i];
-    let inertia = 0.4 * m * r * r;
-    add_to(&mut v, scale(f, 0.5 * dt / m));
-    add_to(&mut w, scale(t, 0.5 * dt / inertia));
     // SAFETY: the caller's contract.
-    unsafe { velocities.set(i, v, w) };
+    unsafe { motion.set(i, x, v, w) };
 }
 
 /// What one sphere–sphere contact contributes in a step.
@@ -536,10 +595,10 @@ struct PairContact {
 /// (`was_touching`) is cleared when they no longer do.
 ///
 /// # Safety
-/// No thread writes the velocities of i or j meanwhile.
+/// No thread writes the motion of i or j meanwhile.
 unsafe fn pair_contact(
     input: &ForceInputs,
-    velocities: SharedVelocities,
+    motion: SharedMotion,
     hist: &mut TangentialHistory,
     was_touching: bool,
     i: usize,
@@ -548,7 +607,8 @@ unsafe fn pair_contact(
     // (The pair list never holds two spheres of one clump.)
     let (mass, settings) = (input.mass, input.settings);
     let (ri, rj) = (input.radius_m[i], input.radius_m[j]);
-    let d = sub(input.position_m[j], input.position_m[i]);
+    // SAFETY: the caller's contract.
+    let d = unsafe { sub(motion.position(j), motion.position(i)) };
     let dist2 = dot(d, d);
     let reach = ri + rj;
     if dist2 >= reach * reach || dist2 == 0.0 || (input.kinematic[i] && input.kinematic[j]) {
@@ -558,7 +618,7 @@ unsafe fn pair_contact(
         return None;
     }
     // SAFETY: the caller's contract.
-    let ((vi, wi), (vj, wj)) = unsafe { (velocities.get(i), velocities.get(j)) };
+    let ((vi, wi), (vj, wj)) = unsafe { (motion.velocities(i), motion.velocities(j)) };
     let dist = dist2.sqrt();
     let delta = reach - dist;
     let nrm = scale(d, 1.0 / dist); // from i to j

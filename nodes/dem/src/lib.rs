@@ -13,8 +13,9 @@
 //! * stepping — [`broad_phase`] (cell grid for sphere pairs, triangle grid for the hull),
 //!   [`pair_list`] (the Verlet list with per-pair histories), [`mesh_contact`] (sphere–triangle
 //!   contact, shared edges and vertices once), [`system`] (the stepper: its passes, bonds,
-//!   walls, hull, clumps, velocity Verlet, the energy ledger), [`force_pass`] (sphere pairs
-//!   scattered onto both spheres in per-thread blocks, the second half kick), [`team`] (the
+//!   walls, hull, clumps, velocity Verlet, the energy ledger), [`first_half`] (a sphere's half
+//!   kick, drift and own loads), [`force_pass`] (sphere pairs scattered onto both spheres in
+//!   per-thread blocks, the second half kick and the next step's first half), [`team`] (the
 //!   stepper's threads, spinning between passes), [`timestep`] (stable bounds and the refusal
 //!   of an unsafe step), [`monitor`] (blow-ups caught and named);
 //! * the scene — [`channel`] (filling by the inverse method), [`scene`] (hull, channel,
@@ -30,6 +31,7 @@ pub mod bond;
 pub mod broad_phase;
 pub mod channel;
 pub mod clump;
+pub mod first_half;
 pub mod force_pass;
 pub mod hertz_mindlin;
 pub mod material;

@@ -344,12 +344,7 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), DemNodeError> {
             // The steps up to the next load output, on the thread pool in one go (the stepper's
             // parallel loops then run without a hand-over to the pool each).
             let burst = (per_load - step % per_load).min(interval_end - step);
-            rayon::scope(|_| {
-                for _ in 0..burst {
-                    scene.step();
-                    acc.add(&scene.stepper.panel_loads);
-                }
-            });
+            rayon::scope(|_| scene.steps(burst as usize, |stepper| acc.add(&stepper.panel_loads)));
             step += burst;
             if step.is_multiple_of(per_load) {
                 let t = step as f64 * dt;

@@ -33,6 +33,13 @@ impl PairList {
         (&self.grid.pairs, &mut self.history)
     }
 
+    /// The pairs, their histories to update in place, and the positions at the last build.
+    pub fn pairs_history_and_reference(
+        &mut self,
+    ) -> (&[(u32, u32)], &mut [TangentialHistory], &[Vec3]) {
+        (&self.grid.pairs, &mut self.history, &self.reference)
+    }
+
     /// Pairs with a non-default history (the touching ones), with their histories.
     pub fn touching(&self) -> Vec<((u32, u32), TangentialHistory)> {
         self.grid

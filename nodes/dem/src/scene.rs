@@ -426,9 +426,23 @@ impl ChannelScene {
 
     /// One DEM step.
     pub fn step(&mut self) {
-        self.stepper
-            .advance(&mut self.ice, Some(&mut self.mesh), &self.settings);
-        self.time_s += self.settings.dt_s;
+        self.steps(1, |_| {});
+    }
+
+    /// `n` DEM steps in one go ([`Stepper::advance_steps`]: the same states as `n` calls of
+    /// [`ChannelScene::step`], faster), `after_step` called after each with the stepper (that
+    /// step's panel loads). The external loads hold over the `n` steps.
+    pub fn steps(&mut self, n: usize, after_step: impl FnMut(&Stepper)) {
+        self.stepper.advance_steps(
+            &mut self.ice,
+            Some(&mut self.mesh),
+            &self.settings,
+            n,
+            after_step,
+        );
+        for _ in 0..n {
+            self.time_s += self.settings.dt_s;
+        }
     }
 
     /// Seeds strips until the ice reaches `ahead_m` beyond the bow and removes what is more

@@ -25,7 +25,8 @@
 use crate::bond::BondFailure;
 use crate::broad_phase::TriangleGrid;
 use crate::clump::FreeRotor;
-use crate::force_pass::{ForceInputs, ForcePass, ForceState, ForceSums, own_loads};
+use crate::first_half::FirstHalf;
+use crate::force_pass::{ForceInputs, ForcePass, ForceState, ForceSums};
 use crate::hertz_mindlin::ContactLaw;
 use crate::material::{Effective, Material};
 use crate::normal::{NormalLaw, Tension};
@@ -258,7 +259,7 @@ pub struct Stepper {
     /// (no other wall can be touched before the next one).
     wall_near: Vec<u32>,
     /// The walls and pair-list rebuild `wall_near` was made for.
-    wall_near_for: Option<(u64, Vec<Wall>)>,
+    wall_near_for: WallNearFor,
     /// Pair-list rebuilds seen (a new one invalidates `pair_touching`).
     seen_rebuilds: u64,
     /// Compute the kinetic and potential energies every this many steps (the ledger's
@@ -482,17 +483,84 @@ impl Stepper {
     pub fn advance(
         &mut self,
         ice: &mut Ice,
-        mut mesh: Option<&mut MovingMesh>,
+        mesh: Option<&mut MovingMesh>,
         settings: &SceneSettings,
     ) {
-        let dt = settings.dt_s;
+        self.advance_steps(ice, mesh, settings, 1, |_| {});
+    }
+
+    /// Advances the ice and the moving `mesh` (the hull) by `steps` steps, calling
+    /// `after_step` after each with the stepper (that step's [`Stepper::panel_loads`],
+    /// [`Stepper::broken_bonds`], [`Stepper::energy`]). The ice ends in the same state, bit for
+    /// bit, as after `steps` calls of [`Stepper::advance`] (the ledger's sums may differ in
+    /// rounding), and faster: inside a call the force pass gives every free sphere the next
+    /// step's first half as soon as it has finished the current step (see
+    /// [`crate::force_pass`]), so its data pass through memory once per step instead of twice.
+    /// The ice is therefore half-way into the next step while `after_step` runs, and the
+    /// external loads hold over the whole call.
+    pub fn advance_steps(
+        &mut self,
+        ice: &mut Ice,
+        mut mesh: Option<&mut MovingMesh>,
+        settings: &SceneSettings,
+        steps: usize,
+        mut after_step: impl FnMut(&Stepper),
+    ) {
+        if steps == 0 {
+            return;
+        }
         let n = ice.spheres.len();
-        let mat = &settings.material;
-        // Particles added since the last step start without a force.
+        let nw = settings.walls.len();
+        assert!(nw <= 32, "at most 32 walls (got {nw})");
+        // Particles added since the last call start without a force.
         self.force.resize(n, [0.0; 3]);
         self.torque.resize(n, [0.0; 3]);
         self.clump_force.resize(ice.clumps.len(), [0.0; 3]);
         self.clump_torque.resize(ice.clumps.len(), [0.0; 3]);
+        self.wall_history
+            .resize(n * nw.max(1), TangentialHistory::default());
+        self.wall_touching.resize(n, 0);
+        let team = self.team(n);
+        let rmax = ice.spheres.radius_m.iter().fold(0.0f64, |a, &r| a.max(r));
+        let mut mass = std::mem::take(&mut self.mass);
+        mass.resize(n, 0.0);
+        // The sums of the free spheres' first half when the last step did it.
+        let mut done = None;
+        for k in 0..steps {
+            let last = k + 1 == steps;
+            done = self.one_step(
+                ice,
+                mesh.as_deref_mut(),
+                settings,
+                &mut mass,
+                rmax,
+                &team,
+                done,
+                last,
+            );
+            after_step(self);
+        }
+        self.mass = mass;
+    }
+
+    /// One step. `done`: the sums of the free spheres' first half if the last step did it
+    /// (else it is done here); unless the step is the `last`, the force pass does the next
+    /// one's and its sums are returned.
+    #[allow(clippy::too_many_arguments)]
+    fn one_step(
+        &mut self,
+        ice: &mut Ice,
+        mut mesh: Option<&mut MovingMesh>,
+        settings: &SceneSettings,
+        mass: &mut Vec<f64>,
+        rmax: f64,
+        team: &Team,
+        done: Option<ForceSums>,
+        last: bool,
+    ) -> Option<ForceSums> {
+        let dt = settings.dt_s;
+        let n = ice.spheres.len();
+        let mat = &settings.material;
         // Clumps: half kick with the last loads, drift and turn; their members placed.
         self.kick_clumps(ice, dt);
         for c in &mut ice.clumps {
@@ -511,18 +579,15 @@ impl Stepper {
             let d = scale(m.velocity_m_s, dt);
             m.translate(d);
         }
-        // Free spheres: half kick and drift; every sphere: its own loads (gravity, external
-        // loads, walls), in one pass that also finds the contact masses, the largest radius and
-        // how far the spheres moved since the pair list was built.
+        // Free spheres (unless the last step did it): half kick and drift; clump members and
+        // those free spheres: their own loads (gravity, external loads, walls), in one pass
+        // that also finds the contact masses and how far the spheres moved since the pair list
+        // was built.
         let walls = &settings.walls;
-        let nw = walls.len();
-        assert!(nw <= 32, "at most 32 walls (got {nw})");
-        let stride = nw.max(1);
-        self.wall_history
-            .resize(n * stride, TangentialHistory::default());
-        self.wall_touching.resize(n, 0);
-        let mut mass = std::mem::take(&mut self.mass);
-        let (rmax, moved2, own) = self.kick_drift_and_own_loads(ice, &mut mass, settings);
+        let mut own = self.kick_drift_and_own_loads(ice, mass, settings, team, done.is_none());
+        if let Some(d) = &done {
+            own.add(d);
+        }
         let mut energy = Energy::default();
         let mut damping_j = own.damping_j;
         let mut friction_j = own.friction_j;
@@ -535,7 +600,7 @@ impl Stepper {
             &ice.spheres.radius_m,
             &ice.spheres.clump_of,
             self.skin_ratio * rmax,
-            moved2,
+            own.moved2_m2,
         );
         // The walls each sphere may touch before the next rebuild: those within the skin now.
         let rebuilds = self.pair_list.rebuilds;
@@ -571,25 +636,37 @@ impl Stepper {
         self.panel_loads.clear();
         self.next_mesh_history.clear();
         if let Some(m) = mesh.as_deref() {
-            let (d, f) = self.mesh_forces(&ice.spheres, &mass, m, settings, &mut energy);
+            let (d, f) = self.mesh_forces(&ice.spheres, mass, m, settings, &mut energy);
             damping_j += d;
             friction_j += f;
         }
         std::mem::swap(&mut self.mesh_history, &mut self.next_mesh_history);
-        // The force pass: the pairs onto both spheres, then each free sphere's second kick.
+        // The force pass: the pairs onto both spheres, then each free sphere's second kick
+        // (and, unless this is the last step, the next step's first half).
         let fresh = rebuilds != self.seen_rebuilds;
         self.seen_rebuilds = rebuilds;
-        let (pairs, history) = self.pair_list.pairs_and_history_mut();
+        let due = (self.steps + 1).is_multiple_of(self.energy_interval.max(1));
+        let stale_beyond_m2 = self.pair_list.stale_beyond_m2();
+        let (pairs, history, reference) = self.pair_list.pairs_history_and_reference();
         self.pair_touching.resize(pairs.len(), false);
         let s = &mut ice.spheres;
-        let team = self.team.clone().expect("made in the first pass");
+        let next = (!last).then(|| {
+            first_half_of(
+                settings,
+                self.beta,
+                &ice.external,
+                n,
+                reference,
+                stale_beyond_m2,
+                (&self.wall_near, &self.wall_near_for, rebuilds),
+            )
+        });
         let sums = self.force_pass.run(
             &ForceInputs {
-                position_m: &s.position_m,
                 radius_m: &s.radius_m,
                 kinematic: &s.kinematic,
                 clump_of: &s.clump_of,
-                mass: &mass,
+                mass,
                 external: &ice.external,
                 law: {
                     let moduli = Effective::spheres(mat, 1.0, 1.0, mat, 1.0, 1.0);
@@ -603,6 +680,8 @@ impl Stepper {
                 },
                 settings,
                 beta: self.beta,
+                energy_due: due,
+                next,
             },
             ForceState {
                 pairs,
@@ -612,19 +691,24 @@ impl Stepper {
                 rebuilds,
                 force: &mut self.force,
                 torque: &mut self.torque,
+                wall_history: &mut self.wall_history,
+                wall_touching: &mut self.wall_touching,
+                wall_stride: walls.len().max(1),
+                position_m: &mut s.position_m,
                 velocity_m_s: &mut s.velocity_m_s,
                 angular_velocity_rad_s: &mut s.angular_velocity_rad_s,
             },
-            &team,
+            team,
             PARALLEL_MIN,
         );
-        damping_j += sums.damping_j;
-        friction_j += sums.friction_j;
-        external_j += sums.external_j;
-        let kinematic_j = sums.kinematic_j;
-        energy.elastic += sums.elastic_j;
-        energy.max_overlap_ratio = energy.max_overlap_ratio.max(sums.max_overlap);
-        self.touching = sums.touching_pairs;
+        let step = &sums.step;
+        damping_j += step.damping_j;
+        friction_j += step.friction_j;
+        external_j += step.external_j;
+        let kinematic_j = step.kinematic_j;
+        energy.elastic += step.elastic_j;
+        energy.max_overlap_ratio = energy.max_overlap_ratio.max(step.max_overlap);
+        self.touching = step.touching_pairs;
         // Member forces onto their clumps: F = Σ F_i + M g, τ = Σ (x_i − x) × F_i + τ_i.
         for (k, c) in ice.clumps.iter().enumerate() {
             let mut f = scale(settings.gravity_m_s2, c.mass_kg);
@@ -654,35 +738,11 @@ impl Stepper {
         // Second half kick of the clumps (the free spheres had theirs in the force pass).
         self.kick_clumps(ice, dt);
         ice.place_members(false);
-        let s = &ice.spheres;
-        let due = (self.steps + 1).is_multiple_of(self.energy_interval.max(1));
-        let energy_of = |c: usize| {
-            let mut e = [0.0; 3];
-            for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
-                if s.clump_of[i] != FREE || s.kinematic[i] {
-                    continue;
-                }
-                let inertia = 0.4 * mass[i] * s.radius_m[i].powi(2);
-                let v = s.velocity_m_s[i];
-                let w = s.angular_velocity_rad_s[i];
-                e[0] += 0.5 * mass[i] * dot(v, v);
-                e[1] += 0.5 * inertia * dot(w, w);
-                e[2] -= mass[i] * dot(settings.gravity_m_s2, s.position_m[i]);
-            }
-            e
-        };
-        let chunks = if due { n.div_ceil(CHUNK) } else { 0 };
-        let partial: Vec<[f64; 3]> = if n >= PARALLEL_MIN {
-            (0..chunks).into_par_iter().map(energy_of).collect()
-        } else {
-            (0..chunks).map(energy_of).collect()
-        };
-        for e in partial {
-            energy.kinetic += e[0];
-            energy.rotational += e[1];
-            energy.potential += e[2];
-        }
         if due {
+            // The free spheres' energies were summed in the force pass.
+            energy.kinetic = step.kinetic_j;
+            energy.rotational = step.rotational_j;
+            energy.potential = step.potential_j;
             for c in &ice.clumps {
                 energy.kinetic += 0.5 * c.mass_kg * dot(c.velocity_m_s, c.velocity_m_s);
                 energy.rotational += c.rotational_energy_j();
@@ -699,53 +759,43 @@ impl Stepper {
         self.ledger.external_work_j += external_j;
         self.ledger.kinematic_work_j += kinematic_j;
         self.energy = energy;
-        self.mass = mass;
         self.steps += 1;
+        (!last).then_some(sums.next)
     }
 
-    /// The first half of a velocity-Verlet step for the free spheres, and every sphere's own
-    /// loads, in one pass: the kick with the last forces (v += F Δt/2m, ω += τ Δt/2I, solid
-    /// spheres I = 2/5 m r²; kinematic spheres keep their velocities), the drift x += v Δt, then
-    /// the sphere's gravity, external loads and wall contacts at its new place (clump members,
-    /// already placed, get their walls). The same pass writes the contact mass of every sphere
-    /// (its own, or its clump's) into `mass` and returns the largest radius, the largest
-    /// squared displacement since the pair list was built (infinite when the list has no
-    /// reference) and the sums of the own loads.
-    ///
-    /// A sphere tests only the walls that were within the skin at the last rebuild, unless it
-    /// moved more than half the skin since (then the list is rebuilt this step) or the walls
-    /// changed: then it tests them all.
+    /// The first half of a velocity-Verlet step for the free spheres (when `free_too`), and
+    /// the own loads of those and of every clump member ([`crate::first_half`]), in one pass
+    /// over fixed chunks of spheres. The same pass writes their contact masses (their own, or
+    /// their clump's) into `mass` and returns the sums of their own loads, with the largest
+    /// squared displacement since the pair list was built.
     fn kick_drift_and_own_loads(
         &mut self,
         ice: &mut Ice,
-        mass: &mut Vec<f64>,
+        mass: &mut [f64],
         settings: &SceneSettings,
-    ) -> (f64, f64, ForceSums) {
-        let team = self.team(ice.spheres.len());
+        team: &Team,
+        free_too: bool,
+    ) -> ForceSums {
+        if !free_too && ice.clumps.is_empty() {
+            return ForceSums::default();
+        }
         let n = ice.spheres.len();
-        let dt = settings.dt_s;
         let material = &settings.material;
-        mass.resize(n, 0.0);
-        let reference = self.pair_list.reference();
-        let compare = reference.len() == n;
-        let limit = self.pair_list.stale_beyond_m2();
-        let walls = &settings.walls;
-        let all_walls = if walls.is_empty() {
-            0
-        } else {
-            u32::MAX >> (32 - walls.len())
-        };
-        let near_valid = compare
-            && self.wall_near.len() == n
-            && self
-                .wall_near_for
-                .as_ref()
-                .is_some_and(|(r, w)| *r == self.pair_list.rebuilds && w == walls);
-        let wall_near = &self.wall_near;
-        let stride = walls.len().max(1);
-        let wall_law = surface_law(settings, &settings.wall, self.beta);
+        let first_half = first_half_of(
+            settings,
+            self.beta,
+            &ice.external,
+            n,
+            self.pair_list.reference(),
+            self.pair_list.stale_beyond_m2(),
+            (
+                &self.wall_near,
+                &self.wall_near_for,
+                self.pair_list.rebuilds,
+            ),
+        );
+        let stride = settings.walls.len().max(1);
         let clumps = &ice.clumps;
-        let ext = &ice.external;
         let s = &mut ice.spheres;
         let (clump_of, kinematic, radius) = (&s.clump_of, &s.kinematic, &s.radius_m);
         type Chunk<'a> = (
@@ -762,58 +812,47 @@ impl Stepper {
             ),
         );
         let pass = |(c, (((v, w), (x, m)), ((f, t), (wall_hist, wall_bits)))): Chunk| {
-            let (mut rmax, mut moved2) = (0.0f64, 0.0f64);
             let mut sums = ForceSums::default();
             for k in 0..v.len() {
                 let i = c * CHUNK + k;
                 let r = radius[i];
-                rmax = rmax.max(r);
                 let free = clump_of[i] == FREE;
                 if free {
-                    let mi = material.sphere_mass_kg(r);
-                    m[k] = mi;
-                    if !kinematic[i] {
-                        let inertia = 0.4 * mi * r * r;
-                        add_to(&mut v[k], scale(f[k], 0.5 * dt / mi));
-                        add_to(&mut w[k], scale(t[k], 0.5 * dt / inertia));
+                    if !free_too {
+                        continue;
                     }
-                    add_to(&mut x[k], scale(v[k], dt));
+                    m[k] = material.sphere_mass_kg(r);
+                    first_half.kick_and_drift(
+                        m[k],
+                        r,
+                        kinematic[i],
+                        f[k],
+                        t[k],
+                        &mut x[k],
+                        &mut v[k],
+                        &mut w[k],
+                    );
                 } else {
                     m[k] = clumps[clump_of[i] as usize].mass_kg;
                 }
-                let mut d2 = f64::INFINITY;
-                if compare {
-                    let d = sub(x[k], reference[i]);
-                    d2 = dot(d, d);
-                    moved2 = moved2.max(d2);
-                }
-                let candidates = if kinematic[i] {
-                    0
-                } else if near_valid && d2 <= limit {
-                    wall_near[i] | wall_bits[k]
-                } else {
-                    all_walls
-                };
                 let motion = SphereMotion {
                     radius_m: r,
                     velocity_m_s: v[k],
                     angular_velocity_rad_s: w[k],
                 };
-                (f[k], t[k]) = own_loads(
-                    settings,
-                    &wall_law,
-                    &motion,
+                (f[k], t[k], _) = first_half.own_loads(
+                    i,
                     x[k],
+                    &motion,
                     m[k],
-                    free && !kinematic[i],
-                    (ext.sphere_force_n.get(i), ext.sphere_torque_nm.get(i)),
-                    candidates,
+                    free,
+                    kinematic[i],
                     &mut wall_hist[k * stride..(k + 1) * stride],
                     &mut wall_bits[k],
                     &mut sums,
                 );
             }
-            (rmax, moved2, sums)
+            sums
         };
         let mut all: Vec<Chunk> = s
             .velocity_m_s
@@ -841,20 +880,19 @@ impl Stepper {
             let rest = all.split_off(per.min(all.len()));
             groups.push(std::mem::replace(&mut all, rest));
         }
-        let chunks: Vec<(f64, f64, ForceSums)> = team
+        let chunks: Vec<ForceSums> = team
             .run_each(groups, |g| g.into_iter().map(pass).collect::<Vec<_>>())
             .into_iter()
             .flatten()
             .collect();
-        let mut rmax = 0.0f64;
-        let mut moved2 = if compare { 0.0f64 } else { f64::INFINITY };
         let mut sums = ForceSums::default();
-        for (r, d2, o) in &chunks {
-            rmax = rmax.max(*r);
-            moved2 = moved2.max(*d2);
+        if self.pair_list.reference().len() != n {
+            sums.moved2_m2 = f64::INFINITY;
+        }
+        for o in &chunks {
             sums.add(o);
         }
-        (rmax, moved2, sums)
+        sums
     }
 
     /// Half a kick of the clumps with their last loads: v += F/M Δt/2, L += τ Δt/2.
@@ -990,8 +1028,41 @@ impl Stepper {
     }
 }
 
+/// The first half of a step for `n` spheres as the pair list and the walls' near bits stand
+/// now: compared with the pair list's `reference` positions if it has them for every sphere,
+/// the walls limited to the near bits `(bits, made for (rebuild, walls), rebuilds now)` if
+/// those were made for this build and these walls.
+fn first_half_of<'a>(
+    settings: &'a SceneSettings,
+    beta: f64,
+    external: &'a crate::particles::ExternalLoads,
+    n: usize,
+    reference: &'a [Vec3],
+    stale_beyond_m2: f64,
+    near: (&'a [u32], &WallNearFor, u64),
+) -> FirstHalf<'a> {
+    let (bits, made_for, rebuilds) = near;
+    let compare = reference.len() == n;
+    let near_valid = compare
+        && bits.len() == n
+        && made_for
+            .as_ref()
+            .is_some_and(|(r, w)| *r == rebuilds && *w == settings.walls);
+    FirstHalf {
+        settings,
+        wall_law: surface_law(settings, &settings.wall, beta),
+        external,
+        reference_m: compare.then_some(reference),
+        stale_beyond_m2,
+        wall_near: near_valid.then_some(bits),
+    }
+}
+
+/// The pair-list rebuild and the walls that the walls' near bits were made for.
+type WallNearFor = Option<(u64, Vec<Wall>)>;
+
 /// The motion of one sphere that a contact reads.
-pub(crate) struct SphereMotion {
+pub struct SphereMotion {
     /// Radius, m.
     pub radius_m: f64,
     /// Velocity, m/s.

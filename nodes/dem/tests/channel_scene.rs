@@ -213,3 +213,37 @@ fn the_parallel_paths_with_clumps_bonds_and_hull_are_deterministic_per_thread_co
         .fold(0.0, f64::max);
     assert!(gap < 1e-6, "1 and 2 threads {gap} m apart after 1000 steps");
 }
+
+#[test]
+fn steps_taken_in_one_call_give_the_states_and_hull_loads_of_one_call_each() {
+    // Plate clumps, bonded level-ice edges, the hull in contact: 50 steps per call (as the node
+    // takes the steps between two load outputs) against one call per step, over 2000 steps.
+    let run = |one_call: bool| {
+        let mut c = small(4.0);
+        c.start_gap_m = 0.0;
+        let mut scene = ChannelScene::new(c, 5, false).unwrap();
+        let mut loads = Vec::new();
+        for _ in 0..40 {
+            if one_call {
+                scene.steps(50, |s| loads.push(s.panel_loads.clone()));
+            } else {
+                for _ in 0..50 {
+                    scene.step();
+                    loads.push(scene.stepper.panel_loads.clone());
+                }
+            }
+            scene.maintain_window().unwrap();
+        }
+        assert!(
+            loads.iter().any(|l| !l.is_empty()),
+            "the hull never touched"
+        );
+        assert!(!scene.ice.clumps.is_empty() && !scene.ice.bonds.is_empty());
+        (scene.ice, loads, scene.time_s)
+    };
+    let (a, la, ta) = run(false);
+    let (b, lb, tb) = run(true);
+    assert!(a == b, "the states differ");
+    assert!(la == lb, "the hull panel loads differ");
+    assert_eq!(ta.to_bits(), tb.to_bits());
+}

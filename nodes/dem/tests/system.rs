@@ -4,6 +4,7 @@
 mod common;
 
 use brash_dem::material::{Effective, Material};
+use brash_dem::particles::Ice;
 use brash_dem::system::{SceneSettings, Spheres, Stepper, Wall};
 use brash_dem::timestep::{hertz_peak_overlap_m, rayleigh_time_s};
 
@@ -460,4 +461,91 @@ fn rolling_resistance_decelerates_a_rolling_sphere_at_five_sevenths_mu_r_g() {
         stepper.step(&mut s2, &settings);
     }
     assert!((s2.velocity_m_s[0][0] - v0).abs() < 0.01 * v0);
+}
+
+#[test]
+fn steps_taken_in_one_call_give_the_states_of_one_call_each() {
+    // Inside one call the force pass gives each free sphere the next step's first half (kick,
+    // drift, own loads) as it finishes the current step: the states must come out bit for bit
+    // as from one call per step. 5 832 spheres (above the size where the work is cut into
+    // blocks per thread) falling into a box, with external loads and added masses on some and
+    // a kinematic sphere pushing through, over 300 steps on 1 and on 2 threads.
+    let r = 0.1;
+    let dt = 0.1 * rayleigh_time_s(&ICE, r);
+    let mut settings = boxed(dt, 0.3);
+    let side = 18;
+    let size = 2.05 * r * side as f64;
+    settings.walls[2].point_m = [size, 0.0, 0.0];
+    settings.walls[4].point_m = [0.0, size, 0.0];
+    let ice = || {
+        let mut s = Spheres::default();
+        for k in 0..side {
+            for j in 0..side {
+                for i in 0..side {
+                    let wobble = 0.01 * r * ((i * 7 + j * 3 + k) % 5) as f64;
+                    s.push(
+                        [
+                            r * 1.02 + 2.05 * r * i as f64 + wobble,
+                            r * 1.02 + 2.05 * r * j as f64,
+                            r * 1.001 + 2.01 * r * k as f64,
+                        ],
+                        r,
+                    );
+                }
+            }
+        }
+        s.velocity_m_s[0] = [0.3, 0.1, 0.0];
+        s.kinematic[100] = true;
+        s.velocity_m_s[100] = [0.5, 0.0, 0.0];
+        let n = s.len();
+        let mut ice = Ice::from_spheres(s);
+        let e = &mut ice.external;
+        e.sphere_force_n = (0..n).map(|i| [0.01 * (i % 7) as f64, 0.0, 0.02]).collect();
+        e.sphere_torque_nm = (0..n).map(|i| [0.0, 1e-4 * (i % 3) as f64, 0.0]).collect();
+        e.sphere_added_mass_kg = (0..n).map(|i| 0.5 * (i % 2) as f64).collect();
+        ice
+    };
+    let run = |threads: usize, one_call: bool| {
+        common::on_threads(threads, || {
+            let mut ice = ice();
+            let mut stepper = Stepper::new(&settings);
+            let mut energies = Vec::new();
+            if one_call {
+                stepper.advance_steps(&mut ice, None, &settings, 300, |s| energies.push(s.energy));
+            } else {
+                for _ in 0..300 {
+                    stepper.advance(&mut ice, None, &settings);
+                    energies.push(stepper.energy);
+                }
+            }
+            assert!(stepper.contact_count() > 1000);
+            (ice, energies, stepper.ledger)
+        })
+    };
+    for threads in [1, 2] {
+        let (a, ea, la) = run(threads, false);
+        let (b, eb, lb) = run(threads, true);
+        assert!(a == b, "{threads} thread(s): the states differ");
+        for (k, (x, y)) in ea.iter().zip(&eb).enumerate() {
+            // The free spheres' energies are summed in the same pass either way; the walls' own
+            // loads are summed in another pass, in another order: rounding.
+            assert_eq!(x.kinetic.to_bits(), y.kinetic.to_bits(), "step {k}");
+            assert_eq!(x.potential.to_bits(), y.potential.to_bits(), "step {k}");
+            assert!(
+                (x.elastic - y.elastic).abs() <= 1e-12 * x.elastic.abs().max(1e-30),
+                "step {k}: {} against {}",
+                x.elastic,
+                y.elastic
+            );
+        }
+        for (p, q) in [
+            (la.damping_j, lb.damping_j),
+            (la.friction_j, lb.friction_j),
+            (la.external_work_j, lb.external_work_j),
+            (la.kinematic_work_j, lb.kinematic_work_j),
+        ] {
+            assert!((p - q).abs() <= 1e-12 * p.abs(), "ledger: {p} against {q}");
+        }
+        assert!(la.damping_j > 0.0 && la.external_work_j != 0.0 && la.kinematic_work_j != 0.0);
+    }
 }
