@@ -304,8 +304,8 @@ impl ForcePass {
         total
     }
 
-    /// Cuts `n` spheres into `threads` blocks of about equal work: a sphere counts 1, a
-    /// candidate pair 1 more, and a pair whose history is in use (it touches) [`TOUCH_COST`]
+    /// Cuts `n` spheres into `threads` blocks of about equal work: a sphere counts
+    /// [`SPHERE_COST`], a candidate pair 1, and a pair whose history is in use (it touches) [`TOUCH_COST`]
     /// more — a settling pile has its contacts at the bottom, its free flight on top.
     fn partition(
         &mut self,
@@ -322,7 +322,7 @@ impl ForcePass {
                 0
             }
         };
-        let total: usize = n + (0..pairs.len()).map(cost).sum::<usize>();
+        let total: usize = SPHERE_COST * n + (0..pairs.len()).map(cost).sum::<usize>();
         // Block ends: the first sphere at which the running cost reaches each share.
         let mut ends = Vec::with_capacity(threads);
         let (mut acc, mut k) = (0usize, 0usize);
@@ -330,7 +330,7 @@ impl ForcePass {
             if ends.len() + 1 < threads && acc * threads >= total * (ends.len() + 1) {
                 ends.push(i);
             }
-            acc += 1;
+            acc += SPHERE_COST;
             while k < pairs.len() && pairs[k].0 as usize == i {
                 acc += cost(k);
                 k += 1;
@@ -364,10 +364,18 @@ impl ForcePass {
     }
 }
 
-/// The work of a touching pair over that of a sphere or a candidate pair that does not touch
-/// (for cutting the blocks). On the settling benchmark on 2 threads the two blocks' times over
-/// the last 500 of 3000 steps were 2.36 s and 1.73 s with 8, 2.09 s and 1.96 s with 32.
+/// The work of a touching pair over that of a candidate pair that does not touch (for cutting
+/// the blocks). On the settling benchmark on 2 threads the two blocks' times over the last 500
+/// of 3000 steps were 2.36 s and 1.73 s with 8, 2.09 s and 1.96 s with 32 (a sphere then
+/// counting 1).
 const TOUCH_COST: usize = 32;
+
+/// The work of finishing a sphere (its second half kick, and the next step's first half) over
+/// that of a candidate pair that does not touch. On the settling benchmark on 2 threads the
+/// two blocks' times over 3000 steps were 2.51 s and 3.22 s with 1 (the upper block, with
+/// more spheres and fewer contacts, the slower), 2.76 s and 2.87 s with 4, 3.02 s and 2.39 s
+/// with 12.
+const SPHERE_COST: usize = 4;
 
 /// The sums of a force pass.
 #[derive(Debug, Clone, Copy, Default)]
