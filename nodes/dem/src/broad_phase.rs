@@ -1,9 +1,10 @@
 //! Broad phase: candidate contact pairs from a uniform cell grid, in a fixed order.
 //!
 //! Cells are cubes of side ≥ the largest contact distance; every particle is sorted into its cell
-//! (a counting sort, no allocation once the buffers have grown), and pairs are taken from each
-//! cell and its 13 "forward" neighbours, so each pair appears once. The pair list is sorted, so
-//! everything downstream is independent of how the grid was traversed.
+//! (a counting sort, no allocation once the buffers have grown), and each sphere takes its pairs
+//! with the later spheres (higher index) in its own cell and the 26 around it, sorted. So the
+//! pair list comes out sorted as it is made, in parallel over fixed ranges of spheres, and
+//! everything downstream is independent of how the work was shared out.
 
 /// Scratch buffers of the cell grid (allocated once, reused every step).
 #[derive(Debug, Default, Clone)]
@@ -14,22 +15,6 @@ pub struct CellGrid {
     /// Candidate pairs (i < j), sorted.
     pub pairs: Vec<(u32, u32)>,
 }
-
-const FORWARD: [(i64, i64, i64); 13] = [
-    (1, 0, 0),
-    (-1, 1, 0),
-    (0, 1, 0),
-    (1, 1, 0),
-    (-1, -1, 1),
-    (0, -1, 1),
-    (1, -1, 1),
-    (-1, 0, 1),
-    (0, 0, 1),
-    (1, 0, 1),
-    (-1, 1, 1),
-    (0, 1, 1),
-    (1, 1, 1),
-];
 
 impl CellGrid {
     /// Rebuilds the candidate pairs of spheres at `positions` with radii `radii`: every pair
@@ -98,82 +83,69 @@ impl CellGrid {
             self.sorted[fill[c]] = i as u32;
             fill[c] += 1;
         }
-        let close = |i: u32, j: u32| {
+        let close = |i: usize, j: usize| {
             if let Some(g) = group {
-                let (gi, gj) = (g[i as usize], g[j as usize]);
+                let (gi, gj) = (g[i], g[j]);
                 if gi == gj && gi != u32::MAX {
                     return false;
                 }
             }
-            let (a, b) = (positions[i as usize], positions[j as usize]);
+            let (a, b) = (positions[i], positions[j]);
             let d2 = (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2);
-            let reach = radii[i as usize] + radii[j as usize] + skin;
+            let reach = radii[i] + radii[j] + skin;
             d2 <= reach * reach
         };
-        // Pairs of one z-layer of cells (the layer and its forward neighbours).
-        let (sorted, starts) = (&self.sorted, &self.starts);
-        let layer = |z: usize, out: &mut Vec<(u32, u32)>| {
-            for y in 0..dims[1] {
-                for x in 0..dims[0] {
-                    let c = index([x, y, z]);
-                    let here = &sorted[starts[c]..starts[c + 1]];
-                    if here.is_empty() {
-                        continue;
-                    }
-                    for (a, &i) in here.iter().enumerate() {
-                        for &j in &here[a + 1..] {
-                            if close(i, j) {
-                                out.push((i.min(j), i.max(j)));
-                            }
-                        }
-                    }
-                    for (dx, dy, dz) in FORWARD {
-                        let (nx, ny, nz) = (x as i64 + dx, y as i64 + dy, z as i64 + dz);
-                        if nx < 0
-                            || ny < 0
-                            || nz < 0
-                            || nx >= dims[0] as i64
-                            || ny >= dims[1] as i64
-                            || nz >= dims[2] as i64
-                        {
-                            continue;
-                        }
-                        let d = index([nx as usize, ny as usize, nz as usize]);
-                        let there = &sorted[starts[d]..starts[d + 1]];
-                        for &i in here {
-                            for &j in there {
-                                if close(i, j) {
-                                    out.push((i.min(j), i.max(j)));
-                                }
+        // The pairs (i, j > i) of the spheres in `range`, in order: each sphere's later
+        // neighbours in its own and the 26 cells around it, sorted by j. So the list comes out
+        // sorted as it is made, whichever way the ranges are shared out.
+        let (sorted, starts, cell_of) = (&self.sorted, &self.starts, &self.cell_of);
+        let pairs_of = |range: std::ops::Range<usize>, out: &mut Vec<(u32, u32)>| {
+            for i in range {
+                let c = cell_of[i];
+                let (x, y, z) = (
+                    c % dims[0],
+                    (c / dims[0]) % dims[1],
+                    c / (dims[0] * dims[1]),
+                );
+                let first = out.len();
+                for nz in z.saturating_sub(1)..(z + 2).min(dims[2]) {
+                    for ny in y.saturating_sub(1)..(y + 2).min(dims[1]) {
+                        let row = index([0, ny, nz]);
+                        let (x0, x1) = (x.saturating_sub(1), (x + 2).min(dims[0]));
+                        // Cells x0..x1 of a row are contiguous in `sorted`.
+                        for &j in &sorted[starts[row + x0]..starts[row + x1]] {
+                            let j = j as usize;
+                            if j > i && close(i, j) {
+                                out.push((i as u32, j as u32));
                             }
                         }
                     }
                 }
+                out[first..].sort_unstable();
             }
         };
-        // The list is sorted at the end, so its order does not depend on how the layers were
-        // shared out: in parallel for many particles, in place for few.
         if n >= 4096 {
             use rayon::prelude::*;
-            let layers: Vec<Vec<(u32, u32)>> = (0..dims[2])
+            const SPHERES_PER_TASK: usize = 2048;
+            let parts: Vec<Vec<(u32, u32)>> = (0..n.div_ceil(SPHERES_PER_TASK))
                 .into_par_iter()
-                .map(|z| {
+                .map(|k| {
                     let mut out = Vec::new();
-                    layer(z, &mut out);
+                    pairs_of(
+                        k * SPHERES_PER_TASK..((k + 1) * SPHERES_PER_TASK).min(n),
+                        &mut out,
+                    );
                     out
                 })
                 .collect();
-            for l in layers {
-                self.pairs.extend_from_slice(&l);
+            self.pairs.reserve(parts.iter().map(Vec::len).sum());
+            for part in parts {
+                self.pairs.extend_from_slice(&part);
             }
-            self.pairs.par_sort_unstable();
         } else {
             let mut out = std::mem::take(&mut self.pairs);
-            for z in 0..dims[2] {
-                layer(z, &mut out);
-            }
+            pairs_of(0..n, &mut out);
             self.pairs = out;
-            self.pairs.sort_unstable();
         }
     }
 }
@@ -332,6 +304,52 @@ mod tests {
             }
         }
         assert!(!brute.is_empty());
+        assert_eq!(grid.pairs, brute);
+    }
+
+    #[test]
+    fn the_parallel_build_finds_exactly_the_grouped_pairs_of_a_brute_force_search() {
+        // Above 4 096 spheres the pairs are gathered over ranges of spheres in parallel; spheres
+        // of one group (a clump: groups of 3 consecutive spheres here, a few free) never pair.
+        let n = 6000;
+        let mut x = 987u64;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let positions: Vec<[f64; 3]> = (0..n)
+            .map(|_| [next() * 12.0, next() * 12.0, next() * 3.0])
+            .collect();
+        let radii: Vec<f64> = (0..n).map(|_| 0.1 + 0.15 * next()).collect();
+        let group: Vec<u32> = (0..n)
+            .map(|i| if i % 7 == 0 { u32::MAX } else { (i / 3) as u32 })
+            .collect();
+        let skin = 0.04;
+        let mut grid = CellGrid::default();
+        grid.build_grouped(&positions, &radii, skin, Some(&group));
+        let mut brute = Vec::new();
+        for i in 0..n {
+            for j in i + 1..n {
+                if group[i] == group[j] && group[i] != u32::MAX {
+                    continue;
+                }
+                let d2 = (0..3)
+                    .map(|k| (positions[i][k] - positions[j][k]).powi(2))
+                    .sum::<f64>();
+                let reach = radii[i] + radii[j] + skin;
+                if d2 <= reach * reach {
+                    brute.push((i as u32, j as u32));
+                }
+            }
+        }
+        assert!(brute.len() > 5000, "{} pairs", brute.len());
+        assert!(
+            brute
+                .iter()
+                .any(|&(i, j)| group[i as usize] == u32::MAX && group[j as usize] != u32::MAX)
+        );
         assert_eq!(grid.pairs, brute);
     }
 }

@@ -5,9 +5,15 @@
 //! (then no pair can have come into contact unseen), when spheres were added or removed, or when
 //! asked. Histories of touching pairs are carried over a rebuild by pair.
 
+use rayon::prelude::*;
+
 use crate::broad_phase::CellGrid;
 use crate::particles::Vec3;
 use crate::tangential::TangentialHistory;
+
+/// From this many pairs on, a rebuild's passes over the pairs run on the rayon pool (in pieces
+/// of this many: the result is the same either way).
+const PARALLEL_PAIRS: usize = 16384;
 
 /// A Verlet pair list with per-pair contact histories.
 #[derive(Debug, Default)]
@@ -40,15 +46,26 @@ impl PairList {
         (&self.grid.pairs, &mut self.history, &self.reference)
     }
 
-    /// Pairs with a non-default history (the touching ones), with their histories.
+    /// Pairs with a non-default history (the touching ones), with their histories, in pair
+    /// order.
     pub fn touching(&self) -> Vec<((u32, u32), TangentialHistory)> {
-        self.grid
-            .pairs
-            .iter()
-            .zip(&self.history)
-            .filter(|(_, h)| **h != TangentialHistory::default())
-            .map(|(&p, &h)| (p, h))
-            .collect()
+        let pairs = &self.grid.pairs;
+        if pairs.len() >= PARALLEL_PAIRS {
+            // (rayon's collect keeps the order.)
+            pairs
+                .par_iter()
+                .zip(&self.history)
+                .filter(|(_, h)| **h != TangentialHistory::default())
+                .map(|(&p, &h)| (p, h))
+                .collect()
+        } else {
+            pairs
+                .iter()
+                .zip(&self.history)
+                .filter(|(_, h)| **h != TangentialHistory::default())
+                .map(|(&p, &h)| (p, h))
+                .collect()
+        }
     }
 
     /// Forces a rebuild at the next update, carrying over `histories` (sorted by pair; sphere
@@ -95,19 +112,30 @@ impl PairList {
         let carried = self.carried.take().unwrap_or_else(|| self.touching());
         self.grid
             .build_grouped(positions, radii, skin_m, Some(group));
-        // Carry the histories over (both lists sorted by pair).
+        // Carry the histories over (both lists sorted by pair), by ranges of pairs: each
+        // finds where it starts in the carried list and merges from there.
+        let pairs = &self.grid.pairs;
         self.history.clear();
-        let mut c = 0;
-        for p in &self.grid.pairs {
-            while c < carried.len() && carried[c].0 < *p {
-                c += 1;
+        self.history
+            .resize(pairs.len(), TangentialHistory::default());
+        let carry = |(pairs, history): (&[(u32, u32)], &mut [TangentialHistory])| {
+            let mut c = carried.partition_point(|e| e.0 < pairs[0]);
+            for (p, h) in pairs.iter().zip(history) {
+                while c < carried.len() && carried[c].0 < *p {
+                    c += 1;
+                }
+                if c < carried.len() && carried[c].0 == *p {
+                    *h = carried[c].1;
+                }
             }
-            self.history
-                .push(if c < carried.len() && carried[c].0 == *p {
-                    carried[c].1
-                } else {
-                    TangentialHistory::default()
-                });
+        };
+        if pairs.len() >= PARALLEL_PAIRS {
+            pairs
+                .par_chunks(PARALLEL_PAIRS)
+                .zip(self.history.par_chunks_mut(PARALLEL_PAIRS))
+                .for_each(carry);
+        } else if !pairs.is_empty() {
+            carry((pairs, &mut self.history));
         }
         self.reference.clear();
         self.reference.extend_from_slice(positions);
