@@ -18,7 +18,7 @@
 //! A block's thread walks the pairs whose first sphere is in it; a pair reaching a sphere of a
 //! later block adds that sphere's share into the thread's spill buffer (a dense range just past
 //! the block). The spheres a spill can reach (the start of each later block) are finished only
-//! after all blocks are done and the spills added, in block order. So nothing depends on
+//! after all blocks are done, by their block's thread, the spills added in block order. So nothing depends on
 //! scheduling: the same inputs and thread count give the same bits (another thread count cuts
 //! the blocks elsewhere and sums the boundary spheres in another order: rounding differs).
 
@@ -164,7 +164,8 @@ pub struct ForcePass {
 /// Safety argument: a sphere's motion is written only when it is finished, by the thread of
 /// its block, once; before that every pair touching it has been computed by that thread,
 /// except pairs from earlier blocks — and a sphere reachable from an earlier block is deferred,
-/// finished only after all threads are done. No pair reads a sphere after it is finished. So
+/// finished only after all blocks' walks are done (by its block's thread, which then touches
+/// only its own deferred spheres). No pair reads a sphere after it is finished. So
 /// no motion is written while another thread may read it, and no `&` or `&mut` to the arrays
 /// is used while the pass runs.
 #[derive(Clone, Copy)]
@@ -279,28 +280,42 @@ impl ForcePass {
             }
         }
         let sums = team.run_each(work, |w| w.run(input, motion, fresh));
-        let mut total = PassSums::default();
-        for s in &sums {
-            total.add(s);
-        }
-        // The spills, in block order; then the deferred spheres are finished.
-        for (b, spill) in self.blocks.iter().zip(&self.spill) {
-            let start = b.spheres.end;
-            for (k, [f, t]) in spill.iter().enumerate() {
-                if *f != [0.0; 3] || *t != [0.0; 3] {
-                    add_to(&mut loads.force[start + k], *f);
-                    add_to(&mut loads.torque[start + k], *t);
+        // Each block's deferred spheres: the spills into them added in block order, then
+        // finished — each block's by its thread again (they are the block's own spheres).
+        let mut deferred = Vec::with_capacity(self.blocks.len());
+        {
+            let mut rest = loads.reborrow();
+            for (k, b) in self.blocks.iter().enumerate() {
+                let (block_loads, r) = rest.split_at(b.spheres.len());
+                rest = r;
+                if b.deferred_end > b.spheres.start {
+                    deferred.push((k, block_loads));
                 }
             }
         }
-        let mut late = PassSums::default();
-        for b in &self.blocks {
+        let (blocks, spills) = (&self.blocks, &self.spill);
+        let late = team.run_each(deferred, |(k, mut block_loads)| {
+            let b = &blocks[k];
+            let mut sums = PassSums::default();
             for i in b.spheres.start..b.deferred_end {
-                // SAFETY: the threads are done; this is the only access.
-                unsafe { finish(input, motion, i, loads.sphere(i), &mut late) };
+                let one = block_loads.sphere(i - b.spheres.start);
+                for (a, spill) in blocks[..k].iter().zip(spills) {
+                    if let Some([f, t]) = i.checked_sub(a.spheres.end).and_then(|o| spill.get(o))
+                        && (*f != [0.0; 3] || *t != [0.0; 3])
+                    {
+                        add_to(one.force, *f);
+                        add_to(one.torque, *t);
+                    }
+                }
+                // SAFETY: the blocks' walks are done; sphere i is this block's own.
+                unsafe { finish(input, motion, i, one, &mut sums) };
             }
+            sums
+        });
+        let mut total = PassSums::default();
+        for s in sums.iter().chain(&late) {
+            total.add(s);
         }
-        total.add(&late);
         total
     }
 
