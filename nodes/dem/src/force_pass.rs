@@ -15,12 +15,16 @@
 //! its own loads, bonds and hull, then its pairs in pair order.
 //!
 //! On T threads (a [`Team`]) the spheres are cut into T contiguous blocks of about equal work.
-//! A block's thread walks the pairs whose first sphere is in it; a pair reaching a sphere of a
-//! later block adds that sphere's share into the thread's spill buffer (a dense range just past
-//! the block). The spheres a spill can reach (the start of each later block) are finished only
-//! after all blocks are done, by their block's thread, the spills added in block order. So nothing depends on
-//! scheduling: the same inputs and thread count give the same bits (another thread count cuts
-//! the blocks elsewhere and sums the boundary spheres in another order: rounding differs).
+//! The threads take the blocks as they come free (one slowed down by the shared machine then
+//! leaves its block to another instead of holding the pass up). A block's walk covers the pairs
+//! whose first sphere is in it; a pair reaching a sphere of a later block adds that sphere's
+//! share into the block's spill buffer (a dense range just past the block). The spheres a spill
+//! can reach (the start of each later block) are finished only after all walks are done, block
+//! by block again, the spills added in block order. So nothing depends on scheduling: the same
+//! inputs and thread count give the same bits (another thread count cuts the blocks elsewhere
+//! and sums the boundary spheres in another order: rounding differs). (More blocks than
+//! threads were tried — 2, 4, 8 per thread on the settling benchmark — and were no faster: the
+//! boundaries' deferred spheres and spills grow with them.)
 
 use std::ops::Range;
 
@@ -161,13 +165,13 @@ pub struct ForcePass {
 
 /// The spheres' positions and velocities during the pass, shared by the blocks' threads.
 ///
-/// Safety argument: a sphere's motion is written only when it is finished, by the thread of
-/// its block, once; before that every pair touching it has been computed by that thread,
+/// Safety argument: a sphere's motion is written only when it is finished, once, by the thread
+/// walking its block; before that every pair touching it has been computed by that walk,
 /// except pairs from earlier blocks — and a sphere reachable from an earlier block is deferred,
-/// finished only after all blocks' walks are done (by its block's thread, which then touches
-/// only its own deferred spheres). No pair reads a sphere after it is finished. So
-/// no motion is written while another thread may read it, and no `&` or `&mut` to the arrays
-/// is used while the pass runs.
+/// finished only after all walks are done (by one thread per block, which then touches only
+/// that block's deferred spheres). A walk never reads an earlier block's spheres but through
+/// such pairs, and no pair reads a sphere after it is finished. So no motion is written while
+/// another thread may read it, and no `&` or `&mut` to the arrays is used while the pass runs.
 #[derive(Clone, Copy)]
 struct SharedMotion {
     x: *mut Vec3,
@@ -232,14 +236,14 @@ impl ForcePass {
         parallel_min: usize,
     ) -> PassSums {
         let n = state.force.len();
-        let threads = if state.pairs.len() >= parallel_min {
+        let blocks = if state.pairs.len() >= parallel_min && team.size() > 1 {
             team.size()
         } else {
             1
         };
-        if self.made_for != Some((state.rebuilds, threads, n)) {
-            self.partition(state.pairs, state.history, n, threads);
-            self.made_for = Some((state.rebuilds, threads, n));
+        if self.made_for != Some((state.rebuilds, blocks, n)) {
+            self.partition(state.pairs, state.history, n, blocks);
+            self.made_for = Some((state.rebuilds, blocks, n));
         }
         assert_eq!(state.position_m.len(), n);
         assert_eq!(state.velocity_m_s.len(), n);
@@ -279,7 +283,7 @@ impl ForcePass {
                 });
             }
         }
-        let sums = team.run_each(work, |w| w.run(input, motion, fresh));
+        let sums = team.run_queue(work, |w| w.run(input, motion, fresh));
         // Each block's deferred spheres: the spills into them added in block order, then
         // finished — each block's by its thread again (they are the block's own spheres).
         let mut deferred = Vec::with_capacity(self.blocks.len());
@@ -294,7 +298,7 @@ impl ForcePass {
             }
         }
         let (blocks, spills) = (&self.blocks, &self.spill);
-        let late = team.run_each(deferred, |(k, mut block_loads)| {
+        let late = team.run_queue(deferred, |(k, mut block_loads)| {
             let b = &blocks[k];
             let mut sums = PassSums::default();
             for i in b.spheres.start..b.deferred_end {
@@ -307,7 +311,7 @@ impl ForcePass {
                         add_to(one.torque, *t);
                     }
                 }
-                // SAFETY: the blocks' walks are done; sphere i is this block's own.
+                // SAFETY: the walks are done; sphere i is this block's, done by this thread only.
                 unsafe { finish(input, motion, i, one, &mut sums) };
             }
             sums
@@ -520,7 +524,7 @@ impl BlockWork<'_> {
                 step.touching_pairs += 1;
             }
             if i >= self.block.deferred_end {
-                // SAFETY: i is in this block and not deferred: no other thread reads it.
+                // SAFETY: i is in this block and not deferred: no other walk reads it.
                 unsafe { finish(input, motion, i, self.loads.sphere(i - first), &mut sums) };
             }
         }

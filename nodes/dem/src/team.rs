@@ -4,8 +4,9 @@
 //! virtual machine) that costs 50–190 µs per join, a tenth of a 50 000-sphere step on two
 //! threads. The team's helpers instead spin on an epoch counter for a while after each job
 //! ([`SPIN`]) and park only when no job came: a job handed over mid-run starts within a
-//! microsecond. Within a job every member knows its index, so work is cut into fixed pieces
-//! (the results do not depend on which thread was quicker).
+//! microsecond. Work is cut into fixed pieces, each run once, by its member ([`Team::run_each`])
+//! or by whichever member is free ([`Team::run_queue`]), its result kept in its place: the
+//! results do not depend on which thread was quicker.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
@@ -147,6 +148,39 @@ impl Team {
     }
 }
 
+impl Team {
+    /// Runs `f` on each of `work` (any number of items), each member taking the next item not
+    /// yet taken until none is left, and returns the results in the order of `work`. Which
+    /// member runs an item depends on timing; so nothing an item computes may depend on it.
+    pub fn run_queue<W: Send, R: Send>(&self, work: Vec<W>, f: impl Fn(W) -> R + Sync) -> Vec<R> {
+        if self.helpers.is_empty() || work.len() <= 1 {
+            return work.into_iter().map(f).collect();
+        }
+        let slots: Vec<Mutex<Option<W>>> = work.into_iter().map(|w| Mutex::new(Some(w))).collect();
+        let results: Vec<Mutex<Option<R>>> = slots.iter().map(|_| Mutex::new(None)).collect();
+        let next = AtomicUsize::new(0);
+        self.run(|_| {
+            loop {
+                let k = next.fetch_add(1, Ordering::Relaxed);
+                let Some(slot) = slots.get(k) else { return };
+                let w = slot.lock().expect("team work slot").take();
+                if let Some(w) = w {
+                    let r = f(w);
+                    *results[k].lock().expect("team result slot") = Some(r);
+                }
+            }
+        });
+        results
+            .into_iter()
+            .map(|r| {
+                r.into_inner()
+                    .expect("team result slot")
+                    .expect("every work item ran")
+            })
+            .collect()
+    }
+}
+
 /// Waits, also while unwinding, until every helper is done with the current job.
 struct WaitForHelpers<'a> {
     shared: &'a Shared,
@@ -245,6 +279,20 @@ mod tests {
         let team = Team::new(4);
         let out = team.run_each(vec![1, 2, 3], |w| w * 10);
         assert_eq!(out, vec![10, 20, 30]);
+    }
+
+    #[test]
+    fn run_queue_runs_every_item_once_and_gives_the_results_in_work_order() {
+        let team = Team::new(2);
+        let ran = AtomicUsize::new(0);
+        let out = team.run_queue((0..37u64).collect(), |k| {
+            ran.fetch_add(1, Ordering::Relaxed);
+            // Uneven items, so that the members take different numbers of them.
+            std::thread::sleep(Duration::from_micros(if k % 5 == 0 { 300 } else { 20 }));
+            k * k
+        });
+        assert_eq!(ran.load(Ordering::Relaxed), 37);
+        assert_eq!(out, (0..37u64).map(|k| k * k).collect::<Vec<_>>());
     }
 
     #[test]
