@@ -137,14 +137,7 @@ impl Team {
                 *results[k].lock().expect("team result slot") = Some(r);
             }
         });
-        results
-            .into_iter()
-            .map(|r| {
-                r.into_inner()
-                    .expect("team result slot")
-                    .expect("every work item ran")
-            })
-            .collect()
+        every_result(results)
     }
 }
 
@@ -170,15 +163,20 @@ impl Team {
                 }
             }
         });
-        results
-            .into_iter()
-            .map(|r| {
-                r.into_inner()
-                    .expect("team result slot")
-                    .expect("every work item ran")
-            })
-            .collect()
+        every_result(results)
     }
+}
+
+/// The results of a run, in work order (every item ran: a panic would have been raised).
+fn every_result<R>(results: Vec<Mutex<Option<R>>>) -> Vec<R> {
+    results
+        .into_iter()
+        .map(|r| {
+            r.into_inner()
+                .expect("team result slot")
+                .expect("every work item ran")
+        })
+        .collect()
 }
 
 /// Waits, also while unwinding, until every helper is done with the current job.

@@ -338,6 +338,44 @@ fn a_blow_up_from_an_oversized_time_step_is_caught_and_named() {
     }
 }
 
+/// Spheres per side of [`falling_lattice`]: 18³ = 5 832, above the 4 096 from which the
+/// stepper cuts its work into blocks per thread.
+const LATTICE_SIDE: usize = 18;
+
+/// A lattice of spheres of radius `r`, slightly wobbled, just above the floor of
+/// [`falling_lattice_box`], one of them sliding.
+fn falling_lattice(r: f64) -> Spheres {
+    let side = LATTICE_SIDE;
+    let mut s = Spheres::default();
+    for k in 0..side {
+        for j in 0..side {
+            for i in 0..side {
+                let wobble = 0.01 * r * ((i * 7 + j * 3 + k) % 5) as f64;
+                s.push(
+                    [
+                        r * 1.02 + 2.05 * r * i as f64 + wobble,
+                        r * 1.02 + 2.05 * r * j as f64,
+                        r * 1.001 + 2.01 * r * k as f64,
+                    ],
+                    r,
+                );
+            }
+        }
+    }
+    s.velocity_m_s[0] = [0.3, 0.1, 0.0];
+    s
+}
+
+/// The box around [`falling_lattice`] of radius 0.1 m, at a tenth of the Rayleigh time.
+fn falling_lattice_box() -> SceneSettings {
+    let r = 0.1;
+    let mut settings = boxed(0.1 * rayleigh_time_s(&ICE, r), 0.3);
+    let size = 2.05 * r * LATTICE_SIDE as f64;
+    settings.walls[2].point_m = [size, 0.0, 0.0];
+    settings.walls[4].point_m = [0.0, size, 0.0];
+    settings
+}
+
 #[test]
 fn the_parallel_paths_give_bit_identical_states_for_a_given_thread_count() {
     // 18³ = 5 832 spheres falling into a box: above the size where the stepper hands its loops
@@ -346,32 +384,10 @@ fn the_parallel_paths_give_bit_identical_states_for_a_given_thread_count() {
     // first contacts with the floor and between layers. The same thread count gives the same
     // bits; another count sums the spheres at the block boundaries in another order, so its
     // states differ only by rounding.
-    let r = 0.1;
-    let dt = 0.1 * rayleigh_time_s(&ICE, r);
-    let mut settings = boxed(dt, 0.3);
-    let side = 18;
-    let size = 2.05 * r * side as f64;
-    settings.walls[2].point_m = [size, 0.0, 0.0];
-    settings.walls[4].point_m = [0.0, size, 0.0];
+    let (r, settings) = (0.1, falling_lattice_box());
     let run = |threads: usize| {
         common::on_threads(threads, || {
-            let mut s = Spheres::default();
-            for k in 0..side {
-                for j in 0..side {
-                    for i in 0..side {
-                        let wobble = 0.01 * r * ((i * 7 + j * 3 + k) % 5) as f64;
-                        s.push(
-                            [
-                                r * 1.02 + 2.05 * r * i as f64 + wobble,
-                                r * 1.02 + 2.05 * r * j as f64,
-                                r * 1.001 + 2.01 * r * k as f64,
-                            ],
-                            r,
-                        );
-                    }
-                }
-            }
-            s.velocity_m_s[0] = [0.3, 0.1, 0.0];
+            let mut s = falling_lattice(r);
             let mut stepper = Stepper::new(&settings);
             for _ in 0..300 {
                 stepper.step(&mut s, &settings);
@@ -470,31 +486,9 @@ fn steps_taken_in_one_call_give_the_states_of_one_call_each() {
     // as from one call per step. 5 832 spheres (above the size where the work is cut into
     // blocks per thread) falling into a box, with external loads and added masses on some and
     // a kinematic sphere pushing through, over 300 steps on 1 and on 2 threads.
-    let r = 0.1;
-    let dt = 0.1 * rayleigh_time_s(&ICE, r);
-    let mut settings = boxed(dt, 0.3);
-    let side = 18;
-    let size = 2.05 * r * side as f64;
-    settings.walls[2].point_m = [size, 0.0, 0.0];
-    settings.walls[4].point_m = [0.0, size, 0.0];
+    let (r, settings) = (0.1, falling_lattice_box());
     let ice = || {
-        let mut s = Spheres::default();
-        for k in 0..side {
-            for j in 0..side {
-                for i in 0..side {
-                    let wobble = 0.01 * r * ((i * 7 + j * 3 + k) % 5) as f64;
-                    s.push(
-                        [
-                            r * 1.02 + 2.05 * r * i as f64 + wobble,
-                            r * 1.02 + 2.05 * r * j as f64,
-                            r * 1.001 + 2.01 * r * k as f64,
-                        ],
-                        r,
-                    );
-                }
-            }
-        }
-        s.velocity_m_s[0] = [0.3, 0.1, 0.0];
+        let mut s = falling_lattice(r);
         s.kinematic[100] = true;
         s.velocity_m_s[100] = [0.5, 0.0, 0.0];
         let n = s.len();
