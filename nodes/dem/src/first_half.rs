@@ -66,8 +66,8 @@ impl FirstHalf<'_> {
     /// `motion` (half-step velocities): gravity and external loads if it is `free` and not
     /// `kinematic`, and its wall contacts (none for a kinematic sphere), their sums added to
     /// `sums`. `wall_history` and `wall_bits` are the sphere's wall histories and in-use bits.
-    /// Returns its force, torque, and its squared displacement from the reference (infinite
-    /// without one).
+    /// Returns its force and torque; its squared displacement from the reference (infinite
+    /// without one) goes into `sums.moved2_m2`.
     ///
     /// A sphere tests only the walls that were within the skin at the last build, unless it
     /// moved more than half the skin since (then the list is rebuilt this step) or the walls
@@ -85,7 +85,7 @@ impl FirstHalf<'_> {
         wall_history: &mut [TangentialHistory],
         wall_bits: &mut u32,
         sums: &mut ForceSums,
-    ) -> (Vec3, Vec3, f64) {
+    ) -> (Vec3, Vec3) {
         let settings = self.settings;
         let d2 = match self.reference_m {
             Some(reference) => {
@@ -128,7 +128,7 @@ impl FirstHalf<'_> {
             );
         }
         sums.moved2_m2 = sums.moved2_m2.max(d2);
-        (f, t, d2)
+        (f, t)
     }
 
     /// The wall contacts of [`FirstHalf::own_loads`] (bit w of `candidates` for wall w), added

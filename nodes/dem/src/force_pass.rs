@@ -285,7 +285,7 @@ impl ForcePass {
         }
         let sums = team.run_queue(work, |w| w.run(input, motion, fresh));
         // Each block's deferred spheres: the spills into them added in block order, then
-        // finished — each block's by its thread again (they are the block's own spheres).
+        // finished — one job per block, whichever thread is free taking it.
         let mut deferred = Vec::with_capacity(self.blocks.len());
         {
             let mut rest = loads.reborrow();
@@ -324,8 +324,9 @@ impl ForcePass {
     }
 
     /// Cuts `n` spheres into `threads` blocks of about equal work: a sphere counts
-    /// [`SPHERE_COST`], a candidate pair 1, and a pair whose history is in use (it touches) [`TOUCH_COST`]
-    /// more — a settling pile has its contacts at the bottom, its free flight on top.
+    /// [`SPHERE_COST`], a candidate pair 1, and a pair whose history is in use (it touches)
+    /// [`TOUCH_COST`] more — a settling pile has its contacts at the bottom, its free flight on
+    /// top.
     fn partition(
         &mut self,
         pairs: &[(u32, u32)],
@@ -590,7 +591,7 @@ unsafe fn finish(
             velocity_m_s: v,
             angular_velocity_rad_s: w,
         };
-        (*loads.force, *loads.torque, _) = next.own_loads(
+        (*loads.force, *loads.torque) = next.own_loads(
             i,
             x,
             &now,

@@ -840,7 +840,7 @@ impl Stepper {
                     velocity_m_s: v[k],
                     angular_velocity_rad_s: w[k],
                 };
-                (f[k], t[k], _) = first_half.own_loads(
+                (f[k], t[k]) = first_half.own_loads(
                     i,
                     x[k],
                     &motion,
