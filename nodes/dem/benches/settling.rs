@@ -8,7 +8,8 @@
 //! on the floor). Each round runs brash on 1 thread, LIGGGHTS on 1 process, brash on 2 threads,
 //! LIGGGHTS on 2 processes; prints every run and the medians of the rates and of the rounds'
 //! ratios; record them in BENCHMARKS.md. `-- STEPS THREADS [--per-step]`: brash alone (the
-//! steps in one stepper call, or one call each).
+//! steps in one stepper call, or one call each). `--skin S`: both codes' Verlet skin, m (0.05 by
+//! default; it changes only the speed).
 
 use std::process::Command;
 use std::time::Instant;
@@ -69,7 +70,7 @@ fn scene() -> (Spheres, SceneSettings) {
 /// (a cross-check that both codes did the same thing). The steps are taken in one call
 /// ([`Stepper::advance_steps`]), or one call each if `per_step` (the same states, each free
 /// sphere read twice a step: to measure what taking them in one call gains).
-fn brash(threads: usize, steps: usize, per_step: bool) -> (f64, f64, usize) {
+fn brash(threads: usize, steps: usize, skin_m: f64, per_step: bool) -> (f64, f64, usize) {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -78,6 +79,7 @@ fn brash(threads: usize, steps: usize, per_step: bool) -> (f64, f64, usize) {
         let (s, settings) = scene();
         let mut ice = Ice::from_spheres(s);
         let mut stepper = Stepper::new(&settings);
+        stepper.skin_ratio = skin_m / RADIUS;
         // Energies at the rate LIGGGHTS prints them (thermo 500), and at the end.
         stepper.energy_interval = 500;
         let t0 = Instant::now();
@@ -104,10 +106,12 @@ fn brash(threads: usize, steps: usize, per_step: bool) -> (f64, f64, usize) {
 
 /// LIGGGHTS on `procs` MPI processes: particle-steps per second from its "Loop time", and the
 /// kinetic energy of its last thermo line.
-fn liggghts(procs: usize, steps: usize) -> Option<(f64, f64)> {
+fn liggghts(procs: usize, steps: usize, skin_m: f64) -> Option<(f64, f64)> {
     let dir = std::env::temp_dir().join(format!("brash-liggghts-{}", std::process::id()));
     std::fs::create_dir_all(&dir).ok()?;
-    let script = include_str!("settling.liggghts").replace("STEPS", &steps.to_string());
+    let script = include_str!("settling.liggghts")
+        .replace("STEPS", &steps.to_string())
+        .replace("SKIN", &skin_m.to_string());
     std::fs::write(dir.join("in.settling"), script).ok()?;
     let out = if procs == 1 {
         Command::new("liggghts")
@@ -155,27 +159,29 @@ fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     // `--rounds R`: R rounds, each brash and LIGGGHTS side by side (the machine is shared and
     // its speed drifts: medians over alternating runs).
-    let rounds: usize = args
-        .iter()
-        .position(|a| a == "--rounds")
-        .and_then(|k| args.get(k + 1)?.parse().ok())
-        .unwrap_or(1);
+    let option = |name: &str| {
+        let k = args.iter().position(|a| a == name)?;
+        args.get(k + 1)?.parse::<f64>().ok()
+    };
+    let rounds = option("--rounds").map_or(1, |r| r as usize);
+    // `--skin S`: the Verlet skin of both codes, m (0.05 by default).
+    let skin = option("--skin").unwrap_or(0.05);
     let plain: Vec<usize> = args
         .iter()
         .enumerate()
-        .filter(|(k, _)| *k == 0 || args[*k - 1] != "--rounds")
+        .filter(|(k, _)| *k == 0 || !args[*k - 1].starts_with("--"))
         .filter_map(|(_, a)| a.parse().ok())
         .collect();
     let steps = plain.first().copied().unwrap_or(2000);
     println!(
-        "settling: {} spheres, {steps} steps of 2e-4 s",
+        "settling: {} spheres, {steps} steps of 2e-4 s, Verlet skin {skin} m",
         SIDE * SIDE * SIDE
     );
     // `-- 1` (or `-- 2`) after the step count: brash alone on that many threads, no peer (for
     // comparing two builds side by side); with `--per-step`, one stepper call per step.
     if let Some(&threads) = plain.get(1) {
         let per_step = args.iter().any(|a| a == "--per-step");
-        let (rate, ke, _) = brash(threads, steps, per_step);
+        let (rate, ke, _) = brash(threads, steps, skin, per_step);
         let how = if per_step {
             "one call per step"
         } else {
@@ -191,12 +197,12 @@ fn main() {
     for round in 1..=rounds {
         let mut row = [None; 4];
         for (k, threads) in [1usize, 2].into_iter().enumerate() {
-            let (rate, ke, contacts) = brash(threads, steps, false);
+            let (rate, ke, contacts) = brash(threads, steps, skin, false);
             println!(
                 "round {round}: brash     {threads} thread(s):   {rate:.4e} particle-steps/s (kinetic energy at the end {ke:.6e} J, {contacts} contacts)"
             );
             row[2 * k] = Some(rate);
-            match liggghts(threads, steps) {
+            match liggghts(threads, steps, skin) {
                 Some((rate, ke)) => {
                     println!(
                         "round {round}: LIGGGHTS  {threads} process(es): {rate:.4e} particle-steps/s (kinetic energy at the end {ke:.6e} J)"

@@ -235,8 +235,9 @@ impl EnergyLedger {
 /// The stepper: scratch buffers, contact histories and the energy ledger.
 pub struct Stepper {
     pair_list: PairList,
-    /// Verlet skin over the largest radius.
-    skin_ratio: f64,
+    /// Verlet skin over the largest radius (0.2 by default). It sets only the speed: the pair
+    /// list is rebuilt before any pair can have come into contact unseen, whatever the skin.
+    pub skin_ratio: f64,
     /// Pairs touching in the last step.
     touching: usize,
     force: Vec<Vec3>,
