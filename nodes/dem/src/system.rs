@@ -2,13 +2,17 @@
 //! rotation of clumps), in passes over plain data:
 //!
 //! 1. clumps: half kick, drift, turn; their member spheres placed;
-//! 2. free spheres: half kick and drift, and every sphere's own loads — gravity, external
-//!    loads, walls — at its new place, in one pass that also measures how far the spheres moved;
+//! 2. own loads ([`crate::first_half`]): the free spheres' half kick and drift (unless the last
+//!    step's force pass did them), and those spheres' and every clump member's own loads —
+//!    gravity, external loads, walls — at the new place, in one pass that also measures how far
+//!    the spheres moved;
 //! 3. the pair list ([`crate::pair_list`]) rebuilt if a sphere moved half its skin;
 //! 4. bonds and hull contacts, as loads on their spheres;
 //! 5. the force pass ([`crate::force_pass`]): sphere–sphere contacts onto both spheres, each
-//!    free sphere's second half kick as soon as its loads are complete;
-//! 6. member loads onto their clumps, the clumps' second half kick; energies when due.
+//!    free sphere's second half kick as soon as its loads are complete, its energies when due,
+//!    and — when another step of the same call follows ([`Stepper::advance_steps`]) — that
+//!    step's pass 2 for it right there;
+//! 6. member loads onto their clumps, the clumps' second half kick; their energies when due.
 //!
 //! State apart from the stepper: the ice is plain data ([`Ice`]) passed in on every step; the
 //! stepper owns only its scratch buffers, the contact histories, the energy ledger and its
