@@ -99,8 +99,6 @@ pub struct ForceInputs<'a> {
     pub law: ContactLaw,
     /// The scene.
     pub settings: &'a SceneSettings,
-    /// The clamped normal law's damping parameter.
-    pub beta: f64,
     /// Sum the free spheres' kinetic and potential energies at the step's end.
     pub energy_due: bool,
     /// When another step follows: its first half, given to each free sphere once finished.

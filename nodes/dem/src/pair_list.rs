@@ -34,11 +34,6 @@ impl PairList {
         &self.grid.pairs
     }
 
-    /// The pairs and their histories, the histories to update in place.
-    pub fn pairs_and_history_mut(&mut self) -> (&[(u32, u32)], &mut [TangentialHistory]) {
-        (&self.grid.pairs, &mut self.history)
-    }
-
     /// The pairs, their histories to update in place, and the positions at the last build.
     pub fn pairs_history_and_reference(
         &mut self,
@@ -50,21 +45,18 @@ impl PairList {
     /// order.
     pub fn touching(&self) -> Vec<((u32, u32), TangentialHistory)> {
         let pairs = &self.grid.pairs;
+        let in_use = |(&p, &h): (&(u32, u32), &TangentialHistory)| {
+            (h != TangentialHistory::default()).then_some((p, h))
+        };
         if pairs.len() >= PARALLEL_PAIRS {
             // (rayon's collect keeps the order.)
             pairs
                 .par_iter()
                 .zip(&self.history)
-                .filter(|(_, h)| **h != TangentialHistory::default())
-                .map(|(&p, &h)| (p, h))
+                .filter_map(in_use)
                 .collect()
         } else {
-            pairs
-                .iter()
-                .zip(&self.history)
-                .filter(|(_, h)| **h != TangentialHistory::default())
-                .map(|(&p, &h)| (p, h))
-                .collect()
+            pairs.iter().zip(&self.history).filter_map(in_use).collect()
         }
     }
 

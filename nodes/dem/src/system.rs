@@ -684,7 +684,6 @@ impl Stepper {
                     )
                 },
                 settings,
-                beta: self.beta,
                 energy_due: due,
                 next,
             },
@@ -890,10 +889,8 @@ impl Stepper {
             .into_iter()
             .flatten()
             .collect();
+        // (Without a reference every sphere's displacement is infinite: see `first_half_of`.)
         let mut sums = ForceSums::default();
-        if self.pair_list.reference().len() != n {
-            sums.moved2_m2 = f64::INFINITY;
-        }
         for o in &chunks {
             sums.add(o);
         }
