@@ -14,7 +14,9 @@
 //! are read from memory once per step instead of twice. Every sphere sums in one fixed order:
 //! its own loads, bonds and hull, then its pairs in pair order.
 //!
-//! On T threads (a [`Team`]) the spheres are cut into T contiguous blocks of about equal work.
+//! On T threads (a [`Team`]) the spheres are cut into T contiguous blocks of about equal work,
+//! anew each step at chunk boundaries from what the last step's walk counted (the work moves as
+//! a pile settles).
 //! The threads take the blocks as they come free (one slowed down by the shared machine then
 //! leaves its block to another instead of holding the pass up). A block's walk covers the pairs
 //! whose first sphere is in it; a pair reaching a sphere of a later block adds that sphere's
@@ -115,7 +117,7 @@ pub struct ForceState<'a> {
     pub touching: &'a mut [bool],
     /// The pair list was rebuilt since the last step: any history may be in use.
     pub fresh: bool,
-    /// Rebuilds of the pair list so far (a new value invalidates the partition).
+    /// Rebuilds of the pair list so far (a new value: the chunks' pair ranges are found again).
     pub rebuilds: u64,
     /// Force on each sphere: its other loads on entry, all of them on exit, N.
     pub force: &'a mut [Vec3],
@@ -150,13 +152,19 @@ struct Block {
     deferred_end: usize,
 }
 
-/// The force pass: its partition into blocks (kept while the pair list, the sphere count and
-/// the thread count stay the same) and the spill buffers.
+/// The force pass: the spheres' chunks (their pairs, how far those reach and how many touched
+/// in the last step), the blocks cut from them for this step, and the spill buffers.
 #[derive(Debug, Default)]
 pub struct ForcePass {
     blocks: Vec<Block>,
-    /// (pair-list rebuilds, threads, spheres) the partition was made for.
-    made_for: Option<(u64, usize, usize)>,
+    /// (pair-list rebuilds, spheres) the chunks' pair ranges and reaches were found for.
+    chunks_for: Option<(u64, usize)>,
+    /// Per chunk of [`CHUNK`] spheres, where its pairs start (one more entry: the end).
+    chunk_pairs: Vec<usize>,
+    /// Per chunk, one past the largest second sphere of its pairs (at least the chunk's end).
+    chunk_reach: Vec<usize>,
+    /// Per chunk, its pairs that touched in the last step.
+    chunk_touching: Vec<u32>,
     /// Per block, the force and torque added to the spheres past it.
     spill: Vec<Vec<[Vec3; 2]>>,
 }
@@ -239,10 +247,11 @@ impl ForcePass {
         } else {
             1
         };
-        if self.made_for != Some((state.rebuilds, blocks, n)) {
-            self.partition(state.pairs, state.history, n, blocks);
-            self.made_for = Some((state.rebuilds, blocks, n));
+        if self.chunks_for != Some((state.rebuilds, n)) {
+            self.find_chunks(state.pairs, state.history, n);
+            self.chunks_for = Some((state.rebuilds, n));
         }
+        self.cut(n, blocks);
         assert_eq!(state.position_m.len(), n);
         assert_eq!(state.velocity_m_s.len(), n);
         assert_eq!(state.angular_velocity_rad_s.len(), n);
@@ -264,11 +273,13 @@ impl ForcePass {
         {
             let mut rest = loads.reborrow();
             let (mut h_rest, mut k_rest) = (state.history, state.touching);
+            let mut c_rest = &mut self.chunk_touching[..];
             for (b, spill) in self.blocks.iter().zip(self.spill.iter_mut()) {
                 let (block_loads, r) = rest.split_at(b.spheres.len());
                 let (h, hr) = h_rest.split_at_mut(b.pairs.len());
                 let (k, kr) = k_rest.split_at_mut(b.pairs.len());
-                (rest, h_rest, k_rest) = (r, hr, kr);
+                let (c, cr) = c_rest.split_at_mut(b.spheres.len().div_ceil(CHUNK));
+                (rest, h_rest, k_rest, c_rest) = (r, hr, kr, cr);
                 spill.clear();
                 spill.resize(b.reach_end - b.spheres.end, [[0.0; 3]; 2]);
                 work.push(BlockWork {
@@ -276,6 +287,7 @@ impl ForcePass {
                     pairs: &state.pairs[b.pairs.clone()],
                     history: h,
                     touching: k,
+                    chunk_touching: c,
                     loads: block_loads,
                     spill,
                 });
@@ -284,23 +296,28 @@ impl ForcePass {
         let sums = team.run_queue(work, |w| w.run(input, motion, fresh));
         // Each block's deferred spheres: the spills into them added in block order, then
         // finished — one job per block, whichever thread is free taking it.
-        let mut deferred = Vec::with_capacity(self.blocks.len());
+        // (In pieces of a chunk: the deferred spheres are independent of each other.)
+        let mut deferred = Vec::new();
         {
             let mut rest = loads.reborrow();
             for (k, b) in self.blocks.iter().enumerate() {
-                let (block_loads, r) = rest.split_at(b.spheres.len());
+                let (mut block_loads, r) = rest.split_at(b.spheres.len());
                 rest = r;
-                if b.deferred_end > b.spheres.start {
-                    deferred.push((k, block_loads));
+                let mut start = b.spheres.start;
+                while start < b.deferred_end {
+                    let end = (start + CHUNK).min(b.deferred_end);
+                    let (piece, r) = block_loads.split_at(end - start);
+                    block_loads = r;
+                    deferred.push((k, start..end, piece));
+                    start = end;
                 }
             }
         }
         let (blocks, spills) = (&self.blocks, &self.spill);
-        let late = team.run_queue(deferred, |(k, mut block_loads)| {
-            let b = &blocks[k];
+        let late = team.run_queue(deferred, |(k, spheres, mut piece_loads)| {
             let mut sums = PassSums::default();
-            for i in b.spheres.start..b.deferred_end {
-                let one = block_loads.sphere(i - b.spheres.start);
+            for i in spheres.clone() {
+                let one = piece_loads.sphere(i - spheres.start);
                 for (a, spill) in blocks[..k].iter().zip(spills) {
                     if let Some([f, t]) = i.checked_sub(a.spheres.end).and_then(|o| spill.get(o))
                         && (*f != [0.0; 3] || *t != [0.0; 3])
@@ -309,7 +326,7 @@ impl ForcePass {
                         add_to(one.torque, *t);
                     }
                 }
-                // SAFETY: the walks are done; sphere i is this block's, done by this thread only.
+                // SAFETY: the walks are done; sphere i is this piece's, done by this thread only.
                 unsafe { finish(input, motion, i, one, &mut sums) };
             }
             sums
@@ -321,59 +338,77 @@ impl ForcePass {
         total
     }
 
-    /// Cuts `n` spheres into `threads` blocks of about equal work: a sphere counts
-    /// [`SPHERE_COST`], a candidate pair 1, and a pair whose history is in use (it touches)
-    /// [`TOUCH_COST`] more — a settling pile has its contacts at the bottom, its free flight on
-    /// top.
-    fn partition(
-        &mut self,
-        pairs: &[(u32, u32)],
-        history: &[TangentialHistory],
-        n: usize,
-        threads: usize,
-    ) {
-        self.blocks.clear();
-        let cost = |k: usize| {
-            1 + if history[k] != TangentialHistory::default() {
-                TOUCH_COST
-            } else {
-                0
+    /// The chunks' pair ranges and reaches for the pair list `pairs` over `n` spheres; their
+    /// touching pairs too if the spheres changed (else those of the last step are kept: the
+    /// same chunks).
+    fn find_chunks(&mut self, pairs: &[(u32, u32)], history: &[TangentialHistory], n: usize) {
+        let chunks = n.div_ceil(CHUNK);
+        let recount = self.chunks_for.is_none_or(|(_, m)| m != n);
+        self.chunk_pairs.clear();
+        self.chunk_reach.clear();
+        if recount {
+            self.chunk_touching.clear();
+            self.chunk_touching.resize(chunks, 0);
+        }
+        let mut p = 0;
+        for c in 0..chunks {
+            let end = ((c + 1) * CHUNK).min(n);
+            self.chunk_pairs.push(p);
+            let mut reach = end;
+            while p < pairs.len() && (pairs[p].0 as usize) < end {
+                reach = reach.max(pairs[p].1 as usize + 1);
+                if recount && history[p] != TangentialHistory::default() {
+                    self.chunk_touching[c] += 1;
+                }
+                p += 1;
             }
+            self.chunk_reach.push(reach);
+        }
+        self.chunk_pairs.push(p);
+    }
+
+    /// Cuts the `n` spheres into `threads` blocks of whole chunks of about equal work, each
+    /// chunk's counted from its spheres ([`SPHERE_COST`]), its candidate pairs ([`PAIR_COST`])
+    /// and those that touched in the last step ([`TOUCH_COST`] more): a settling pile has its
+    /// contacts at the bottom, its free flight on top, and moves the work between them as it
+    /// settles — so the blocks are cut anew each step, from what the last step counted.
+    fn cut(&mut self, n: usize, threads: usize) {
+        let chunks = self.chunk_reach.len();
+        let cost = |c: usize| {
+            let spheres = ((c + 1) * CHUNK).min(n) - c * CHUNK;
+            SPHERE_COST * spheres
+                + PAIR_COST * (self.chunk_pairs[c + 1] - self.chunk_pairs[c])
+                + TOUCH_COST * self.chunk_touching[c] as usize
         };
-        let total: usize = SPHERE_COST * n + (0..pairs.len()).map(cost).sum::<usize>();
-        // Block ends: the first sphere at which the running cost reaches each share.
+        let total: usize = (0..chunks).map(cost).sum();
+        // Block ends (in chunks): the first chunk at which the running cost reaches each share.
         let mut ends = Vec::with_capacity(threads);
-        let (mut acc, mut k) = (0usize, 0usize);
-        for i in 0..n {
+        let mut acc = 0usize;
+        for c in 0..chunks {
             if ends.len() + 1 < threads && acc * threads >= total * (ends.len() + 1) {
-                ends.push(i);
+                ends.push(c);
             }
-            acc += SPHERE_COST;
-            while k < pairs.len() && pairs[k].0 as usize == i {
-                acc += cost(k);
-                k += 1;
-            }
+            acc += cost(c);
         }
         while ends.len() < threads {
-            ends.push(n);
+            ends.push(chunks);
         }
-        *ends.last_mut().expect("one block at least") = n;
-        let mut start = 0usize;
-        let mut reach = 0usize;
+        *ends.last_mut().expect("one block at least") = chunks;
+        self.blocks.clear();
+        let (mut start, mut reach) = (0usize, 0usize);
         for end in ends {
-            let lo = pairs.partition_point(|p| (p.0 as usize) < start);
-            let hi = pairs.partition_point(|p| (p.0 as usize) < end);
-            let reach_end = pairs[lo..hi]
+            let spheres = (start * CHUNK).min(n)..(end * CHUNK).min(n);
+            let reach_end = self.chunk_reach[start..end]
                 .iter()
-                .map(|p| p.1 as usize + 1)
+                .copied()
                 .max()
-                .unwrap_or(end)
-                .max(end);
+                .unwrap_or(spheres.end)
+                .max(spheres.end);
             self.blocks.push(Block {
-                spheres: start..end,
-                pairs: lo..hi,
+                pairs: self.chunk_pairs[start]..self.chunk_pairs[end],
                 reach_end,
-                deferred_end: reach.clamp(start, end),
+                deferred_end: reach.clamp(spheres.start, spheres.end),
+                spheres,
             });
             reach = reach.max(reach_end);
             start = end;
@@ -382,18 +417,22 @@ impl ForcePass {
     }
 }
 
-/// The work of a touching pair over that of a candidate pair that does not touch (for cutting
-/// the blocks). On the settling benchmark on 2 threads the two blocks' times over the last 500
-/// of 3000 steps were 2.36 s and 1.73 s with 8, 2.09 s and 1.96 s with 32 (a sphere then
-/// counting 1).
-const TOUCH_COST: usize = 32;
+/// Spheres per chunk: the blocks are cut at chunk boundaries, the touching pairs counted per
+/// chunk, the deferred spheres finished a chunk's worth at a time.
+const CHUNK: usize = 256;
 
-/// The work of finishing a sphere (its second half kick, and the next step's first half) over
-/// that of a candidate pair that does not touch. On the settling benchmark on 2 threads the
-/// two blocks' times over 3000 steps were 2.51 s and 3.22 s with 1 (the upper block, with
-/// more spheres and fewer contacts, the slower), 2.76 s and 2.87 s with 4, 3.02 s and 2.39 s
-/// with 12.
-const SPHERE_COST: usize = 4;
+/// The work of a sphere — its finish (second half kick, the next step's first half) — in the
+/// cost units of the blocks' cut (about nanoseconds: fitted to the two blocks' times per step on
+/// the settling benchmark, 3000 steps on 2 threads: a sphere with its three candidate pairs
+/// 25 ns, a touching pair 38 ns more).
+const SPHERE_COST: usize = 16;
+
+/// The work of a candidate pair that does not touch (the distance test), as [`SPHERE_COST`].
+const PAIR_COST: usize = 3;
+
+/// The work a touching pair adds (the contact law, the loads onto both spheres), as
+/// [`SPHERE_COST`].
+const TOUCH_COST: usize = 38;
 
 /// The sums of a force pass.
 #[derive(Debug, Clone, Copy, Default)]
@@ -484,6 +523,8 @@ struct BlockWork<'a> {
     pairs: &'a [(u32, u32)],
     history: &'a mut [TangentialHistory],
     touching: &'a mut [bool],
+    /// The touching pairs per chunk of the block (counted here for the next step's cut).
+    chunk_touching: &'a mut [u32],
     loads: SphereLoads<'a>,
     spill: &'a mut Vec<[Vec3; 2]>,
 }
@@ -493,7 +534,9 @@ impl BlockWork<'_> {
         let mut sums = PassSums::default();
         let (first, end) = (self.block.spheres.start, self.block.spheres.end);
         let mut p = 0;
+        self.chunk_touching.fill(0);
         for i in first..end {
+            let mut touching = 0;
             while p < self.pairs.len() && self.pairs[p].0 as usize == i {
                 let j = self.pairs[p].1 as usize;
                 let was = self.touching[p] || fresh;
@@ -521,7 +564,9 @@ impl BlockWork<'_> {
                 step.friction_j += c.friction_j;
                 step.max_overlap = step.max_overlap.max(c.overlap_ratio);
                 step.touching_pairs += 1;
+                touching += 1;
             }
+            self.chunk_touching[(i - first) / CHUNK] += touching;
             if i >= self.block.deferred_end {
                 // SAFETY: i is in this block and not deferred: no other walk reads it.
                 unsafe { finish(input, motion, i, self.loads.sphere(i - first), &mut sums) };
