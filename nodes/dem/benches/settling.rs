@@ -95,7 +95,11 @@ fn brash(threads: usize, steps: usize, skin_m: f64, per_step: bool) -> (f64, f64
         let wall = t0.elapsed().as_secs_f64();
         let s = &ice.spheres;
         let contacts = stepper.contact_count();
-        eprintln!("  ({} pair-list rebuilds)", stepper.pair_list_rebuilds());
+        eprintln!(
+            "  ({} pair-list rebuilds, {} chunks stolen)",
+            stepper.pair_list_rebuilds(),
+            stepper.stolen_chunks()
+        );
         (
             (s.len() * steps) as f64 / wall,
             stepper.energy.kinetic,

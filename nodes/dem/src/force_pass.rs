@@ -16,20 +16,30 @@
 //!
 //! On T threads (a [`Team`]) the spheres are cut into T contiguous blocks of about equal work,
 //! anew each step at chunk boundaries from what the last step's walk counted (the work moves as
-//! a pile settles).
-//! The threads take the blocks as they come free (one slowed down by the shared machine then
-//! leaves its block to another instead of holding the pass up). A block's walk covers the pairs
-//! whose first sphere is in it; a pair reaching a sphere of a later block adds that sphere's
-//! share into the block's spill buffer (a dense range just past the block). The spheres a spill
-//! can reach (the start of each later block) are finished only after all walks are done, block
-//! by block again, the spills added in block order. So nothing depends on scheduling: the same
-//! inputs and thread count give the same bits (another thread count cuts the blocks elsewhere
-//! and sums the boundary spheres in another order: rounding differs). (More blocks than
-//! threads were tried — 2, 4, 8 per thread on the settling benchmark — and were no faster: the
-//! boundaries' deferred spheres and spills grow with them.)
+//! a pile settles). The threads take the blocks as they come free. A block's walk covers the
+//! pairs whose first sphere is in it; a pair reaching a sphere of a later block adds that
+//! sphere's share into the block's spill buffer (a dense range just past the block). The spheres
+//! a spill can reach (the start of each later block) are finished only after all walks are
+//! done, in pieces by whichever thread is free, the spills added in block order.
+//!
+//! A thread done with its block steals chunks from the back of a block still being walked
+//! ([`crate::chunk_claims`]): it computes their pairs' contacts (and updates their histories)
+//! into a buffer, and the owner, reaching such a chunk, sums the buffered contacts in its own
+//! order and finishes the spheres. So a thread slowed down by the shared machine is helped
+//! instead of holding the pass up (on the 2-core test machine one thread's block often took
+//! 15–40 % longer than the other's with the same work).
+//!
+//! So nothing depends on scheduling: the same inputs and thread count give the same bits
+//! (another thread count cuts the blocks elsewhere and sums the boundary spheres in another
+//! order: rounding differs). (More blocks than threads were tried — 2, 4, 8 per thread on the
+//! settling benchmark — and were no faster: the boundaries' deferred spheres and spills grow
+//! with them.)
 
 use std::ops::Range;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
+use crate::chunk_claims::ChunkClaims;
 use crate::team::Team;
 
 use crate::first_half::FirstHalf;
@@ -144,7 +154,6 @@ pub struct ForceState<'a> {
 #[derive(Debug, Clone)]
 struct Block {
     spheres: Range<usize>,
-    pairs: Range<usize>,
     /// One past the largest second sphere of the block's pairs (at least `spheres.end`).
     reach_end: usize,
     /// Spheres from `spheres.start` up to this one may get spills from earlier blocks: they
@@ -167,6 +176,14 @@ pub struct ForcePass {
     chunk_touching: Vec<u32>,
     /// Per block, the force and torque added to the spheres past it.
     spill: Vec<Vec<[Vec3; 2]>>,
+    /// Per chunk, the contacts of its touching pairs (with the pair's place in the chunk) when
+    /// a thief computed them (kept for their room).
+    stolen: Vec<Mutex<Vec<(u32, PairContact)>>>,
+    /// Chunks whose contacts a thief computed, so far.
+    pub stolen_chunks: u64,
+    /// Let every thread first steal from another block, then walk its own (for the tests:
+    /// stealing must not change a bit).
+    pub steal_first: bool,
 }
 
 /// The spheres' positions and velocities during the pass, shared by the blocks' threads.
@@ -174,9 +191,12 @@ pub struct ForcePass {
 /// Safety argument: a sphere's motion is written only when it is finished, once, by the thread
 /// walking its block; before that every pair touching it has been computed by that walk,
 /// except pairs from earlier blocks — and a sphere reachable from an earlier block is deferred,
-/// finished only after all walks are done (by one thread per block, which then touches only
-/// that block's deferred spheres). A walk never reads an earlier block's spheres but through
-/// such pairs, and no pair reads a sphere after it is finished. So no motion is written while
+/// finished only after all walks are done (by one thread per piece, which then touches only
+/// that piece's spheres). A walk never reads an earlier block's spheres but through such pairs,
+/// and no pair reads a sphere after it is finished. A thief computing a chunk's contacts reads
+/// only the spheres of that chunk and those its pairs reach — none finished: the owner has not
+/// reached the chunk (it waits for the thief there), and the spheres reached are later in the
+/// block or deferred. So no motion is written while
 /// another thread may read it, and no `&` or `&mut` to the arrays is used while the pass runs.
 #[derive(Clone, Copy)]
 struct SharedMotion {
@@ -269,31 +289,87 @@ impl ForcePass {
             wall_touching: state.wall_touching,
             stride: state.wall_stride,
         };
-        let mut work = Vec::with_capacity(self.blocks.len());
+        let chunks = self.chunk_reach.len();
+        if self.stolen.len() < chunks {
+            self.stolen.resize_with(chunks, Default::default);
+        }
+        // Per block: what its owner alone changes, and what the owner and thieves share (the
+        // claims on its chunks; each chunk's pair histories and touching flags, taken by
+        // whoever claims the chunk).
+        let mut owners = Vec::with_capacity(self.blocks.len());
+        let mut shared = Vec::with_capacity(self.blocks.len());
         {
             let mut rest = loads.reborrow();
             let (mut h_rest, mut k_rest) = (state.history, state.touching);
             let mut c_rest = &mut self.chunk_touching[..];
             for (b, spill) in self.blocks.iter().zip(self.spill.iter_mut()) {
                 let (block_loads, r) = rest.split_at(b.spheres.len());
-                let (h, hr) = h_rest.split_at_mut(b.pairs.len());
-                let (k, kr) = k_rest.split_at_mut(b.pairs.len());
-                let (c, cr) = c_rest.split_at_mut(b.spheres.len().div_ceil(CHUNK));
-                (rest, h_rest, k_rest, c_rest) = (r, hr, kr, cr);
+                let chunk_range = b.spheres.start / CHUNK..b.spheres.end.div_ceil(CHUNK);
+                let (c, cr) = c_rest.split_at_mut(chunk_range.len());
+                (rest, c_rest) = (r, cr);
+                let mut chunk_pairs = Vec::with_capacity(chunk_range.len());
+                for g in chunk_range.clone() {
+                    let count = self.chunk_pairs[g + 1] - self.chunk_pairs[g];
+                    let (h, hr) = h_rest.split_at_mut(count);
+                    let (k, kr) = k_rest.split_at_mut(count);
+                    (h_rest, k_rest) = (hr, kr);
+                    chunk_pairs.push(Mutex::new(Some((h, k))));
+                }
                 spill.clear();
                 spill.resize(b.reach_end - b.spheres.end, [[0.0; 3]; 2]);
-                work.push(BlockWork {
-                    block: b,
-                    pairs: &state.pairs[b.pairs.clone()],
-                    history: h,
-                    touching: k,
-                    chunk_touching: c,
+                owners.push(Mutex::new(Some(BlockOwner {
                     loads: block_loads,
                     spill,
+                    chunk_touching: c,
+                })));
+                shared.push(BlockShared {
+                    block: b,
+                    first_chunk: chunk_range.start,
+                    chunk_pairs: &self.chunk_pairs,
+                    pairs: state.pairs,
+                    claims: ChunkClaims::new(chunk_range.len()),
+                    histories: chunk_pairs,
+                    stolen: &self.stolen[chunk_range],
                 });
             }
         }
-        let sums = team.run_queue(work, |w| w.run(input, motion, fresh));
+        // The walks: each thread takes the next block not taken yet, then steals chunks from
+        // the blocks still being walked.
+        let next_block = AtomicUsize::new(0);
+        let stolen = AtomicUsize::new(0);
+        let results: Vec<Mutex<PassSums>> = shared.iter().map(|_| Default::default()).collect();
+        let steal_first = self.steal_first;
+        let walks = |member: usize| {
+            let steal = |from: usize| {
+                let got = shared[from].steal(input, motion, fresh);
+                stolen.fetch_add(got, Ordering::Relaxed);
+            };
+            if steal_first && shared.len() > 1 {
+                steal((member + 1) % shared.len());
+            }
+            loop {
+                let k = next_block.fetch_add(1, Ordering::Relaxed);
+                let Some(owner) = owners.get(k) else { break };
+                let owner = owner.lock().expect("block owner").take();
+                let owner = owner.expect("each block walked once");
+                *results[k].lock().expect("block sums") =
+                    owner.walk(&shared[k], input, motion, fresh);
+            }
+            for from in 0..shared.len() {
+                steal(from);
+            }
+        };
+        if shared.len() > 1 {
+            team.run(walks);
+        } else {
+            walks(0);
+        }
+        self.stolen_chunks += stolen.into_inner() as u64;
+        let sums: Vec<PassSums> = results
+            .into_iter()
+            .map(|m| m.into_inner().expect("block sums"))
+            .collect();
+        drop(shared);
         // Each block's deferred spheres: the spills into them added in block order, then
         // finished — one job per block, whichever thread is free taking it.
         // (In pieces of a chunk: the deferred spheres are independent of each other.)
@@ -405,7 +481,6 @@ impl ForcePass {
                 .unwrap_or(spheres.end)
                 .max(spheres.end);
             self.blocks.push(Block {
-                pairs: self.chunk_pairs[start]..self.chunk_pairs[end],
                 reach_end,
                 deferred_end: reach.clamp(spheres.start, spheres.end),
                 spheres,
@@ -517,33 +592,157 @@ impl<'a> SphereLoads<'a> {
     }
 }
 
-/// One block's share of the pass.
-struct BlockWork<'a> {
-    block: &'a Block,
-    pairs: &'a [(u32, u32)],
-    history: &'a mut [TangentialHistory],
-    touching: &'a mut [bool],
-    /// The touching pairs per chunk of the block (counted here for the next step's cut).
-    chunk_touching: &'a mut [u32],
+/// What the owner of a block alone changes in its walk.
+struct BlockOwner<'a> {
     loads: SphereLoads<'a>,
     spill: &'a mut Vec<[Vec3; 2]>,
+    /// The touching pairs per chunk of the block (counted here for the next step's cut).
+    chunk_touching: &'a mut [u32],
 }
 
-impl BlockWork<'_> {
-    fn run(mut self, input: &ForceInputs, motion: SharedMotion, fresh: bool) -> PassSums {
+/// The pair histories and touching flags of one chunk's pairs.
+type ChunkPairs<'a> = (&'a mut [TangentialHistory], &'a mut [bool]);
+
+/// What the owner of a block and the thieves share.
+struct BlockShared<'a> {
+    block: &'a Block,
+    /// The block's first chunk (global index).
+    first_chunk: usize,
+    /// Where each chunk's pairs start (global).
+    chunk_pairs: &'a [usize],
+    /// All the pairs.
+    pairs: &'a [(u32, u32)],
+    /// Who computes each chunk's contacts.
+    claims: ChunkClaims,
+    /// Per chunk of the block, its pairs' histories and touching flags, taken by whoever
+    /// claims the chunk.
+    histories: Vec<Mutex<Option<ChunkPairs<'a>>>>,
+    /// Per chunk of the block, the contacts of the touching pairs a thief computed, with
+    /// their places in the chunk.
+    stolen: &'a [Mutex<Vec<(u32, PairContact)>>],
+}
+
+impl BlockShared<'_> {
+    /// Chunk `c` of the block: its spheres and its pairs (global indices).
+    fn chunk(&self, c: usize) -> (Range<usize>, Range<usize>) {
+        let g = self.first_chunk + c;
+        let b = &self.block.spheres;
+        (
+            (g * CHUNK).max(b.start)..((g + 1) * CHUNK).min(b.end),
+            self.chunk_pairs[g]..self.chunk_pairs[g + 1],
+        )
+    }
+
+    /// Chunk `c`'s histories and touching flags (its claimer's alone).
+    fn take_pairs(&self, c: usize) -> ChunkPairs<'_> {
+        self.histories[c]
+            .lock()
+            .expect("chunk pairs")
+            .take()
+            .expect("each chunk claimed once")
+    }
+
+    /// Steals chunks from the back of the block while the owner has not reached them:
+    /// computes their contacts into [`BlockShared::stolen`]. Returns how many it took.
+    fn steal(&self, input: &ForceInputs, motion: SharedMotion, fresh: bool) -> usize {
+        let mut got = 0;
+        while let Some(c) = self.claims.thief_claims() {
+            let (_, pairs) = self.chunk(c);
+            let (history, touching) = self.take_pairs(c);
+            let mut out = self.stolen[c].lock().expect("stolen contacts");
+            out.clear();
+            for (k, &(i, j)) in self.pairs[pairs].iter().enumerate() {
+                let was = touching[k] || fresh;
+                // SAFETY: the owner has not reached this chunk (it waits for it to be done),
+                // so i and j (j > i, in a later chunk or deferred) are not finished yet.
+                let c = unsafe {
+                    pair_contact(input, motion, &mut history[k], was, i as usize, j as usize)
+                };
+                touching[k] = c.is_some();
+                if let Some(c) = c {
+                    out.push((k as u32, c));
+                }
+            }
+            drop(out);
+            self.claims.thief_done(c);
+            got += 1;
+        }
+        got
+    }
+}
+
+impl BlockOwner<'_> {
+    /// Walks the block: for each chunk in order its pairs' contacts — computed here, or by a
+    /// thief when it has the chunk — added onto both spheres in pair order, and each sphere
+    /// finished once its loads are complete (unless deferred).
+    fn walk(
+        mut self,
+        shared: &BlockShared,
+        input: &ForceInputs,
+        motion: SharedMotion,
+        fresh: bool,
+    ) -> PassSums {
         let mut sums = PassSums::default();
-        let (first, end) = (self.block.spheres.start, self.block.spheres.end);
+        for c in 0..shared.histories.len() {
+            let (spheres, pairs) = shared.chunk(c);
+            let pairs_here = &shared.pairs[pairs];
+            self.chunk_touching[c] = if shared.claims.owner_claims(c) {
+                let (history, touching) = shared.take_pairs(c);
+                self.walk_chunk(
+                    shared.block,
+                    spheres,
+                    pairs_here,
+                    input,
+                    motion,
+                    &mut sums,
+                    |k, i, j| {
+                        let was = touching[k] || fresh;
+                        // SAFETY: i and j are not finished yet (i is finished after its pairs, j > i
+                        // later or deferred), so no thread writes them now.
+                        let c = unsafe { pair_contact(input, motion, &mut history[k], was, i, j) };
+                        touching[k] = c.is_some();
+                        c
+                    },
+                )
+            } else {
+                shared.claims.wait_done(c);
+                let stolen = shared.stolen[c].lock().expect("stolen contacts");
+                let mut next = stolen.iter().peekable();
+                self.walk_chunk(
+                    shared.block,
+                    spheres,
+                    pairs_here,
+                    input,
+                    motion,
+                    &mut sums,
+                    |k, _, _| next.next_if(|(at, _)| *at as usize == k).map(|(_, c)| *c),
+                )
+            };
+        }
+        sums
+    }
+
+    /// The walk over one chunk's `spheres` and their `pairs`, the contact of pair k (i, j)
+    /// given by `contact(k, i, j)`. Returns the chunk's touching pairs.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn walk_chunk(
+        &mut self,
+        block: &Block,
+        spheres: Range<usize>,
+        pairs: &[(u32, u32)],
+        input: &ForceInputs,
+        motion: SharedMotion,
+        sums: &mut PassSums,
+        mut contact: impl FnMut(usize, usize, usize) -> Option<PairContact>,
+    ) -> u32 {
+        let (first, end) = (block.spheres.start, block.spheres.end);
+        let mut touching = 0;
         let mut p = 0;
-        self.chunk_touching.fill(0);
-        for i in first..end {
-            let mut touching = 0;
-            while p < self.pairs.len() && self.pairs[p].0 as usize == i {
-                let j = self.pairs[p].1 as usize;
-                let was = self.touching[p] || fresh;
-                // SAFETY: i and j are not finished yet (i is finished below, j > i later or
-                // deferred), so no thread writes them now.
-                let c = unsafe { pair_contact(input, motion, &mut self.history[p], was, i, j) };
-                self.touching[p] = c.is_some();
+        for i in spheres {
+            while p < pairs.len() && pairs[p].0 as usize == i {
+                let j = pairs[p].1 as usize;
+                let c = contact(p, i, j);
                 p += 1;
                 let Some(c) = c else { continue };
                 let force_j = [-c.force_i[0], -c.force_i[1], -c.force_i[2]];
@@ -566,13 +765,12 @@ impl BlockWork<'_> {
                 step.touching_pairs += 1;
                 touching += 1;
             }
-            self.chunk_touching[(i - first) / CHUNK] += touching;
-            if i >= self.block.deferred_end {
+            if i >= block.deferred_end {
                 // SAFETY: i is in this block and not deferred: no other walk reads it.
-                unsafe { finish(input, motion, i, self.loads.sphere(i - first), &mut sums) };
+                unsafe { finish(input, motion, i, self.loads.sphere(i - first), sums) };
             }
         }
-        sums
+        touching
     }
 }
 
@@ -667,6 +865,7 @@ struct PairContact {
 ///
 /// # Safety
 /// No thread writes the motion of i or j meanwhile.
+#[inline(always)]
 unsafe fn pair_contact(
     input: &ForceInputs,
     motion: SharedMotion,

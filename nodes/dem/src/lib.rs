@@ -30,6 +30,7 @@
 pub mod bond;
 pub mod broad_phase;
 pub mod channel;
+pub mod chunk_claims;
 pub mod clump;
 pub mod first_half;
 pub mod force_pass;

@@ -454,6 +454,19 @@ impl Stepper {
         self.pair_list.rebuilds
     }
 
+    /// Chunks of the force pass whose contacts a thread done with its own block computed for
+    /// another, so far ([`crate::force_pass`]).
+    pub fn stolen_chunks(&self) -> u64 {
+        self.force_pass.stolen_chunks
+    }
+
+    /// Makes every thread of the force pass first steal chunks from another block, then walk
+    /// its own (for the tests: which thread computes a contact must not change a bit).
+    #[doc(hidden)]
+    pub fn steal_first_for_tests(&mut self, on: bool) {
+        self.force_pass.steal_first = on;
+    }
+
     /// Contacts in the last step: sphere pairs, sphere–wall and sphere–hull.
     pub fn contact_count(&self) -> usize {
         self.touching

@@ -543,3 +543,27 @@ fn steps_taken_in_one_call_give_the_states_of_one_call_each() {
         assert!(la.damping_j > 0.0 && la.external_work_j != 0.0 && la.kinematic_work_j != 0.0);
     }
 }
+
+#[test]
+fn contacts_computed_by_another_thread_give_the_same_bits() {
+    // A thread done with its block of the force pass computes the contacts of chunks at the
+    // back of another block; the owner sums them in its own order. Forcing every thread to steal
+    // first (so that many chunks change hands) must give the same bits as leaving it to timing:
+    // 5 832 spheres falling into a box, 300 steps in one call on 2 threads.
+    let (r, settings) = (0.1, falling_lattice_box());
+    let run = |steal_first: bool| {
+        common::on_threads(2, || {
+            let mut ice = Ice::from_spheres(falling_lattice(r));
+            let mut stepper = Stepper::new(&settings);
+            stepper.steal_first_for_tests(steal_first);
+            stepper.advance_steps(&mut ice, None, &settings, 300, |_| {});
+            assert!(stepper.contact_count() > 1000);
+            (ice, stepper.energy, stepper.stolen_chunks())
+        })
+    };
+    let (a, ea, _) = run(false);
+    let (b, eb, stolen) = run(true);
+    assert!(stolen > 300, "only {stolen} chunks stolen in 300 steps");
+    assert!(a == b, "the states differ");
+    assert_eq!(ea.total().to_bits(), eb.total().to_bits());
+}
