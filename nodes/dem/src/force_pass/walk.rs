@@ -1,0 +1,338 @@
+//! One block's walk in the force pass — its chunks' pair contacts added onto both spheres, each
+//! sphere finished as soon as its loads are complete — and the stealing of a block's chunks by
+//! a thread done with its own.
+
+use std::ops::Range;
+use std::sync::Mutex;
+
+use super::blocks::{Block, CHUNK};
+use super::{ForceInputs, OneSphereLoads, PassSums, SharedMotion, SphereLoads};
+use crate::chunk_claims::ChunkClaims;
+use crate::hertz_mindlin::contact;
+use crate::particles::{FREE, Vec3};
+use crate::system::{SphereMotion, rolling_torque, with_added_mass};
+use crate::tangential::TangentialHistory;
+use crate::vec3::{add, add_to, cross, dot, scale, sub};
+
+/// What the owner of a block alone changes in its walk.
+pub(super) struct BlockOwner<'a> {
+    pub(super) loads: SphereLoads<'a>,
+    pub(super) spill: &'a mut Vec<[Vec3; 2]>,
+    /// The touching pairs per chunk of the block (counted here for the next step's cut).
+    pub(super) chunk_touching: &'a mut [u32],
+}
+
+/// The pair histories and touching flags of one chunk's pairs.
+pub(super) type ChunkPairs<'a> = (&'a mut [TangentialHistory], &'a mut [bool]);
+
+/// What the owner of a block and the thieves share.
+pub(super) struct BlockShared<'a> {
+    pub(super) block: &'a Block,
+    /// The block's first chunk (global index).
+    pub(super) first_chunk: usize,
+    /// Where each chunk's pairs start (global).
+    pub(super) chunk_pairs: &'a [usize],
+    /// All the pairs.
+    pub(super) pairs: &'a [(u32, u32)],
+    /// Who computes each chunk's contacts.
+    pub(super) claims: ChunkClaims,
+    /// Per chunk of the block, its pairs' histories and touching flags, taken by whoever
+    /// claims the chunk.
+    pub(super) histories: Vec<Mutex<Option<ChunkPairs<'a>>>>,
+    /// Per chunk of the block, the contacts of the touching pairs a thief computed, with
+    /// their places in the chunk.
+    pub(super) stolen: &'a [Mutex<Vec<(u32, PairContact)>>],
+}
+
+impl BlockShared<'_> {
+    /// Chunk `c` of the block: its spheres and its pairs (global indices).
+    fn chunk(&self, c: usize) -> (Range<usize>, Range<usize>) {
+        let g = self.first_chunk + c;
+        let b = &self.block.spheres;
+        (
+            (g * CHUNK).max(b.start)..((g + 1) * CHUNK).min(b.end),
+            self.chunk_pairs[g]..self.chunk_pairs[g + 1],
+        )
+    }
+
+    /// Chunk `c`'s histories and touching flags (its claimer's alone).
+    fn take_pairs(&self, c: usize) -> ChunkPairs<'_> {
+        self.histories[c]
+            .lock()
+            .expect("chunk pairs")
+            .take()
+            .expect("each chunk claimed once")
+    }
+
+    /// Steals chunks from the back of the block while the owner has not reached them:
+    /// computes their contacts into [`BlockShared::stolen`]. Returns how many it took.
+    pub(super) fn steal(&self, input: &ForceInputs, motion: SharedMotion, fresh: bool) -> usize {
+        let mut got = 0;
+        while let Some(c) = self.claims.thief_claims() {
+            let (_, pairs) = self.chunk(c);
+            let (history, touching) = self.take_pairs(c);
+            let mut out = self.stolen[c].lock().expect("stolen contacts");
+            out.clear();
+            for (k, &(i, j)) in self.pairs[pairs].iter().enumerate() {
+                let was = touching[k] || fresh;
+                // SAFETY: the owner has not reached this chunk (it waits for it to be done),
+                // so i and j (j > i, in a later chunk or deferred) are not finished yet.
+                let c = unsafe {
+                    pair_contact(input, motion, &mut history[k], was, i as usize, j as usize)
+                };
+                touching[k] = c.is_some();
+                if let Some(c) = c {
+                    out.push((k as u32, c));
+                }
+            }
+            drop(out);
+            self.claims.thief_done(c);
+            got += 1;
+        }
+        got
+    }
+}
+
+impl BlockOwner<'_> {
+    /// Walks the block: for each chunk in order its pairs' contacts — computed here, or by a
+    /// thief when it has the chunk — added onto both spheres in pair order, and each sphere
+    /// finished once its loads are complete (unless deferred).
+    pub(super) fn walk(
+        mut self,
+        shared: &BlockShared,
+        input: &ForceInputs,
+        motion: SharedMotion,
+        fresh: bool,
+    ) -> PassSums {
+        let mut sums = PassSums::default();
+        for c in 0..shared.histories.len() {
+            let (spheres, pairs) = shared.chunk(c);
+            let pairs_here = &shared.pairs[pairs];
+            self.chunk_touching[c] = if shared.claims.owner_claims(c) {
+                let (history, touching) = shared.take_pairs(c);
+                self.walk_chunk(
+                    shared.block,
+                    spheres,
+                    pairs_here,
+                    input,
+                    motion,
+                    &mut sums,
+                    |k, i, j| {
+                        let was = touching[k] || fresh;
+                        // SAFETY: i and j are not finished yet (i is finished after its pairs, j > i
+                        // later or deferred), so no thread writes them now.
+                        let c = unsafe { pair_contact(input, motion, &mut history[k], was, i, j) };
+                        touching[k] = c.is_some();
+                        c
+                    },
+                )
+            } else {
+                shared.claims.wait_done(c);
+                let stolen = shared.stolen[c].lock().expect("stolen contacts");
+                let mut next = stolen.iter().peekable();
+                self.walk_chunk(
+                    shared.block,
+                    spheres,
+                    pairs_here,
+                    input,
+                    motion,
+                    &mut sums,
+                    |k, _, _| next.next_if(|(at, _)| *at as usize == k).map(|(_, c)| *c),
+                )
+            };
+        }
+        sums
+    }
+
+    /// The walk over one chunk's `spheres` and their `pairs`, the contact of pair k (i, j)
+    /// given by `contact(k, i, j)`. Returns the chunk's touching pairs.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn walk_chunk(
+        &mut self,
+        block: &Block,
+        spheres: Range<usize>,
+        pairs: &[(u32, u32)],
+        input: &ForceInputs,
+        motion: SharedMotion,
+        sums: &mut PassSums,
+        mut contact: impl FnMut(usize, usize, usize) -> Option<PairContact>,
+    ) -> u32 {
+        let (first, end) = (block.spheres.start, block.spheres.end);
+        let mut touching = 0;
+        let mut p = 0;
+        for i in spheres {
+            while p < pairs.len() && pairs[p].0 as usize == i {
+                let j = pairs[p].1 as usize;
+                let c = contact(p, i, j);
+                p += 1;
+                let Some(c) = c else { continue };
+                let force_j = [-c.force_i[0], -c.force_i[1], -c.force_i[2]];
+                let loads = &mut self.loads;
+                if j < end {
+                    add_to(&mut loads.force[j - first], force_j);
+                    add_to(&mut loads.torque[j - first], c.torque_j);
+                } else {
+                    let s = &mut self.spill[j - end];
+                    add_to(&mut s[0], force_j);
+                    add_to(&mut s[1], c.torque_j);
+                }
+                add_to(&mut loads.force[i - first], c.force_i);
+                add_to(&mut loads.torque[i - first], c.torque_i);
+                let step = &mut sums.step;
+                step.elastic_j += c.elastic_j;
+                step.damping_j += c.damping_j;
+                step.friction_j += c.friction_j;
+                step.max_overlap = step.max_overlap.max(c.overlap_ratio);
+                step.touching_pairs += 1;
+                touching += 1;
+            }
+            if i >= block.deferred_end {
+                // SAFETY: i is in this block and not deferred: no other walk reads it.
+                unsafe { finish(input, motion, i, self.loads.sphere(i - first), sums) };
+            }
+        }
+        touching
+    }
+}
+
+/// Finishes sphere `i` whose loads are complete: a kinematic sphere's work is booked; a free
+/// sphere gets its added mass (Eq. 16; its force is left scaled by it) and its second half kick,
+/// and its energies are summed when due. When another step follows ([`ForceInputs::next`]) the
+/// sphere gets that step's first half at once: kick with the same loads, drift, and its own
+/// loads at the new place in place of this step's loads (the next step's sums in `sums.next`).
+/// (Clump members are finished with their clump.)
+///
+/// # Safety
+/// Only this thread accesses sphere `i`'s motion meanwhile, and no pair of this step reads it
+/// afterwards.
+#[inline]
+pub(super) unsafe fn finish(
+    input: &ForceInputs,
+    motion: SharedMotion,
+    i: usize,
+    loads: OneSphereLoads,
+    sums: &mut PassSums,
+) {
+    if input.clump_of[i] != FREE {
+        return;
+    }
+    let dt = input.settings.dt_s;
+    // SAFETY: the caller's contract.
+    let ((mut v, mut w), mut x) = unsafe { (motion.velocities(i), motion.position(i)) };
+    let (m, r, kinematic) = (input.mass[i], input.radius_m[i], input.kinematic[i]);
+    if kinematic {
+        // (Taken with the sign of the work done *on* the other particles.)
+        sums.step.kinematic_j -= dot(*loads.force, v) * dt;
+    } else {
+        if let Some(&added) = input.external.sphere_added_mass_kg.get(i) {
+            // (The scaled force is kept: the next step's first half kick uses it too.)
+            sums.step.external_j += with_added_mass(loads.force, m, added, v, dt);
+        }
+        let inertia = 0.4 * m * r * r;
+        add_to(&mut v, scale(*loads.force, 0.5 * dt / m));
+        add_to(&mut w, scale(*loads.torque, 0.5 * dt / inertia));
+        if input.energy_due {
+            sums.step.kinetic_j += 0.5 * m * dot(v, v);
+            sums.step.rotational_j += 0.5 * inertia * dot(w, w);
+            sums.step.potential_j -= m * dot(input.settings.gravity_m_s2, x);
+        }
+    }
+    if let Some(next) = &input.next {
+        next.kick_and_drift(
+            m,
+            r,
+            kinematic,
+            *loads.force,
+            *loads.torque,
+            &mut x,
+            &mut v,
+            &mut w,
+        );
+        let now = SphereMotion {
+            radius_m: r,
+            velocity_m_s: v,
+            angular_velocity_rad_s: w,
+        };
+        (*loads.force, *loads.torque) = next.own_loads(
+            i,
+            x,
+            &now,
+            m,
+            true,
+            kinematic,
+            loads.wall_history,
+            loads.wall_touching,
+            &mut sums.next,
+        );
+    }
+    // SAFETY: the caller's contract.
+    unsafe { motion.set(i, x, v, w) };
+}
+
+/// What one sphere–sphere contact contributes in a step.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct PairContact {
+    force_i: Vec3,
+    torque_i: Vec3,
+    torque_j: Vec3,
+    elastic_j: f64,
+    damping_j: f64,
+    friction_j: f64,
+    overlap_ratio: f64,
+}
+
+/// The contact of spheres i and j, if they touch (Eq. 9–13). A history that was in use
+/// (`was_touching`) is cleared when they no longer do.
+///
+/// # Safety
+/// No thread writes the motion of i or j meanwhile.
+#[inline(always)]
+unsafe fn pair_contact(
+    input: &ForceInputs,
+    motion: SharedMotion,
+    hist: &mut TangentialHistory,
+    was_touching: bool,
+    i: usize,
+    j: usize,
+) -> Option<PairContact> {
+    // (The pair list never holds two spheres of one clump.)
+    let (mass, settings) = (input.mass, input.settings);
+    let (ri, rj) = (input.radius_m[i], input.radius_m[j]);
+    // SAFETY: the caller's contract.
+    let d = unsafe { sub(motion.position(j), motion.position(i)) };
+    let dist2 = dot(d, d);
+    let reach = ri + rj;
+    if dist2 >= reach * reach || dist2 == 0.0 || (input.kinematic[i] && input.kinematic[j]) {
+        if was_touching {
+            *hist = TangentialHistory::default();
+        }
+        return None;
+    }
+    // SAFETY: the caller's contract.
+    let ((vi, wi), (vj, wj)) = unsafe { (motion.velocities(i), motion.velocities(j)) };
+    let dist = dist2.sqrt();
+    let delta = reach - dist;
+    let nrm = scale(d, 1.0 / dist); // from i to j
+    let radius_star = ri * rj / (ri + rj);
+    let mass_star = mass[i] * mass[j] / (mass[i] + mass[j]);
+    // Contact-point velocities: v + ω × (±r n).
+    let ci = add(vi, cross(wi, scale(nrm, ri)));
+    let cj = add(vj, cross(wj, scale(nrm, -rj)));
+    let rel = sub(ci, cj);
+    let c = contact(&input.law, radius_star, mass_star, delta, nrm, rel, hist);
+    let (fn_, ft) = (c.normal_force_n, c.tangential_force_n);
+    // Force on i: −fn n + ft; on j the opposite.
+    let force_i = add(scale(nrm, -fn_), ft);
+    let inertia_i = 0.4 * mass[i] * ri * ri;
+    let (rolling, rolling_j) = rolling_torque(settings, radius_star, fn_, sub(wi, wj), inertia_i);
+    Some(PairContact {
+        force_i,
+        torque_i: add(cross(scale(nrm, ri), ft), rolling),
+        torque_j: sub(cross(scale(nrm, -rj), scale(ft, -1.0)), rolling),
+        elastic_j: c.elastic_j,
+        damping_j: c.damping_j,
+        friction_j: c.friction_j + rolling_j,
+        overlap_ratio: delta / ri.min(rj),
+    })
+}
