@@ -105,9 +105,9 @@ impl PairList {
         self.grid
             .build_grouped(positions, radii, skin_m, Some(group));
         // Carry the histories over (both lists sorted by pair), by ranges of pairs: each
-        // finds where it starts in the carried list and merges from there.
+        // finds where it starts in the carried list and merges from there, writing every
+        // history (carried, or none) — so the old ones need not be cleared first.
         let pairs = &self.grid.pairs;
-        self.history.clear();
         self.history
             .resize(pairs.len(), TangentialHistory::default());
         let carry = |(pairs, history): (&[(u32, u32)], &mut [TangentialHistory])| {
@@ -116,9 +116,11 @@ impl PairList {
                 while c < carried.len() && carried[c].0 < *p {
                     c += 1;
                 }
-                if c < carried.len() && carried[c].0 == *p {
-                    *h = carried[c].1;
-                }
+                *h = if c < carried.len() && carried[c].0 == *p {
+                    carried[c].1
+                } else {
+                    TangentialHistory::default()
+                };
             }
         };
         if pairs.len() >= PARALLEL_PAIRS {
@@ -129,8 +131,15 @@ impl PairList {
         } else if !pairs.is_empty() {
             carry((pairs, &mut self.history));
         }
-        self.reference.clear();
-        self.reference.extend_from_slice(positions);
+        self.reference.resize(positions.len(), [0.0; 3]);
+        if positions.len() >= PARALLEL_PAIRS {
+            self.reference
+                .par_chunks_mut(PARALLEL_PAIRS)
+                .zip(positions.par_chunks(PARALLEL_PAIRS))
+                .for_each(|(to, from)| to.copy_from_slice(from));
+        } else {
+            self.reference.copy_from_slice(positions);
+        }
         self.skin_m = skin_m;
         self.rebuilds += 1;
     }
