@@ -3,8 +3,11 @@
 //! Cells are cubes of side ≥ the largest contact distance; every particle is sorted into its cell
 //! (a counting sort, no allocation once the buffers have grown), and each sphere takes its pairs
 //! with the later spheres (higher index) in its own cell and the 26 around it, sorted. So the
-//! pair list comes out sorted as it is made, in parallel over fixed ranges of spheres, and
-//! everything downstream is independent of how the work was shared out.
+//! pair list comes out sorted as it is made, in parallel over fixed ranges of spheres (on the
+//! stepper's [`Team`], whose threads are already spinning), and everything downstream is
+//! independent of how the work was shared out.
+
+use crate::team::Team;
 
 /// Scratch buffers of the cell grid (allocated once, reused every step).
 #[derive(Debug, Default, Clone)]
@@ -18,19 +21,21 @@ pub struct CellGrid {
 
 impl CellGrid {
     /// Rebuilds the candidate pairs of spheres at `positions` with radii `radii`: every pair
-    /// closer than the sum of radii plus `skin` is included.
+    /// closer than the sum of radii plus `skin` is included (on the calling thread).
     pub fn build(&mut self, positions: &[[f64; 3]], radii: &[f64], skin: f64) {
-        self.build_grouped(positions, radii, skin, None);
+        self.build_grouped(positions, radii, skin, None, &Team::new(1));
     }
 
     /// [`CellGrid::build`], leaving out pairs whose `group` entries are equal and not
-    /// `u32::MAX` (the spheres of one rigid clump never touch each other).
+    /// `u32::MAX` (the spheres of one rigid clump never touch each other); from 4 096 spheres on
+    /// in ranges of spheres shared out over `team` (the same pairs either way).
     pub fn build_grouped(
         &mut self,
         positions: &[[f64; 3]],
         radii: &[f64],
         skin: f64,
         group: Option<&[u32]>,
+        team: &Team,
     ) {
         self.pairs.clear();
         let n = positions.len();
@@ -125,19 +130,15 @@ impl CellGrid {
             }
         };
         if n >= 4096 {
-            use rayon::prelude::*;
             const SPHERES_PER_TASK: usize = 2048;
-            let parts: Vec<Vec<(u32, u32)>> = (0..n.div_ceil(SPHERES_PER_TASK))
-                .into_par_iter()
-                .map(|k| {
-                    let mut out = Vec::new();
-                    pairs_of(
-                        k * SPHERES_PER_TASK..((k + 1) * SPHERES_PER_TASK).min(n),
-                        &mut out,
-                    );
-                    out
-                })
+            let ranges = (0..n.div_ceil(SPHERES_PER_TASK))
+                .map(|k| k * SPHERES_PER_TASK..((k + 1) * SPHERES_PER_TASK).min(n))
                 .collect();
+            let parts = team.run_queue(ranges, |range| {
+                let mut out = Vec::new();
+                pairs_of(range, &mut out);
+                out
+            });
             self.pairs.reserve(parts.iter().map(Vec::len).sum());
             for part in parts {
                 self.pairs.extend_from_slice(&part);
@@ -328,7 +329,7 @@ mod tests {
             .collect();
         let skin = 0.04;
         let mut grid = CellGrid::default();
-        grid.build_grouped(&positions, &radii, skin, Some(&group));
+        grid.build_grouped(&positions, &radii, skin, Some(&group), &Team::new(2));
         let mut brute = Vec::new();
         for i in 0..n {
             for j in i + 1..n {

@@ -73,7 +73,7 @@ impl FirstHalf<'_> {
     /// moved more than half the skin since (then the list is rebuilt this step) or the walls
     /// changed: then it tests them all.
     #[allow(clippy::too_many_arguments)]
-    #[inline]
+    #[inline(always)]
     pub fn own_loads(
         &self,
         i: usize,

@@ -58,7 +58,7 @@ pub struct ContactStep {
 /// The contact at overlap `delta_m` > 0 with unit normal `normal` (from i to the other body),
 /// effective radius `radius_m` and mass `mass_kg`, and `relative_velocity_m_s` the velocity of
 /// i's contact point relative to the other's; `history` is updated.
-#[inline]
+#[inline(always)]
 pub fn contact(
     law: &ContactLaw,
     radius_m: f64,

@@ -5,14 +5,13 @@
 //! (then no pair can have come into contact unseen), when spheres were added or removed, or when
 //! asked. Histories of touching pairs are carried over a rebuild by pair.
 
-use rayon::prelude::*;
-
 use crate::broad_phase::CellGrid;
 use crate::particles::Vec3;
 use crate::tangential::TangentialHistory;
+use crate::team::Team;
 
-/// From this many pairs on, a rebuild's passes over the pairs run on the rayon pool (in pieces
-/// of this many: the result is the same either way).
+/// A rebuild's passes over the pairs and the spheres run in pieces of this many, shared out
+/// over the stepper's team (the result is the same either way).
 const PARALLEL_PAIRS: usize = 16384;
 
 /// A Verlet pair list with per-pair contact histories.
@@ -44,20 +43,26 @@ impl PairList {
     /// Pairs with a non-default history (the touching ones), with their histories, in pair
     /// order.
     pub fn touching(&self) -> Vec<((u32, u32), TangentialHistory)> {
-        let pairs = &self.grid.pairs;
-        let in_use = |(&p, &h): (&(u32, u32), &TangentialHistory)| {
-            (h != TangentialHistory::default()).then_some((p, h))
-        };
-        if pairs.len() >= PARALLEL_PAIRS {
-            // (rayon's collect keeps the order.)
+        self.touching_on(&Team::new(1))
+    }
+
+    /// [`PairList::touching`], in pieces shared out over `team`.
+    fn touching_on(&self, team: &Team) -> Vec<((u32, u32), TangentialHistory)> {
+        let pieces = self
+            .grid
+            .pairs
+            .chunks(PARALLEL_PAIRS)
+            .zip(self.history.chunks(PARALLEL_PAIRS))
+            .collect();
+        let found = team.run_queue(pieces, |(pairs, history)| {
             pairs
-                .par_iter()
-                .zip(&self.history)
-                .filter_map(in_use)
-                .collect()
-        } else {
-            pairs.iter().zip(&self.history).filter_map(in_use).collect()
-        }
+                .iter()
+                .zip(history)
+                .filter(|(_, h)| **h != TangentialHistory::default())
+                .map(|(p, h)| (*p, *h))
+                .collect::<Vec<_>>()
+        });
+        found.concat()
     }
 
     /// Forces a rebuild at the next update, carrying over `histories` (sorted by pair; sphere
@@ -88,7 +93,8 @@ impl PairList {
     /// Brings the list up to date for spheres at `positions`, `moved2_m2` being the largest
     /// squared displacement of a sphere from [`PairList::reference`]: rebuilt (skin `skin_m`,
     /// pairs of one `group` left out) if a sphere moved more than half the last build's skin
-    /// ([`PairList::stale_beyond_m2`]), or the spheres are not those of the last build.
+    /// ([`PairList::stale_beyond_m2`]), or the spheres are not those of the last build. A
+    /// rebuild's work is shared out over `team`.
     pub fn update(
         &mut self,
         positions: &[Vec3],
@@ -96,14 +102,18 @@ impl PairList {
         group: &[u32],
         skin_m: f64,
         moved2_m2: f64,
+        team: &Team,
     ) {
         let stale = self.reference.len() != positions.len() || moved2_m2 > self.stale_beyond_m2();
         if !stale {
             return;
         }
-        let carried = self.carried.take().unwrap_or_else(|| self.touching());
+        let carried = self
+            .carried
+            .take()
+            .unwrap_or_else(|| self.touching_on(team));
         self.grid
-            .build_grouped(positions, radii, skin_m, Some(group));
+            .build_grouped(positions, radii, skin_m, Some(group), team);
         // Carry the histories over (both lists sorted by pair), by ranges of pairs: each
         // finds where it starts in the carried list and merges from there, writing every
         // history (carried, or none) — so the old ones need not be cleared first.
@@ -123,23 +133,18 @@ impl PairList {
                 };
             }
         };
-        if pairs.len() >= PARALLEL_PAIRS {
-            pairs
-                .par_chunks(PARALLEL_PAIRS)
-                .zip(self.history.par_chunks_mut(PARALLEL_PAIRS))
-                .for_each(carry);
-        } else if !pairs.is_empty() {
-            carry((pairs, &mut self.history));
-        }
+        let pieces = pairs
+            .chunks(PARALLEL_PAIRS)
+            .zip(self.history.chunks_mut(PARALLEL_PAIRS))
+            .collect();
+        team.run_queue(pieces, carry);
         self.reference.resize(positions.len(), [0.0; 3]);
-        if positions.len() >= PARALLEL_PAIRS {
-            self.reference
-                .par_chunks_mut(PARALLEL_PAIRS)
-                .zip(positions.par_chunks(PARALLEL_PAIRS))
-                .for_each(|(to, from)| to.copy_from_slice(from));
-        } else {
-            self.reference.copy_from_slice(positions);
-        }
+        let pieces = self
+            .reference
+            .chunks_mut(PARALLEL_PAIRS)
+            .zip(positions.chunks(PARALLEL_PAIRS))
+            .collect();
+        team.run_queue(pieces, |(to, from)| to.copy_from_slice(from));
         self.skin_m = skin_m;
         self.rebuilds += 1;
     }

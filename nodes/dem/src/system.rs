@@ -619,6 +619,7 @@ impl Stepper {
             &ice.spheres.clump_of,
             self.skin_ratio * rmax,
             own.moved2_m2,
+            team,
         );
         // The walls each sphere may touch before the next rebuild: those within the skin now.
         let rebuilds = self.pair_list.rebuilds;
@@ -638,15 +639,22 @@ impl Stepper {
                 }
                 bits
             };
-            if n >= PARALLEL_MIN {
-                (state.position_m.par_iter().zip(&state.radius_m))
-                    .map(near)
-                    .collect_into_vec(&mut self.wall_near);
-            } else {
-                self.wall_near.clear();
-                self.wall_near
-                    .extend(state.position_m.iter().zip(&state.radius_m).map(near));
-            }
+            self.wall_near.resize(n, 0);
+            let pieces = self
+                .wall_near
+                .chunks_mut(CHUNK)
+                .zip(
+                    state
+                        .position_m
+                        .chunks(CHUNK)
+                        .zip(state.radius_m.chunks(CHUNK)),
+                )
+                .collect();
+            team.run_queue(pieces, |(bits, (x, r))| {
+                for (b, xr) in bits.iter_mut().zip(x.iter().zip(r)) {
+                    *b = near(xr);
+                }
+            });
             self.wall_near_for = Some((rebuilds, walls.clone()));
         }
         // Bond and hull loads, added in bond order, then in contact order.
