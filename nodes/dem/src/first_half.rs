@@ -27,14 +27,26 @@ pub struct FirstHalf<'a> {
     pub wall_law: ContactLaw,
     /// External loads (hydrodynamics), constant over the steps of one call.
     pub external: &'a ExternalLoads,
-    /// Sphere centres at the pair list's last build, m (`None`: no build to compare with, every
-    /// sphere counts as moved infinitely far).
-    pub reference_m: Option<&'a [Vec3]>,
+    /// How far each sphere may have moved since the pair list's last build.
+    pub displacement: Displacement<'a>,
     /// The squared displacement from the reference past which the pair list is stale, m².
     pub stale_beyond_m2: f64,
     /// Per sphere, the walls within the skin at the last build (`None`: not known for this
     /// build or these walls; every wall is tested).
     pub wall_near: Option<&'a [u32]>,
+}
+
+/// How the first half knows how far a sphere has moved since the pair list's last build.
+#[derive(Clone, Copy, Debug)]
+pub enum Displacement<'a> {
+    /// Measured from the sphere centres at the build, m.
+    FromReference(&'a [Vec3]),
+    /// Bounded: at most this far (m) before this drift, plus the drift |v| Δt itself — so the
+    /// sphere's centre at the build need not be read (the force pass's case; the pair list
+    /// measures exactly only when the bound says it may be stale).
+    Bounded(f64),
+    /// No build to compare with: every sphere counts as moved infinitely far.
+    Unknown,
 }
 
 impl FirstHalf<'_> {
@@ -66,8 +78,8 @@ impl FirstHalf<'_> {
     /// `motion` (half-step velocities): gravity and external loads if it is `free` and not
     /// `kinematic`, and its wall contacts (none for a kinematic sphere), their sums added to
     /// `sums`. `wall_history` and `wall_bits` are the sphere's wall histories and in-use bits.
-    /// Returns its force and torque; its squared displacement from the reference (infinite
-    /// without one) goes into `sums.moved2_m2`.
+    /// Returns its force and torque; its squared displacement since the build (measured, or
+    /// its bound: see [`Displacement`]) goes into `sums.moved2_m2`.
     ///
     /// A sphere tests only the walls that were within the skin at the last build, unless it
     /// moved more than half the skin since (then the list is rebuilt this step) or the walls
@@ -87,12 +99,17 @@ impl FirstHalf<'_> {
         sums: &mut ForceSums,
     ) -> (Vec3, Vec3) {
         let settings = self.settings;
-        let d2 = match self.reference_m {
-            Some(reference) => {
+        let d2 = match self.displacement {
+            Displacement::FromReference(reference) => {
                 let d = sub(position, reference[i]);
                 dot(d, d)
             }
-            None => f64::INFINITY,
+            Displacement::Bounded(before_m) => {
+                let v = motion.velocity_m_s;
+                let d = before_m + dot(v, v).sqrt() * settings.dt_s;
+                d * d
+            }
+            Displacement::Unknown => f64::INFINITY,
         };
         let walls = settings.walls.len();
         let candidates = if kinematic || walls == 0 {

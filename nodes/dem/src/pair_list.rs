@@ -9,6 +9,7 @@ use crate::broad_phase::CellGrid;
 use crate::particles::Vec3;
 use crate::tangential::TangentialHistory;
 use crate::team::Team;
+use crate::vec3::{dot, sub};
 
 /// A rebuild's passes over the pairs and the spheres run in pieces of this many, shared out
 /// over the stepper's team (the result is the same either way).
@@ -25,6 +26,8 @@ pub struct PairList {
     /// Number of rebuilds so far.
     pub rebuilds: u64,
     skin_m: f64,
+    /// How far any sphere may have moved since the build, m (after the last update).
+    moved_bound_m: f64,
 }
 
 impl PairList {
@@ -65,6 +68,21 @@ impl PairList {
         found.concat()
     }
 
+    /// The largest squared displacement of a sphere at `positions` from the reference, m².
+    fn largest_displacement2_m2(&self, positions: &[Vec3], team: &Team) -> f64 {
+        let pieces = positions
+            .chunks(PARALLEL_PAIRS)
+            .zip(self.reference.chunks(PARALLEL_PAIRS))
+            .collect();
+        let largest = team.run_queue(pieces, |(x, r)| {
+            x.iter().zip(r).fold(0.0f64, |m, (x, r)| {
+                let d = sub(*x, *r);
+                m.max(dot(d, d))
+            })
+        });
+        largest.into_iter().fold(0.0, f64::max)
+    }
+
     /// Forces a rebuild at the next update, carrying over `histories` (sorted by pair; sphere
     /// indices as they will be then).
     pub fn invalidate(&mut self, histories: Vec<((u32, u32), TangentialHistory)>) {
@@ -84,6 +102,13 @@ impl PairList {
         0.25 * self.skin_m * self.skin_m
     }
 
+    /// How far any sphere may have moved since the last build, as of the last update, m: a
+    /// bound the caller may grow by each sphere's next drift instead of measuring from
+    /// [`PairList::reference`] (the update then measures when the bound passes half the skin).
+    pub fn moved_bound_m(&self) -> f64 {
+        self.moved_bound_m
+    }
+
     /// The positions at the last build (empty after [`PairList::invalidate`]), m: the caller
     /// measures from them how far the spheres have moved.
     pub fn reference(&self) -> &[Vec3] {
@@ -91,10 +116,11 @@ impl PairList {
     }
 
     /// Brings the list up to date for spheres at `positions`, `moved2_m2` being the largest
-    /// squared displacement of a sphere from [`PairList::reference`]: rebuilt (skin `skin_m`,
-    /// pairs of one `group` left out) if a sphere moved more than half the last build's skin
-    /// ([`PairList::stale_beyond_m2`]), or the spheres are not those of the last build. A
-    /// rebuild's work is shared out over `team`.
+    /// squared displacement of a sphere from [`PairList::reference`] or a bound on it: rebuilt
+    /// (skin `skin_m`, pairs of one `group` left out) if a sphere moved more than half the last
+    /// build's skin ([`PairList::stale_beyond_m2`]) — measured from the reference whenever
+    /// `moved2_m2` passes it, so a bound rebuilds exactly when a measure would — or the spheres
+    /// are not those of the last build. The work is shared out over `team`.
     pub fn update(
         &mut self,
         positions: &[Vec3],
@@ -104,10 +130,16 @@ impl PairList {
         moved2_m2: f64,
         team: &Team,
     ) {
-        let stale = self.reference.len() != positions.len() || moved2_m2 > self.stale_beyond_m2();
-        if !stale {
+        let same = self.reference.len() == positions.len();
+        let mut moved2_m2 = moved2_m2;
+        if same && moved2_m2 > self.stale_beyond_m2() {
+            moved2_m2 = self.largest_displacement2_m2(positions, team);
+        }
+        if same && moved2_m2 <= self.stale_beyond_m2() {
+            self.moved_bound_m = moved2_m2.sqrt();
             return;
         }
+        self.moved_bound_m = 0.0;
         let carried = self
             .carried
             .take()
@@ -147,5 +179,36 @@ impl PairList {
         team.run_queue(pieces, |(to, from)| to.copy_from_slice(from));
         self.skin_m = skin_m;
         self.rebuilds += 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_bound_past_half_the_skin_rebuilds_only_when_a_sphere_moved_that_far() {
+        let team = Team::new(2);
+        let mut list = PairList::default();
+        let mut x = vec![[0.0, 0.0, 0.0], [0.5, 0.0, 0.0], [3.0, 0.0, 0.0]];
+        let (r, group, skin) = (vec![0.2; 3], vec![u32::MAX; 3], 0.2);
+        list.update(&x, &r, &group, skin, f64::INFINITY, &team);
+        assert_eq!(list.rebuilds, 1);
+        assert_eq!(list.pairs(), &[(0, 1)]);
+        // Half the skin is 0.1 m. A bound of 0.15 m, but the farthest sphere moved 0.05 m:
+        // measured, kept, and the measure is the bound now.
+        x[0][0] += 0.05;
+        list.update(&x, &r, &group, skin, 0.15f64.powi(2), &team);
+        assert_eq!(list.rebuilds, 1);
+        assert!((list.moved_bound_m() - 0.05).abs() < 1e-12);
+        // A bound under half the skin: kept as it is.
+        list.update(&x, &r, &group, skin, 0.08f64.powi(2), &team);
+        assert_eq!(list.rebuilds, 1);
+        assert!((list.moved_bound_m() - 0.08).abs() < 1e-12);
+        // A sphere past half the skin: rebuilt, nothing moved since.
+        x[2][0] -= 0.11;
+        list.update(&x, &r, &group, skin, 0.2f64.powi(2), &team);
+        assert_eq!(list.rebuilds, 2);
+        assert_eq!(list.moved_bound_m(), 0.0);
     }
 }

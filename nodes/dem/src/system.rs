@@ -29,7 +29,7 @@
 use crate::bond::BondFailure;
 use crate::broad_phase::TriangleGrid;
 use crate::clump::FreeRotor;
-use crate::first_half::FirstHalf;
+use crate::first_half::{Displacement, FirstHalf};
 use crate::force_pass::{ForceInputs, ForcePass, ForceState, ForceSums};
 use crate::hertz_mindlin::ContactLaw;
 use crate::material::{Effective, Material};
@@ -673,6 +673,7 @@ impl Stepper {
         self.seen_rebuilds = rebuilds;
         let due = (self.steps + 1).is_multiple_of(self.energy_interval.max(1));
         let stale_beyond_m2 = self.pair_list.stale_beyond_m2();
+        let moved_bound_m = self.pair_list.moved_bound_m();
         let (pairs, history, reference) = self.pair_list.pairs_history_and_reference();
         self.pair_touching.resize(pairs.len(), false);
         let s = &mut ice.spheres;
@@ -682,7 +683,7 @@ impl Stepper {
                 self.beta,
                 &ice.external,
                 n,
-                reference,
+                (reference, Some(moved_bound_m)),
                 stale_beyond_m2,
                 (&self.wall_near, &self.wall_near_for, rebuilds),
             )
@@ -811,7 +812,7 @@ impl Stepper {
             self.beta,
             &ice.external,
             n,
-            self.pair_list.reference(),
+            (self.pair_list.reference(), None),
             self.pair_list.stale_beyond_m2(),
             (
                 &self.wall_near,
@@ -1052,7 +1053,8 @@ impl Stepper {
 }
 
 /// The first half of a step for `n` spheres as the pair list and the walls' near bits stand
-/// now: compared with the pair list's `reference` positions if it has them for every sphere,
+/// now: compared with the pair list's `reference` positions if it has them for every sphere
+/// (or, given `bound_m` — how far any sphere may have moved since the build — bounded by it),
 /// the walls limited to the near bits `(bits, made for (rebuild, walls), rebuilds now)` if
 /// those were made for this build and these walls.
 fn first_half_of<'a>(
@@ -1060,7 +1062,7 @@ fn first_half_of<'a>(
     beta: f64,
     external: &'a crate::particles::ExternalLoads,
     n: usize,
-    reference: &'a [Vec3],
+    (reference, bound_m): (&'a [Vec3], Option<f64>),
     stale_beyond_m2: f64,
     near: (&'a [u32], &WallNearFor, u64),
 ) -> FirstHalf<'a> {
@@ -1075,7 +1077,11 @@ fn first_half_of<'a>(
         settings,
         wall_law: surface_law(settings, &settings.wall, beta),
         external,
-        reference_m: compare.then_some(reference),
+        displacement: match (compare, bound_m) {
+            (false, _) => Displacement::Unknown,
+            (true, Some(b)) => Displacement::Bounded(b),
+            (true, None) => Displacement::FromReference(reference),
+        },
         stale_beyond_m2,
         wall_near: near_valid.then_some(bits),
     }

@@ -513,13 +513,17 @@ fn steps_taken_in_one_call_give_the_states_of_one_call_each() {
                 }
             }
             assert!(stepper.contact_count() > 1000);
-            (ice, energies, stepper.ledger)
+            (ice, energies, stepper.ledger, stepper.pair_list_rebuilds())
         })
     };
     for threads in [1, 2] {
-        let (a, ea, la) = run(threads, false);
-        let (b, eb, lb) = run(threads, true);
+        let (a, ea, la, ra) = run(threads, false);
+        let (b, eb, lb, rb) = run(threads, true);
         assert!(a == b, "{threads} thread(s): the states differ");
+        // (In one call the pair list is checked against a bound on the displacements, and
+        // measured only when the bound passes half the skin: it must rebuild at the same steps.)
+        assert!(ra > 3, "{ra} rebuilds");
+        assert_eq!(ra, rb, "{threads} thread(s): rebuilds");
         for (k, (x, y)) in ea.iter().zip(&eb).enumerate() {
             // The free spheres' energies are summed in the same pass either way; the walls' own
             // loads are summed in another pass, in another order: rounding.
