@@ -6,12 +6,15 @@
 //!    step's force pass did them), and those spheres' and every clump member's own loads —
 //!    gravity, external loads, walls — at the new place, in one pass that also measures how far
 //!    the spheres moved;
-//! 3. the pair list ([`crate::pair_list`]) rebuilt if a sphere moved half its skin;
+//! 3. the pair list ([`crate::pair_list`]) rebuilt if a sphere moved half its skin (the force
+//!    pass bounds the displacements — the bound so far plus each drift — and the pair list
+//!    measures them only when the bound passes half the skin), on the stepper's threads;
 //! 4. bonds and hull contacts, as loads on their spheres;
 //! 5. the force pass ([`crate::force_pass`]): sphere–sphere contacts onto both spheres, each
 //!    free sphere's second half kick as soon as its loads are complete, its energies when due,
 //!    and — when another step of the same call follows ([`Stepper::advance_steps`]) — that
-//!    step's pass 2 for it right there;
+//!    step's pass 2 for it right there (the spheres cut into blocks per thread anew each step,
+//!    a thread done with its block computing contacts for another);
 //! 6. member loads onto their clumps, the clumps' second half kick; their energies when due.
 //!
 //! State apart from the stepper: the ice is plain data ([`Ice`]) passed in on every step; the
