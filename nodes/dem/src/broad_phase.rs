@@ -9,6 +9,9 @@
 
 use crate::team::Team;
 
+/// Spheres per piece of the bounding box and the cell indices shared out over the team.
+const PIECE: usize = 8192;
+
 /// Scratch buffers of the cell grid (allocated once, reused every step).
 #[derive(Debug, Default, Clone)]
 pub struct CellGrid {
@@ -42,13 +45,26 @@ impl CellGrid {
         if n < 2 {
             return;
         }
-        let rmax = radii.iter().cloned().fold(0.0, f64::max);
-        let mut lo = [f64::INFINITY; 3];
-        let mut hi = [f64::NEG_INFINITY; 3];
-        for p in positions {
+        // The largest radius and the bounding box, in pieces over the team.
+        let pieces = positions.chunks(PIECE).zip(radii.chunks(PIECE)).collect();
+        let bounds = team.run_queue(pieces, |(x, r)| {
+            let rmax = r.iter().cloned().fold(0.0, f64::max);
+            let mut lo = [f64::INFINITY; 3];
+            let mut hi = [f64::NEG_INFINITY; 3];
+            for p in x {
+                for k in 0..3 {
+                    lo[k] = lo[k].min(p[k]);
+                    hi[k] = hi[k].max(p[k]);
+                }
+            }
+            (rmax, lo, hi)
+        });
+        let (mut rmax, mut lo, mut hi) = (0.0f64, [f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for (r, l, h) in bounds {
+            rmax = rmax.max(r);
             for k in 0..3 {
-                lo[k] = lo[k].min(p[k]);
-                hi[k] = hi[k].max(p[k]);
+                lo[k] = lo[k].min(l[k]);
+                hi[k] = hi[k].max(h[k]);
             }
         }
         // Cells at least the largest contact distance, and no more than ~8 per particle (a few
@@ -70,9 +86,17 @@ impl CellGrid {
             std::array::from_fn(|k| (((p[k] - lo[k]) / cell) as usize).min(dims[k] - 1))
         };
         let index = |c: [usize; 3]| (c[2] * dims[1] + c[1]) * dims[0] + c[0];
-        self.cell_of.clear();
-        self.cell_of
-            .extend(positions.iter().map(|p| index(coord(p))));
+        self.cell_of.resize(n, 0);
+        let pieces = self
+            .cell_of
+            .chunks_mut(PIECE)
+            .zip(positions.chunks(PIECE))
+            .collect();
+        team.run_queue(pieces, |(cells, x)| {
+            for (c, p) in cells.iter_mut().zip(x) {
+                *c = index(coord(p));
+            }
+        });
         self.starts.clear();
         self.starts.resize(ncells + 1, 0);
         for &c in &self.cell_of {
@@ -139,10 +163,7 @@ impl CellGrid {
                 pairs_of(range, &mut out);
                 out
             });
-            self.pairs.reserve(parts.iter().map(Vec::len).sum());
-            for part in parts {
-                self.pairs.extend_from_slice(&part);
-            }
+            team.concat(&parts, &mut self.pairs);
         } else {
             let mut out = std::mem::take(&mut self.pairs);
             pairs_of(0..n, &mut out);

@@ -261,7 +261,7 @@ impl ForcePass {
             1
         };
         if self.chunks_for != Some((state.rebuilds, n)) {
-            self.find_chunks(state.pairs, state.history, n);
+            self.find_chunks(state.pairs, state.history, n, team);
             self.chunks_for = Some((state.rebuilds, n));
         }
         self.cut(n, blocks);

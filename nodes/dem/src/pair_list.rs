@@ -65,7 +65,9 @@ impl PairList {
                 .map(|(p, h)| (*p, *h))
                 .collect::<Vec<_>>()
         });
-        found.concat()
+        let mut all = Vec::new();
+        team.concat(&found, &mut all);
+        all
     }
 
     /// The largest squared displacement of a sphere at `positions` from the reference, m².

@@ -167,6 +167,22 @@ impl Team {
     }
 }
 
+impl Team {
+    /// `parts` one after the other into `out` (resized to their total), copied in parallel.
+    pub fn concat<T: Copy + Default + Send + Sync>(&self, parts: &[Vec<T>], out: &mut Vec<T>) {
+        out.clear();
+        out.resize(parts.iter().map(Vec::len).sum(), T::default());
+        let mut rest = &mut out[..];
+        let mut pieces = Vec::with_capacity(parts.len());
+        for part in parts {
+            let (to, r) = rest.split_at_mut(part.len());
+            rest = r;
+            pieces.push((to, part));
+        }
+        self.run_queue(pieces, |(to, from)| to.copy_from_slice(from));
+    }
+}
+
 /// The results of a run, in work order (every item ran: a panic would have been raised).
 fn every_result<R>(results: Vec<Mutex<Option<R>>>) -> Vec<R> {
     results
@@ -291,6 +307,15 @@ mod tests {
         });
         assert_eq!(ran.load(Ordering::Relaxed), 37);
         assert_eq!(out, (0..37u64).map(|k| k * k).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn concat_puts_the_parts_one_after_the_other() {
+        let team = Team::new(2);
+        let parts: Vec<Vec<u32>> = (0..9).map(|k| (0..k * 100).collect()).collect();
+        let mut out = vec![7; 3];
+        team.concat(&parts, &mut out);
+        assert_eq!(out, parts.concat());
     }
 
     #[test]

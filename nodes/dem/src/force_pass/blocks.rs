@@ -6,6 +6,7 @@ use std::ops::Range;
 
 use super::ForcePass;
 use crate::tangential::TangentialHistory;
+use crate::team::Team;
 
 /// One block of the partition.
 #[derive(Debug, Clone)]
@@ -28,30 +29,41 @@ impl ForcePass {
         pairs: &[(u32, u32)],
         history: &[TangentialHistory],
         n: usize,
+        team: &Team,
     ) {
         let chunks = n.div_ceil(CHUNK);
         let recount = self.chunks_for.is_none_or(|(_, m)| m != n);
+        // Where each chunk's pairs start (the pairs are sorted by their first sphere).
         self.chunk_pairs.clear();
+        self.chunk_pairs.extend(
+            (0..=chunks).map(|c| pairs.partition_point(|p| (p.0 as usize) < (c * CHUNK).min(n))),
+        );
+        // Each chunk's reach and (if the spheres changed) touching pairs, chunks shared out.
+        let starts = &self.chunk_pairs;
+        let found = team.run_queue((0..chunks).collect(), |c| {
+            let own = &pairs[starts[c]..starts[c + 1]];
+            let reach = own
+                .iter()
+                .map(|p| p.1 as usize + 1)
+                .max()
+                .unwrap_or(0)
+                .max(((c + 1) * CHUNK).min(n));
+            let touching = if recount {
+                history[starts[c]..starts[c + 1]]
+                    .iter()
+                    .filter(|h| **h != TangentialHistory::default())
+                    .count() as u32
+            } else {
+                0
+            };
+            (reach, touching)
+        });
         self.chunk_reach.clear();
+        self.chunk_reach.extend(found.iter().map(|f| f.0));
         if recount {
             self.chunk_touching.clear();
-            self.chunk_touching.resize(chunks, 0);
+            self.chunk_touching.extend(found.iter().map(|f| f.1));
         }
-        let mut p = 0;
-        for c in 0..chunks {
-            let end = ((c + 1) * CHUNK).min(n);
-            self.chunk_pairs.push(p);
-            let mut reach = end;
-            while p < pairs.len() && (pairs[p].0 as usize) < end {
-                reach = reach.max(pairs[p].1 as usize + 1);
-                if recount && history[p] != TangentialHistory::default() {
-                    self.chunk_touching[c] += 1;
-                }
-                p += 1;
-            }
-            self.chunk_reach.push(reach);
-        }
-        self.chunk_pairs.push(p);
     }
 
     /// Cuts the `n` spheres into `threads` blocks of whole chunks of about equal work, each
