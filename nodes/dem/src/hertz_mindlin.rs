@@ -143,7 +143,6 @@ mod tests {
                         ];
                         let mut h1 = TangentialHistory {
                             displacement_m: old,
-                            slid: false,
                         };
                         let mut h2 = h1;
                         let rate = dot(rel, n);
@@ -156,7 +155,6 @@ mod tests {
                             close(c.tangential_force_n[k], t.force_n[k], "tangential force");
                             close(h2.displacement_m[k], h1.displacement_m[k], "history");
                         }
-                        assert_eq!(h1.slid, h2.slid);
                         close(c.elastic_j, elastic_energy_j(&eff, delta), "elastic energy");
                         close(c.damping_j, damping, "damping");
                         close(c.friction_j, t.friction_j, "friction");

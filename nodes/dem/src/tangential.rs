@@ -23,13 +23,12 @@ pub struct TangentialLaw {
     pub beta: f64,
 }
 
-/// Per-contact tangential history.
+/// Per-contact tangential history (24 bytes: the force pass reads and writes one for every
+/// touching pair every step).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct TangentialHistory {
     /// Tangential spring displacement ξ, m.
     pub displacement_m: Vec3,
-    /// True once the contact has slid at least once (for diagnostics and tests).
-    pub slid: bool,
 }
 
 impl TangentialLaw {
@@ -139,7 +138,6 @@ pub(crate) fn spring_step(
         } else {
             [0.0; 3]
         };
-        history.slid = true;
     }
     history.displacement_m = xi;
     (f, sliding)

@@ -219,6 +219,7 @@ fn wall_impact(m: &Material, vt0: f64, vn0: f64, w0: f64) -> (f64, f64, bool) {
     let mut hist = TangentialHistory::default();
     let (mut ax, mut az, mut alpha) = (0.0, 0.0, 0.0);
     let mut touched = false;
+    let mut slid = false;
     for _ in 0..1_000_000 {
         // Velocity Verlet (half kick, drift, forces, half kick).
         vx += 0.5 * ax * dt;
@@ -233,8 +234,11 @@ fn wall_impact(m: &Material, vt0: f64, vn0: f64, w0: f64) -> (f64, f64, bool) {
             fz = fn_;
             // Contact point at −r ẑ: its velocity v + ω × (−r ẑ) = (vx − ω r, ·, ·) for ω along y.
             let slip = [vx - w * r, 0.0, 0.0];
-            let ft = tangential.force(&mut hist, [0.0, 0.0, 1.0], delta, fn_, slip, dt);
-            fx = ft[0];
+            let step =
+                tangential.force_with_energy(&mut hist, [0.0, 0.0, 1.0], delta, fn_, slip, dt);
+            // (Energy goes to friction only while the contact slides.)
+            slid |= step.friction_j > 0.0;
+            fx = step.force_n[0];
             // Torque of F_t at −r ẑ about the centre: (−r ẑ) × (fx x̂) = −r fx ŷ.
             ty = -r * fx;
         } else if touched {
@@ -247,7 +251,7 @@ fn wall_impact(m: &Material, vt0: f64, vn0: f64, w0: f64) -> (f64, f64, bool) {
         vz += 0.5 * az * dt;
         w += 0.5 * alpha * dt;
     }
-    (vx, w, hist.slid)
+    (vx, w, slid)
 }
 
 /// The oblique impact of test 4 at |v| = 3.9 m/s, θ from the normal.
