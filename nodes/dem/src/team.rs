@@ -130,12 +130,7 @@ impl Team {
         let slots: Vec<Mutex<Option<W>>> = work.into_iter().map(|w| Mutex::new(Some(w))).collect();
         let results: Vec<Mutex<Option<R>>> = slots.iter().map(|_| Mutex::new(None)).collect();
         self.run(|k| {
-            let Some(slot) = slots.get(k) else { return };
-            let w = slot.lock().expect("team work slot").take();
-            if let Some(w) = w {
-                let r = f(w);
-                *results[k].lock().expect("team result slot") = Some(r);
-            }
+            run_item(&slots, &results, k, &f);
         });
         every_result(results)
     }
@@ -152,17 +147,7 @@ impl Team {
         let slots: Vec<Mutex<Option<W>>> = work.into_iter().map(|w| Mutex::new(Some(w))).collect();
         let results: Vec<Mutex<Option<R>>> = slots.iter().map(|_| Mutex::new(None)).collect();
         let next = AtomicUsize::new(0);
-        self.run(|_| {
-            loop {
-                let k = next.fetch_add(1, Ordering::Relaxed);
-                let Some(slot) = slots.get(k) else { return };
-                let w = slot.lock().expect("team work slot").take();
-                if let Some(w) = w {
-                    let r = f(w);
-                    *results[k].lock().expect("team result slot") = Some(r);
-                }
-            }
-        });
+        self.run(|_| while run_item(&slots, &results, next.fetch_add(1, Ordering::Relaxed), &f) {});
         every_result(results)
     }
 }
@@ -181,6 +166,25 @@ impl Team {
         }
         self.run_queue(pieces, |(to, from)| to.copy_from_slice(from));
     }
+}
+
+/// Runs work item `k` (if it is one and not taken yet) into its result slot; false past the
+/// last item.
+fn run_item<W, R>(
+    slots: &[Mutex<Option<W>>],
+    results: &[Mutex<Option<R>>],
+    k: usize,
+    f: &impl Fn(W) -> R,
+) -> bool {
+    let Some(slot) = slots.get(k) else {
+        return false;
+    };
+    let w = slot.lock().expect("team work slot").take();
+    if let Some(w) = w {
+        let r = f(w);
+        *results[k].lock().expect("team result slot") = Some(r);
+    }
+    true
 }
 
 /// The results of a run, in work order (every item ran: a panic would have been raised).
