@@ -364,8 +364,8 @@ impl ForcePass {
             .collect();
         drop(shared);
         // Each block's deferred spheres: the spills into them added in block order, then
-        // finished — one job per block, whichever thread is free taking it.
-        // (In pieces of a chunk: the deferred spheres are independent of each other.)
+        // finished — in pieces of a chunk (the deferred spheres are independent of each other),
+        // whichever thread is free taking each.
         let mut deferred = Vec::new();
         {
             let mut rest = loads.reborrow();
