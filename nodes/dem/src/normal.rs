@@ -125,8 +125,24 @@ fn clamped_restitution(beta: f64) -> f64 {
     -v
 }
 
-/// β that makes the clamped contact rebound with `e`, by bisection.
+/// β that makes the clamped contact rebound with `e`, by bisection (about 0.1 s: 60 unit
+/// impacts), remembered per `e` for the process (every stepper and node start needs it).
 fn clamped_beta(e: f64) -> f64 {
+    static FOUND: std::sync::Mutex<Vec<(u64, f64)>> = std::sync::Mutex::new(Vec::new());
+    let known = |found: &[(u64, f64)]| found.iter().find(|(k, _)| *k == e.to_bits()).map(|f| f.1);
+    if let Some(beta) = known(&FOUND.lock().expect("calibrated betas")) {
+        return beta;
+    }
+    let beta = bisect_clamped_beta(e);
+    FOUND
+        .lock()
+        .expect("calibrated betas")
+        .push((e.to_bits(), beta));
+    beta
+}
+
+/// [`clamped_beta`] computed.
+fn bisect_clamped_beta(e: f64) -> f64 {
     if e >= 1.0 {
         return 0.0;
     }
