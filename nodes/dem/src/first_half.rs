@@ -12,6 +12,7 @@
 
 use crate::force_pass::ForceSums;
 use crate::hertz_mindlin::ContactLaw;
+use crate::pair_list::displacement2_m2;
 use crate::particles::{ExternalLoads, Vec3};
 use crate::system::{SceneSettings, SphereMotion, rigid_contact};
 use crate::tangential::TangentialHistory;
@@ -100,10 +101,7 @@ impl FirstHalf<'_> {
     ) -> (Vec3, Vec3) {
         let settings = self.settings;
         let d2 = match self.displacement {
-            Displacement::FromReference(reference) => {
-                let d = sub(position, reference[i]);
-                dot(d, d)
-            }
+            Displacement::FromReference(reference) => displacement2_m2(position, reference[i]),
             Displacement::Bounded(before_m) => {
                 let v = motion.velocity_m_s;
                 let d = before_m + dot(v, v).sqrt() * settings.dt_s;

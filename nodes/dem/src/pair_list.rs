@@ -15,6 +15,14 @@ use crate::vec3::{dot, sub};
 /// over the stepper's team (the result is the same either way).
 const PARALLEL_PAIRS: usize = 16384;
 
+/// The squared displacement of a sphere now at `x_m` from where it was at the build, m² (one
+/// formula for the first half's measure and the pair list's, so that they decide alike).
+#[inline(always)]
+pub fn displacement2_m2(x_m: Vec3, at_build_m: Vec3) -> f64 {
+    let d = sub(x_m, at_build_m);
+    dot(d, d)
+}
+
 /// A Verlet pair list with per-pair contact histories.
 #[derive(Debug, Default)]
 pub struct PairList {
@@ -77,10 +85,9 @@ impl PairList {
             .zip(self.reference.chunks(PARALLEL_PAIRS))
             .collect();
         let largest = team.run_queue(pieces, |(x, r)| {
-            x.iter().zip(r).fold(0.0f64, |m, (x, r)| {
-                let d = sub(*x, *r);
-                m.max(dot(d, d))
-            })
+            x.iter()
+                .zip(r)
+                .fold(0.0f64, |m, (x, r)| m.max(displacement2_m2(*x, *r)))
         });
         largest.into_iter().fold(0.0, f64::max)
     }

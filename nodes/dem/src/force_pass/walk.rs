@@ -74,13 +74,19 @@ impl BlockShared<'_> {
             let mut out = self.stolen[c].lock().expect("stolen contacts");
             out.clear();
             for (k, &(i, j)) in self.pairs[pairs].iter().enumerate() {
-                let was = touching[k] || fresh;
                 // SAFETY: the owner has not reached this chunk (it waits for it to be done),
                 // so i and j (j > i, in a later chunk or deferred) are not finished yet.
                 let c = unsafe {
-                    pair_contact(input, motion, &mut history[k], was, i as usize, j as usize)
+                    chunk_pair_contact(
+                        input,
+                        motion,
+                        fresh,
+                        (&mut *history, &mut *touching),
+                        k,
+                        i as usize,
+                        j as usize,
+                    )
                 };
-                touching[k] = c.is_some();
                 if let Some(c) = c {
                     out.push((k as u32, c));
                 }
@@ -106,58 +112,50 @@ impl BlockOwner<'_> {
     ) -> PassSums {
         let mut sums = PassSums::default();
         for c in 0..shared.histories.len() {
-            let (spheres, pairs) = shared.chunk(c);
-            let pairs_here = &shared.pairs[pairs];
             self.chunk_touching[c] = if shared.claims.owner_claims(c) {
                 let (history, touching) = shared.take_pairs(c);
-                self.walk_chunk(
-                    shared.block,
-                    spheres,
-                    pairs_here,
-                    input,
-                    motion,
-                    &mut sums,
-                    |k, i, j| {
-                        let was = touching[k] || fresh;
-                        // SAFETY: i and j are not finished yet (i is finished after its pairs, j > i
-                        // later or deferred), so no thread writes them now.
-                        let c = unsafe { pair_contact(input, motion, &mut history[k], was, i, j) };
-                        touching[k] = c.is_some();
-                        c
-                    },
-                )
+                self.walk_chunk(shared, c, input, motion, &mut sums, |k, i, j| {
+                    // SAFETY: i and j are not finished yet (i is finished after its pairs, j > i
+                    // later or deferred), so no thread writes them now.
+                    unsafe {
+                        chunk_pair_contact(
+                            input,
+                            motion,
+                            fresh,
+                            (&mut *history, &mut *touching),
+                            k,
+                            i,
+                            j,
+                        )
+                    }
+                })
             } else {
                 shared.claims.wait_done(c);
                 let stolen = shared.stolen[c].lock().expect("stolen contacts");
                 let mut next = stolen.iter().peekable();
-                self.walk_chunk(
-                    shared.block,
-                    spheres,
-                    pairs_here,
-                    input,
-                    motion,
-                    &mut sums,
-                    |k, _, _| next.next_if(|(at, _)| *at as usize == k).map(|(_, c)| *c),
-                )
+                self.walk_chunk(shared, c, input, motion, &mut sums, |k, _, _| {
+                    next.next_if(|(at, _)| *at as usize == k).map(|(_, c)| *c)
+                })
             };
         }
         sums
     }
 
-    /// The walk over one chunk's `spheres` and their `pairs`, the contact of pair k (i, j)
-    /// given by `contact(k, i, j)`. Returns the chunk's touching pairs.
-    #[allow(clippy::too_many_arguments)]
+    /// The walk over chunk `c`'s spheres and their pairs, the contact of the chunk's pair k
+    /// (i, j) given by `contact(k, i, j)`. Returns the chunk's touching pairs.
     #[inline]
     fn walk_chunk(
         &mut self,
-        block: &Block,
-        spheres: Range<usize>,
-        pairs: &[(u32, u32)],
+        shared: &BlockShared,
+        c: usize,
         input: &ForceInputs,
         motion: SharedMotion,
         sums: &mut PassSums,
         mut contact: impl FnMut(usize, usize, usize) -> Option<PairContact>,
     ) -> u32 {
+        let block = shared.block;
+        let (spheres, pairs) = shared.chunk(c);
+        let pairs = &shared.pairs[pairs];
         let (first, end) = (block.spheres.start, block.spheres.end);
         let mut touching = 0;
         let mut p = 0;
@@ -268,6 +266,29 @@ pub(super) unsafe fn finish(
     }
     // SAFETY: the caller's contract.
     unsafe { motion.set(i, x, v, w) };
+}
+
+/// The contact of pair `k` (spheres `i` < `j`) of a chunk whose histories and touching flags
+/// are `pairs`, both updated (a history in use is cleared when the spheres part; `fresh`: the
+/// pair list was just rebuilt, so any history may be in use).
+///
+/// # Safety
+/// As [`pair_contact`].
+#[inline(always)]
+unsafe fn chunk_pair_contact(
+    input: &ForceInputs,
+    motion: SharedMotion,
+    fresh: bool,
+    (history, touching): (&mut [TangentialHistory], &mut [bool]),
+    k: usize,
+    i: usize,
+    j: usize,
+) -> Option<PairContact> {
+    let was = touching[k] || fresh;
+    // SAFETY: the caller's contract.
+    let c = unsafe { pair_contact(input, motion, &mut history[k], was, i, j) };
+    touching[k] = c.is_some();
+    c
 }
 
 /// What one sphere–sphere contact contributes in a step.
