@@ -96,9 +96,10 @@ fn brash(threads: usize, steps: usize, skin_m: f64, per_step: bool) -> (f64, f64
         let s = &ice.spheres;
         let contacts = stepper.contact_count();
         eprintln!(
-            "  ({} pair-list rebuilds, {} chunks stolen)",
+            "  ({} pair-list rebuilds, {} chunks stolen, {} of them finished by the thief)",
             stepper.pair_list_rebuilds(),
-            stepper.stolen_chunks()
+            stepper.stolen_chunks(),
+            stepper.handed_chunks()
         );
         (
             (s.len() * steps) as f64 / wall,

@@ -7,6 +7,11 @@
 //! thief has, waits until it is done and sums the thief's contacts in its own order. The two
 //! meet once: every chunk before the meeting point is the owner's, every one after it a
 //! thief's. So whoever computes a contact, the same sums come out (see [`crate::force_pass`]).
+//!
+//! A stolen chunk's spheres are then finished by whoever is free: the owner, having summed the
+//! thief's contacts, publishes the chunk ([`ChunkClaims::publish`]) and goes on to the next;
+//! the owner or any thread done with its own work takes it ([`ChunkClaims::finish_claim`]).
+//! (The owner finishes the spheres of its own chunks as it walks them.)
 
 use std::sync::atomic::{AtomicU8, AtomicUsize, Ordering};
 
@@ -18,6 +23,10 @@ const OWNER: u8 = 1;
 const STOLEN: u8 = 2;
 /// A thief has computed its contacts.
 const DONE: u8 = 3;
+/// The owner has summed a thief's contacts: the chunk's spheres may be finished.
+const READY: u8 = 4;
+/// A thread is finishing (or has finished) a stolen chunk's spheres.
+const TAKEN: u8 = 5;
 
 /// The claims on the chunks of one block.
 #[derive(Debug, Default)]
@@ -82,13 +91,51 @@ impl ChunkClaims {
     }
 }
 
+impl ChunkClaims {
+    /// The owner has summed the contacts of stolen chunk `c` (after [`ChunkClaims::wait_done`]):
+    /// its spheres' loads are complete, and it does not touch them again.
+    #[inline]
+    pub fn publish(&self, c: usize) {
+        debug_assert_eq!(self.state[c].load(Ordering::Relaxed), DONE);
+        self.state[c].store(READY, Ordering::Release);
+    }
+
+    /// Claims the finishing of chunk `c` once nothing is left to steal from the block: true if
+    /// it is the caller's to finish — a stolen chunk, waited for until the owner publishes it;
+    /// false for a chunk the owner walks itself or another thread finishes.
+    pub fn finish_claim(&self, c: usize) -> bool {
+        let mut spins = 0u32;
+        loop {
+            match self.state[c].load(Ordering::Acquire) {
+                READY => {
+                    if self.state[c]
+                        .compare_exchange(READY, TAKEN, Ordering::AcqRel, Ordering::Acquire)
+                        .is_ok()
+                    {
+                        return true;
+                    }
+                }
+                STOLEN | DONE => {
+                    spins += 1;
+                    if spins < 1 << 12 {
+                        std::hint::spin_loop();
+                    } else {
+                        std::thread::yield_now();
+                    }
+                }
+                _ => return false,
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use std::sync::Arc;
 
     #[test]
-    fn owner_and_thieves_share_the_chunks_once_the_owner_in_front() {
+    fn owner_and_thieves_share_the_chunks_once_the_owner_in_front_and_finish_the_stolen_once() {
         for _ in 0..200 {
             let chunks = 64;
             let claims = Arc::new(ChunkClaims::new(chunks));
@@ -101,7 +148,9 @@ mod tests {
                             got.push(c);
                             claims.thief_done(c);
                         }
-                        got
+                        let finished: Vec<usize> =
+                            (0..chunks).filter(|&c| claims.finish_claim(c)).collect();
+                        (got, finished)
                     })
                 })
                 .collect();
@@ -113,15 +162,23 @@ mod tests {
                 } else {
                     claims.wait_done(c);
                     waited.push(c);
+                    claims.publish(c);
                 }
             }
-            let mut stolen: Vec<usize> = thieves
-                .into_iter()
-                .flat_map(|t| t.join().unwrap())
-                .collect();
+            let mut finished: Vec<usize> =
+                (0..chunks).filter(|&c| claims.finish_claim(c)).collect();
+            let mut stolen = Vec::new();
+            for t in thieves {
+                let (got, fin) = t.join().unwrap();
+                stolen.extend(got);
+                finished.extend(fin);
+            }
             stolen.sort_unstable();
-            // The owner's chunks come first, the thieves' after, each chunk once.
+            finished.sort_unstable();
+            // The owner's chunks come first, the thieves' after, each chunk once; each stolen
+            // chunk is finished once, by the owner or a thief.
             assert_eq!(stolen, waited);
+            assert_eq!(finished, waited);
             assert!(owner.iter().all(|&o| waited.iter().all(|&w| o < w)));
             assert_eq!(owner.len() + waited.len(), chunks);
         }

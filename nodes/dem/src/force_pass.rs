@@ -25,13 +25,17 @@
 //! A thread done with its block steals chunks from the back of a block still being walked
 //! ([`crate::chunk_claims`]): it computes their pairs' contacts (and updates their histories)
 //! into a buffer, and the owner, reaching such a chunk, sums the buffered contacts in its own
-//! order and finishes the spheres. So a thread slowed down by the shared machine is helped
-//! instead of holding the pass up (on the 2-core test machine one thread's block often took
-//! 15–40 % longer than the other's with the same work).
+//! order and publishes the chunk; its spheres are then finished by whichever thread is free
+//! (the owner, going on, or the thief, done stealing). So a thread slowed down by the shared
+//! machine is helped instead of holding the pass up (on the 2-core test machine one thread's
+//! block often took 15–40 % longer than the other's with the same work, and which one changed
+//! from step to step).
 //!
-//! So nothing depends on scheduling: the same inputs and thread count give the same bits
-//! (another thread count cuts the blocks elsewhere and sums the boundary spheres in another
-//! order: rounding differs). (More blocks than threads were tried — 2, 4, 8 per thread on the
+//! Each chunk's sums — its pairs' (in pair order) and its spheres' finishing (in sphere order)
+//! — are kept apart and added in chunk order at the end, so they do not depend on which thread
+//! walked or finished the chunk. So nothing depends on scheduling: the same inputs and thread
+//! count give the same bits (another thread count cuts the blocks elsewhere and sums the
+//! boundary spheres in another order: rounding differs). (More blocks than threads were tried — 2, 4, 8 per thread on the
 //! settling benchmark — and were no faster: the boundaries' deferred spheres and spills grow
 //! with them.)
 
@@ -172,11 +176,26 @@ pub struct ForcePass {
     /// Per chunk, the contacts of its touching pairs (with the pair's place in the chunk) when
     /// a thief computed them (kept for their room).
     stolen: Vec<Mutex<Vec<(u32, PairContact)>>>,
+    /// Per chunk, the sums of its pairs and of its spheres' finishing in this step.
+    chunk_sums: Vec<Mutex<ChunkSums>>,
     /// Chunks whose contacts a thief computed, so far.
     pub stolen_chunks: u64,
-    /// Let every thread first steal from another block, then walk its own (for the tests:
-    /// stealing must not change a bit).
+    /// Stolen chunks whose spheres a thread other than the owner finished, so far.
+    pub handed_chunks: u64,
+    /// Let every thread first steal from another block, then walk its own, and leave the
+    /// finishing of its stolen chunks to the others (for the tests: neither may change a bit).
     pub steal_first: bool,
+}
+
+/// The sums of one chunk in a step: its pairs' and its spheres' finishing, each in its own
+/// order, whoever computed them.
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct ChunkSums {
+    /// Of its pairs' contacts, in pair order.
+    pub(super) pairs: ForceSums,
+    /// Of its spheres' finishing (this step's second half, the next one's first), in sphere
+    /// order.
+    pub(super) finish: PassSums,
 }
 
 /// The spheres' positions and velocities during the pass, shared by the blocks' threads.
@@ -244,6 +263,68 @@ impl SharedMotion {
     }
 }
 
+/// The spheres' loads and wall histories during the pass, shared by the blocks' threads.
+///
+/// Safety argument: sphere i's loads are written by the owner of its block while it walks the
+/// pairs reaching i (pairs from earlier blocks go to spill buffers instead) and, once they are
+/// complete, by the one thread that finishes i: the owner in its walk, or — for a stolen chunk,
+/// after the owner has summed it and published it ([`crate::chunk_claims`]) — the thread that
+/// claims it, when the owner no longer touches the chunk; a deferred sphere after all walks,
+/// by the thread given its piece. So no two threads access one sphere's loads at once.
+#[derive(Clone, Copy)]
+pub(super) struct SharedLoads {
+    force: *mut Vec3,
+    torque: *mut Vec3,
+    wall_history: *mut TangentialHistory,
+    wall_touching: *mut u32,
+    stride: usize,
+    len: usize,
+}
+
+// SAFETY: see the type's safety argument; the pointers come from `&mut` slices held for the
+// whole pass.
+unsafe impl Send for SharedLoads {}
+// SAFETY: as above.
+unsafe impl Sync for SharedLoads {}
+
+impl SharedLoads {
+    /// Adds force `f` and torque `t` to sphere `i`'s.
+    ///
+    /// # Safety
+    /// No other thread accesses sphere `i`'s loads meanwhile (the type's argument).
+    #[inline]
+    unsafe fn add(&self, i: usize, f: Vec3, t: Vec3) {
+        assert!(i < self.len);
+        // SAFETY: in bounds; exclusive by the caller's contract.
+        unsafe {
+            add_to(&mut *self.force.add(i), f);
+            add_to(&mut *self.torque.add(i), t);
+        }
+    }
+
+    /// Sphere `i`'s loads and wall histories.
+    ///
+    /// # Safety
+    /// As [`SharedLoads::add`], for as long as the result lives.
+    #[inline]
+    unsafe fn sphere<'a>(&self, i: usize) -> OneSphereLoads<'a> {
+        assert!(i < self.len);
+        // SAFETY: in bounds (the wall histories are `stride` per sphere); exclusive by the
+        // caller's contract.
+        unsafe {
+            OneSphereLoads {
+                force: &mut *self.force.add(i),
+                torque: &mut *self.torque.add(i),
+                wall_history: std::slice::from_raw_parts_mut(
+                    self.wall_history.add(i * self.stride),
+                    self.stride,
+                ),
+                wall_touching: &mut *self.wall_touching.add(i),
+            }
+        }
+    }
+}
+
 impl ForcePass {
     /// Runs the pass on `team` (one block per member when there are at least `parallel_min`
     /// pairs) and returns its sums.
@@ -275,16 +356,23 @@ impl ForcePass {
             len: n,
         };
         let fresh = state.fresh;
-        let mut loads = SphereLoads {
-            force: state.force,
-            torque: state.torque,
-            wall_history: state.wall_history,
-            wall_touching: state.wall_touching,
+        assert_eq!(state.torque.len(), n);
+        assert_eq!(state.wall_touching.len(), n);
+        assert_eq!(state.wall_history.len(), n * state.wall_stride);
+        let loads = SharedLoads {
+            force: state.force.as_mut_ptr(),
+            torque: state.torque.as_mut_ptr(),
+            wall_history: state.wall_history.as_mut_ptr(),
+            wall_touching: state.wall_touching.as_mut_ptr(),
             stride: state.wall_stride,
+            len: n,
         };
         let chunks = self.chunk_reach.len();
         if self.stolen.len() < chunks {
             self.stolen.resize_with(chunks, Default::default);
+        }
+        if self.chunk_sums.len() < chunks {
+            self.chunk_sums.resize_with(chunks, Default::default);
         }
         // Per block: what its owner alone changes, and what the owner and thieves share (the
         // claims on its chunks; each chunk's pair histories and touching flags, taken by
@@ -292,14 +380,12 @@ impl ForcePass {
         let mut owners = Vec::with_capacity(self.blocks.len());
         let mut shared = Vec::with_capacity(self.blocks.len());
         {
-            let mut rest = loads.reborrow();
             let (mut h_rest, mut k_rest) = (state.history, state.touching);
             let mut c_rest = &mut self.chunk_touching[..];
             for (b, spill) in self.blocks.iter().zip(self.spill.iter_mut()) {
-                let (block_loads, r) = rest.split_at(b.spheres.len());
                 let chunk_range = b.spheres.start / CHUNK..b.spheres.end.div_ceil(CHUNK);
                 let (c, cr) = c_rest.split_at_mut(chunk_range.len());
-                (rest, c_rest) = (r, cr);
+                c_rest = cr;
                 let mut chunk_pairs = Vec::with_capacity(chunk_range.len());
                 for g in chunk_range.clone() {
                     let count = self.chunk_pairs[g + 1] - self.chunk_pairs[g];
@@ -311,7 +397,6 @@ impl ForcePass {
                 spill.clear();
                 spill.resize(b.reach_end - b.spheres.end, [[0.0; 3]; 2]);
                 owners.push(Mutex::new(Some(BlockOwner {
-                    loads: block_loads,
                     spill,
                     chunk_touching: c,
                 })));
@@ -322,34 +407,45 @@ impl ForcePass {
                     pairs: state.pairs,
                     claims: ChunkClaims::new(chunk_range.len()),
                     histories: chunk_pairs,
-                    stolen: &self.stolen[chunk_range],
+                    stolen: &self.stolen[chunk_range.clone()],
+                    sums: &self.chunk_sums[chunk_range],
+                    loads,
                 });
             }
         }
         // The walks: each thread takes the next block not taken yet, then steals chunks from
-        // the blocks still being walked.
+        // the blocks still being walked, then finishes the stolen chunks' spheres not yet
+        // taken (its own blocks' first).
         let next_block = AtomicUsize::new(0);
         let stolen = AtomicUsize::new(0);
-        let results: Vec<Mutex<PassSums>> = shared.iter().map(|_| Default::default()).collect();
-        let steal_first = self.steal_first;
+        let handed = AtomicUsize::new(0);
+        let steal_first = self.steal_first && shared.len() > 1;
         let walks = |member: usize| {
             let steal = |from: usize| {
                 let got = shared[from].steal(input, motion, fresh);
                 stolen.fetch_add(got, Ordering::Relaxed);
             };
-            if steal_first && shared.len() > 1 {
+            if steal_first {
                 steal((member + 1) % shared.len());
             }
+            let mut own = Vec::with_capacity(1);
             loop {
                 let k = next_block.fetch_add(1, Ordering::Relaxed);
                 let Some(owner) = owners.get(k) else { break };
                 let owner = owner.lock().expect("block owner").take();
                 let owner = owner.expect("each block walked once");
-                *results[k].lock().expect("block sums") =
-                    owner.walk(&shared[k], input, motion, fresh);
+                owner.walk(&shared[k], input, motion, fresh);
+                if !steal_first {
+                    shared[k].help_finish(input, motion);
+                }
+                own.push(k);
             }
             for from in 0..shared.len() {
                 steal(from);
+            }
+            for from in (0..shared.len()).filter(|k| !own.contains(k)) {
+                let got = shared[from].help_finish(input, motion);
+                handed.fetch_add(got, Ordering::Relaxed);
             }
         };
         if shared.len() > 1 {
@@ -358,35 +454,26 @@ impl ForcePass {
             walks(0);
         }
         self.stolen_chunks += stolen.into_inner() as u64;
-        let sums: Vec<PassSums> = results
-            .into_iter()
-            .map(|m| m.into_inner().expect("block sums"))
-            .collect();
+        self.handed_chunks += handed.into_inner() as u64;
         drop(shared);
         // Each block's deferred spheres: the spills into them added in block order, then
         // finished — in pieces of a chunk (the deferred spheres are independent of each other),
         // whichever thread is free taking each.
         let mut deferred = Vec::new();
-        {
-            let mut rest = loads.reborrow();
-            for (k, b) in self.blocks.iter().enumerate() {
-                let (mut block_loads, r) = rest.split_at(b.spheres.len());
-                rest = r;
-                let mut start = b.spheres.start;
-                while start < b.deferred_end {
-                    let end = (start + CHUNK).min(b.deferred_end);
-                    let (piece, r) = block_loads.split_at(end - start);
-                    block_loads = r;
-                    deferred.push((k, start..end, piece));
-                    start = end;
-                }
+        for (k, b) in self.blocks.iter().enumerate() {
+            let mut start = b.spheres.start;
+            while start < b.deferred_end {
+                let end = (start + CHUNK).min(b.deferred_end);
+                deferred.push((k, start..end));
+                start = end;
             }
         }
         let (blocks, spills) = (&self.blocks, &self.spill);
-        let late = team.run_queue(deferred, |(k, spheres, mut piece_loads)| {
+        let late = team.run_queue(deferred, |(k, spheres)| {
             let mut sums = PassSums::default();
-            for i in spheres.clone() {
-                let one = piece_loads.sphere(i - spheres.start);
+            for i in spheres {
+                // SAFETY: the walks are done; sphere i is this piece's, done by this thread only.
+                let one = unsafe { loads.sphere(i) };
                 for (a, spill) in blocks[..k].iter().zip(spills) {
                     if let Some([f, t]) = i.checked_sub(a.spheres.end).and_then(|o| spill.get(o))
                         && (*f != [0.0; 3] || *t != [0.0; 3])
@@ -395,13 +482,19 @@ impl ForcePass {
                         add_to(one.torque, *t);
                     }
                 }
-                // SAFETY: the walks are done; sphere i is this piece's, done by this thread only.
+                // SAFETY: as above.
                 unsafe { finish(input, motion, i, one, &mut sums) };
             }
             sums
         });
+        // The chunks' sums in chunk order, then the deferred pieces' in block order.
         let mut total = PassSums::default();
-        for s in sums.iter().chain(&late) {
+        for c in &self.chunk_sums[..chunks] {
+            let c = c.lock().expect("chunk sums");
+            total.step.add(&c.pairs);
+            total.add(&c.finish);
+        }
+        for s in &late {
             total.add(s);
         }
         total
@@ -425,68 +518,10 @@ impl PassSums {
     }
 }
 
-/// The loads and wall histories of a range of spheres (all, or one block's).
-struct SphereLoads<'a> {
-    force: &'a mut [Vec3],
-    torque: &'a mut [Vec3],
-    wall_history: &'a mut [TangentialHistory],
-    wall_touching: &'a mut [u32],
-    stride: usize,
-}
-
-/// One sphere's share of [`SphereLoads`].
+/// One sphere's loads and wall histories during the pass.
 struct OneSphereLoads<'a> {
     force: &'a mut Vec3,
     torque: &'a mut Vec3,
     wall_history: &'a mut [TangentialHistory],
     wall_touching: &'a mut u32,
-}
-
-impl<'a> SphereLoads<'a> {
-    /// The same spheres, borrowed for a shorter time.
-    fn reborrow(&mut self) -> SphereLoads<'_> {
-        SphereLoads {
-            force: self.force,
-            torque: self.torque,
-            wall_history: self.wall_history,
-            wall_touching: self.wall_touching,
-            stride: self.stride,
-        }
-    }
-
-    /// The first `n` spheres and the rest.
-    fn split_at(self, n: usize) -> (SphereLoads<'a>, SphereLoads<'a>) {
-        let (f, fr) = self.force.split_at_mut(n);
-        let (t, tr) = self.torque.split_at_mut(n);
-        let (h, hr) = self.wall_history.split_at_mut(n * self.stride);
-        let (b, br) = self.wall_touching.split_at_mut(n);
-        let stride = self.stride;
-        (
-            SphereLoads {
-                force: f,
-                torque: t,
-                wall_history: h,
-                wall_touching: b,
-                stride,
-            },
-            SphereLoads {
-                force: fr,
-                torque: tr,
-                wall_history: hr,
-                wall_touching: br,
-                stride,
-            },
-        )
-    }
-
-    /// Sphere `k` of the range.
-    #[inline]
-    fn sphere(&mut self, k: usize) -> OneSphereLoads<'_> {
-        OneSphereLoads {
-            force: &mut self.force[k],
-            torque: &mut self.torque[k],
-            wall_history: &mut self.wall_history[k * self.stride..(k + 1) * self.stride],
-            wall_touching: &mut self.wall_touching[k],
-        }
-    }
 }

@@ -463,8 +463,15 @@ impl Stepper {
         self.force_pass.stolen_chunks
     }
 
+    /// Stolen chunks of the force pass whose spheres a thread other than their block's owner
+    /// finished, so far ([`crate::force_pass`]).
+    pub fn handed_chunks(&self) -> u64 {
+        self.force_pass.handed_chunks
+    }
+
     /// Makes every thread of the force pass first steal chunks from another block, then walk
-    /// its own (for the tests: which thread computes a contact must not change a bit).
+    /// its own, and leave the finishing of the chunks stolen from it to the others (for the
+    /// tests: which thread computes a contact or finishes a sphere must not change a bit).
     #[doc(hidden)]
     pub fn steal_first_for_tests(&mut self, on: bool) {
         self.force_pass.steal_first = on;

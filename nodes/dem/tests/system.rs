@@ -551,9 +551,11 @@ fn steps_taken_in_one_call_give_the_states_of_one_call_each() {
 #[test]
 fn contacts_computed_by_another_thread_give_the_same_bits() {
     // A thread done with its block of the force pass computes the contacts of chunks at the
-    // back of another block; the owner sums them in its own order. Forcing every thread to steal
-    // first (so that many chunks change hands) must give the same bits as leaving it to timing:
-    // 5 832 spheres falling into a box, 300 steps in one call on 2 threads.
+    // back of another block; the owner sums them in its own order, and the spheres of such a
+    // chunk are finished by whichever thread is free. Forcing every thread to steal first and
+    // to leave the finishing of its stolen chunks to the other (so that many chunks change
+    // hands twice) must give the same bits as leaving it to timing: 5 832 spheres falling into
+    // a box, 300 steps in one call on 2 threads.
     let (r, settings) = (0.1, falling_lattice_box());
     let run = |steal_first: bool| {
         common::on_threads(2, || {
@@ -562,12 +564,20 @@ fn contacts_computed_by_another_thread_give_the_same_bits() {
             stepper.steal_first_for_tests(steal_first);
             stepper.advance_steps(&mut ice, None, &settings, 300, |_| {});
             assert!(stepper.contact_count() > 1000);
-            (ice, stepper.energy, stepper.stolen_chunks())
+            (
+                ice,
+                stepper.energy,
+                stepper.stolen_chunks(),
+                stepper.handed_chunks(),
+            )
         })
     };
-    let (a, ea, _) = run(false);
-    let (b, eb, stolen) = run(true);
+    let (a, ea, _, _) = run(false);
+    let (b, eb, stolen, handed) = run(true);
     assert!(stolen > 300, "only {stolen} chunks stolen in 300 steps");
+    assert_eq!(handed, stolen, "every stolen chunk finished by the thief");
     assert!(a == b, "the states differ");
     assert_eq!(ea.total().to_bits(), eb.total().to_bits());
+    assert_eq!(ea.kinetic.to_bits(), eb.kinetic.to_bits());
+    assert_eq!(ea.elastic.to_bits(), eb.elastic.to_bits());
 }

@@ -1,12 +1,14 @@
 //! One block's walk in the force pass — its chunks' pair contacts added onto both spheres, each
-//! sphere finished as soon as its loads are complete — and the stealing of a block's chunks by
-//! a thread done with its own.
+//! sphere finished as soon as its loads are complete — the stealing of a block's chunks by a
+//! thread done with its own, and the finishing of the stolen chunks' spheres by whoever is free.
 
 use std::ops::Range;
 use std::sync::Mutex;
 
 use super::blocks::{Block, CHUNK};
-use super::{ForceInputs, OneSphereLoads, PassSums, SharedMotion, SphereLoads};
+use super::{
+    ChunkSums, ForceInputs, ForceSums, OneSphereLoads, PassSums, SharedLoads, SharedMotion,
+};
 use crate::chunk_claims::ChunkClaims;
 use crate::hertz_mindlin::contact;
 use crate::particles::{FREE, Vec3};
@@ -16,7 +18,7 @@ use crate::vec3::{add, add_to, cross, dot, scale, sub};
 
 /// What the owner of a block alone changes in its walk.
 pub(super) struct BlockOwner<'a> {
-    pub(super) loads: SphereLoads<'a>,
+    /// The force and torque added to the spheres past the block.
     pub(super) spill: &'a mut Vec<[Vec3; 2]>,
     /// The touching pairs per chunk of the block (counted here for the next step's cut).
     pub(super) chunk_touching: &'a mut [u32],
@@ -42,6 +44,11 @@ pub(super) struct BlockShared<'a> {
     /// Per chunk of the block, the contacts of the touching pairs a thief computed, with
     /// their places in the chunk.
     pub(super) stolen: &'a [Mutex<Vec<(u32, PairContact)>>],
+    /// Per chunk of the block, its sums (written by whoever walks or finishes it).
+    pub(super) sums: &'a [Mutex<ChunkSums>],
+    /// The loads of all spheres (the block's written by its owner, a stolen chunk's spheres
+    /// by whoever finishes them once published).
+    pub(super) loads: SharedLoads,
 }
 
 impl BlockShared<'_> {
@@ -97,66 +104,114 @@ impl BlockShared<'_> {
         }
         got
     }
+
+    /// Finishes the spheres of the block's stolen chunks that the owner has summed and no one
+    /// has taken yet — waiting, chunk by chunk, for the owner to publish them (call this when
+    /// nothing is left to steal from the block). Returns how many chunks it finished.
+    pub(super) fn help_finish(&self, input: &ForceInputs, motion: SharedMotion) -> usize {
+        let mut got = 0;
+        for c in 0..self.histories.len() {
+            if !self.claims.finish_claim(c) {
+                continue;
+            }
+            let (spheres, _) = self.chunk(c);
+            let mut sums = PassSums::default();
+            for i in spheres.start.max(self.block.deferred_end)..spheres.end {
+                // SAFETY: the chunk is published: its spheres' loads are complete and no pair
+                // reads them again; this thread alone claimed them.
+                unsafe { finish(input, motion, i, self.loads.sphere(i), &mut sums) };
+            }
+            self.sums[c].lock().expect("chunk sums").finish = sums;
+            got += 1;
+        }
+        got
+    }
 }
 
 impl BlockOwner<'_> {
     /// Walks the block: for each chunk in order its pairs' contacts — computed here, or by a
     /// thief when it has the chunk — added onto both spheres in pair order, and each sphere
-    /// finished once its loads are complete (unless deferred).
+    /// finished once its loads are complete (unless deferred); a stolen chunk is published
+    /// instead, for whoever is free to finish ([`BlockShared::help_finish`]). Each chunk's sums
+    /// go into [`BlockShared::sums`].
     pub(super) fn walk(
         mut self,
         shared: &BlockShared,
         input: &ForceInputs,
         motion: SharedMotion,
         fresh: bool,
-    ) -> PassSums {
-        let mut sums = PassSums::default();
+    ) {
         for c in 0..shared.histories.len() {
+            let mut pairs = ForceSums::default();
             self.chunk_touching[c] = if shared.claims.owner_claims(c) {
                 let (history, touching) = shared.take_pairs(c);
-                self.walk_chunk(shared, c, input, motion, &mut sums, |k, i, j| {
-                    // SAFETY: i and j are not finished yet (i is finished after its pairs, j > i
-                    // later or deferred), so no thread writes them now.
-                    unsafe {
-                        chunk_pair_contact(
-                            input,
-                            motion,
-                            fresh,
-                            (&mut *history, &mut *touching),
-                            k,
-                            i,
-                            j,
-                        )
-                    }
-                })
+                let mut finished = PassSums::default();
+                let t = self.walk_chunk::<true>(
+                    shared,
+                    c,
+                    motion,
+                    &mut pairs,
+                    |k, i, j| {
+                        // SAFETY: i and j are not finished yet (i is finished after its pairs, j > i
+                        // later or deferred), so no thread writes them now.
+                        unsafe {
+                            chunk_pair_contact(
+                                input,
+                                motion,
+                                fresh,
+                                (&mut *history, &mut *touching),
+                                k,
+                                i,
+                                j,
+                            )
+                        }
+                    },
+                    (input, &mut finished),
+                );
+                *shared.sums[c].lock().expect("chunk sums") = ChunkSums {
+                    pairs,
+                    finish: finished,
+                };
+                t
             } else {
                 shared.claims.wait_done(c);
                 let stolen = shared.stolen[c].lock().expect("stolen contacts");
                 let mut next = stolen.iter().peekable();
-                self.walk_chunk(shared, c, input, motion, &mut sums, |k, _, _| {
-                    next.next_if(|(at, _)| *at as usize == k).map(|(_, c)| *c)
-                })
+                let t = self.walk_chunk::<false>(
+                    shared,
+                    c,
+                    motion,
+                    &mut pairs,
+                    |k, _, _| next.next_if(|(at, _)| *at as usize == k).map(|(_, c)| *c),
+                    (input, &mut PassSums::default()),
+                );
+                shared.sums[c].lock().expect("chunk sums").pairs = pairs;
+                shared.claims.publish(c);
+                t
             };
         }
-        sums
     }
 
     /// The walk over chunk `c`'s spheres and their pairs, the contact of the chunk's pair k
-    /// (i, j) given by `contact(k, i, j)`. Returns the chunk's touching pairs.
+    /// (i, j) given by `contact(k, i, j)`, the pairs' sums into `pair_sums`; with `FINISH`
+    /// each sphere is finished once its pairs are done (unless deferred), its sums into the
+    /// second of `finishing`. Returns the chunk's touching pairs.
     #[inline]
-    fn walk_chunk(
+    fn walk_chunk<const FINISH: bool>(
         &mut self,
         shared: &BlockShared,
         c: usize,
-        input: &ForceInputs,
         motion: SharedMotion,
-        sums: &mut PassSums,
+        pair_sums: &mut ForceSums,
         mut contact: impl FnMut(usize, usize, usize) -> Option<PairContact>,
+        finishing: (&ForceInputs, &mut PassSums),
     ) -> u32 {
+        let (input, finish_sums) = finishing;
         let block = shared.block;
         let (spheres, pairs) = shared.chunk(c);
         let pairs = &shared.pairs[pairs];
-        let (first, end) = (block.spheres.start, block.spheres.end);
+        let end = block.spheres.end;
+        let loads = shared.loads;
         let mut touching = 0;
         let mut p = 0;
         for i in spheres {
@@ -166,18 +221,17 @@ impl BlockOwner<'_> {
                 p += 1;
                 let Some(c) = c else { continue };
                 let force_j = [-c.force_i[0], -c.force_i[1], -c.force_i[2]];
-                let loads = &mut self.loads;
                 if j < end {
-                    add_to(&mut loads.force[j - first], force_j);
-                    add_to(&mut loads.torque[j - first], c.torque_j);
+                    // SAFETY: j is in this block (the owner's) and not finished yet.
+                    unsafe { loads.add(j, force_j, c.torque_j) };
                 } else {
                     let s = &mut self.spill[j - end];
                     add_to(&mut s[0], force_j);
                     add_to(&mut s[1], c.torque_j);
                 }
-                add_to(&mut loads.force[i - first], c.force_i);
-                add_to(&mut loads.torque[i - first], c.torque_i);
-                let step = &mut sums.step;
+                // SAFETY: as j.
+                unsafe { loads.add(i, c.force_i, c.torque_i) };
+                let step = &mut *pair_sums;
                 step.elastic_j += c.elastic_j;
                 step.damping_j += c.damping_j;
                 step.friction_j += c.friction_j;
@@ -185,9 +239,9 @@ impl BlockOwner<'_> {
                 step.touching_pairs += 1;
                 touching += 1;
             }
-            if i >= block.deferred_end {
+            if FINISH && i >= block.deferred_end {
                 // SAFETY: i is in this block and not deferred: no other walk reads it.
-                unsafe { finish(input, motion, i, self.loads.sphere(i - first), sums) };
+                unsafe { finish(input, motion, i, loads.sphere(i), finish_sums) };
             }
         }
         touching
