@@ -19,8 +19,9 @@
 //! a pile settles). The threads take the blocks as they come free. A block's walk covers the
 //! pairs whose first sphere is in it; a pair reaching a sphere of a later block adds that
 //! sphere's share into the block's spill buffer (a dense range just past the block). The spheres
-//! a spill can reach (the start of each later block) are finished only after all walks are
-//! done, in pieces by whichever thread is free, the spills added in block order.
+//! a spill can reach (the start of each later block) are deferred: finished, in pieces of a
+//! chunk by whichever thread is free, once the earlier blocks are walked and their own block's
+//! owner has passed them, the spills added in block order.
 //!
 //! A thread done with its block steals chunks from the back of a block still being walked
 //! ([`crate::chunk_claims`]): it computes their pairs' contacts (and updates their histories)
@@ -42,8 +43,9 @@
 mod blocks;
 mod walk;
 
-use std::sync::Mutex;
+use std::ops::Range;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Mutex, OnceLock};
 
 use blocks::{Block, CHUNK};
 use walk::{BlockOwner, BlockShared, PairContact, finish};
@@ -203,8 +205,8 @@ pub(super) struct ChunkSums {
 /// Safety argument: a sphere's motion is written only when it is finished, once, by the thread
 /// walking its block; before that every pair touching it has been computed by that walk,
 /// except pairs from earlier blocks — and a sphere reachable from an earlier block is deferred,
-/// finished only after all walks are done (by one thread per piece, which then touches only
-/// that piece's spheres). A walk never reads an earlier block's spheres but through such pairs,
+/// finished only after those blocks' walks are done and its own block's walk has passed it (by
+/// one thread per piece, which then touches only that piece's spheres). A walk never reads an earlier block's spheres but through such pairs,
 /// and no pair reads a sphere after it is finished. A thief computing a chunk's contacts reads
 /// only the spheres of that chunk and those its pairs reach — none finished: the owner has not
 /// reached the chunk (it waits for the thief there), and the spheres reached are later in the
@@ -269,8 +271,8 @@ impl SharedMotion {
 /// pairs reaching i (pairs from earlier blocks go to spill buffers instead) and, once they are
 /// complete, by the one thread that finishes i: the owner in its walk, or — for a stolen chunk,
 /// after the owner has summed it and published it ([`crate::chunk_claims`]) — the thread that
-/// claims it, when the owner no longer touches the chunk; a deferred sphere after all walks,
-/// by the thread given its piece. So no two threads access one sphere's loads at once.
+/// claims it, when the owner no longer touches the chunk; a deferred sphere once the walks
+/// that reach it are done, by the thread that takes its piece. So no two threads access one sphere's loads at once.
 #[derive(Clone, Copy)]
 pub(super) struct SharedLoads {
     force: *mut Vec3,
@@ -410,12 +412,27 @@ impl ForcePass {
                     stolen: &self.stolen[chunk_range.clone()],
                     sums: &self.chunk_sums[chunk_range],
                     loads,
+                    walked: AtomicUsize::new(0),
+                    spill_done: OnceLock::new(),
                 });
             }
         }
+        // Each block's deferred spheres, in pieces of a chunk (independent of each other).
+        let mut deferred = Vec::new();
+        for (k, b) in self.blocks.iter().enumerate() {
+            let mut start = b.spheres.start;
+            while start < b.deferred_end {
+                let end = (start + CHUNK).min(b.deferred_end);
+                deferred.push((k, start..end));
+                start = end;
+            }
+        }
+        let deferred_sums: Vec<Mutex<PassSums>> =
+            deferred.iter().map(|_| Default::default()).collect();
+        let next_piece = AtomicUsize::new(0);
         // The walks: each thread takes the next block not taken yet, then steals chunks from
         // the blocks still being walked, then finishes the stolen chunks' spheres not yet
-        // taken (its own blocks' first).
+        // taken (its own blocks' first), then the deferred spheres.
         let next_block = AtomicUsize::new(0);
         let stolen = AtomicUsize::new(0);
         let handed = AtomicUsize::new(0);
@@ -447,6 +464,31 @@ impl ForcePass {
                 let got = shared[from].help_finish(input, motion);
                 handed.fetch_add(got, Ordering::Relaxed);
             }
+            loop {
+                let p = next_piece.fetch_add(1, Ordering::Relaxed);
+                let Some((k, spheres)) = deferred.get(p) else {
+                    break;
+                };
+                let spills = wait_for_deferred(&shared, *k, spheres);
+                let mut sums = PassSums::default();
+                for i in spheres.clone() {
+                    // SAFETY: the walks reaching sphere i are done (waited for above); it is
+                    // this piece's, done by this thread only.
+                    let one = unsafe { loads.sphere(i) };
+                    for (a, spill) in shared[..*k].iter().zip(&spills) {
+                        let at = i.checked_sub(a.block.spheres.end);
+                        if let Some([f, t]) = at.and_then(|o| spill.get(o))
+                            && (*f != [0.0; 3] || *t != [0.0; 3])
+                        {
+                            add_to(one.force, *f);
+                            add_to(one.torque, *t);
+                        }
+                    }
+                    // SAFETY: as above.
+                    unsafe { finish(input, motion, i, one, &mut sums) };
+                }
+                *deferred_sums[p].lock().expect("deferred sums") = sums;
+            }
         };
         if shared.len() > 1 {
             team.run(walks);
@@ -456,37 +498,6 @@ impl ForcePass {
         self.stolen_chunks += stolen.into_inner() as u64;
         self.handed_chunks += handed.into_inner() as u64;
         drop(shared);
-        // Each block's deferred spheres: the spills into them added in block order, then
-        // finished — in pieces of a chunk (the deferred spheres are independent of each other),
-        // whichever thread is free taking each.
-        let mut deferred = Vec::new();
-        for (k, b) in self.blocks.iter().enumerate() {
-            let mut start = b.spheres.start;
-            while start < b.deferred_end {
-                let end = (start + CHUNK).min(b.deferred_end);
-                deferred.push((k, start..end));
-                start = end;
-            }
-        }
-        let (blocks, spills) = (&self.blocks, &self.spill);
-        let late = team.run_queue(deferred, |(k, spheres)| {
-            let mut sums = PassSums::default();
-            for i in spheres {
-                // SAFETY: the walks are done; sphere i is this piece's, done by this thread only.
-                let one = unsafe { loads.sphere(i) };
-                for (a, spill) in blocks[..k].iter().zip(spills) {
-                    if let Some([f, t]) = i.checked_sub(a.spheres.end).and_then(|o| spill.get(o))
-                        && (*f != [0.0; 3] || *t != [0.0; 3])
-                    {
-                        add_to(one.force, *f);
-                        add_to(one.torque, *t);
-                    }
-                }
-                // SAFETY: as above.
-                unsafe { finish(input, motion, i, one, &mut sums) };
-            }
-            sums
-        });
         // The chunks' sums in chunk order, then the deferred pieces' in block order.
         let mut total = PassSums::default();
         for c in &self.chunk_sums[..chunks] {
@@ -494,11 +505,44 @@ impl ForcePass {
             total.step.add(&c.pairs);
             total.add(&c.finish);
         }
-        for s in &late {
-            total.add(s);
+        for s in &deferred_sums {
+            total.add(&s.lock().expect("deferred sums"));
         }
         total
     }
+}
+
+/// Waits until the deferred spheres `spheres` of block `k` may be finished: every earlier
+/// block walked (its spills complete: returned in block order) and block `k`'s owner past
+/// their chunks (their pairs in the block summed).
+fn wait_for_deferred<'a>(
+    shared: &[BlockShared<'a>],
+    k: usize,
+    spheres: &Range<usize>,
+) -> Vec<&'a [[Vec3; 2]]> {
+    let own = &shared[k];
+    let last_chunk = (spheres.end - 1) / CHUNK - own.first_chunk;
+    let mut spins = 0u32;
+    let mut wait = || {
+        spins += 1;
+        if spins < 1 << 12 {
+            std::hint::spin_loop();
+        } else {
+            std::thread::yield_now();
+        }
+    };
+    while own.walked.load(Ordering::Acquire) <= last_chunk {
+        wait();
+    }
+    shared[..k]
+        .iter()
+        .map(|a| loop {
+            if let Some(spill) = a.spill_done.get() {
+                break *spill;
+            }
+            wait();
+        })
+        .collect()
 }
 
 /// The sums of a force pass.

@@ -3,7 +3,8 @@
 //! thread done with its own, and the finishing of the stolen chunks' spheres by whoever is free.
 
 use std::ops::Range;
-use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Mutex, OnceLock};
 
 use super::blocks::{Block, CHUNK};
 use super::{
@@ -49,6 +50,10 @@ pub(super) struct BlockShared<'a> {
     /// The loads of all spheres (the block's written by its owner, a stolen chunk's spheres
     /// by whoever finishes them once published).
     pub(super) loads: SharedLoads,
+    /// The block's chunks its owner has walked so far (summed, when stolen).
+    pub(super) walked: AtomicUsize,
+    /// The block's spill buffer once its owner is done walking (so its spills are complete).
+    pub(super) spill_done: OnceLock<&'a [[Vec3; 2]]>,
 }
 
 impl BlockShared<'_> {
@@ -128,7 +133,7 @@ impl BlockShared<'_> {
     }
 }
 
-impl BlockOwner<'_> {
+impl<'a> BlockOwner<'a> {
     /// Walks the block: for each chunk in order its pairs' contacts — computed here, or by a
     /// thief when it has the chunk — added onto both spheres in pair order, and each sphere
     /// finished once its loads are complete (unless deferred); a stolen chunk is published
@@ -136,7 +141,7 @@ impl BlockOwner<'_> {
     /// go into [`BlockShared::sums`].
     pub(super) fn walk(
         mut self,
-        shared: &BlockShared,
+        shared: &BlockShared<'a>,
         input: &ForceInputs,
         motion: SharedMotion,
         fresh: bool,
@@ -189,7 +194,13 @@ impl BlockOwner<'_> {
                 shared.claims.publish(c);
                 t
             };
+            shared.walked.store(c + 1, Ordering::Release);
         }
+        let spill: &'a Vec<[Vec3; 2]> = self.spill;
+        shared
+            .spill_done
+            .set(spill)
+            .expect("each block walked once");
     }
 
     /// The walk over chunk `c`'s spheres and their pairs, the contact of the chunk's pair k
