@@ -18,6 +18,8 @@ pub struct CellGrid {
     cell_of: Vec<usize>,
     starts: Vec<usize>,
     sorted: Vec<u32>,
+    /// Each range's pairs before they are joined (kept for their room).
+    parts: Vec<Vec<(u32, u32)>>,
     /// Candidate pairs (i < j), sorted.
     pub pairs: Vec<(u32, u32)>,
 }
@@ -155,15 +157,21 @@ impl CellGrid {
         };
         if n >= 4096 {
             const SPHERES_PER_TASK: usize = 2048;
-            let ranges = (0..n.div_ceil(SPHERES_PER_TASK))
+            let tasks = n.div_ceil(SPHERES_PER_TASK);
+            let mut parts = std::mem::take(&mut self.parts);
+            parts.resize_with(tasks, Vec::new);
+            let ranges = (0..tasks)
                 .map(|k| k * SPHERES_PER_TASK..((k + 1) * SPHERES_PER_TASK).min(n))
+                .zip(parts.drain(..))
                 .collect();
-            let parts = team.run_queue(ranges, |range| {
-                let mut out = Vec::new();
+            // (Each range's buffer is the last build's: no allocation once they have grown.)
+            let parts = team.run_queue(ranges, |(range, mut out)| {
+                out.clear();
                 pairs_of(range, &mut out);
                 out
             });
             team.concat(&parts, &mut self.pairs);
+            self.parts = parts;
         } else {
             let mut out = std::mem::take(&mut self.pairs);
             pairs_of(0..n, &mut out);

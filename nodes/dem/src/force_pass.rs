@@ -536,11 +536,13 @@ fn wait_for_deferred<'a>(
     }
     shared[..k]
         .iter()
-        .map(|a| loop {
-            if let Some(spill) = a.spill_done.get() {
-                break *spill;
+        .map(|a| {
+            loop {
+                if let Some(spill) = a.spill_done.get() {
+                    break *spill;
+                }
+                wait();
             }
-            wait();
         })
         .collect()
 }

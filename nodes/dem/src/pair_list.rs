@@ -23,6 +23,23 @@ pub fn displacement2_m2(x_m: Vec3, at_build_m: Vec3) -> f64 {
     dot(d, d)
 }
 
+/// The pairs of `pairs` with a non-default history (the touching ones), with their histories,
+/// in pair order, into `out` (cleared first).
+fn touching_of(
+    pairs: &[(u32, u32)],
+    history: &[TangentialHistory],
+    out: &mut Vec<((u32, u32), TangentialHistory)>,
+) {
+    out.clear();
+    out.extend(
+        pairs
+            .iter()
+            .zip(history)
+            .filter(|(_, h)| **h != TangentialHistory::default())
+            .map(|(p, h)| (*p, *h)),
+    );
+}
+
 /// A Verlet pair list with per-pair contact histories.
 #[derive(Debug, Default)]
 pub struct PairList {
@@ -31,6 +48,10 @@ pub struct PairList {
     pub history: Vec<TangentialHistory>,
     reference: Vec<Vec3>,
     carried: Option<Vec<((u32, u32), TangentialHistory)>>,
+    /// Room for the touching pairs found at a rebuild: per piece, and all of them (kept
+    /// between rebuilds, so that a rebuild allocates nothing once they have grown).
+    touching_parts: Vec<Vec<((u32, u32), TangentialHistory)>>,
+    touching_room: Vec<((u32, u32), TangentialHistory)>,
     /// Number of rebuilds so far.
     pub rebuilds: u64,
     skin_m: f64,
@@ -54,27 +75,29 @@ impl PairList {
     /// Pairs with a non-default history (the touching ones), with their histories, in pair
     /// order.
     pub fn touching(&self) -> Vec<((u32, u32), TangentialHistory)> {
-        self.touching_on(&Team::new(1))
+        let mut all = Vec::new();
+        touching_of(&self.grid.pairs, &self.history, &mut all);
+        all
     }
 
-    /// [`PairList::touching`], in pieces shared out over `team`.
-    fn touching_on(&self, team: &Team) -> Vec<((u32, u32), TangentialHistory)> {
+    /// [`PairList::touching`], in pieces shared out over `team`, into the list's own room.
+    fn touching_on(&mut self, team: &Team) -> Vec<((u32, u32), TangentialHistory)> {
+        let mut parts = std::mem::take(&mut self.touching_parts);
+        parts.resize_with(self.grid.pairs.len().div_ceil(PARALLEL_PAIRS), Vec::new);
         let pieces = self
             .grid
             .pairs
             .chunks(PARALLEL_PAIRS)
             .zip(self.history.chunks(PARALLEL_PAIRS))
+            .zip(parts.drain(..))
             .collect();
-        let found = team.run_queue(pieces, |(pairs, history)| {
-            pairs
-                .iter()
-                .zip(history)
-                .filter(|(_, h)| **h != TangentialHistory::default())
-                .map(|(p, h)| (*p, *h))
-                .collect::<Vec<_>>()
+        let found = team.run_queue(pieces, |((pairs, history), mut out)| {
+            touching_of(pairs, history, &mut out);
+            out
         });
-        let mut all = Vec::new();
+        let mut all = std::mem::take(&mut self.touching_room);
         team.concat(&found, &mut all);
+        self.touching_parts = found;
         all
     }
 
@@ -179,6 +202,7 @@ impl PairList {
             .zip(self.history.chunks_mut(PARALLEL_PAIRS))
             .collect();
         team.run_queue(pieces, carry);
+        self.touching_room = carried;
         self.reference.resize(positions.len(), [0.0; 3]);
         let pieces = self
             .reference
