@@ -42,15 +42,55 @@ pub struct FirstHalf<'a> {
 pub enum Displacement<'a> {
     /// Measured from the sphere centres at the build, m.
     FromReference(&'a [Vec3]),
-    /// Bounded: at most this far (m) before this drift, plus the drift |v| Δt itself — so the
+    /// Bounded: at most `before_m` before this drift, plus the drift |v| Δt itself — so the
     /// sphere's centre at the build need not be read (the force pass's case; the pair list
-    /// measures exactly only when the bound says it may be stale).
-    Bounded(f64),
+    /// measures exactly only when the bound says it may be stale). Made by
+    /// [`Displacement::bounded`].
+    Bounded {
+        /// The bound before this drift, m.
+        before_m: f64,
+        /// |v|² up to which the bound surely stays within the stale distance, m²/s² (negative
+        /// when none does).
+        within_speed2_m2_s2: f64,
+    },
     /// No build to compare with: every sphere counts as moved infinitely far.
     Unknown,
 }
 
+impl Displacement<'_> {
+    /// [`Displacement::Bounded`] by `before_m` before a drift of `dt_s`, against the stale
+    /// distance √`stale_beyond_m2`.
+    pub fn bounded(before_m: f64, stale_beyond_m2: f64, dt_s: f64) -> Self {
+        // A hair under the exact speed, against rounding: a sphere in that hair tests every
+        // wall, which gives the same loads (a wall it does not touch adds nothing).
+        let room = stale_beyond_m2.sqrt() * (1.0 - 1e-9) - before_m;
+        let within_speed2_m2_s2 = if room > 0.0 {
+            (room / dt_s).powi(2) * (1.0 - 1e-9)
+        } else {
+            -1.0
+        };
+        Displacement::Bounded {
+            before_m,
+            within_speed2_m2_s2,
+        }
+    }
+}
+
 impl FirstHalf<'_> {
+    /// The largest squared displacement since the pair list's build of the spheres summed in
+    /// `sums` (their own loads by this first half), m²: with a bound, from their largest
+    /// speed, (bound + |v|max Δt)² — the largest of each sphere's own bound, since the bound
+    /// grows with the speed (monotone, also in rounding), without a square root per sphere.
+    pub fn moved2_m2(&self, sums: &ForceSums) -> f64 {
+        match (self.displacement, sums.fastest_speed2_m2_s2) {
+            (Displacement::Bounded { before_m, .. }, Some(v2)) => {
+                let d = before_m + v2.sqrt() * self.settings.dt_s;
+                sums.moved2_m2.max(d * d)
+            }
+            _ => sums.moved2_m2,
+        }
+    }
+
     /// Kicks (unless `kinematic`) and drifts a free sphere of mass `mass` and radius `radius`
     /// with its last force `f` and torque `t`.
     #[allow(clippy::too_many_arguments)]
@@ -79,8 +119,9 @@ impl FirstHalf<'_> {
     /// `motion` (half-step velocities): gravity and external loads if it is `free` and not
     /// `kinematic`, and its wall contacts (none for a kinematic sphere), their sums added to
     /// `sums`. `wall_history` and `wall_bits` are the sphere's wall histories and in-use bits.
-    /// Returns its force and torque; its squared displacement since the build (measured, or
-    /// its bound: see [`Displacement`]) goes into `sums.moved2_m2`.
+    /// Returns its force and torque; its squared displacement since the build goes into
+    /// `sums.moved2_m2` (measured), or its squared speed into `sums.fastest_speed2_m2_s2`
+    /// (bounded: see [`FirstHalf::moved2_m2`]).
     ///
     /// A sphere tests only the walls that were within the skin at the last build, unless it
     /// moved more than half the skin since (then the list is rebuilt this step) or the walls
@@ -100,21 +141,34 @@ impl FirstHalf<'_> {
         sums: &mut ForceSums,
     ) -> (Vec3, Vec3) {
         let settings = self.settings;
-        let d2 = match self.displacement {
-            Displacement::FromReference(reference) => displacement2_m2(position, reference[i]),
-            Displacement::Bounded(before_m) => {
-                let v = motion.velocity_m_s;
-                let d = before_m + dot(v, v).sqrt() * settings.dt_s;
-                d * d
+        // Whether the sphere is surely within half the skin of where it was at the build.
+        let within = match self.displacement {
+            Displacement::FromReference(reference) => {
+                let d2 = displacement2_m2(position, reference[i]);
+                sums.moved2_m2 = sums.moved2_m2.max(d2);
+                d2 <= self.stale_beyond_m2
             }
-            Displacement::Unknown => f64::INFINITY,
+            Displacement::Bounded {
+                within_speed2_m2_s2,
+                ..
+            } => {
+                let v = motion.velocity_m_s;
+                let v2 = dot(v, v);
+                sums.fastest_speed2_m2_s2 =
+                    Some(sums.fastest_speed2_m2_s2.map_or(v2, |f| f.max(v2)));
+                v2 <= within_speed2_m2_s2
+            }
+            Displacement::Unknown => {
+                sums.moved2_m2 = f64::INFINITY;
+                false
+            }
         };
         let walls = settings.walls.len();
         let candidates = if kinematic || walls == 0 {
             0
         } else {
             match self.wall_near {
-                Some(near) if d2 <= self.stale_beyond_m2 => near[i] | *wall_bits,
+                Some(near) if within => near[i] | *wall_bits,
                 _ => u32::MAX >> (32 - walls),
             }
         };
@@ -142,7 +196,6 @@ impl FirstHalf<'_> {
                 (&mut f, &mut t),
             );
         }
-        sums.moved2_m2 = sums.moved2_m2.max(d2);
         (f, t)
     }
 

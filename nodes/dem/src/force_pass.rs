@@ -80,6 +80,9 @@ pub struct ForceSums {
     /// Largest squared displacement of a sphere from the pair list's reference after its
     /// drift, m² (infinite without a reference; 0 over no spheres).
     pub moved2_m2: f64,
+    /// Largest squared speed of a sphere whose displacement is bounded instead of measured
+    /// (see [`FirstHalf::moved2_m2`]), m²/s².
+    pub fastest_speed2_m2_s2: Option<f64>,
     /// Translational kinetic energy of the free spheres (when the energies are due).
     pub kinetic_j: f64,
     /// Rotational kinetic energy of the free spheres (when due).
@@ -99,6 +102,10 @@ impl ForceSums {
         self.max_overlap = self.max_overlap.max(o.max_overlap);
         self.touching_pairs += o.touching_pairs;
         self.moved2_m2 = self.moved2_m2.max(o.moved2_m2);
+        self.fastest_speed2_m2_s2 = match (self.fastest_speed2_m2_s2, o.fastest_speed2_m2_s2) {
+            (Some(a), Some(b)) => Some(a.max(b)),
+            (a, b) => a.or(b),
+        };
         self.kinetic_j += o.kinetic_j;
         self.rotational_j += o.rotational_j;
         self.potential_j += o.potential_j;
@@ -507,6 +514,10 @@ impl ForcePass {
         }
         for s in &deferred_sums {
             total.add(&s.lock().expect("deferred sums"));
+        }
+        if let Some(next) = &input.next {
+            total.next.moved2_m2 = next.moved2_m2(&total.next);
+            total.next.fastest_speed2_m2_s2 = None;
         }
         total
     }

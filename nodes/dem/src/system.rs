@@ -1089,7 +1089,7 @@ fn first_half_of<'a>(
         external,
         displacement: match (compare, bound_m) {
             (false, _) => Displacement::Unknown,
-            (true, Some(b)) => Displacement::Bounded(b),
+            (true, Some(b)) => Displacement::bounded(b, stale_beyond_m2, settings.dt_s),
             (true, None) => Displacement::FromReference(reference),
         },
         stale_beyond_m2,
