@@ -415,6 +415,12 @@ fn the_parallel_paths_give_bit_identical_states_for_a_given_thread_count() {
     let (c, ec) = run(1);
     let (d, _) = run(1);
     assert_eq!(bits(&c), bits(&d));
+    // Three blocks: the last one's deferred spheres get spills from two blocks, finished once
+    // both are walked (on two cores the three threads also take turns).
+    let (e, ee) = run(3);
+    let (f, ef) = run(3);
+    assert_eq!(bits(&e), bits(&f));
+    assert_eq!(ee.total().to_bits(), ef.total().to_bits());
     // One thread against two: rounding only (positions to 1e-9 m, energy to 1e-9).
     let gap = a
         .position_m
