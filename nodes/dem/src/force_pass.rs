@@ -36,9 +36,9 @@
 //! — are kept apart and added in chunk order at the end, so they do not depend on which thread
 //! walked or finished the chunk. So nothing depends on scheduling: the same inputs and thread
 //! count give the same bits (another thread count cuts the blocks elsewhere and sums the
-//! boundary spheres in another order: rounding differs). (More blocks than threads were tried — 2, 4, 8 per thread on the
-//! settling benchmark — and were no faster: the boundaries' deferred spheres and spills grow
-//! with them.)
+//! boundary spheres in another order: rounding differs). (More blocks than threads were tried —
+//! 2, 4, 8 per thread on the settling benchmark — and were no faster: the boundaries' deferred
+//! spheres and spills grow with them.)
 
 mod blocks;
 mod walk;
@@ -210,15 +210,17 @@ pub(super) struct ChunkSums {
 /// The spheres' positions and velocities during the pass, shared by the blocks' threads.
 ///
 /// Safety argument: a sphere's motion is written only when it is finished, once, by the thread
-/// walking its block; before that every pair touching it has been computed by that walk,
+/// walking its block (or, for a stolen chunk, by the thread that claims it once its owner has
+/// summed and published it: every pair reading its spheres has been computed by then, and no later
+/// chunk's pair reads them); before that every pair touching it has been computed by that walk,
 /// except pairs from earlier blocks — and a sphere reachable from an earlier block is deferred,
-/// finished only after those blocks' walks are done and its own block's walk has passed it (by
-/// one thread per piece, which then touches only that piece's spheres). A walk never reads an earlier block's spheres but through such pairs,
-/// and no pair reads a sphere after it is finished. A thief computing a chunk's contacts reads
-/// only the spheres of that chunk and those its pairs reach — none finished: the owner has not
-/// reached the chunk (it waits for the thief there), and the spheres reached are later in the
-/// block or deferred. So no motion is written while
-/// another thread may read it, and no `&` or `&mut` to the arrays is used while the pass runs.
+/// finished only after those blocks' walks are done and its own block's walk has passed it (by one
+/// thread per piece, which then touches only that piece's spheres). A walk never reads an earlier
+/// block's spheres but through such pairs, and no pair reads a sphere after it is finished. A thief
+/// computing a chunk's contacts reads only the spheres of that chunk and those its pairs reach —
+/// none finished: the owner has not reached the chunk (it waits for the thief there), and the
+/// spheres reached are later in the block or deferred. So no motion is written while another thread
+/// may read it, and no `&` or `&mut` to the arrays is used while the pass runs.
 #[derive(Clone, Copy)]
 struct SharedMotion {
     x: *mut Vec3,
@@ -274,12 +276,12 @@ impl SharedMotion {
 
 /// The spheres' loads and wall histories during the pass, shared by the blocks' threads.
 ///
-/// Safety argument: sphere i's loads are written by the owner of its block while it walks the
-/// pairs reaching i (pairs from earlier blocks go to spill buffers instead) and, once they are
-/// complete, by the one thread that finishes i: the owner in its walk, or — for a stolen chunk,
-/// after the owner has summed it and published it ([`crate::chunk_claims`]) — the thread that
-/// claims it, when the owner no longer touches the chunk; a deferred sphere once the walks
-/// that reach it are done, by the thread that takes its piece. So no two threads access one sphere's loads at once.
+/// Safety argument: sphere i's loads are written by the owner of its block while it walks the pairs
+/// reaching i (pairs from earlier blocks go to spill buffers instead) and, once they are complete,
+/// by the one thread that finishes i: the owner in its walk, or — for a stolen chunk, after the
+/// owner has summed it and published it ([`crate::chunk_claims`]) — the thread that claims it, when
+/// the owner no longer touches the chunk; a deferred sphere once the walks that reach it are done,
+/// by the thread that takes its piece. So no two threads access one sphere's loads at once.
 #[derive(Clone, Copy)]
 pub(super) struct SharedLoads {
     force: *mut Vec3,
