@@ -15,6 +15,11 @@
 
 use std::sync::atomic::{AtomicU8, AtomicUsize, Ordering};
 
+use crate::team::Backoff;
+
+/// Spins of a wait for another thread before it starts yielding.
+const SPINS: u32 = 1 << 12;
+
 /// Not claimed yet.
 const FREE: u8 = 0;
 /// The owner walks it.
@@ -79,14 +84,9 @@ impl ChunkClaims {
 
     /// Waits until the thief that has chunk `c` is done with it.
     pub fn wait_done(&self, c: usize) {
-        let mut spins = 0u32;
+        let mut wait = Backoff::new(SPINS);
         while self.state[c].load(Ordering::Acquire) != DONE {
-            spins += 1;
-            if spins < 1 << 12 {
-                std::hint::spin_loop();
-            } else {
-                std::thread::yield_now();
-            }
+            wait.snooze();
         }
     }
 }
@@ -104,7 +104,7 @@ impl ChunkClaims {
     /// it is the caller's to finish — a stolen chunk, waited for until the owner publishes it;
     /// false for a chunk the owner walks itself or another thread finishes.
     pub fn finish_claim(&self, c: usize) -> bool {
-        let mut spins = 0u32;
+        let mut wait = Backoff::new(SPINS);
         loop {
             match self.state[c].load(Ordering::Acquire) {
                 READY => {
@@ -115,14 +115,7 @@ impl ChunkClaims {
                         return true;
                     }
                 }
-                STOLEN | DONE => {
-                    spins += 1;
-                    if spins < 1 << 12 {
-                        std::hint::spin_loop();
-                    } else {
-                        std::thread::yield_now();
-                    }
-                }
+                STOLEN | DONE => wait.snooze(),
                 _ => return false,
             }
         }

@@ -56,7 +56,7 @@ use crate::hertz_mindlin::ContactLaw;
 use crate::particles::{ExternalLoads, Vec3};
 use crate::system::SceneSettings;
 use crate::tangential::TangentialHistory;
-use crate::team::Team;
+use crate::team::{Backoff, Team};
 use crate::vec3::add_to;
 
 /// Sums of a pass over one step (energies in J): the force pass's, and the own loads' of a first
@@ -535,17 +535,9 @@ fn wait_for_deferred<'a>(
 ) -> Vec<&'a [[Vec3; 2]]> {
     let own = &shared[k];
     let last_chunk = (spheres.end - 1) / CHUNK - own.first_chunk;
-    let mut spins = 0u32;
-    let mut wait = || {
-        spins += 1;
-        if spins < 1 << 12 {
-            std::hint::spin_loop();
-        } else {
-            std::thread::yield_now();
-        }
-    };
+    let mut wait = Backoff::new(1 << 12);
     while own.walked.load(Ordering::Acquire) <= last_chunk {
-        wait();
+        wait.snooze();
     }
     shared[..k]
         .iter()
@@ -554,7 +546,7 @@ fn wait_for_deferred<'a>(
                 if let Some(spill) = a.spill_done.get() {
                     break *spill;
                 }
-                wait();
+                wait.snooze();
             }
         })
         .collect()

@@ -14,6 +14,34 @@ use std::sync::{Arc, Condvar, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
+/// A wait for another thread of the team: spin, then — if it lasts — give the core away at
+/// each check (on a machine with fewer cores than threads the awaited one may need it).
+pub(crate) struct Backoff {
+    spins: u32,
+    spin_limit: u32,
+}
+
+impl Backoff {
+    /// A wait that spins `spin_limit` times before it starts yielding.
+    pub(crate) fn new(spin_limit: u32) -> Backoff {
+        Backoff {
+            spins: 0,
+            spin_limit,
+        }
+    }
+
+    /// Waits a moment before the next check.
+    #[inline]
+    pub(crate) fn snooze(&mut self) {
+        if self.spins < self.spin_limit {
+            self.spins += 1;
+            std::hint::spin_loop();
+        } else {
+            std::thread::yield_now();
+        }
+    }
+}
+
 /// How long a helper spins for the next job before it parks.
 pub const SPIN: Duration = Duration::from_micros(500);
 
@@ -207,14 +235,9 @@ struct WaitForHelpers<'a> {
 
 impl Drop for WaitForHelpers<'_> {
     fn drop(&mut self) {
-        let mut spins = 0u32;
+        let mut wait = Backoff::new(1 << 16);
         while self.shared.done.load(Ordering::Acquire) < self.helpers {
-            spins += 1;
-            if spins < 1 << 16 {
-                std::hint::spin_loop();
-            } else {
-                std::thread::yield_now();
-            }
+            wait.snooze();
         }
         *self.shared.job.lock().expect("team job lock") = None;
     }
