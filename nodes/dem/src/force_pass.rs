@@ -478,25 +478,8 @@ impl ForcePass {
                 let Some((k, spheres)) = deferred.get(p) else {
                     break;
                 };
-                let spills = wait_for_deferred(&shared, *k, spheres);
-                let mut sums = PassSums::default();
-                for i in spheres.clone() {
-                    // SAFETY: the walks reaching sphere i are done (waited for above); it is
-                    // this piece's, done by this thread only.
-                    let one = unsafe { loads.sphere(i) };
-                    for (a, spill) in shared[..*k].iter().zip(&spills) {
-                        let at = i.checked_sub(a.block.spheres.end);
-                        if let Some([f, t]) = at.and_then(|o| spill.get(o))
-                            && (*f != [0.0; 3] || *t != [0.0; 3])
-                        {
-                            add_to(one.force, *f);
-                            add_to(one.torque, *t);
-                        }
-                    }
-                    // SAFETY: as above.
-                    unsafe { finish(input, motion, i, one, &mut sums) };
-                }
-                *deferred_sums[p].lock().expect("deferred sums") = sums;
+                *deferred_sums[p].lock().expect("deferred sums") =
+                    finish_deferred(&shared, *k, spheres, input, motion);
             }
         };
         if shared.len() > 1 {
@@ -523,6 +506,37 @@ impl ForcePass {
         }
         total
     }
+}
+
+/// Finishes the deferred spheres `spheres` of block `k` (once the walks reaching them are
+/// done): the earlier blocks' spills into them added in block order, then each finished.
+/// Returns their sums.
+fn finish_deferred(
+    shared: &[BlockShared],
+    k: usize,
+    spheres: &Range<usize>,
+    input: &ForceInputs,
+    motion: SharedMotion,
+) -> PassSums {
+    let spills = wait_for_deferred(shared, k, spheres);
+    let mut sums = PassSums::default();
+    for i in spheres.clone() {
+        // SAFETY: the walks reaching sphere i are done (waited for above); it is this piece's,
+        // done by this thread only.
+        let one = unsafe { shared[k].loads.sphere(i) };
+        for (a, spill) in shared[..k].iter().zip(&spills) {
+            let at = i.checked_sub(a.block.spheres.end);
+            if let Some([f, t]) = at.and_then(|o| spill.get(o))
+                && (*f != [0.0; 3] || *t != [0.0; 3])
+            {
+                add_to(one.force, *f);
+                add_to(one.torque, *t);
+            }
+        }
+        // SAFETY: as above.
+        unsafe { finish(input, motion, i, one, &mut sums) };
+    }
+    sums
 }
 
 /// Waits until the deferred spheres `spheres` of block `k` may be finished: every earlier
