@@ -154,8 +154,10 @@ impl<'a> BlockOwner<'a> {
                 let t = self.walk_chunk::<true>(
                     shared,
                     c,
+                    input,
                     motion,
                     &mut pairs,
+                    &mut finished,
                     |k, i, j| {
                         // SAFETY: i and j are not finished yet (i is finished after its pairs, j > i
                         // later or deferred), so no thread writes them now.
@@ -171,7 +173,6 @@ impl<'a> BlockOwner<'a> {
                             )
                         }
                     },
-                    (input, &mut finished),
                 );
                 *shared.sums[c].lock().expect("chunk sums") = ChunkSums {
                     pairs,
@@ -182,13 +183,15 @@ impl<'a> BlockOwner<'a> {
                 shared.claims.wait_done(c);
                 let stolen = shared.stolen[c].lock().expect("stolen contacts");
                 let mut next = stolen.iter().peekable();
+                // (Nothing is finished here: the sums stay empty.)
                 let t = self.walk_chunk::<false>(
                     shared,
                     c,
+                    input,
                     motion,
                     &mut pairs,
+                    &mut PassSums::default(),
                     |k, _, _| next.next_if(|(at, _)| *at as usize == k).map(|(_, c)| *c),
-                    (input, &mut PassSums::default()),
                 );
                 shared.sums[c].lock().expect("chunk sums").pairs = pairs;
                 shared.claims.publish(c);
@@ -205,19 +208,20 @@ impl<'a> BlockOwner<'a> {
 
     /// The walk over chunk `c`'s spheres and their pairs, the contact of the chunk's pair k
     /// (i, j) given by `contact(k, i, j)`, the pairs' sums into `pair_sums`; with `FINISH`
-    /// each sphere is finished once its pairs are done (unless deferred), its sums into the
-    /// second of `finishing`. Returns the chunk's touching pairs.
+    /// each sphere is finished once its pairs are done (unless deferred), its sums into
+    /// `finish_sums`. Returns the chunk's touching pairs.
+    #[allow(clippy::too_many_arguments)]
     #[inline]
     fn walk_chunk<const FINISH: bool>(
         &mut self,
         shared: &BlockShared,
         c: usize,
+        input: &ForceInputs,
         motion: SharedMotion,
         pair_sums: &mut ForceSums,
+        finish_sums: &mut PassSums,
         mut contact: impl FnMut(usize, usize, usize) -> Option<PairContact>,
-        finishing: (&ForceInputs, &mut PassSums),
     ) -> u32 {
-        let (input, finish_sums) = finishing;
         let block = shared.block;
         let (spheres, pairs) = shared.chunk(c);
         let pairs = &shared.pairs[pairs];
