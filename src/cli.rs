@@ -104,6 +104,47 @@ enum Command {
         unit: String,
     },
     /// The fatigue stage on a CSV series: rainflow cycles, or damage.
+    /// How the damage depends on the load interval (= the FEM step) and one other knob: the ice
+    /// run once per seed at the finest interval, the FEM and fatigue stages in memory on it and on
+    /// its coarser interval means; a table (change when halved, Richardson's estimate, the
+    /// coarsest converged interval, 95 % intervals over sub-windows and seeds), converge.json and
+    /// converge.svg (damage against interval) in the study's directory.
+    Converge {
+        /// The scene (a launch file with dem, coupler, fem and fatigue nodes).
+        launch: PathBuf,
+        /// Load intervals, s, comma-separated; each a whole multiple of the smallest.
+        #[arg(
+            long,
+            default_value = "0.005,0.0025,0.001,0.0005,0.00025",
+            value_delimiter = ','
+        )]
+        intervals: Vec<f64>,
+        /// A second knob: NODE.KEY=V1,V2,… (values as JSON, or bare strings), e.g.
+        /// `fem.damping_ratio=0.01,0.02,0.05` or `fem.integrator={"scheme":"generalized_alpha","spectral_radius":0.8}`
+        /// (use `;` between values that hold commas). A FEM or fatigue key is varied in memory on the
+        /// same ice; any other node's key by an ice run per value.
+        #[arg(long)]
+        vary: Option<String>,
+        /// Seeds of the ice, comma-separated (default: the scene's).
+        #[arg(long, value_delimiter = ',')]
+        seeds: Vec<u64>,
+        /// Count the damage from this simulated time on, s.
+        #[arg(long, default_value_t = 0.0)]
+        from: f64,
+        /// Sub-windows for the confidence interval of each damage.
+        #[arg(long, default_value_t = 4)]
+        blocks: usize,
+        /// Largest relative change on halving the interval that counts as converged.
+        #[arg(long, default_value_t = 0.10)]
+        tolerance: f64,
+        /// Directory for the runs, converge.json and converge.svg (default: beside the scene's
+        /// recording, NAME-converge/).
+        #[arg(long)]
+        dir: Option<PathBuf>,
+        /// Print the whole result as JSON instead of the table.
+        #[arg(long)]
+        json: bool,
+    },
     #[command(subcommand)]
     Fatigue(FatigueCommand),
     /// List the channel catalogue: every channel of the pipeline, its type and record policy.
@@ -260,6 +301,27 @@ pub fn run() -> Result<ExitCode, CliError> {
         Command::Fatigue(FatigueCommand::Damage { args, damage }) => {
             crate::fatigue_cli::damage(&args, &damage)
         }
+        Command::Converge {
+            launch,
+            intervals,
+            vary,
+            seeds,
+            from,
+            blocks,
+            tolerance,
+            dir,
+            json,
+        } => crate::converge::converge(&crate::converge::ConvergeRequest {
+            launch,
+            intervals_s: intervals,
+            vary: vary.map(|v| crate::converge::parse_vary(&v)).transpose()?,
+            seeds,
+            from_s: from,
+            blocks,
+            tolerance,
+            dir,
+            json,
+        }),
         Command::Channels => {
             println!(
                 "{:<18} {:<15} {:<10} {:<22} {:<7} what",

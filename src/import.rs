@@ -55,7 +55,7 @@ pub fn import(req: &ImportRequest) -> Result<ExitCode, CliError> {
             let items = (0..series.columns.len())
                 .map(|k| HotSpotStress {
                     hot_spot_id: k as u32 + 1,
-                    reserved: 0,
+                    flags: 0,
                     stress_pa: series.columns[k][r] * scale,
                 })
                 .collect();

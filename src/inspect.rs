@@ -213,7 +213,23 @@ pub fn print_damage(path: &Path) {
         "life damage",
         "D < 0.5"
     );
+    let mut invalid = Vec::new();
     for d in &msg.items {
+        let verdict = if d.flags != 0 {
+            invalid.push(format!(
+                "HS{}: {}",
+                d.hot_spot_id,
+                brash_schemas::validity::describe(d.flags)
+            ));
+            "INVALID".to_string()
+        } else if d.life_damage < brash_fatigue::damage::DESIGN_DAMAGE_LIMIT {
+            format!(
+                "met {:.0}x",
+                brash_fatigue::damage::DESIGN_DAMAGE_LIMIT / d.life_damage
+            )
+        } else {
+            "NOT met".to_string()
+        };
         println!(
             "HS{:<7} {:>13} {:>10.1} {:>8.3} MPa {:>14.4e} {:>13.4e} {:>11}",
             d.hot_spot_id,
@@ -226,14 +242,13 @@ pub fn print_damage(path: &Path) {
             d.max_range_pa * 1e-6,
             d.window_damage,
             d.life_damage,
-            if d.life_damage < brash_fatigue::damage::DESIGN_DAMAGE_LIMIT {
-                format!(
-                    "met {:.0}x",
-                    brash_fatigue::damage::DESIGN_DAMAGE_LIMIT / d.life_damage
-                )
-            } else {
-                "NOT met".to_string()
-            }
+            verdict
+        );
+    }
+    if !invalid.is_empty() {
+        println!(
+            "INVALID: these damages come from stress histories outside the models' validity ({}); see the nodes' messages and reports",
+            invalid.join("; ")
         );
     }
 }

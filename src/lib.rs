@@ -7,18 +7,24 @@
 //! * [`replay`] — `brash replay`: feed a recording into one node and check its outputs;
 //! * [`inspect`] — `brash inspect`: what a recording holds, CSV export;
 //! * [`import`] — `brash import`: a measured series into a recording;
+//! * [`converge`] — `brash converge`: the damage against the load interval and another knob;
+//! * [`assess`] — the FEM and fatigue stages in memory on a recording's panel loads;
+//! * [`plots`] — the plots brash draws (SVG);
 //! * [`fatigue_cli`] — `brash fatigue count|damage`: the fatigue stage on a CSV series;
 //! * [`series`] — reading a CSV time series;
 //! * [`node`] — `brash node KIND`: the process `main` of the built-in node kinds.
 
 #![warn(missing_docs)]
 
+pub mod assess;
 pub mod cli;
+pub mod converge;
 pub mod error;
 pub mod fatigue_cli;
 pub mod import;
 pub mod inspect;
 pub mod launcher;
 pub mod node;
+pub mod plots;
 pub mod replay;
 pub mod series;

@@ -204,12 +204,9 @@ fn an_imported_series_is_replayable_and_exports_back_exactly() {
     assert_ok(&out);
     let csv = String::from_utf8_lossy(&out.stdout);
     let lines: Vec<_> = csv.lines().collect();
-    assert_eq!(
-        lines[0],
-        "sim_time_s,step,item,hot_spot_id,reserved,stress_pa"
-    );
-    assert_eq!(lines[1], "0.0,0,0,1,0,1500000.0");
-    assert_eq!(lines[6], "1.0,2,1,2,0,7000000.0");
+    assert_eq!(lines[0], "sim_time_s,step,item,flags,hot_spot_id,stress_pa");
+    assert_eq!(lines[1], "0.0,0,0,0,1,1500000.0");
+    assert_eq!(lines[6], "1.0,2,1,0,2,7000000.0");
     let info =
         String::from_utf8_lossy(&run_brash(dir.path(), &["inspect", "m.mcap"]).stdout).into_owned();
     assert!(

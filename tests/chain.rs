@@ -9,10 +9,23 @@ use common::*;
 
 #[test]
 fn the_small_chain_runs_to_damage_and_the_fem_stage_replays_bit_exactly() {
-    let (dir, out, run) = run_launch("launch/chain-small.toml", "chain.mcap");
-    // 2 s at the 5 ms load interval: 400 samples of the four hot spots.
+    // chain-small as shipped, its first second (the whole 2 s takes a few minutes here).
+    let dir = scratch();
+    let text = std::fs::read_to_string(repo().join("launch/chain-small.toml"))
+        .unwrap()
+        .replace("duration_s = 2.0", "duration_s = 1.0")
+        .replace(
+            "output = \"../recordings/out/chain-small.mcap\"",
+            "output = \"chain.mcap\"",
+        );
+    let launch = dir.path().join("chain.toml");
+    std::fs::write(&launch, text).unwrap();
+    let run = run_brash(dir.path(), &["run", launch.to_str().unwrap()]);
+    assert_ok(&run);
+    let out = dir.path().join("chain.mcap");
+    // 1 s at the 0.5 ms load interval: 2000 samples of the four hot spots.
     let stresses = payloads(&out, "/hot_spot_stress");
-    assert_eq!(stresses.len(), 400);
+    assert_eq!(stresses.len(), 2000);
     let last: serde_json::Value = serde_json::from_slice(stresses.last().unwrap()).unwrap();
     let items = last["items"].as_array().unwrap();
     assert_eq!(items.len(), 4);
@@ -34,16 +47,24 @@ fn the_small_chain_runs_to_damage_and_the_fem_stage_replays_bit_exactly() {
     for k in 0..4 {
         assert!(peak(k) > 1e5, "HS{}: peak {} Pa", k + 1, peak(k));
     }
-    // The fatigue node's damage for each hot spot.
+    // The fatigue node's damage for each hot spot, every one within the models' validity: no
+    // overlap beyond Hertz's range, no jam, no stress above yield.
     let damage = payloads(&out, "/damage");
     let d: serde_json::Value = serde_json::from_slice(&damage[0]).unwrap();
     assert_eq!(d["items"].as_array().unwrap().len(), 4, "{d}");
+    for item in d["items"].as_array().unwrap() {
+        assert_eq!(item["flags"], 0, "{item}");
+    }
     let stdout = String::from_utf8_lossy(&run.stdout);
-    assert!(stdout.contains("HS4"), "{stdout}");
+    assert!(
+        stdout.contains("HS4") && !stdout.contains("INVALID"),
+        "{stdout}"
+    );
     // The FEM report: model size, method, samples, the panels that carried load.
     let report: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.path().join("chain.fem.json")).unwrap()).unwrap();
-    assert_eq!(report["samples"], 400, "{report}");
+    assert_eq!(report["samples"], 2000, "{report}");
+    assert_eq!(report["flags"], 0, "{report}");
     assert!(report["free_dofs"].as_u64().unwrap() > 10_000, "{report}");
     assert!(report["panels"].as_u64().unwrap() > 0, "{report}");
     // Replaying the recorded hull mesh and ice load into the FEM node reproduces its stresses.
@@ -53,7 +74,7 @@ fn the_small_chain_runs_to_damage_and_the_fem_stage_replays_bit_exactly() {
     );
     assert_ok(&rerun);
     assert!(
-        String::from_utf8_lossy(&rerun.stdout).contains("identical: 400 messages on 1 channel"),
+        String::from_utf8_lossy(&rerun.stdout).contains("identical: 2000 messages on 1 channel"),
         "{}",
         String::from_utf8_lossy(&rerun.stdout)
     );
@@ -105,15 +126,15 @@ fn the_fem_node_takes_a_users_nastran_model() {
     let run = run_brash(dir.path(), &["run", path.to_str().unwrap()]);
     assert_ok(&run);
     let out = dir.path().join("nastran.mcap");
-    assert_eq!(payloads(&out, "/hot_spot_stress").len(), 100);
+    assert_eq!(payloads(&out, "/hot_spot_stress").len(), 1000);
     let report: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.path().join("nastran.fem.json")).unwrap())
             .unwrap();
     assert_eq!(report["beams"], 0, "the deck has the plating only");
     assert_eq!(report["hot_spots"].as_array().unwrap().len(), 4);
     // The modal method, checked against direct Newmark run alongside for the first 0.2 s
-    // (41 samples): an error per hot spot, and the direct peaks it is relative to.
-    assert_eq!(report["validation_samples"], 41, "{report}");
+    // (401 samples): an error per hot spot, and the direct peaks it is relative to.
+    assert_eq!(report["validation_samples"], 401, "{report}");
     let errors = report["error_against_direct"].as_array().unwrap();
     assert_eq!(errors.len(), 4);
     assert!(

@@ -162,12 +162,12 @@ mod tests {
         let items = [
             HotSpotStress {
                 hot_spot_id: 1,
-                reserved: 0,
+                flags: 0,
                 stress_pa: 1.0,
             },
             HotSpotStress {
                 hot_spot_id: 2,
-                reserved: 0,
+                flags: 0,
                 stress_pa: f64::NAN,
             },
         ];

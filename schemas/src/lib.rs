@@ -21,6 +21,7 @@ pub mod envelope;
 mod header;
 mod message_type;
 pub mod messages;
+pub mod validity;
 
 pub use catalogue::{CATALOGUE, ChannelSpec, DefaultRecord, catalogue_entry};
 pub use header::MessageHeader;

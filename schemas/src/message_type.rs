@@ -131,15 +131,15 @@ message_types! {
     /// Hydrodynamic force and torque on one ice piece.
     HydroForce = HydroForce, "brash.HydroForce", 2;
     /// Ice contact load summed over one hull panel.
-    HullPanelLoad = HullPanelLoad, "brash.HullPanelLoad", 1;
+    HullPanelLoad = HullPanelLoad, "brash.HullPanelLoad", 2;
     /// Total ice load on the bow area and on the whole hull.
     IceLoad = IceLoad, "brash.IceLoad", 1;
     /// Ice load on one panel of the bow area, as the FEM node maps it.
-    PanelIceLoad = PanelIceLoad, "brash.PanelIceLoad", 1;
+    PanelIceLoad = PanelIceLoad, "brash.PanelIceLoad", 2;
     /// Stress at one structural hot spot.
-    HotSpotStress = HotSpotStress, "brash.HotSpotStress", 1;
+    HotSpotStress = HotSpotStress, "brash.HotSpotStress", 2;
     /// Fatigue damage of one hot spot in one sub-condition.
-    DamageSummary = DamageSummary, "brash.DamageSummary", 1;
+    DamageSummary = DamageSummary, "brash.DamageSummary", 2;
     /// Pose of the hull in the world frame.
     HullPose = HullPose, "brash.HullPose", 1;
     /// One triangle of the hull surface mesh.

@@ -85,13 +85,19 @@ pub struct HydroForce {
 #[derive(
     Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
 )]
-#[type_name("brash.HullPanelLoad.v1")]
+#[type_name("brash.HullPanelLoad.v2")]
 #[serde(deny_unknown_fields)]
 pub struct HullPanelLoad {
     /// Panel index in the hull geometry.
     pub panel_id: u32,
     /// Number of ice contacts on the panel.
     pub contact_count: u32,
+    /// Validity flags of the interval ([`crate::validity`]; 0: within the DEM's validity).
+    #[serde(default)]
+    pub flags: u32,
+    /// Reserved, zero.
+    #[serde(default)]
+    pub reserved: u32,
     /// Contact force on the hull, N.
     pub force_n: [f64; 3],
     /// Moment of the contact forces about the panel centroid, N·m.
@@ -123,13 +129,14 @@ pub struct IceLoad {
 #[derive(
     Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
 )]
-#[type_name("brash.PanelIceLoad.v1")]
+#[type_name("brash.PanelIceLoad.v2")]
 #[serde(deny_unknown_fields)]
 pub struct PanelIceLoad {
     /// Panel index in the hull geometry.
     pub panel_id: u32,
-    /// Reserved, zero.
-    pub reserved: u32,
+    /// Validity flags of the sample ([`crate::validity`]; 0: within the models' validity).
+    #[serde(alias = "reserved")]
+    pub flags: u32,
     /// Force on the panel, N.
     pub force_n: [f64; 3],
     /// Moment about the panel centroid, N·m.
@@ -143,13 +150,14 @@ pub struct PanelIceLoad {
 #[derive(
     Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
 )]
-#[type_name("brash.HotSpotStress.v1")]
+#[type_name("brash.HotSpotStress.v2")]
 #[serde(deny_unknown_fields)]
 pub struct HotSpotStress {
     /// Hot-spot index (HS1 = 1 …).
     pub hot_spot_id: u32,
-    /// Reserved, zero.
-    pub reserved: u32,
+    /// Validity flags of the sample ([`crate::validity`]; 0: within the models' validity).
+    #[serde(alias = "reserved")]
+    pub flags: u32,
     /// Hot-spot stress (structural stress extrapolated to the weld toe), Pa.
     pub stress_pa: f64,
 }
@@ -159,13 +167,20 @@ pub struct HotSpotStress {
 #[derive(
     Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
 )]
-#[type_name("brash.DamageSummary.v1")]
+#[type_name("brash.DamageSummary.v2")]
 #[serde(deny_unknown_fields)]
 pub struct DamageSummary {
     /// Hot-spot index.
     pub hot_spot_id: u32,
     /// Sub-condition number (Table 1), 0 when not part of a study plan.
     pub sub_condition: u32,
+    /// Validity flags OR-ed over the counted samples ([`crate::validity`]): a damage computed
+    /// from a stress history outside the models' validity is marked, never a plain number.
+    #[serde(default)]
+    pub flags: u32,
+    /// Reserved, zero.
+    #[serde(default)]
+    pub reserved: u32,
     /// Miner sum over the counted window, Eq. 21.
     pub window_damage: f64,
     /// Life scale factor S/L of Eq. 22.

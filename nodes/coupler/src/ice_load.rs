@@ -5,6 +5,8 @@
 use std::collections::BTreeMap;
 
 use brash_schemas::messages::{HullPanelLoad, IceLoad, PanelIceLoad};
+
+use crate::jam::JamCheck;
 use serde::{Deserialize, Serialize};
 
 pub use brash_hull::{PanelGeometry, panel_geometry};
@@ -53,6 +55,8 @@ pub struct IceLoadSummer {
     samples: u64,
     /// Largest bow resultant so far, N.
     pub peak_bow_n: f64,
+    jam: Option<JamCheck>,
+    last_time_s: Option<f64>,
 }
 
 impl IceLoadSummer {
@@ -65,7 +69,20 @@ impl IceLoadSummer {
             resistance_sum_n: 0.0,
             samples: 0,
             peak_bow_n: 0.0,
+            jam: None,
+            last_time_s: None,
         }
+    }
+
+    /// Checks every sample for a jam ([`JamCheck`]): its flag goes onto the bow panels' loads.
+    pub fn with_jam_check(mut self, check: JamCheck) -> IceLoadSummer {
+        self.jam = Some(check);
+        self
+    }
+
+    /// The jam check, if there is one.
+    pub fn jam_check(&self) -> Option<&JamCheck> {
+        self.jam.as_ref()
     }
 
     /// Bow panel ids.
@@ -73,9 +90,15 @@ impl IceLoadSummer {
         &self.bow
     }
 
-    /// The ice load of one message of panel loads, and the bow panels' loads (every bow panel,
-    /// zero where nothing touched it, so that a consumer sees a fixed set).
-    pub fn sum(&mut self, loads: &[HullPanelLoad], panels: &mut Vec<PanelIceLoad>) -> IceLoad {
+    /// The ice load of one message of panel loads (the interval ending at `time_s`), and the bow
+    /// panels' loads (every bow panel, zero where nothing touched it, so that a consumer sees a
+    /// fixed set), each carrying the sample's validity flags: the DEM's and the jam check's.
+    pub fn sum(
+        &mut self,
+        time_s: f64,
+        loads: &[HullPanelLoad],
+        panels: &mut Vec<PanelIceLoad>,
+    ) -> IceLoad {
         let mut bow = [0.0; 3];
         let mut hull = [0.0; 3];
         let mut moment = [0.0; 3];
@@ -108,7 +131,7 @@ impl IceLoadSummer {
                 let press = -(f[0] * g.normal[0] + f[1] * g.normal[1] + f[2] * g.normal[2]);
                 panels[k] = PanelIceLoad {
                     panel_id: l.panel_id,
-                    reserved: 0,
+                    flags: 0,
                     force_n: f,
                     moment_nm: l.moment_nm,
                     pressure_pa: press.max(0.0) / g.area_m2.max(1e-300),
@@ -116,6 +139,15 @@ impl IceLoadSummer {
             }
         }
         let norm = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        let mut flags = loads.iter().fold(0, |f, l| f | l.flags);
+        let dt = self.last_time_s.map_or(0.0, |t0| time_s - t0);
+        self.last_time_s = Some(time_s);
+        if let Some(jam) = self.jam.as_mut() {
+            flags |= jam.push(time_s, -hull[0], dt);
+        }
+        for p in panels.iter_mut() {
+            p.flags = flags;
+        }
         self.resistance_sum_n += -hull[0];
         self.samples += 1;
         let bow_resultant = norm(bow);
@@ -165,18 +197,22 @@ mod tests {
             HullPanelLoad {
                 panel_id: 0,
                 contact_count: 1,
+                flags: 0,
+                reserved: 0,
                 force_n: [-1.0, -2.0, 0.0],
                 moment_nm: [0.0; 3],
             },
             HullPanelLoad {
                 panel_id: 1,
                 contact_count: 2,
+                flags: 0,
+                reserved: 0,
                 force_n: [-3.0, -4.0, 12.0],
                 moment_nm: [0.5, 0.0, 0.0],
             },
         ];
         let mut panels = Vec::new();
-        let l = s.sum(&loads, &mut panels);
+        let l = s.sum(0.005, &loads, &mut panels);
         assert_eq!(l.hull_force_n, [-4.0, -6.0, 12.0]);
         assert_eq!(l.bow_force_n, [-3.0, -4.0, 12.0]);
         assert!((l.bow_resultant_n - 13.0).abs() < 1e-12);

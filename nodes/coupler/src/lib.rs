@@ -26,6 +26,7 @@ pub mod floating;
 pub mod hydrostatics;
 pub mod ice_load;
 pub mod in_process;
+pub mod jam;
 pub mod node;
 pub mod piece_forces;
 pub mod resistance;

@@ -45,8 +45,30 @@ pub struct CouplerParams {
     pub ice_thickness_m: Option<f64>,
     /// The bow high-pressure area.
     pub bow: Option<BowArea>,
+    /// The jam check ([`crate::jam`]): the fraction of the ship's speed whose loss to resistance
+    /// above the mean flags the loads (0.1), and the ship's mass, kg (its displacement in water).
+    pub jam: JamParams,
     /// Report path.
     pub report: Option<std::path::PathBuf>,
+}
+
+/// The jam check's parameters.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct JamParams {
+    /// The fraction of the ship's speed whose loss flags a jam.
+    pub speed_loss: f64,
+    /// The ship's mass, kg (default: ρ_w × its displacement).
+    pub ship_mass_kg: Option<f64>,
+}
+
+impl Default for JamParams {
+    fn default() -> Self {
+        JamParams {
+            speed_loss: 0.1,
+            ship_mass_kg: None,
+        }
+    }
 }
 
 /// Errors of the coupler node.
@@ -79,6 +101,12 @@ pub struct CouplerReport {
     pub load_samples: u64,
     /// Particle-state messages answered.
     pub exchanges: u64,
+    /// The jam check: the ship's momentum lost to resistance above the mean, at worst, as a
+    /// fraction of M U; and when it passed `jam.speed_loss` (null: never; the check is off
+    /// without a DEM scene, e.g. in a replay).
+    pub worst_speed_loss: Option<f64>,
+    /// When the loads were first flagged as a jam, s.
+    pub jammed_at_s: Option<f64>,
 }
 
 /// The ice thickness: the parameter, or the DEM node's (the producer of `particle_states`).
@@ -186,6 +214,26 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), CouplerError> {
     } else {
         None
     };
+    // The jam check needs the ship: the DEM node's scene (absent in a replay of this node).
+    if !(params.jam.speed_loss > 0.0 && params.jam.speed_loss.is_finite()) {
+        return Err(CouplerError::Params(format!(
+            "jam.speed_loss = {} must be > 0",
+            params.jam.speed_loss
+        )));
+    }
+    let jam_check = ctx
+        .plan()
+        .channel("particle_states")
+        .and_then(|c| ctx.plan().nodes.iter().find(|n| n.name == c.producer))
+        .filter(|n| n.params.get("scene").is_some())
+        .map(|_| ShipTrack::of(ctx))
+        .transpose()?
+        .map(|t| {
+            let mass = params.jam.ship_mass_kg.unwrap_or_else(|| {
+                params.water.density_kg_m3 * crate::jam::displacement_m3(&t.hull)
+            });
+            crate::jam::JamCheck::new(mass, t.speed_m_s(), params.jam.speed_loss)
+        });
     let mut flow: Option<FlowGrid> = None;
     let mut flow_nodes: Vec<FlowFieldNode> = Vec::new();
     let mut states: Option<Input<ParticleState>> = ctx.input_if_wired("particle_states")?;
@@ -247,7 +295,11 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), CouplerError> {
                         ..Default::default()
                     }
                 });
-                summer = Some(IceLoadSummer::new(bow.select(&geometry), geometry));
+                let mut s = IceLoadSummer::new(bow.select(&geometry), geometry);
+                if let Some(check) = jam_check.clone() {
+                    s = s.with_jam_check(check);
+                }
+                summer = Some(s);
             }
         }
         if let Some(input) = flow_in.as_mut() {
@@ -294,7 +346,7 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), CouplerError> {
         // complete are held (copied) until it is.
         if let Some(s) = summer.as_mut() {
             for (step, t, l) in pending.drain(..) {
-                let total = s.sum(&l, &mut panel_msg);
+                let total = s.sum(t, &l, &mut panel_msg);
                 send_load(&mut load_out, &mut panels_out, step, t, total, &panel_msg)?;
                 load_samples += 1;
             }
@@ -307,7 +359,7 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), CouplerError> {
                 let (step, t) = (msg.header().step, msg.header().sim_time_s);
                 match summer.as_mut() {
                     Some(s) => {
-                        let total = s.sum(msg.items(), &mut panel_msg);
+                        let total = s.sum(t, msg.items(), &mut panel_msg);
                         send_load(&mut load_out, &mut panels_out, step, t, total, &panel_msg)?;
                         load_samples += 1;
                         ctx.progress(step, t)?;
@@ -330,6 +382,12 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), CouplerError> {
             s.mean_resistance_n(),
             s.peak_bow_n
         );
+        if let Some(t) = s.jam_check().and_then(|j| j.jammed_at_s) {
+            eprintln!(
+                "coupler: t = {t:.3} s: JAM — the ice resistance above its mean has taken more than {:.0} % of the ship's momentum (a ship at its thrust would have slowed; this hull keeps its prescribed speed): the loads from here on are flagged",
+                100.0 * params.jam.speed_loss
+            );
+        }
         let path = ctx.report_path(params.report.as_deref(), "coupler.json");
         if let Some(path) = path {
             let report = CouplerReport {
@@ -341,6 +399,8 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), CouplerError> {
                 peak_bow_load_n: s.peak_bow_n,
                 load_samples,
                 exchanges,
+                worst_speed_loss: s.jam_check().map(|j| j.worst_speed_loss),
+                jammed_at_s: s.jam_check().and_then(|j| j.jammed_at_s),
             };
             brash_runtime::write_report(&path, &report)?;
         }

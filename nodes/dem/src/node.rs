@@ -23,6 +23,7 @@
 //! | `coupling_interval_s` | exchange with the coupler (and state output) every … s | 0.01 |
 //! | `load_interval_s` | hull panel loads averaged and published every … s | 0.005 |
 //! | `max_overlap_ratio` | blow-up monitor: deepest overlap / radius before the run stops | 0.5 |
+//! | `overlap_validity_ratio` | deepest overlap / radius within Hertz's small-overlap validity: beyond it the loads are flagged ([`brash_schemas::validity::OVERLAP`]) from the next coupling interval on | 0.1 |
 //! | `scene` | the channel scene: hull, speed, ice, level ice, window, mesh, `dt_s` ([`ChannelSceneConfig`]) | 120 m cargo ship, 6 kn, 0.7 m ice at 90 % |
 //!
 //! The DEM time step is the largest that is within the stable bound (or `scene.dt_s`) and
@@ -51,6 +52,10 @@ pub struct DemParams {
     pub load_interval_s: f64,
     /// Deepest overlap over radius the monitor allows.
     pub max_overlap_ratio: f64,
+    /// Deepest overlap over radius within the contact law's validity (Hertz's theory assumes
+    /// the contact radius √(R δ) small against R: δ/R = 0.1 gives a = 0.32 R); beyond it the
+    /// hull loads are flagged.
+    pub overlap_validity_ratio: f64,
     /// The scene.
     pub scene: ChannelSceneConfig,
 }
@@ -61,6 +66,7 @@ impl Default for DemParams {
             coupling_interval_s: 0.01,
             load_interval_s: 0.005,
             max_overlap_ratio: 0.5,
+            overlap_validity_ratio: 0.1,
             scene: ChannelSceneConfig::default(),
         }
     }
@@ -149,12 +155,14 @@ impl PanelAccumulator {
         self.steps += 1;
     }
 
-    fn drain(&mut self, out: &mut Vec<HullPanelLoad>) {
+    fn drain(&mut self, out: &mut Vec<HullPanelLoad>, flags: u32) {
         out.clear();
         let n = self.steps.max(1) as f64;
         out.extend(self.sums.iter().map(|(&id, &(c, f, m))| HullPanelLoad {
             panel_id: id,
             contact_count: c,
+            flags,
+            reserved: 0,
             force_n: f.map(|v| v / n),
             moment_nm: m.map(|v| v / n),
         }));
@@ -274,6 +282,17 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), DemNodeError> {
     scene.stepper.energy_interval = per_coupling;
     let mut monitor = Monitor::default();
     monitor.max_overlap_ratio = params.max_overlap_ratio;
+    if !(params.overlap_validity_ratio > 0.0
+        && params.overlap_validity_ratio <= params.max_overlap_ratio)
+    {
+        return Err(DemNodeError::Params(format!(
+            "overlap_validity_ratio = {} must lie in (0, max_overlap_ratio = {}]",
+            params.overlap_validity_ratio, params.max_overlap_ratio
+        )));
+    }
+    // Set once the deepest overlap of a coupling interval has passed the contact law's validity:
+    // the loads from then on are flagged (the pieces' motion after it is suspect too).
+    let mut flags = 0u32;
     let mut hydro: Option<Input<HydroForce>> = ctx.input_if_wired("hydro_forces")?;
     let mut states_out = ctx.output_if_wired::<ParticleState>("particle_states")?;
     let mut loads_out = ctx.output_if_wired::<HullPanelLoad>("hull_panel_loads")?;
@@ -349,10 +368,10 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), DemNodeError> {
             if step.is_multiple_of(per_load) {
                 let t = step as f64 * dt;
                 if let Some(out) = loads_out.as_mut() {
-                    acc.drain(&mut panel_msg);
+                    acc.drain(&mut panel_msg, flags);
                     out.send(step, t, &panel_msg)?;
                 } else {
-                    acc.drain(&mut panel_msg);
+                    acc.drain(&mut panel_msg, flags);
                 }
                 if let Some(out) = pose_out.as_mut() {
                     out.send(
@@ -366,6 +385,15 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), DemNodeError> {
                     )?;
                 }
             }
+        }
+        if scene.stepper.energy.max_overlap_ratio > params.overlap_validity_ratio
+            && flags & brash_schemas::validity::OVERLAP == 0
+        {
+            flags |= brash_schemas::validity::OVERLAP;
+            eprintln!(
+                "dem: t = {:.4} s: overlap {:.3} of a radius is beyond the contact law's validity ({}): the hull loads from here on are flagged",
+                scene.time_s, scene.stepper.energy.max_overlap_ratio, params.overlap_validity_ratio
+            );
         }
         monitor
             .check(&scene.stepper, &scene.ice)

@@ -168,6 +168,10 @@ pub struct HotSpotReport {
     pub life_damage: f64,
     /// Design limit over the life damage (> 1 passes the D < 0.5 criterion).
     pub margin: f64,
+    /// Validity flags of the stress history (`brash_schemas::validity`; 0: valid).
+    pub flags: u32,
+    /// What they mean ("" when valid).
+    pub invalid_because: String,
 }
 
 /// Errors of the node.
@@ -202,6 +206,7 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), NodeError> {
     }
 
     let mut spots: BTreeMap<u32, HotSpotAssessment> = BTreeMap::new();
+    let mut flags: BTreeMap<u32, u32> = BTreeMap::new();
     let (mut last_step, mut last_time) = (0, 0.0);
     let flow = ctx.consume(&mut input, |ctx, msg| {
         let t = msg.header().sim_time_s;
@@ -223,6 +228,7 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), NodeError> {
                     hot_spot: s.hot_spot_id,
                     error,
                 })?;
+            *flags.entry(s.hot_spot_id).or_insert(0) |= s.flags;
         }
         (last_step, last_time) = (msg.header().step, t);
         ctx.progress(last_step, last_time)?;
@@ -253,9 +259,12 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), NodeError> {
             _ => 1.0,
         };
         let life_damage = a.miner.damage * scale;
+        let spot_flags = flags.get(&id).copied().unwrap_or(0);
         summaries.push(DamageSummary {
             hot_spot_id: id,
             sub_condition,
+            flags: spot_flags,
+            reserved: 0,
             window_damage: a.miner.damage,
             life_scale: scale,
             life_damage,
@@ -270,7 +279,12 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), NodeError> {
             a.miner.max_range_pa * 1e-6,
             a.miner.damage,
             life_damage,
-            if scale != 1.0 {
+            if spot_flags != 0 {
+                format!(
+                    "; INVALID: the stress history is outside the models' validity ({})",
+                    brash_schemas::validity::describe(spot_flags)
+                )
+            } else if scale != 1.0 {
                 format!(
                     ", margin to D < {DESIGN_DAMAGE_LIMIT}: {:.3}x",
                     DESIGN_DAMAGE_LIMIT / life_damage
@@ -286,6 +300,8 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), NodeError> {
                 assessment: a,
                 life_scale: scale,
                 life_damage,
+                flags: spot_flags,
+                invalid_because: brash_schemas::validity::describe(spot_flags),
             },
         );
     }

@@ -20,7 +20,10 @@
 //! * [`hotspot`] — hot-spot stress by IIW/DNV type "a" surface extrapolation, as a row over the
 //!   degrees of freedom;
 //! * [`nastran`] — a user's model from Nastran bulk data (and a writer);
-//! * [`node`] — the `fem` node: bow panel loads in, hot-spot stresses out;
+//! * [`stage`] — the FEM stage without transport: the model prepared once, then panel loads in,
+//!   hot-spot stresses out, with the validity checks (yield, a reduced model's error);
+//! * [`params`] — the node's parameters, checked and resolved into the stage's settings;
+//! * [`node`] — the `fem` node: the stage on its ports;
 //! * [`frame`] — beams assembled densely (the beam element's tests);
 //! * [`problems`] — the shell problems of `verification.md` as structures;
 //! * [`reference`](mod@reference) — closed-form solutions the tests check against.
@@ -34,9 +37,11 @@ pub mod hotspot;
 pub mod mapping;
 pub mod nastran;
 pub mod node;
+pub mod params;
 pub mod problems;
 pub mod reference;
 pub mod shell;
 pub mod ship;
 pub mod sparse;
+pub mod stage;
 pub mod structure;

@@ -76,6 +76,36 @@ pub struct SideHotSpot {
     pub z_m: f64,
 }
 
+/// The hydrodynamic added mass of the wetted plating (side shell and bottom below the design
+/// waterline).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "model", rename_all = "snake_case", deny_unknown_fields)]
+pub enum AddedMass {
+    /// None: the plating vibrates as in air (its local modes too high by about 1/0.6).
+    None,
+    /// The added mass of a plate panel's fundamental mode, lumped at the wetted nodes along the
+    /// plate's normal: m_a = ρ_w / k per unit area, k = π √(1/s² + 1/S²) with s the stiffener
+    /// and S the frame spacing. It is exact for the panel between stiffeners and frames
+    /// vibrating in its (1, 1) mode as part of a stiffened plate (the potential
+    /// φ ∝ sin(πx/S) sin(πy/s) e^{−kz} satisfies Laplace's equation and gives the pressure
+    /// ρ_w ẅ / k on the plate); it is too much for the panels' higher modes (ρ_w/k_mn) and too
+    /// little for the hull girder's global modes, whose added mass scales with the section, not
+    /// the panel — so it sets the local plating's frequencies right and the global ones a little
+    /// high.
+    Panel {
+        /// Water density, kg/m³.
+        water_density_kg_m3: f64,
+    },
+}
+
+impl Default for AddedMass {
+    fn default() -> Self {
+        AddedMass::Panel {
+            water_density_kg_m3: 1025.0,
+        }
+    }
+}
+
 /// Everything the ship structure is built from. SI units; x in construction coordinates (m
 /// from the aft perpendicular) as in [`HullParams`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -112,6 +142,8 @@ pub struct ShipStructureParams {
     pub poisson: f64,
     /// Density, kg/m³.
     pub density_kg_m3: f64,
+    /// The wetted plating's added mass.
+    pub added_mass: AddedMass,
 }
 
 impl Default for ShipStructureParams {
@@ -165,6 +197,7 @@ impl Default for ShipStructureParams {
             young_pa: 2.06e11,
             poisson: 0.3,
             density_kg_m3: 7850.0,
+            added_mass: AddedMass::default(),
         }
     }
 }
@@ -237,9 +270,10 @@ fn nearest(values: &[f64], x: f64) -> usize {
 impl ShipStructureParams {
     /// The defaults (drawn for the 120 m ship) scaled to `hull` by geometric similarity: the aft
     /// cut and the hatch keep their distances aft of the bow run's start (scaled by L/120), the
-    /// side hot spots their fractions of the bow run, heights scale by D/10, breadths by B/20,
-    /// thicknesses, spacings, bars and the element size by L/120. For the 120 m ship it is
-    /// [`Default::default`].
+    /// side hot spots their fractions of the bow run and their heights as fractions of the
+    /// draught (HS3 and HS4 stay at the waterline, where the ice is), the coaming's height
+    /// scales by D/10, breadths by B/20, thicknesses, spacings, bars and the element size by
+    /// L/120. For the 120 m ship it is [`Default::default`].
     pub fn for_hull(hull: &HullParams) -> ShipStructureParams {
         let d = ShipStructureParams::default();
         let reference = HullParams::ice_class_cargo_120m();
@@ -247,7 +281,8 @@ impl ShipStructureParams {
         let (bow0, bow) = (reference.bow_start_m(), hull.bow_start_m());
         let aft = |x: f64| bow - (bow0 - x) * sx;
         let run = |x: f64| bow + (x - bow0) / reference.bow_length_m * hull.bow_length_m;
-        let sz = hull.depth_m / 10.0;
+        let sz = hull.depth_m / reference.depth_m;
+        let st = hull.draught_m / reference.draught_m;
         let sy = hull.breadth_m / 20.0;
         let bar = |b: FlatBar| FlatBar {
             height_m: b.height_m * sx,
@@ -276,7 +311,7 @@ impl ShipStructureParams {
                 .map(|h| SideHotSpot {
                     name: h.name.clone(),
                     x_m: run(h.x_m),
-                    z_m: h.z_m * sz,
+                    z_m: h.z_m * st,
                 })
                 .collect(),
             element_size_m: d.element_size_m * sx,
@@ -679,6 +714,7 @@ impl ShipStructureParams {
                 }
             }
         }
+        self.add_wetted_mass(&mut s, hull.draught_m);
         // Clamp the aft cut.
         let mut cut: Vec<usize> = (0..nz)
             .flat_map(|j| [side[0][0][j], side[1][0][j]])
@@ -715,6 +751,30 @@ impl ShipStructureParams {
         })
     }
 
+    /// The added mass per unit area of the wetted plating (kg/m², 0 without), ρ_w / k.
+    pub fn added_mass_per_area_kg_m2(&self) -> f64 {
+        match self.added_mass {
+            AddedMass::None => 0.0,
+            AddedMass::Panel {
+                water_density_kg_m3,
+            } => {
+                let k = std::f64::consts::PI
+                    * (self.stiffener_spacing_m.powi(-2) + self.frame_spacing_m.powi(-2)).sqrt();
+                water_density_kg_m3 / k
+            }
+        }
+    }
+
+    /// Lumps the added mass of the side shell and bottom (sections 0 and 1) below the waterline
+    /// `waterline_m` (height above the keel): see [`wetted_plating_mass`].
+    fn add_wetted_mass(&self, s: &mut Structure, waterline_m: f64) {
+        let per_area = self.added_mass_per_area_kg_m2();
+        if per_area > 0.0 {
+            let masses = wetted_plating_mass(s, |e| e.section <= 1, waterline_m, per_area);
+            s.point_masses.extend(masses);
+        }
+    }
+
     fn section(&self, t: f64) -> ShellSection {
         ShellSection {
             thickness_m: t,
@@ -723,4 +783,54 @@ impl ShipStructureParams {
             density_kg_m3: self.density_kg_m3,
         }
     }
+}
+
+/// The added mass `per_area_kg_m2` of the shells `wetted` selects, lumped at their nodes at or
+/// below `waterline_m` (z, m): each element gives each of its nodes m_a A / (its node count)
+/// along its unit normal n, as the block m n nᵀ — no mass for in-plane motion.
+pub fn wetted_plating_mass(
+    s: &Structure,
+    wetted: impl Fn(&crate::structure::Shell) -> bool,
+    waterline_m: f64,
+    per_area_kg_m2: f64,
+) -> Vec<crate::structure::PointMass> {
+    let mut blocks: std::collections::BTreeMap<usize, [[f64; 3]; 3]> = Default::default();
+    for shell in s.shells.iter().filter(|e| wetted(e)) {
+        let nodes = shell.nodes.as_slice();
+        let p: Vec<[f64; 3]> = nodes.iter().map(|&i| s.nodes[i]).collect();
+        let d = |a: usize, b: usize| [p[b][0] - p[a][0], p[b][1] - p[a][1], p[b][2] - p[a][2]];
+        // Twice the area and the normal: the diagonals' cross product (a quad), the sides' (a
+        // triangle).
+        let (u, v) = if nodes.len() == 4 {
+            (d(0, 2), d(1, 3))
+        } else {
+            (d(0, 1), d(0, 2))
+        };
+        let n = [
+            u[1] * v[2] - u[2] * v[1],
+            u[2] * v[0] - u[0] * v[2],
+            u[0] * v[1] - u[1] * v[0],
+        ];
+        let twice_area = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+        if twice_area <= 0.0 {
+            continue;
+        }
+        let unit = n.map(|c| c / twice_area);
+        let share = per_area_kg_m2 * 0.5 * twice_area / nodes.len() as f64;
+        for (&node, pos) in nodes.iter().zip(&p) {
+            if pos[2] > waterline_m + 1e-9 {
+                continue;
+            }
+            let b = blocks.entry(node).or_insert([[0.0; 3]; 3]);
+            for r in 0..3 {
+                for c in 0..3 {
+                    b[r][c] += share * unit[r] * unit[c];
+                }
+            }
+        }
+    }
+    blocks
+        .into_iter()
+        .map(|(node, mass_kg)| crate::structure::PointMass { node, mass_kg })
+        .collect()
 }

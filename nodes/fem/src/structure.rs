@@ -57,6 +57,17 @@ pub struct Beam {
     pub offset_m: [f64; 3],
 }
 
+/// A translational mass at a node: a symmetric 3 × 3 block in global axes, kg — e.g. the
+/// hydrodynamic added mass of wetted plating, m n nᵀ along the plate's normal n only (potential
+/// flow adds no mass to a plate's in-plane motion).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointMass {
+    /// The node.
+    pub node: usize,
+    /// The mass block, kg.
+    pub mass_kg: [[f64; 3]; 3],
+}
+
 /// A structure as given: what [`Model::new`] checks and builds.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Structure {
@@ -72,6 +83,8 @@ pub struct Structure {
     pub beam_sections: Vec<BeamSection>,
     /// Fixed degrees of freedom: (node, 0..6 as in [`DOF_NAMES`]).
     pub fixed: Vec<(usize, usize)>,
+    /// Masses at nodes besides the elements' own (added mass of wetted plating).
+    pub point_masses: Vec<PointMass>,
     /// The user's node numbers (e.g. Nastran GRID ids), used in messages; empty: the index.
     pub node_labels: Vec<u64>,
     /// The user's element numbers, shells first then beams; empty: the index.
@@ -130,6 +143,15 @@ impl Structure {
             .into_iter()
             .filter(|&(n, _)| used[n])
             .map(|(n, d)| (new_index[n], d))
+            .collect();
+        self.point_masses = self
+            .point_masses
+            .into_iter()
+            .filter(|m| used[m.node])
+            .map(|m| PointMass {
+                node: new_index[m.node],
+                ..m
+            })
             .collect();
         self
     }
@@ -218,6 +240,18 @@ pub enum StructureError {
     DanglingNode {
         /// The node.
         node: String,
+    },
+    /// A point mass that is not a mass.
+    #[error(
+        "point mass {index} on node {node}: {why} (a symmetric, positive semi-definite 3 × 3 block of finite kg on an existing node)"
+    )]
+    BadPointMass {
+        /// Index in [`Structure::point_masses`].
+        index: usize,
+        /// Its node.
+        node: usize,
+        /// What is wrong.
+        why: &'static str,
     },
     /// A support on a node or degree of freedom that does not exist.
     #[error("support ({node}, {dof}): no such node or degree of freedom (0..6)")]
@@ -370,6 +404,26 @@ impl Model {
             }
             fixed[6 * node + dof] = true;
         }
+        for (index, m) in s.point_masses.iter().enumerate() {
+            let bad = |why| StructureError::BadPointMass {
+                index,
+                node: m.node,
+                why,
+            };
+            if m.node >= n {
+                return Err(bad("no such node"));
+            }
+            let b = nalgebra::Matrix3::from_fn(|r, c| m.mass_kg[r][c]);
+            if b.iter().any(|v| !v.is_finite()) {
+                return Err(bad("not finite"));
+            }
+            if (b - b.transpose()).abs().max() > 1e-12 * b.abs().max() {
+                return Err(bad("not symmetric"));
+            }
+            if SymmetricEigen::new(b).eigenvalues.min() < -1e-12 * b.abs().max() {
+                return Err(bad("a negative mass"));
+            }
+        }
         check_held(s, &elements, &fixed)?;
         let mut dof_index = vec![FIXED; 6 * n];
         let mut free_dofs = 0;
@@ -438,6 +492,15 @@ impl Model {
                 Element::Tri(t, n) => self.scatter(n, &t.mass(lumped), &mut values),
                 Element::Beam(m, n) => self.scatter(n, &m[if lumped { 2 } else { 1 }], &mut values),
             }
+        }
+        for m in &self.structure.point_masses {
+            let block =
+                SMatrix::<f64, 6, 6>::from_fn(
+                    |r, c| {
+                        if r < 3 && c < 3 { m.mass_kg[r][c] } else { 0.0 }
+                    },
+                );
+            self.scatter(&[m.node], &block, &mut values);
         }
         values
     }

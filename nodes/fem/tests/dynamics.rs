@@ -198,3 +198,126 @@ fn modal_superposition_with_static_correction_matches_direct_newmark() {
         "the static correction must help: {e_corr} vs {e_plain}"
     );
 }
+
+/// The centre stress of the 12 × 12 plate under a 5 ms half-sine pressure pulse on a patch,
+/// integrated to 60 ms at step `dt` by `p` (the pulse sampled at each step's end).
+fn plate_pulse_history(
+    model: &Model,
+    sys: &brash_fem::dynamics::LinearSystem,
+    p: direct::NewmarkParams,
+    dt: f64,
+) -> Vec<f64> {
+    let (loads, _) = impacts(model);
+    let outputs = stress_outputs(model, 12);
+    let mut f = vec![0.0; sys.pattern.dim()];
+    let load_at = |t: f64, f: &mut Vec<f64>| {
+        f.fill(0.0);
+        if t > 0.002 && t < 0.007 {
+            loads.apply(&[5e4 * (PI * (t - 0.002) / 0.005).sin(), 0.0, 0.0, 0.0], f);
+        }
+    };
+    load_at(0.0, &mut f);
+    let mut s = direct::Newmark::new(sys, dt, p, &f).unwrap();
+    let mut y = vec![0.0; outputs.len()];
+    let steps = (0.06 / dt).round() as usize;
+    let mut out = Vec::new();
+    for n in 1..=steps {
+        load_at(n as f64 * dt, &mut f);
+        s.step(&f);
+        outputs.apply(&s.u, &mut y);
+        out.push(y[1]);
+    }
+    out
+}
+
+#[test]
+fn a_plate_under_a_short_pulse_converges_at_the_integrators_order() {
+    // The plate's first mode is at 49 Hz (20 ms), the pulse 5 ms long; its mesh carries modes up
+    // to several kHz that no step here resolves. Against a 1/256 ms reference, the centre stress
+    // history (compared every 1 ms) converges at order 2 for both schemes: the error falls by
+    // about 4 per halving from 0.25 ms to 1/16 ms (at 0.5 ms, 40 steps per first period, it is not
+    // yet asymptotic: order 1.7).
+    let model = plate(12);
+    let mut sys = model.linear_system(true, Rayleigh::NONE);
+    let probe = lowest_modes(&sys, 10, 0.0, 1e-10).unwrap();
+    sys.damping = Rayleigh::from_two_frequencies(0.02, probe.omega_rad_s[0], probe.omega_rad_s[9]);
+    for (name, p) in [
+        (
+            "average acceleration",
+            direct::NewmarkParams::AVERAGE_ACCELERATION,
+        ),
+        (
+            "generalized-α 0.8",
+            direct::NewmarkParams::generalized_alpha(0.8),
+        ),
+    ] {
+        let reference = plate_pulse_history(&model, &sys, p, 1.0 / 256_000.0);
+        let peak = reference.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        assert!(peak > 1e6, "the pulse stresses the plate: {peak} Pa");
+        let error = |dt_ms: f64| -> f64 {
+            let h = plate_pulse_history(&model, &sys, p, dt_ms / 1000.0);
+            let (every, every_ref) = ((1.0 / dt_ms).round() as usize, 256);
+            (1..=60)
+                .map(|k| (h[k * every - 1] - reference[k * every_ref - 1]).abs())
+                .fold(0.0, f64::max)
+                / peak
+        };
+        let errors: Vec<f64> = [0.25, 0.125, 0.0625].iter().map(|&d| error(d)).collect();
+        for w in errors.windows(2) {
+            let order = (w[0] / w[1]).log2();
+            println!(
+                "{name}: {:.3e} -> {:.3e} of the peak: order {order:.2}",
+                w[0], w[1]
+            );
+            assert!((1.8..2.2).contains(&order), "{name}: order {order}");
+        }
+    }
+}
+
+#[test]
+fn added_mass_of_a_wetted_plate_panel_matches_the_potential_flow_value() {
+    // A simply supported panel a × a, 10 mm steel, wetted on one side, vibrating in its (1, 1)
+    // mode w = W sin(πx/a) sin(πy/a) as part of a stiffened plate (its neighbours in antiphase).
+    // The potential φ = −(Ẇ/k) sin(πx/a) sin(πy/a) e^{−kz} with k = π √2 / a satisfies Laplace's
+    // equation and ∂φ/∂z = ẇ on the plate; the pressure −ρ_w ∂φ/∂t = (ρ_w/k) ẅ is an added mass
+    // ρ_w/k per unit area, uniform for this mode: f_wet = f_dry / √(1 + ρ_w/(k ρ_s t)).
+    let a = 0.7;
+    let section = ShellSection::steel(0.01);
+    let rho_w = 1025.0;
+    let k = PI * 2f64.sqrt() / a;
+    let per_area = rho_w / k;
+    let dry = problems::square_plate(16, a, section, 0.0, false).structure;
+    let mut wet = dry.clone();
+    wet.point_masses = brash_fem::ship::wetted_plating_mass(&wet, |_| true, 1.0, per_area);
+    // Along the normal only: the blocks sum to ρ_w/k × area in z and nothing in x or y.
+    let total = |r: usize| {
+        wet.point_masses
+            .iter()
+            .map(|m| m.mass_kg[r][r])
+            .sum::<f64>()
+    };
+    assert!(
+        (total(2) / (per_area * a * a) - 1.0).abs() < 1e-12,
+        "{}",
+        total(2)
+    );
+    assert!(total(0).abs() < 1e-12 && total(1).abs() < 1e-12);
+    let first = |s: brash_fem::structure::Structure| {
+        let m = Model::new(s).unwrap();
+        lowest_modes(&m.linear_system(true, Rayleigh::NONE), 1, 0.0, 1e-10)
+            .unwrap()
+            .omega_rad_s[0]
+    };
+    let (w_dry, w_wet) = (first(dry), first(wet));
+    let expected = 1.0 / (1.0 + per_area / (section.density_kg_m3 * section.thickness_m)).sqrt();
+    println!(
+        "panel {a} m, t = 10 mm: added mass {per_area:.1} kg/m² ({:.2} × the plate's); f_wet/f_dry = {:.4} (analytic {expected:.4})",
+        per_area / (section.density_kg_m3 * section.thickness_m),
+        w_wet / w_dry
+    );
+    assert!(
+        (w_wet / w_dry / expected - 1.0).abs() < 2e-3,
+        "{} vs {expected}",
+        w_wet / w_dry
+    );
+}

@@ -103,3 +103,131 @@ fn surface_extrapolation_recovers_the_stress_at_the_toe() {
         "{msg}"
     );
 }
+
+/// Two triangles covering [x0, x1] × [y0, y1] at height z (outward +z).
+fn rectangle(x0: f64, x1: f64, y0: f64, y1: f64, z: f64) -> Vec<[[f64; 3]; 3]> {
+    vec![
+        [[x0, y0, z], [x1, y0, z], [x1, y1, z]],
+        [[x0, y0, z], [x1, y1, z], [x0, y1, z]],
+    ]
+}
+
+#[test]
+fn panel_tractions_carry_their_force_and_moment() {
+    // A panel on the curved Scordelis–Lo roof (R = 25), its triangles chords of the cylinder a
+    // few centimetres off the elements: each of the six patterns sums to a unit force or a unit
+    // moment about the panel's centroid, exactly.
+    let model = Model::new(problems::scordelis_lo(12).structure).unwrap();
+    let on_roof = |x: f64, phi: f64| [x, 25.0 * f64::sin(phi), 25.0 * f64::cos(phi)];
+    let (a, b, c, d) = (
+        on_roof(8.0, 0.2),
+        on_roof(13.0, 0.2),
+        on_roof(13.0, 0.32),
+        on_roof(8.0, 0.32),
+    );
+    let triangles = vec![[a, b, c], [a, c, d]];
+    let centre = [10.5, 25.0 * f64::sin(0.26), 25.0 * f64::cos(0.26) - 0.02];
+    let patterns = model.panel_traction(&triangles, centre, 0.2).unwrap();
+    for (j, nodal) in patterns.iter().enumerate() {
+        let (mut f, mut m) = (Vector3::zeros(), Vector3::zeros());
+        for (node, load) in nodal {
+            let x = Vector3::from(model.structure.nodes[*node]) - Vector3::from(centre);
+            let fi = Vector3::new(load[0], load[1], load[2]);
+            assert_eq!(&load[3..], &[0.0; 3], "tractions give nodal forces only");
+            f += fi;
+            m += x.cross(&fi);
+        }
+        let mut want = [0.0; 6];
+        want[j] = 1.0;
+        let got = [f[0], f[1], f[2], m[0], m[1], m[2]];
+        for k in 0..6 {
+            assert!((got[k] - want[k]).abs() < 1e-9, "pattern {j}: {got:?}");
+        }
+        assert!(
+            nodal.len() > 8,
+            "pattern {j} spreads over the panel: {} nodes",
+            nodal.len()
+        );
+    }
+    // A panel off the structure is named.
+    let far = rectangle(0.0, 1.0, 0.0, 1.0, 40.0);
+    let msg = model
+        .panel_traction(&far, [0.5, 0.5, 40.0], 0.2)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("0 integration point") && msg.contains("(0.500, 0.500, 40.000)"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn a_panel_force_is_the_uniform_pressure_it_stands_for() {
+    // The whole simply supported square plate as one panel: its unit normal force is a pressure
+    // 1/a² — the centre deflection is Navier's 0.0040624 q a⁴/D (series to 401 terms) within the
+    // mesh's error.
+    let a = 1.0;
+    let section = ShellSection::steel(0.01);
+    let p = problems::square_plate(24, a, section, 1.0, false);
+    let model = Model::new(p.structure.clone()).unwrap();
+    let patterns = model
+        .panel_traction(&rectangle(0.0, a, 0.0, a, 0.0), [0.5, 0.5, 0.0], 0.01)
+        .unwrap();
+    let load: Vec<(usize, [f64; 6])> = patterns[2]
+        .iter()
+        .map(|(n, l)| (*n, l.map(|v| -v * a * a)))
+        .collect();
+    let u = model.solve_static(&load).unwrap();
+    let got = u[p.probe.0][p.probe.1];
+    println!("centre deflection {got:.6e} m vs Navier {:.6e}", p.expected);
+    assert!(
+        (got / p.expected - 1.0).abs() < 0.01,
+        "{got} vs {}",
+        p.expected
+    );
+}
+
+#[test]
+fn a_point_moment_concentrates_what_a_traction_spreads() {
+    // A moment of 1 kN·m about y on a 0.3 m panel at the centre of a simply supported plate: as
+    // a point moment at the centroid the largest bending stress (next to it) doubles each time
+    // the mesh is refined (a concentrated couple on a plate is singular: σ ~ 1/r); as the
+    // panel's traction (a linearly varying pressure) it converges.
+    let a = 1.0;
+    let section = ShellSection::steel(0.01);
+    let panel = rectangle(0.35, 0.65, 0.35, 0.65, 0.0);
+    let centre = [0.5, 0.5, 0.0];
+    let stress_near_centre = |n: usize, traction: bool| -> f64 {
+        let p = problems::square_plate(n, a, section, 0.0, false);
+        let model = Model::new(p.structure).unwrap();
+        let load: Vec<(usize, [f64; 6])> = if traction {
+            model.panel_traction(&panel, centre, 0.01).unwrap()[4]
+                .iter()
+                .map(|(k, l)| (*k, l.map(|v| 1e3 * v)))
+                .collect()
+        } else {
+            model.point_moment(centre, [0.0, 1e3, 0.0], 0.01).unwrap()
+        };
+        let u = model.restrict(&model.solve_static(&load).unwrap());
+        // The largest bottom σx over the element centres.
+        (0..n * n)
+            .map(|e| {
+                let row = &model.stress_rows(e, 0.0, 0.0).unwrap()[0];
+                row.iter().map(|&(i, v)| v * u[i]).sum::<f64>().abs()
+            })
+            .fold(0.0, f64::max)
+    };
+    let (point, spread): (Vec<f64>, Vec<f64>) = [16, 32, 64]
+        .iter()
+        .map(|&n| (stress_near_centre(n, false), stress_near_centre(n, true)))
+        .unzip();
+    println!("point moment: {point:?} Pa; traction: {spread:?} Pa");
+    assert!(
+        point[2] / point[1] > 1.5 && point[1] / point[0] > 1.5,
+        "point: {point:?}"
+    );
+    assert!(
+        (spread[2] / spread[1] - 1.0).abs() < 0.05,
+        "traction: {spread:?}"
+    );
+}

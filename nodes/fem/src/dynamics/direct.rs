@@ -1,28 +1,58 @@
-//! Direct Newmark integration on the sparse system (average acceleration by default).
+//! Direct time integration on the sparse system: Newmark's average acceleration (the default) or
+//! the generalized-α method of Chung & Hulbert (1993).
 //!
-//! With β = ¼, γ = ½ the scheme is unconditionally stable and its period error is
-//! (ωΔt/2)/atan(ωΔt/2) − 1 ≈ (ωΔt)²/12. The effective stiffness K + γ/(βΔt) C + 1/(βΔt²) M is
-//! factored once; a step is two sparse products and one solve, in buffers kept here.
+//! With β = ¼, γ = ½ (and α_m = α_f = 0) the scheme is unconditionally stable, second order and
+//! free of numerical damping: its period error is (ωΔt/2)/atan(ωΔt/2) − 1 ≈ (ωΔt)²/12, and a
+//! mode it cannot resolve (ωΔt ≫ 1) keeps ringing at the step's Nyquist rate. Generalized-α
+//! balances the equation of motion at intermediate points,
+//! M a_{n+1−α_m} + C v_{n+1−α_f} + K u_{n+1−α_f} = f_{n+1−α_f} (x_{n+1−α} = (1−α) x_{n+1} + α x_n),
+//! with α_m = (2ρ∞ − 1)/(ρ∞ + 1), α_f = ρ∞/(ρ∞ + 1), γ = ½ − α_m + α_f, β = ¼ (1 − α_m + α_f)²:
+//! still unconditionally stable and second order, with the least damping at low frequencies for
+//! a chosen spectral radius ρ∞ ∈ [0, 1] in the limit ωΔt → ∞ — unresolved modes decay by ρ∞ per
+//! step instead of ringing (ρ∞ = 1 is average acceleration).
+//!
+//! The effective matrix (1−α_f) K + (1−α_f)γ/(βΔt) C + (1−α_m)/(βΔt²) M is factored once; a step
+//! is one or two sparse products and one solve, in buffers kept here.
 
 use super::stream::Method;
 use super::{LinearSystem, LoadBasis, LoadHistory, OutputMap};
 use crate::sparse::{Cholesky, NotPositiveDefinite};
 
-/// Newmark parameters.
+/// Parameters of the Newmark family, generalized-α included.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NewmarkParams {
     /// β.
     pub beta: f64,
     /// γ.
     pub gamma: f64,
+    /// α_m: the inertia term's lag (0 for Newmark).
+    pub alpha_m: f64,
+    /// α_f: the stiffness, damping and load terms' lag (0 for Newmark).
+    pub alpha_f: f64,
 }
 
 impl NewmarkParams {
-    /// Average acceleration (trapezoidal rule): β = ¼, γ = ½.
+    /// Average acceleration (trapezoidal rule): β = ¼, γ = ½, no numerical damping.
     pub const AVERAGE_ACCELERATION: NewmarkParams = NewmarkParams {
         beta: 0.25,
         gamma: 0.5,
+        alpha_m: 0.0,
+        alpha_f: 0.0,
     };
+
+    /// Generalized-α (Chung & Hulbert 1993) with spectral radius `rho_inf` ∈ [0, 1] at ωΔt → ∞
+    /// (1 gives average acceleration).
+    pub fn generalized_alpha(rho_inf: f64) -> NewmarkParams {
+        let alpha_m = (2.0 * rho_inf - 1.0) / (rho_inf + 1.0);
+        let alpha_f = rho_inf / (rho_inf + 1.0);
+        let gamma = 0.5 - alpha_m + alpha_f;
+        NewmarkParams {
+            beta: 0.25 * (1.0 + alpha_f - alpha_m).powi(2),
+            gamma,
+            alpha_m,
+            alpha_f,
+        }
+    }
 }
 
 /// A system being integrated: state and buffers.
@@ -38,6 +68,8 @@ pub struct Newmark<'a> {
     pub v: Vec<f64>,
     /// Accelerations.
     pub a: Vec<f64>,
+    /// The load of the last step (generalized-α balances at f_{n+1−α_f}).
+    f_prev: Vec<f64>,
     mterm: Vec<f64>,
     kterm: Vec<f64>,
     rhs: Vec<f64>,
@@ -66,9 +98,9 @@ impl<'a> Newmark<'a> {
         let pat = &system.pattern;
         let n = pat.dim();
         let (ca, cb) = (system.damping.mass_per_s, system.damping.stiffness_s);
-        let (b, g) = (p.beta, p.gamma);
-        let cm = 1.0 / (b * dt * dt) + ca * g / (b * dt);
-        let ck = 1.0 + cb * g / (b * dt);
+        let (b, g, am, af) = (p.beta, p.gamma, p.alpha_m, p.alpha_f);
+        let cm = (1.0 - am) / (b * dt * dt) + (1.0 - af) * ca * g / (b * dt);
+        let ck = (1.0 - af) * (1.0 + cb * g / (b * dt));
         let eff: Vec<f64> = system
             .stiffness
             .iter()
@@ -99,6 +131,7 @@ impl<'a> Newmark<'a> {
             u: u0,
             v: v0,
             a: rhs,
+            f_prev: f0.to_vec(),
             mterm: vec![0.0; n],
             kterm: vec![0.0; n],
             rhs: vec![0.0; n],
@@ -108,23 +141,39 @@ impl<'a> Newmark<'a> {
     /// Advances one step to the load `f` at the end of the step.
     pub fn step(&mut self, f: &[f64]) {
         let (b, g, dt) = (self.p.beta, self.p.gamma, self.dt);
+        let (am, af) = (self.p.alpha_m, self.p.alpha_f);
         let (ca, cb) = (
             self.system.damping.mass_per_s,
             self.system.damping.stiffness_s,
         );
         let n = self.u.len();
-        // f + M(u/(βΔt²) + v/(βΔt) + (1/(2β) − 1) a) + C(γ u/(βΔt) + (γ/β − 1) v + Δt(γ/(2β) − 1) a),
-        // with C = ca M + cb K.
+        // rhs = f_{n+1−α_f} + M m + K k with C = ca M + cb K and, from the Newmark updates,
+        //   m = (1−α_m)(u/(βΔt²) + v/(βΔt) + (1/(2β) − 1) a) − α_m a + ca c,
+        //   c = (1−α_f)(γ u/(βΔt) + (γ/β − 1) v + Δt(γ/(2β) − 1) a) − α_f v,
+        //   k = cb c − α_f u.
+        let (m0, m1, m2) = (
+            (1.0 - am) / (b * dt * dt),
+            (1.0 - am) / (b * dt),
+            (1.0 - am) * (0.5 / b - 1.0) - am,
+        );
+        let (c0, c1, c2) = (
+            (1.0 - af) * g / (b * dt),
+            (1.0 - af) * (g / b - 1.0) - af,
+            (1.0 - af) * dt * (0.5 * g / b - 1.0),
+        );
         for i in 0..n {
             let (u, v, a) = (self.u[i], self.v[i], self.a[i]);
-            let c = g / (b * dt) * u + (g / b - 1.0) * v + dt * (0.5 * g / b - 1.0) * a;
-            self.mterm[i] = u / (b * dt * dt) + v / (b * dt) + (0.5 / b - 1.0) * a + ca * c;
-            self.kterm[i] = cb * c;
+            let c = c0 * u + c1 * v + c2 * a;
+            self.mterm[i] = m0 * u + m1 * v + m2 * a + ca * c;
+            self.kterm[i] = cb * c - af * u;
         }
-        self.rhs.copy_from_slice(f);
+        for ((r, f1), f0) in self.rhs.iter_mut().zip(f).zip(&self.f_prev) {
+            *r = (1.0 - af) * f1 + af * f0;
+        }
+        self.f_prev.copy_from_slice(f);
         let pat = &self.system.pattern;
         pat.mul_vec_add(&self.system.mass, &self.mterm, &mut self.rhs);
-        if cb != 0.0 {
+        if cb != 0.0 || af != 0.0 {
             pat.mul_vec_add(&self.system.stiffness, &self.kterm, &mut self.rhs);
         }
         self.factor.solve_in_place(&mut self.rhs);
@@ -262,5 +311,106 @@ mod tests {
             (error - expected).abs() < 1e-3,
             "period error {error} vs {expected}"
         );
+    }
+
+    /// The largest error against the exact response of a damped SDOF under a step load over
+    /// 0 < t ≤ 2 s, at step `dt`.
+    fn sdof_step_error(p: NewmarkParams, dt: f64) -> f64 {
+        let (m, k) = (1.0, (2.0 * std::f64::consts::PI * 2.0).powi(2));
+        let c = 2.0 * 0.02 * (k * m).sqrt();
+        let sys = sdof(m, c, k);
+        let mut s = Newmark::new(&sys, dt, p, &[1.0]).unwrap();
+        let steps = (2.0 / dt).round() as usize;
+        let mut worst = 0.0f64;
+        for n in 1..=steps {
+            s.step(&[1.0]);
+            worst = worst.max((s.u[0] - sdof_step(m, c, k, 1.0, n as f64 * dt)).abs());
+        }
+        worst * k
+    }
+
+    #[test]
+    fn both_schemes_converge_at_second_order() {
+        // A 2 Hz oscillator, ζ = 2 %, under a step load: the error against the exact response
+        // falls by 4 when the step is halved (order 2), from 20 to 160 steps per period.
+        for (name, p) in [
+            ("average acceleration", NewmarkParams::AVERAGE_ACCELERATION),
+            ("generalized-α 0.8", NewmarkParams::generalized_alpha(0.8)),
+            ("generalized-α 0.5", NewmarkParams::generalized_alpha(0.5)),
+        ] {
+            let errors: Vec<f64> = [0.025, 0.0125, 0.00625, 0.003125]
+                .iter()
+                .map(|&dt| sdof_step_error(p, dt))
+                .collect();
+            for w in errors.windows(2) {
+                let order = (w[0] / w[1]).log2();
+                println!(
+                    "{name}: error {:.3e} -> {:.3e}: order {order:.3}",
+                    w[0], w[1]
+                );
+                assert!((1.85..2.15).contains(&order), "{name}: order {order}");
+            }
+        }
+    }
+
+    /// The spectral radius of one step's amplification matrix for a free undamped SDOF at
+    /// ωΔt = `w_dt`: the matrix from one step of each unit state (u, Δt v, Δt² a), its radius
+    /// as ‖A^65536‖^(1/65536) (by repeated squaring; a Jordan block's polynomial factor adds < 0.05 %).
+    fn spectral_radius(p: NewmarkParams, w_dt: f64) -> f64 {
+        let sys = sdof(1.0, 0.0, 1.0);
+        let dt = w_dt;
+        let mut a = nalgebra::Matrix3::<f64>::zeros();
+        for j in 0..3 {
+            let mut s = Newmark::from_state(&sys, dt, p, vec![0.0], vec![0.0], &[0.0]).unwrap();
+            let x = [
+                (j == 0) as u8 as f64,
+                (j == 1) as u8 as f64 / dt,
+                (j == 2) as u8 as f64 / (dt * dt),
+            ];
+            (s.u[0], s.v[0], s.a[0]) = (x[0], x[1], x[2]);
+            s.step(&[0.0]);
+            a[(0, j)] = s.u[0];
+            a[(1, j)] = s.v[0] * dt;
+            a[(2, j)] = s.a[0] * dt * dt;
+        }
+        let mut log_scale = 0.0;
+        for _ in 0..16 {
+            a = a * a;
+            let norm = a.norm();
+            log_scale = 2.0 * log_scale + norm.ln();
+            a /= norm;
+        }
+        (log_scale / 65536.0).exp()
+    }
+
+    #[test]
+    fn generalized_alpha_damps_unresolved_modes_by_its_spectral_radius() {
+        // ωΔt = 10⁴: average acceleration keeps the amplitude (ρ = 1); generalized-α shrinks an
+        // unresolved mode by ρ∞ per step (Chung & Hulbert 1993, their Fig. 1).
+        for rho_inf in [1.0, 0.8, 0.6, 0.3] {
+            let p = NewmarkParams::generalized_alpha(rho_inf);
+            let rho = spectral_radius(p, 1e4);
+            println!("ρ∞ = {rho_inf}: ρ(ωΔt = 1e4) = {rho:.4}");
+            assert!((rho - rho_inf).abs() < 0.005, "ρ∞ {rho_inf}: {rho}");
+        }
+        assert!((spectral_radius(NewmarkParams::AVERAGE_ACCELERATION, 1e4) - 1.0).abs() < 0.005);
+    }
+
+    #[test]
+    fn generalized_alpha_barely_damps_resolved_modes() {
+        // 40 steps per period, ρ∞ = 0.8: the amplitude after 10 undamped periods stays within
+        // 1 % (Chung & Hulbert: the algorithmic damping ratio grows as (ωΔt)³ at low ωΔt).
+        let sys = sdof(1.0, 0.0, 1.0);
+        let dt = 2.0 * std::f64::consts::PI / 40.0;
+        let p = NewmarkParams::generalized_alpha(0.8);
+        let mut s = Newmark::from_state(&sys, dt, p, vec![1.0], vec![0.0], &[0.0]).unwrap();
+        let mut last_peak = 0.0f64;
+        for n in 0..400 {
+            s.step(&[0.0]);
+            if n >= 360 {
+                last_peak = last_peak.max(s.u[0].abs());
+            }
+        }
+        assert!(last_peak > 0.99 && last_peak <= 1.0 + 1e-12, "{last_peak}");
     }
 }

@@ -82,6 +82,7 @@ pub(crate) fn run(
         history.dt_s,
         modes,
         static_correction,
+        super::direct::NewmarkParams::AVERAGE_ACCELERATION,
     )?;
     for col in &loads.columns {
         s.add_load(col.clone());

@@ -45,6 +45,7 @@ pub struct StreamingResponse<'a> {
     psi: Vec<Vec<f64>>,
     columns: Vec<Column>,
     newmark: Option<Newmark<'a>>,
+    integrator: NewmarkParams,
     force: Vec<f64>,
     q: Vec<f64>,
     v: Vec<f64>,
@@ -70,7 +71,8 @@ impl std::fmt::Debug for StreamingResponse<'_> {
 impl<'a> StreamingResponse<'a> {
     /// Prepares `method` on the system with time step `dt` (s); `modes` is needed for
     /// [`Method::Modal`], whose static correction can be left out (`static_correction`) to
-    /// measure what it brings.
+    /// measure what it brings; `integrator` is the direct method's scheme (the modal equations
+    /// use average acceleration).
     pub fn new(
         system: &'a LinearSystem,
         outputs: &'a OutputMap,
@@ -78,6 +80,7 @@ impl<'a> StreamingResponse<'a> {
         dt: f64,
         modes: Option<&'a Modes>,
         static_correction: bool,
+        integrator: NewmarkParams,
     ) -> Result<Self, NotPositiveDefinite> {
         let factor = match method {
             Method::Direct => None,
@@ -106,6 +109,7 @@ impl<'a> StreamingResponse<'a> {
             psi,
             columns: Vec::new(),
             newmark: None,
+            integrator,
             force: vec![0.0; system.pattern.dim()],
             q: vec![0.0; n_modes],
             v: vec![0.0; n_modes],
@@ -192,7 +196,7 @@ impl<'a> StreamingResponse<'a> {
                         self.newmark = Some(Newmark::new(
                             self.system,
                             self.dt,
-                            NewmarkParams::AVERAGE_ACCELERATION,
+                            self.integrator,
                             &self.force,
                         )?)
                     }

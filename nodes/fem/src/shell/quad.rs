@@ -312,6 +312,11 @@ impl Mitc4 {
         shape(xi, eta).0
     }
 
+    /// The shape functions and their derivatives ∂N/∂ξ, ∂N/∂η at (ξ, η).
+    pub fn shape_and_derivatives(xi: f64, eta: f64) -> ([f64; 4], [f64; 4], [f64; 4]) {
+        shape(xi, eta)
+    }
+
     /// The local in-plane position (m) of natural coordinates (ξ, η).
     pub fn local_position(&self, xi: f64, eta: f64) -> [f64; 2] {
         let (n, _, _) = shape(xi, eta);

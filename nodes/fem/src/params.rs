@@ -1,0 +1,216 @@
+//! The FEM node's parameters (`[nodes.NAME.params]`) and their resolution into the stage's
+//! [`FemSettings`]: every value checked, every default in one place.
+//!
+//! | key | meaning | default |
+//! |---|---|---|
+//! | `hull`, `hull_params` | preset name or full hull parameters (must match the DEM's; needed to replay this node alone) | the DEM node's scene (the producer of `hull_mesh`) |
+//! | `structure` | keys of [`ShipStructureParams`] to change (e.g. `added_mass = { model = "none" }`) | its defaults scaled to the hull ([`ShipStructureParams::for_hull`]) |
+//! | `model` | a user's model instead: Nastran bulk data (GRID, CQUAD4, CTRIA3, CBAR, PSHELL, PBAR, MAT1, SPC1; see [`crate::nastran`]) in the hull frame, SI units | — |
+//! | `hot_spots` | with `model`: `[{ name, toe_m, direction, surface = "top" \| "bottom" }, …]` | — |
+//! | `method` | `"quasi_static"`, `"modal"` or `"direct"` | `"modal"` |
+//! | `integrator` | `{ scheme = "average_acceleration" }` or `{ scheme = "generalized_alpha", spectral_radius = ρ∞ }` | average acceleration |
+//! | `load_mapping` | `"traction"` (each panel's force and moment as a traction over its area) or `"point"` (at its centroid) | `"traction"` |
+//! | `modes` | modes kept by the modal method (and bounding the damping band) | 100 |
+//! | `damping_ratio` | Rayleigh damping ratio at the first and the last kept mode | 0.02 |
+//! | `lumped_mass` | lumped (true) or consistent mass | true |
+//! | `dt_s` | load step, s | the DEM node's `load_interval_s` |
+//! | `validation_s` | direct Newmark runs alongside a reduced method for the first … s | 1.0 |
+//! | `validation_budget` | a reduced method's largest error there (relative to the direct peak) before its stresses are flagged | 0.10 |
+//! | `yield_pa` | the material's yield stress: a hot-spot stress above it is flagged (linear elasticity no longer holds) | 355 MPa (AH36) |
+//! | `max_panel_distance_m` | how far a panel may lie from the shell | 5 % of the depth |
+//! | `report` | report path (relative to the launch file) | beside the recording, `NAME.fem.json` |
+
+use brash_hull::HullParams;
+use serde::{Deserialize, Serialize};
+
+use crate::dynamics::stream::Method;
+use crate::hotspot::HotSpot;
+use crate::ship::ShipStructureParams;
+use crate::stage::{FemSettings, Integrator, LoadMapping};
+
+/// Parameters of the FEM node, as a launch file gives them.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FemParams {
+    /// Hull preset.
+    pub hull: Option<String>,
+    /// Full hull parameters.
+    pub hull_params: Option<HullParams>,
+    /// Changes to the structure's parameters.
+    pub structure: Option<serde_json::Value>,
+    /// A user's model instead of the generated one: a Nastran bulk data file (relative to the
+    /// launch file), in the hull frame and SI units.
+    pub model: Option<std::path::PathBuf>,
+    /// The hot spots of a user's model (required with `model`).
+    pub hot_spots: Option<Vec<HotSpot>>,
+    /// The method.
+    pub method: Method,
+    /// The direct integrator.
+    pub integrator: Integrator,
+    /// How panel loads are put on the shell.
+    pub load_mapping: LoadMapping,
+    /// Modes kept.
+    pub modes: usize,
+    /// Rayleigh damping ratio.
+    pub damping_ratio: f64,
+    /// Lumped or consistent mass.
+    pub lumped_mass: bool,
+    /// Load step, s.
+    pub dt_s: Option<f64>,
+    /// Validation window, s.
+    pub validation_s: f64,
+    /// A reduced method's error budget over the validation window.
+    pub validation_budget: f64,
+    /// Yield stress, Pa.
+    pub yield_pa: f64,
+    /// Largest distance of a panel from the shell, m.
+    pub max_panel_distance_m: Option<f64>,
+    /// Report path.
+    pub report: Option<std::path::PathBuf>,
+}
+
+impl Default for FemParams {
+    fn default() -> Self {
+        FemParams {
+            hull: None,
+            hull_params: None,
+            structure: None,
+            model: None,
+            hot_spots: None,
+            method: Method::Modal,
+            integrator: Integrator::AverageAcceleration,
+            load_mapping: LoadMapping::Traction,
+            modes: 100,
+            damping_ratio: 0.02,
+            lumped_mass: true,
+            dt_s: None,
+            validation_s: 1.0,
+            validation_budget: 0.10,
+            yield_pa: 355e6,
+            max_panel_distance_m: None,
+            report: None,
+        }
+    }
+}
+
+/// A parameter that cannot be used; names the key and what is allowed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{key}: {why}")]
+pub struct ParamError {
+    /// The key, e.g. `integrator.spectral_radius`.
+    pub key: String,
+    /// What is wrong and what is allowed.
+    pub why: String,
+}
+
+fn bad(key: &str, why: String) -> ParamError {
+    ParamError {
+        key: key.into(),
+        why,
+    }
+}
+
+/// Merges the JSON object `changes` into `base`, key by key (objects recursively).
+pub fn merge(base: &mut serde_json::Value, changes: &serde_json::Value) {
+    match (base, changes) {
+        (serde_json::Value::Object(b), serde_json::Value::Object(c)) => {
+            for (k, v) in c {
+                match b.get_mut(k) {
+                    Some(slot) if slot.is_object() && v.is_object() => merge(slot, v),
+                    _ => {
+                        b.insert(k.clone(), v.clone());
+                    }
+                }
+            }
+        }
+        (b, c) => *b = c.clone(),
+    }
+}
+
+impl FemParams {
+    /// The node's own hull, if it names one.
+    pub fn own_hull(&self) -> Result<Option<HullParams>, ParamError> {
+        match (&self.hull_params, &self.hull) {
+            (Some(p), _) => {
+                p.validate()
+                    .map_err(|e| bad("hull_params", e.to_string()))?;
+                Ok(Some(*p))
+            }
+            (None, Some(name)) => HullParams::preset(name)
+                .map(Some)
+                .map_err(|e| bad("hull", e.0)),
+            (None, None) => Ok(None),
+        }
+    }
+
+    /// Checks every value and resolves the settings for `hull` and the load step `dt_s` (the
+    /// node's own `dt_s` wins).
+    pub fn settings(&self, hull: &HullParams, dt_s: f64) -> Result<FemSettings, ParamError> {
+        let mut structure_value =
+            serde_json::to_value(ShipStructureParams::for_hull(hull)).expect("serializes");
+        if let Some(changes) = &self.structure {
+            merge(&mut structure_value, changes);
+        }
+        let structure: ShipStructureParams =
+            serde_json::from_value(structure_value).map_err(|e| bad("structure", e.to_string()))?;
+        if !(self.damping_ratio >= 0.0 && self.damping_ratio < 1.0) {
+            return Err(bad(
+                "damping_ratio",
+                format!("{} must lie in [0, 1)", self.damping_ratio),
+            ));
+        }
+        if self.modes == 0 {
+            return Err(bad("modes", "must be at least 1".into()));
+        }
+        if let Integrator::GeneralizedAlpha { spectral_radius } = self.integrator
+            && !(0.0..=1.0).contains(&spectral_radius)
+        {
+            return Err(bad(
+                "integrator.spectral_radius",
+                format!("{spectral_radius} must lie in [0, 1] (1: average acceleration)"),
+            ));
+        }
+        let dt_s = self.dt_s.unwrap_or(dt_s);
+        if !(dt_s > 0.0 && dt_s.is_finite()) {
+            return Err(bad("dt_s", format!("{dt_s} must be > 0")));
+        }
+        for (key, v) in [
+            ("validation_s", self.validation_s),
+            ("validation_budget", self.validation_budget),
+        ] {
+            if !(v >= 0.0 && v.is_finite()) {
+                return Err(bad(key, format!("{v} must be ≥ 0")));
+            }
+        }
+        if !(self.yield_pa > 0.0 && self.yield_pa.is_finite()) {
+            return Err(bad("yield_pa", format!("{} must be > 0", self.yield_pa)));
+        }
+        let max_panel_distance_m = self.max_panel_distance_m.unwrap_or(0.05 * hull.depth_m);
+        if !(max_panel_distance_m > 0.0 && max_panel_distance_m.is_finite()) {
+            return Err(bad(
+                "max_panel_distance_m",
+                format!("{max_panel_distance_m} must be > 0"),
+            ));
+        }
+        if self.model.is_some() && self.hot_spots.as_ref().is_none_or(|h| h.is_empty()) {
+            return Err(bad(
+                "hot_spots",
+                "model is given: list its hot_spots too".into(),
+            ));
+        }
+        Ok(FemSettings {
+            structure,
+            method: self.method,
+            integrator: self.integrator,
+            load_mapping: self.load_mapping,
+            modes: self.modes,
+            damping_ratio: self.damping_ratio,
+            lumped_mass: self.lumped_mass,
+            dt_s,
+            validation_s: self.validation_s,
+            validation_budget: self.validation_budget,
+            max_panel_distance_m,
+            yield_pa: self.yield_pa,
+        })
+    }
+}

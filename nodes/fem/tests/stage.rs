@@ -1,0 +1,178 @@
+//! The FEM stage without transport (issue 15's validity checks): fed a hull mesh and panel loads
+//! in memory, it flags a hot-spot stress above yield and a reduced model over its error budget,
+//! and stays silent within them.
+
+use brash_fem::dynamics::stream::Method;
+use brash_fem::hotspot::{HotSpot, Surface};
+use brash_fem::params::FemParams;
+use brash_fem::problems;
+use brash_fem::shell::ShellSection;
+use brash_fem::ship::ShipStructure;
+use brash_fem::stage::{FemModel, FemStage};
+use brash_schemas::messages::{HullTriangle, PanelIceLoad};
+use brash_schemas::validity;
+
+/// A cantilever strip 1 m × 0.2 m × 20 mm (t × t mesh) with a hot spot at the toe 0.3 m from
+/// the clamp, and one hull panel covering its free half.
+fn strip() -> (ShipStructure, Vec<HullTriangle>) {
+    let (l, b, t) = (1.0, 0.2, 0.02);
+    let (s, _) = problems::cantilever_strip(
+        l,
+        b,
+        (l / t) as usize,
+        (b / t) as usize,
+        ShellSection::steel(t),
+        [0.0; 3],
+    );
+    let hot_spots = vec![HotSpot {
+        name: "toe".into(),
+        toe_m: [0.3, 0.01, 0.0],
+        direction: [1.0, 0.0, 0.0],
+        surface: Surface::Top,
+    }];
+    let (y0, y1) = (-0.5 * b, 0.5 * b);
+    let tri = |v: [[f64; 3]; 3]| HullTriangle {
+        panel_id: 7,
+        reserved: 0,
+        vertices_m: v,
+    };
+    let mesh = vec![
+        tri([[0.5, y0, 0.0], [1.0, y0, 0.0], [1.0, y1, 0.0]]),
+        tri([[0.5, y0, 0.0], [1.0, y1, 0.0], [0.5, y1, 0.0]]),
+    ];
+    (
+        ShipStructure {
+            structure: s,
+            hot_spots,
+        },
+        mesh,
+    )
+}
+
+fn settings(method: Method, budget: f64) -> brash_fem::stage::FemSettings {
+    let hull = brash_hull::HullParams::ice_class_cargo_120m();
+    let params = FemParams {
+        method,
+        modes: 3,
+        validation_s: 0.05,
+        validation_budget: budget,
+        max_panel_distance_m: Some(0.01),
+        ..Default::default()
+    };
+    params.settings(&hull, 1e-3).unwrap()
+}
+
+/// Steps `n` samples of a downward force `force_n` on the panel; the stresses and flags.
+fn run(model: &FemModel, mesh: &[HullTriangle], force_n: f64, n: usize) -> Vec<(f64, u32)> {
+    let mut stage = FemStage::new(model).unwrap();
+    stage.set_hull_mesh(mesh);
+    (0..n)
+        .map(|k| {
+            let load = PanelIceLoad {
+                panel_id: 7,
+                force_n: [0.0, 0.0, -force_n],
+                ..Default::default()
+            };
+            let y = stage.on_loads(k as f64 * 1e-3, &[load]).unwrap();
+            (y[0].stress_pa, y[0].flags)
+        })
+        .collect()
+}
+
+#[test]
+fn a_stress_above_yield_is_flagged_and_one_below_is_not() {
+    // The panel's resultant acts 0.75 m from the clamp, 0.45 m beyond the toe: quasi-statically
+    // σ = 6 F (0.75 − 0.3) / (b t²) = 33.75 kPa per N at the toe (top surface). 5 kN there is
+    // 169 MPa; 15 kN is 506 MPa, beyond the 355 MPa yield. Quasi-static, so the sample is the
+    // load's.
+    let (ship, mesh) = strip();
+    let model = FemModel::new(
+        settings(Method::QuasiStatic, 0.1),
+        &brash_hull::HullParams::ice_class_cargo_120m(),
+        Some(ship),
+    )
+    .unwrap();
+    let low = run(&model, &mesh, 5e3, 3);
+    let expected = 6.0 * 5e3 * 0.45 / (0.2 * 0.02 * 0.02);
+    assert!(
+        (low[2].0 / expected - 1.0).abs() < 0.02,
+        "{} vs {expected}",
+        low[2].0
+    );
+    assert!(low.iter().all(|s| s.1 == 0), "{low:?}");
+    let high = run(&model, &mesh, 15e3, 3);
+    assert!(
+        high.iter().all(|s| s.1 & validity::ABOVE_YIELD != 0),
+        "{high:?}"
+    );
+    let mut stage = FemStage::new(&model).unwrap();
+    stage.set_hull_mesh(&mesh);
+    let load = PanelIceLoad {
+        panel_id: 7,
+        force_n: [0.0, 0.0, -15e3],
+        ..Default::default()
+    };
+    stage.on_loads(0.0, &[load]).unwrap();
+    let report = stage.report();
+    assert!(!report.is_valid());
+    let first = report.first_above_yield.unwrap();
+    assert_eq!((first.time_s, first.hot_spot_id), (0.0, 1));
+    assert!(first.value > 355e6 && first.limit == 355e6);
+}
+
+#[test]
+fn a_reduced_model_over_its_budget_is_flagged_after_its_window() {
+    // Three modes with their static correction against direct Newmark for a suddenly applied
+    // load: a small error (the modes above the third ring a little), here over a budget set at
+    // 0.2 % to see the check work: the stresses are flagged from the end of the 50 ms window on,
+    // not before.
+    let (ship, mesh) = strip();
+    let hull = brash_hull::HullParams::ice_class_cargo_120m();
+    let model = FemModel::new(settings(Method::Modal, 0.002), &hull, Some(ship)).unwrap();
+    let mut stage = FemStage::new(&model).unwrap();
+    stage.set_hull_mesh(&mesh);
+    let mut flags = Vec::new();
+    for k in 0..100 {
+        let f = if k >= 5 { 1e3 } else { 0.0 };
+        let load = PanelIceLoad {
+            panel_id: 7,
+            force_n: [0.0, 0.0, -f],
+            ..Default::default()
+        };
+        flags.push(stage.on_loads(k as f64 * 1e-3, &[load]).unwrap()[0].flags);
+    }
+    let report = stage.report();
+    let error = report.error_against_direct.as_ref().unwrap()[0];
+    println!(
+        "3 modes against direct Newmark over 50 ms: {:.2} % of the peak",
+        100.0 * error
+    );
+    assert!(error > 0.002 && error < 0.05, "{error}");
+    assert!(flags[..50].iter().all(|f| *f == 0), "{flags:?}");
+    assert!(
+        flags[51..]
+            .iter()
+            .all(|f| *f & validity::REDUCED_MODEL != 0),
+        "{flags:?}"
+    );
+    assert!(report.reduced_model_over_budget.is_some());
+}
+
+#[test]
+fn the_loads_flags_pass_through_to_the_stresses() {
+    let (ship, mesh) = strip();
+    let hull = brash_hull::HullParams::ice_class_cargo_120m();
+    let model = FemModel::new(settings(Method::QuasiStatic, 0.1), &hull, Some(ship)).unwrap();
+    let mut stage = FemStage::new(&model).unwrap();
+    stage.set_hull_mesh(&mesh);
+    let load = PanelIceLoad {
+        panel_id: 7,
+        flags: validity::JAM,
+        force_n: [0.0, 0.0, -10.0],
+        ..Default::default()
+    };
+    assert_eq!(
+        stage.on_loads(0.0, &[load]).unwrap()[0].flags,
+        validity::JAM
+    );
+}

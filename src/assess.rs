@@ -1,0 +1,289 @@
+//! The chain's last two stages in memory — the FEM stage and the fatigue assessment fed a
+//! recording's bow panel loads — for studies that vary what those stages see (the load
+//! interval, the integrator, the damping …) without re-running the ice: `brash converge`.
+//!
+//! Each hot spot's damage is computed as the fatigue node computes it (the same
+//! [`HotSpotAssessment`], S–N curve, mean-stress correction and life scale, Eq. 20–22), and
+//! besides the whole window over `blocks` equal sub-windows, whose spread gives a confidence
+//! interval on the damage rate: the damage of a finite window is a random quantity.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::time::Instant;
+
+use brash_fatigue::assessment::{HotSpotAssessment, MatrixSettings};
+use brash_fatigue::damage::life_scale;
+use brash_fatigue::node::FatigueParams;
+use brash_fem::stage::{FemModel, FemReport, FemStage};
+use brash_recording::Recording;
+use brash_schemas::messages::{HullTriangle, PanelIceLoad};
+use serde::Serialize;
+
+use crate::error::CliError;
+
+/// A recording's bow panel loads, sample by sample, and the hull mesh they act on.
+#[derive(Debug, Clone)]
+pub struct RecordedLoads {
+    /// The hull mesh (hull frame).
+    pub triangles: Vec<HullTriangle>,
+    /// (simulated time at the end of the interval, s; the panels' mean loads over it).
+    pub samples: Vec<(f64, Vec<PanelIceLoad>)>,
+}
+
+impl RecordedLoads {
+    /// Reads `hull_mesh` and `ice_load_panels` from a recording.
+    pub fn read(path: &Path) -> Result<RecordedLoads, CliError> {
+        let rec = Recording::open(path)?;
+        let file = path.display();
+        let id = |name: &str| {
+            rec.channel(name).map(|c| c.id).ok_or_else(|| {
+                CliError::Input(format!(
+                    "{file}: no '{name}' channel (a run of the DEM and the coupler records it)"
+                ))
+            })
+        };
+        let (mesh_id, loads_id) = (id("hull_mesh")?, id("ice_load_panels")?);
+        let mut out = RecordedLoads {
+            triangles: Vec::new(),
+            samples: Vec::new(),
+        };
+        let bad =
+            |e: brash_schemas::envelope::EnvelopeError| CliError::Input(format!("{file}: {e}"));
+        for m in rec.messages() {
+            if m.channel_id == mesh_id {
+                let e = brash_schemas::envelope::decode::<HullTriangle>(&m.data).map_err(bad)?;
+                out.triangles.extend(e.items);
+            } else if m.channel_id == loads_id {
+                let e = brash_schemas::envelope::decode::<PanelIceLoad>(&m.data).map_err(bad)?;
+                if !e.header.end_of_stream {
+                    out.samples.push((e.header.sim_time_s, e.items));
+                }
+            }
+        }
+        if out.samples.len() < 2 || out.triangles.is_empty() {
+            return Err(CliError::Input(format!(
+                "{file}: {} panel-load samples and {} hull triangles: too few to assess",
+                out.samples.len(),
+                out.triangles.len()
+            )));
+        }
+        Ok(out)
+    }
+
+    /// The sample interval, s.
+    pub fn interval_s(&self) -> f64 {
+        self.samples[1].0 - self.samples[0].0
+    }
+
+    /// The loads over intervals `factor` times as long: each the mean of `factor` consecutive
+    /// samples (the mean over the union of equal intervals is the mean of their means, so this
+    /// is what the DEM publishes at that interval with the same motion, up to rounding). A last
+    /// incomplete group is dropped.
+    pub fn coarsened(&self, factor: usize) -> RecordedLoads {
+        assert!(factor >= 1);
+        if factor == 1 {
+            return self.clone();
+        }
+        let samples = self
+            .samples
+            .chunks_exact(factor)
+            .map(|group| {
+                let mut sum: BTreeMap<u32, PanelIceLoad> = BTreeMap::new();
+                for (_, items) in group {
+                    for p in items {
+                        let e = sum.entry(p.panel_id).or_insert(PanelIceLoad {
+                            panel_id: p.panel_id,
+                            ..Default::default()
+                        });
+                        e.flags |= p.flags;
+                        for k in 0..3 {
+                            e.force_n[k] += p.force_n[k];
+                            e.moment_nm[k] += p.moment_nm[k];
+                        }
+                        e.pressure_pa += p.pressure_pa;
+                    }
+                }
+                let n = factor as f64;
+                let items = sum
+                    .into_values()
+                    .map(|mut p| {
+                        p.force_n = p.force_n.map(|v| v / n);
+                        p.moment_nm = p.moment_nm.map(|v| v / n);
+                        p.pressure_pa /= n;
+                        p
+                    })
+                    .collect();
+                (group[factor - 1].0, items)
+            })
+            .collect();
+        RecordedLoads {
+            triangles: self.triangles.clone(),
+            samples,
+        }
+    }
+}
+
+/// One hot spot's damage over the window and its spread over sub-windows.
+#[derive(Debug, Clone, Serialize)]
+pub struct HotSpotDamage {
+    /// Hot spot (1 = HS1).
+    pub hot_spot_id: u32,
+    /// Damage over the ship's life in this sub-condition (Eq. 22).
+    pub life_damage: f64,
+    /// Largest |stress|, Pa.
+    pub peak_stress_pa: f64,
+    /// Largest range counted, Pa.
+    pub max_range_pa: f64,
+    /// Validity flags of its stress history (`brash_schemas::validity`).
+    pub flags: u32,
+    /// The life damage each sub-window alone gives (its own S/L).
+    pub block_life_damage: Vec<f64>,
+    /// Half-width of the 95 % confidence interval of the damage rate from the sub-windows'
+    /// spread (Student's t), relative to the whole window's damage; `None` with fewer than 3.
+    pub ci95_relative: Option<f64>,
+    /// The window that would give a ±10 % 95 % interval, s (the spread scaling as 1/√T).
+    pub window_for_10_percent_s: Option<f64>,
+}
+
+/// What one assessment of a load history gave.
+#[derive(Debug, Clone, Serialize)]
+pub struct TailResult {
+    /// The load interval, s.
+    pub interval_s: f64,
+    /// Per hot spot.
+    pub hot_spots: Vec<HotSpotDamage>,
+    /// The FEM stage's report (its validity checks among it).
+    pub fem: FemReport,
+    /// Wall time of the FEM stage and the counting, s.
+    pub wall_s: f64,
+}
+
+/// Student's t at 97.5 % for `dof` degrees of freedom (1 … 30; 1.96 beyond).
+pub fn t_975(dof: usize) -> f64 {
+    const T: [f64; 30] = [
+        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
+        2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
+        2.052, 2.048, 2.045, 2.042,
+    ];
+    T.get(dof.wrapping_sub(1)).copied().unwrap_or(1.96)
+}
+
+/// Runs the FEM stage on `setup` (its `settings.dt_s` must be the loads' interval) and the
+/// fatigue assessment of `fatigue` on `loads`, counting from `from_s` on, the window also cut
+/// into `blocks` sub-windows.
+pub fn assess(
+    setup: &FemModel,
+    loads: &RecordedLoads,
+    fatigue: &FatigueParams,
+    from_s: f64,
+    blocks: usize,
+) -> Result<TailResult, CliError> {
+    let clock = Instant::now();
+    let failed = |e: &dyn std::fmt::Display| CliError::Failed(format!("assessment: {e}"));
+    let model = fatigue
+        .model()
+        .map_err(|e| CliError::Input(e.to_string()))?;
+    let (_, speed, distance) = fatigue
+        .condition()
+        .map_err(|e| CliError::Input(e.to_string()))?;
+    let mut stage = FemStage::new(setup).map_err(|e| failed(&e))?;
+    stage.set_hull_mesh(&loads.triangles);
+    let n = setup.outputs.len();
+    let new_assessment = || {
+        HotSpotAssessment::new(fatigue.counting, model.clone(), &MatrixSettings::default())
+            .map_err(|e| CliError::Input(e.to_string()))
+    };
+    let mut whole: Vec<HotSpotAssessment> =
+        (0..n).map(|_| new_assessment()).collect::<Result<_, _>>()?;
+    let blocks = blocks.max(1);
+    let mut parts: Vec<Vec<HotSpotAssessment>> = (0..blocks)
+        .map(|_| (0..n).map(|_| new_assessment()).collect::<Result<_, _>>())
+        .collect::<Result<_, _>>()?;
+    let counted: Vec<f64> = loads
+        .samples
+        .iter()
+        .map(|(t, _)| *t)
+        .filter(|&t| t >= from_s - 1e-12)
+        .collect();
+    let (first, last) = match (counted.first(), counted.last()) {
+        (Some(&a), Some(&b)) if b > a => (a, b),
+        _ => {
+            return Err(CliError::Input(format!(
+                "the window from {from_s} s holds fewer than two samples"
+            )));
+        }
+    };
+    let block_of =
+        |t: f64| (((t - first) / (last - first) * blocks as f64) as usize).min(blocks - 1);
+    let mut peak = vec![0.0f64; n];
+    let mut flags = vec![0u32; n];
+    for (t, items) in &loads.samples {
+        let stresses = stage.on_loads(*t, items).map_err(|e| failed(&e))?;
+        if *t < from_s - 1e-12 {
+            continue;
+        }
+        let b = block_of(*t);
+        for (k, s) in stresses.iter().enumerate() {
+            whole[k].push(*t, s.stress_pa).map_err(|e| failed(&e))?;
+            parts[b][k].push(*t, s.stress_pa).map_err(|e| failed(&e))?;
+            peak[k] = peak[k].max(s.stress_pa.abs());
+            flags[k] |= s.flags;
+        }
+    }
+    let scale_for = |window_s: f64| -> Result<f64, CliError> {
+        match (speed, distance) {
+            (Some(v), Some(s)) => life_scale(s, v, window_s).map_err(|e| failed(&e)),
+            _ => Ok(1.0),
+        }
+    };
+    let mut part_results: Vec<Vec<(f64, f64)>> = vec![Vec::new(); n];
+    for part in parts {
+        for (k, a) in part.into_iter().enumerate() {
+            // A sub-window with a single sample has no length: it gives no rate.
+            if let Ok(r) = a.finish()
+                && r.window_length_s() > 0.0
+            {
+                part_results[k].push((
+                    r.miner.damage * scale_for(r.window_length_s())?,
+                    r.window_length_s(),
+                ));
+            }
+        }
+    }
+    let mut hot_spots = Vec::with_capacity(n);
+    for (k, a) in whole.into_iter().enumerate() {
+        let r = a.finish().map_err(|e| failed(&e))?;
+        let life_damage = r.miner.damage * scale_for(r.window_length_s())?;
+        let block_life_damage: Vec<f64> = part_results[k].iter().map(|p| p.0).collect();
+        let b = block_life_damage.len();
+        let (ci95_relative, window_for_10_percent_s) = if b >= 3 && life_damage > 0.0 {
+            let mean = block_life_damage.iter().sum::<f64>() / b as f64;
+            let var = block_life_damage
+                .iter()
+                .map(|d| (d - mean).powi(2))
+                .sum::<f64>()
+                / (b - 1) as f64;
+            let half = t_975(b - 1) * (var / b as f64).sqrt();
+            let rel = half / life_damage;
+            (Some(rel), Some(r.window_length_s() * (rel / 0.10).powi(2)))
+        } else {
+            (None, None)
+        };
+        hot_spots.push(HotSpotDamage {
+            hot_spot_id: k as u32 + 1,
+            life_damage,
+            peak_stress_pa: peak[k],
+            max_range_pa: r.miner.max_range_pa,
+            flags: flags[k],
+            block_life_damage,
+            ci95_relative,
+            window_for_10_percent_s,
+        });
+    }
+    Ok(TailResult {
+        interval_s: setup.settings.dt_s,
+        hot_spots,
+        fem: stage.report(),
+        wall_s: clock.elapsed().as_secs_f64(),
+    })
+}

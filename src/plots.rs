@@ -1,0 +1,114 @@
+//! Plots the project draws itself (SVG, with plotters): what users would rather look at than
+//! read.
+
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use crate::converge::Study;
+
+/// Colours of hot spots HS1, HS2 … (cycled).
+const COLOURS: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+];
+
+/// Life damage against the load interval, one line per hot spot (and variant), log–log, with
+/// Richardson's estimate as a dashed level where the order was clean.
+pub fn damage_against_interval(study: &Study, path: &Path) -> Result<(), String> {
+    let e = |e: &dyn std::fmt::Display| e.to_string();
+    let points: Vec<(f64, f64)> = study
+        .convergence
+        .iter()
+        .flat_map(|c| {
+            c.intervals_s
+                .iter()
+                .copied()
+                .zip(c.life_damage.iter().copied())
+        })
+        .filter(|(_, d)| *d > 0.0)
+        .collect();
+    if points.is_empty() {
+        return Err("no positive damage to plot".into());
+    }
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for &(x, y) in &points {
+        (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+    }
+    let root = SVGBackend::new(path, (900, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(|x| e(&x))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!(
+                "Life damage against the load interval (= FEM step): {}",
+                study.launch.display()
+            ),
+            ("sans-serif", 18),
+        )
+        .margin(15)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d(
+            (x0 * 1e3 / 1.5..x1 * 1e3 * 1.5).log_scale(),
+            (y0 / 2.0..y1 * 2.0).log_scale(),
+        )
+        .map_err(|x| e(&x))?;
+    chart
+        .configure_mesh()
+        .x_desc("load interval = FEM step, ms")
+        .y_desc("life damage in the sub-condition (Eq. 22), -")
+        .draw()
+        .map_err(|x| e(&x))?;
+    for (i, c) in study.convergence.iter().enumerate() {
+        let colour = COLOURS[(c.hot_spot_id as usize - 1) % COLOURS.len()];
+        let variants: Vec<&String> = {
+            let mut v: Vec<&String> = study.convergence.iter().map(|c| &c.variant).collect();
+            v.dedup();
+            v
+        };
+        let dashed = variants.iter().position(|v| **v == c.variant).unwrap_or(0) % 2 == 1;
+        let line: Vec<(f64, f64)> = c
+            .intervals_s
+            .iter()
+            .zip(&c.life_damage)
+            .filter(|(_, d)| **d > 0.0)
+            .map(|(h, d)| (h * 1e3, *d))
+            .collect();
+        let label = if c.variant.is_empty() {
+            format!("HS{}", c.hot_spot_id)
+        } else {
+            format!("HS{} [{}]", c.hot_spot_id, c.variant)
+        };
+        let style = ShapeStyle::from(&colour).stroke_width(if dashed { 1 } else { 2 });
+        chart
+            .draw_series(LineSeries::new(line.clone(), style))
+            .map_err(|x| e(&x))?
+            .label(label)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+        chart
+            .draw_series(line.iter().map(|&p| Circle::new(p, 4, colour.filled())))
+            .map_err(|x| e(&x))?;
+        if let Some((_, d_inf)) = c.richardson
+            && d_inf > 0.0
+        {
+            let span = [(x0 * 1e3 / 1.5, d_inf), (x1 * 1e3 * 1.5, d_inf)];
+            chart
+                .draw_series(DashedLineSeries::new(span, 4, 4, colour.mix(0.6).into()))
+                .map_err(|x| e(&x))?;
+        }
+        let _ = i;
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::LowerRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|x| e(&x))?;
+    root.present().map_err(|x| e(&x))?;
+    Ok(())
+}
