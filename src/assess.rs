@@ -11,7 +11,9 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::Instant;
 
-use brash_fatigue::assessment::{HotSpotAssessment, MatrixSettings};
+use brash_fatigue::assessment::{
+    HotSpotAssessment, MatrixSettings, WindowUncertainty, window_uncertainty,
+};
 use brash_fatigue::damage::life_scale;
 use brash_fatigue::node::FatigueParams;
 use brash_fem::stage::{FemModel, FemReport, FemStage};
@@ -138,11 +140,8 @@ pub struct HotSpotDamage {
     pub flags: u32,
     /// The life damage each sub-window alone gives (its own S/L).
     pub block_life_damage: Vec<f64>,
-    /// Half-width of the 95 % confidence interval of the damage rate from the sub-windows'
-    /// spread (Student's t), relative to the whole window's damage; `None` with fewer than 3.
-    pub ci95_relative: Option<f64>,
-    /// The window that would give a ±10 % 95 % interval, s (the spread scaling as 1/√T).
-    pub window_for_10_percent_s: Option<f64>,
+    /// The 95 % interval from the sub-windows' spread; `None` with fewer than 3.
+    pub uncertainty: Option<WindowUncertainty>,
 }
 
 /// What one assessment of a load history gave.
@@ -156,16 +155,6 @@ pub struct TailResult {
     pub fem: FemReport,
     /// Wall time of the FEM stage and the counting, s.
     pub wall_s: f64,
-}
-
-/// Student's t at 97.5 % for `dof` degrees of freedom (1 … 30; 1.96 beyond).
-pub fn t_975(dof: usize) -> f64 {
-    const T: [f64; 30] = [
-        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
-        2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
-        2.052, 2.048, 2.045, 2.042,
-    ];
-    T.get(dof.wrapping_sub(1)).copied().unwrap_or(1.96)
 }
 
 /// Runs the FEM stage on `setup` (its `settings.dt_s` must be the loads' interval) and the
@@ -255,20 +244,7 @@ pub fn assess(
         let r = a.finish().map_err(|e| failed(&e))?;
         let life_damage = r.miner.damage * scale_for(r.window_length_s())?;
         let block_life_damage: Vec<f64> = part_results[k].iter().map(|p| p.0).collect();
-        let b = block_life_damage.len();
-        let (ci95_relative, window_for_10_percent_s) = if b >= 3 && life_damage > 0.0 {
-            let mean = block_life_damage.iter().sum::<f64>() / b as f64;
-            let var = block_life_damage
-                .iter()
-                .map(|d| (d - mean).powi(2))
-                .sum::<f64>()
-                / (b - 1) as f64;
-            let half = t_975(b - 1) * (var / b as f64).sqrt();
-            let rel = half / life_damage;
-            (Some(rel), Some(r.window_length_s() * (rel / 0.10).powi(2)))
-        } else {
-            (None, None)
-        };
+        let uncertainty = window_uncertainty(life_damage, r.window_length_s(), &block_life_damage);
         hot_spots.push(HotSpotDamage {
             hot_spot_id: k as u32 + 1,
             life_damage,
@@ -276,8 +252,7 @@ pub fn assess(
             max_range_pa: r.miner.max_range_pa,
             flags: flags[k],
             block_life_damage,
-            ci95_relative,
-            window_for_10_percent_s,
+            uncertainty,
         });
     }
     Ok(TailResult {

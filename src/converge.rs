@@ -493,6 +493,48 @@ pub fn converge(req: &ConvergeRequest) -> Result<ExitCode, CliError> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// Each damage's relative change to the next finer interval's (none for the finest), the
+/// damages ordered finest first.
+pub fn changes_to_finer(life_damage: &[f64]) -> Vec<Option<f64>> {
+    (0..life_damage.len())
+        .map(|i| {
+            (i > 0 && life_damage[i - 1] > 0.0).then(|| life_damage[i] / life_damage[i - 1] - 1.0)
+        })
+        .collect()
+}
+
+/// How many intervals above the finest are converged: interval i counts when halving it — and
+/// every finer one — changes the damage by less than `tolerance` (so the coarsest converged
+/// interval is the count's index; 0: none).
+pub fn converged_count(change_to_finer: &[Option<f64>], tolerance: f64) -> usize {
+    change_to_finer
+        .iter()
+        .skip(1)
+        .take_while(|c| c.is_some_and(|c| c.abs() < tolerance))
+        .count()
+}
+
+/// The observed order p and Richardson's estimate D∞ = D_h + (D_h − D_2h)/(2^p − 1) from the
+/// three finest intervals h, 2h, 4h, where the changes shrink geometrically with
+/// 0.5 ≤ p ≤ 4 (otherwise the order is not clean and no estimate is given).
+pub fn richardson(intervals: &[f64], life_damage: &[f64]) -> Option<(f64, f64)> {
+    if intervals.len() < 3
+        || (intervals[1] / intervals[0] - 2.0).abs() > 1e-9
+        || (intervals[2] / intervals[1] - 2.0).abs() > 1e-9
+    {
+        return None;
+    }
+    let (d1, d2, d4) = (life_damage[0], life_damage[1], life_damage[2]);
+    let ratio = (d4 - d2) / (d2 - d1);
+    if !(ratio > 0.0 && ratio.is_finite()) {
+        return None;
+    }
+    let p = ratio.log2();
+    (0.5..=4.0)
+        .contains(&p)
+        .then(|| (p, d1 + (d1 - d2) / (2f64.powf(p) - 1.0)))
+}
+
 /// The study's summary over its rows.
 pub fn summarize(
     launch: &Path,
@@ -511,7 +553,7 @@ pub fn summarize(
     let mut convergence = Vec::new();
     let mut converged_interval_s = Vec::new();
     for variant in &variants {
-        let mut all_converged_from: Option<usize> = Some(intervals.len() - 1);
+        let mut converged = intervals.len() - 1;
         for k in 0..hot_spot_count {
             let per_interval: Vec<Vec<f64>> = intervals
                 .iter()
@@ -528,38 +570,14 @@ pub fn summarize(
                 .iter()
                 .map(|d| d.iter().sum::<f64>() / d.len().max(1) as f64)
                 .collect();
-            let change_to_finer: Vec<Option<f64>> = (0..intervals.len())
-                .map(|i| {
-                    (i > 0 && life_damage[i - 1] > 0.0)
-                        .then(|| life_damage[i] / life_damage[i - 1] - 1.0)
-                })
-                .collect();
-            // The coarsest interval from which every halving down to the finest changes the
-            // damage by less than the tolerance.
-            let ok_from = change_to_finer
-                .iter()
-                .skip(1)
-                .take_while(|c| c.is_some_and(|c| c.abs() < tolerance))
-                .count();
-            all_converged_from = all_converged_from.map(|a| a.min(ok_from));
-            let richardson = (intervals.len() >= 3
-                && (intervals[1] / intervals[0] - 2.0).abs() < 1e-9
-                && (intervals[2] / intervals[1] - 2.0).abs() < 1e-9)
-                .then(|| {
-                    let (d1, d2, d4) = (life_damage[0], life_damage[1], life_damage[2]);
-                    let ratio = (d4 - d2) / (d2 - d1);
-                    (ratio > 0.0).then(|| {
-                        let p = ratio.log2();
-                        (p, d1 + (d1 - d2) / (2f64.powf(p) - 1.0))
-                    })
-                })
-                .flatten()
-                .filter(|(p, _)| (0.5..=4.0).contains(p));
+            let change_to_finer = changes_to_finer(&life_damage);
+            converged = converged.min(converged_count(&change_to_finer, tolerance));
+            let richardson = richardson(intervals, &life_damage);
             let seeds_ci95_relative = (per_interval[0].len() >= 2).then(|| {
                 let d = &per_interval[0];
                 let m = d.iter().sum::<f64>() / d.len() as f64;
                 let var = d.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (d.len() - 1) as f64;
-                crate::assess::t_975(d.len() - 1) * (var / d.len() as f64).sqrt() / m
+                brash_fatigue::assessment::t_975(d.len() - 1) * (var / d.len() as f64).sqrt() / m
             });
             convergence.push(HotSpotConvergence {
                 variant: variant.clone(),
@@ -573,7 +591,7 @@ pub fn summarize(
         }
         // Interval i is converged when halving it (and every finer one) changes the damage by
         // less than the tolerance: the coarsest such at every hot spot.
-        let coarsest = all_converged_from.filter(|&i| i >= 1).map(|i| intervals[i]);
+        let coarsest = (converged >= 1).then(|| intervals[converged]);
         converged_interval_s.push((variant.clone(), coarsest));
     }
     Study {
@@ -662,5 +680,51 @@ fn print_table(study: &Study) {
             "\nINVALID (outside the models' validity):\n  {}",
             invalid.join("\n  ")
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn richardson_recovers_a_power_law_and_refuses_a_noisy_one() {
+        // D(h) = 3 − 5 h² (h in ms): order 2, limit 3.
+        let h = [0.25, 0.5, 1.0, 2.5];
+        let d: Vec<f64> = h.iter().map(|h| 3.0 - 5.0 * h * h).collect();
+        let (p, d_inf) = richardson(&h, &d).unwrap();
+        assert!(
+            (p - 2.0).abs() < 1e-9 && (d_inf - 3.0).abs() < 1e-9,
+            "{p} {d_inf}"
+        );
+        // Changes that grow when refined: no clean order.
+        assert!(richardson(&h, &[1.0, 1.1, 1.12, 1.3]).is_none());
+        // Not halvings: none.
+        assert!(richardson(&[1.0, 3.0, 9.0], &[1.0, 2.0, 3.0]).is_none());
+    }
+
+    #[test]
+    fn the_coarsest_converged_interval_needs_every_finer_halving_within_tolerance() {
+        // Finest first: changes +5 %, −8 %, −30 %: intervals 1 and 2 converged, 3 not.
+        let changes = changes_to_finer(&[1.0, 1.05, 0.966, 0.676]);
+        assert_eq!(converged_count(&changes, 0.10), 2);
+        // A large change near the finest end stops the count even if coarser ones are small.
+        let changes = changes_to_finer(&[1.0, 1.5, 1.52, 1.53]);
+        assert_eq!(converged_count(&changes, 0.10), 0);
+    }
+
+    #[test]
+    fn parse_vary_reads_json_and_bare_values() {
+        let (n, k, v) = parse_vary("fem.damping_ratio=0.01,0.02").unwrap();
+        assert_eq!((n.as_str(), k.as_str()), ("fem", "damping_ratio"));
+        assert_eq!(v, vec![serde_json::json!(0.01), serde_json::json!(0.02)]);
+        let (_, k, v) = parse_vary(r#"fem.integrator={"scheme":"generalized_alpha","spectral_radius":0.8};{"scheme":"average_acceleration"}"#).unwrap();
+        assert_eq!(k, "integrator");
+        assert_eq!(v[0]["spectral_radius"], 0.8);
+        let (_, _, v) = parse_vary("fem.method=direct,quasi_static").unwrap();
+        assert_eq!(v[1], serde_json::json!("quasi_static"));
+        for bad in ["fem", "fem.x", "damping=0.1", ".x=1", "fem.x="] {
+            assert!(parse_vary(bad).is_err(), "{bad}");
+        }
     }
 }

@@ -204,13 +204,14 @@ pub fn print_damage(path: &Path) {
         return;
     };
     println!(
-        "{:<9} {:>13} {:>10} {:>12} {:>14} {:>13} {:>11}",
+        "{:<9} {:>13} {:>10} {:>12} {:>14} {:>13} {:>8} {:>11}",
         "hot spot",
         "sub-condition",
         "cycles",
         "max range",
         "window damage",
         "life damage",
+        "± 95 %",
         "D < 0.5"
     );
     let mut invalid = Vec::new();
@@ -231,7 +232,7 @@ pub fn print_damage(path: &Path) {
             "NOT met".to_string()
         };
         println!(
-            "HS{:<7} {:>13} {:>10.1} {:>8.3} MPa {:>14.4e} {:>13.4e} {:>11}",
+            "HS{:<7} {:>13} {:>10.1} {:>8.3} MPa {:>14.4e} {:>13.4e} {:>8} {:>11}",
             d.hot_spot_id,
             if d.sub_condition == 0 {
                 "-".to_string()
@@ -242,9 +243,17 @@ pub fn print_damage(path: &Path) {
             d.max_range_pa * 1e-6,
             d.window_damage,
             d.life_damage,
+            if d.ci95_relative > 0.0 {
+                format!("{:.0} %", 100.0 * d.ci95_relative)
+            } else {
+                "-".into()
+            },
             verdict
         );
     }
+    println!(
+        "(± 95 %: the interval of each life damage from the spread of its window's sub-windows, each assessed alone)"
+    );
     if !invalid.is_empty() {
         println!(
             "INVALID: these damages come from stress histories outside the models' validity ({}); see the nodes' messages and reports",

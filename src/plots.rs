@@ -63,13 +63,13 @@ pub fn damage_against_interval(study: &Study, path: &Path) -> Result<(), String>
         .y_desc("life damage in the sub-condition (Eq. 22), -")
         .draw()
         .map_err(|x| e(&x))?;
-    for (i, c) in study.convergence.iter().enumerate() {
+    let variants: Vec<&String> = {
+        let mut v: Vec<&String> = study.convergence.iter().map(|c| &c.variant).collect();
+        v.dedup();
+        v
+    };
+    for c in &study.convergence {
         let colour = COLOURS[(c.hot_spot_id as usize - 1) % COLOURS.len()];
-        let variants: Vec<&String> = {
-            let mut v: Vec<&String> = study.convergence.iter().map(|c| &c.variant).collect();
-            v.dedup();
-            v
-        };
         let dashed = variants.iter().position(|v| **v == c.variant).unwrap_or(0) % 2 == 1;
         let line: Vec<(f64, f64)> = c
             .intervals_s
@@ -100,7 +100,6 @@ pub fn damage_against_interval(study: &Study, path: &Path) -> Result<(), String>
                 .draw_series(DashedLineSeries::new(span, 4, 4, colour.mix(0.6).into()))
                 .map_err(|x| e(&x))?;
         }
-        let _ = i;
     }
     chart
         .configure_series_labels()

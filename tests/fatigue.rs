@@ -16,7 +16,21 @@ fn the_default_scene_runs_and_replays_bit_exactly_into_the_fatigue_node() {
     }
     assert_eq!(payloads(&out, "/hot_spot_stress").len(), 15_000);
     assert_eq!(payloads(&out, "/damage").len(), 1);
-    assert!(dir.path().join("default.fatigue.json").is_file());
+    // Each damage with its 95 % interval from four 75 s sub-windows (the synthetic series is
+    // stationary, so the sub-windows agree within tens of per cent), in the table and the report.
+    assert!(table.contains("± 95 %"), "{table}");
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("default.fatigue.json")).unwrap())
+            .unwrap();
+    for (id, hs) in report["hot_spots"].as_object().unwrap() {
+        assert_eq!(
+            hs["block_life_damage"].as_array().unwrap().len(),
+            4,
+            "HS{id}"
+        );
+        let ci = hs["uncertainty"]["ci95_relative"].as_f64().unwrap();
+        assert!(ci > 0.0 && ci < 2.0, "HS{id}: ±{ci}");
+    }
 
     let replay = run_brash(
         dir.path(),

@@ -191,6 +191,10 @@ pub struct DamageSummary {
     pub cycle_count: f64,
     /// Largest stress range counted, Pa.
     pub max_range_pa: f64,
+    /// Half-width of the life damage's 95 % interval from the spread of equal sub-windows,
+    /// relative to it (0: not computed — fewer than three sub-windows, or no damage).
+    #[serde(default)]
+    pub ci95_relative: f64,
 }
 
 /// Pose of the hull (rigid body) in the world frame.

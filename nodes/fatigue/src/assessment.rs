@@ -147,10 +147,78 @@ impl HotSpotAssessment {
     }
 }
 
+/// Student's t at 97.5 % for `dof` degrees of freedom (1 … 30; the normal 1.96 beyond).
+pub fn t_975(dof: usize) -> f64 {
+    const T: [f64; 30] = [
+        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
+        2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
+        2.052, 2.048, 2.045, 2.042,
+    ];
+    T.get(dof.wrapping_sub(1)).copied().unwrap_or(1.96)
+}
+
+/// How well a window pins its damage down, from equal sub-windows each assessed alone.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct WindowUncertainty {
+    /// Sub-windows.
+    pub blocks: usize,
+    /// Half-width of the 95 % confidence interval of the damage rate (the sub-windows' life
+    /// damages' standard error times Student's t), relative to the whole window's damage.
+    pub ci95_relative: f64,
+    /// The window that would give a ±10 % interval, s, the spread scaling as 1/√T (sub-windows
+    /// taken as independent: where the load has memory longer than a sub-window this is
+    /// optimistic).
+    pub window_for_10_percent_s: f64,
+}
+
+/// The uncertainty of `whole_life_damage` (over a window of `window_s`) from the life damages
+/// `block_life_damage` that its sub-windows give alone (each with its own S/L); `None` with
+/// fewer than three sub-windows or no damage.
+pub fn window_uncertainty(
+    whole_life_damage: f64,
+    window_s: f64,
+    block_life_damage: &[f64],
+) -> Option<WindowUncertainty> {
+    let b = block_life_damage.len();
+    if b < 3 || !(whole_life_damage > 0.0) {
+        return None;
+    }
+    let mean = block_life_damage.iter().sum::<f64>() / b as f64;
+    let var = block_life_damage
+        .iter()
+        .map(|d| (d - mean).powi(2))
+        .sum::<f64>()
+        / (b - 1) as f64;
+    let rel = t_975(b - 1) * (var / b as f64).sqrt() / whole_life_damage;
+    Some(WindowUncertainty {
+        blocks: b,
+        ci95_relative: rel,
+        window_for_10_percent_s: window_s * (rel / 0.10).powi(2),
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::sn_curve::{KneeConvention, SnCurve};
+
+    #[test]
+    fn a_window_of_equal_blocks_is_certain_and_a_spread_one_is_not() {
+        assert_eq!(
+            window_uncertainty(1.0, 10.0, &[1.0; 4])
+                .unwrap()
+                .ci95_relative,
+            0.0
+        );
+        // Blocks 0.5, 1, 1.5 around 1: s = 0.5, standard error 0.5/√3, t(2) = 4.303 → ±124 %;
+        // ±10 % needs (12.4)² times the window.
+        let u = window_uncertainty(1.0, 10.0, &[0.5, 1.0, 1.5]).unwrap();
+        let expected = 4.303 * 0.5 / 3f64.sqrt();
+        assert!((u.ci95_relative - expected).abs() < 1e-12, "{u:?}");
+        assert!((u.window_for_10_percent_s - 10.0 * (expected / 0.1).powi(2)).abs() < 1e-9);
+        assert!(window_uncertainty(1.0, 10.0, &[1.0, 2.0]).is_none());
+        assert!(window_uncertainty(0.0, 10.0, &[0.0; 4]).is_none());
+    }
 
     fn assessment() -> HotSpotAssessment {
         let model =

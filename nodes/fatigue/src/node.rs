@@ -14,6 +14,7 @@
 //! | `thickness_mm` | plate thickness for the thickness correction | 25 (no correction) |
 //! | `sub_condition` | Table 1 number: gives speed and life distance | — |
 //! | `speed_kn`, `life_distance_nmile` | instead of (or overriding) `sub_condition` | — |
+//! | `uncertainty_blocks` | the window is also cut into this many equal sub-windows, each assessed alone: their spread gives each damage's 95 % interval (≥ 3; 0: none) | 4 |
 //! | `report` | report path (relative to the launch file) | beside the recording, `NAME.fatigue.json` |
 //!
 //! Without a speed, the damage is given for the window only (life scale 1).
@@ -26,7 +27,9 @@ use brash_schemas::messages::{DamageSummary, HotSpotStress};
 use serde::{Deserialize, Serialize};
 
 use crate::FatigueError;
-use crate::assessment::{Assessment, HotSpotAssessment, MatrixSettings};
+use crate::assessment::{
+    Assessment, HotSpotAssessment, MatrixSettings, WindowUncertainty, window_uncertainty,
+};
 use crate::damage::{DESIGN_DAMAGE_LIMIT, DamageModel, life_scale, table1};
 use crate::mean_stress::{CompressiveMean, MeanStressCorrection};
 use crate::rainflow::CountSettings;
@@ -81,9 +84,16 @@ pub struct FatigueParams {
     /// Life distance of the sub-condition, nmile.
     #[serde(default)]
     pub life_distance_nmile: Option<f64>,
+    /// Sub-windows for the 95 % interval of each damage (0: none).
+    #[serde(default = "default_blocks")]
+    pub uncertainty_blocks: usize,
     /// Report path.
     #[serde(default)]
     pub report: Option<PathBuf>,
+}
+
+fn default_blocks() -> usize {
+    4
 }
 
 fn default_curve() -> String {
@@ -172,6 +182,10 @@ pub struct HotSpotReport {
     pub flags: u32,
     /// What they mean ("" when valid).
     pub invalid_because: String,
+    /// The life damage of each sub-window alone (its own S/L).
+    pub block_life_damage: Vec<f64>,
+    /// The 95 % interval from their spread (none with fewer than three).
+    pub uncertainty: Option<WindowUncertainty>,
 }
 
 /// Errors of the node.
@@ -207,6 +221,15 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), NodeError> {
 
     let mut spots: BTreeMap<u32, HotSpotAssessment> = BTreeMap::new();
     let mut flags: BTreeMap<u32, u32> = BTreeMap::new();
+    if params.uncertainty_blocks == 1 || params.uncertainty_blocks == 2 {
+        return Err(NodeError::Settings(FatigueError::Settings(format!(
+            "uncertainty_blocks = {}: use 0 (none) or at least 3",
+            params.uncertainty_blocks
+        ))));
+    }
+    // Sub-windows of equal length over the run's duration, each assessed alone.
+    let block_s = ctx.plan().duration_s / params.uncertainty_blocks.max(1) as f64;
+    let mut blocks: BTreeMap<(u32, usize), HotSpotAssessment> = BTreeMap::new();
     let (mut last_step, mut last_time) = (0, 0.0);
     let flow = ctx.consume(&mut input, |ctx, msg| {
         let t = msg.header().sim_time_s;
@@ -229,6 +252,26 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), NodeError> {
                     error,
                 })?;
             *flags.entry(s.hot_spot_id).or_insert(0) |= s.flags;
+            if params.uncertainty_blocks >= 3 {
+                let b = ((t / block_s) as usize).min(params.uncertainty_blocks - 1);
+                let block = match blocks.get_mut(&(s.hot_spot_id, b)) {
+                    Some(a) => a,
+                    None => blocks.entry((s.hot_spot_id, b)).or_insert(
+                        HotSpotAssessment::new(
+                            params.counting,
+                            model.clone(),
+                            &MatrixSettings::default(),
+                        )
+                        .map_err(NodeError::Settings)?,
+                    ),
+                };
+                block
+                    .push(t, s.stress_pa)
+                    .map_err(|error| NodeError::Fatigue {
+                        hot_spot: s.hot_spot_id,
+                        error,
+                    })?;
+            }
         }
         (last_step, last_time) = (msg.header().step, t);
         ctx.progress(last_step, last_time)?;
@@ -260,11 +303,27 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), NodeError> {
         };
         let life_damage = a.miner.damage * scale;
         let spot_flags = flags.get(&id).copied().unwrap_or(0);
+        let mut block_life_damage = Vec::new();
+        for b in 0..params.uncertainty_blocks {
+            // A sub-window with fewer than two samples has no length: it gives no rate.
+            if let Some(part) = blocks.remove(&(id, b))
+                && let Ok(r) = part.finish()
+                && r.window_length_s() > 0.0
+            {
+                let s = match (speed, distance) {
+                    (Some(v), Some(d)) => life_scale(d, v, r.window_length_s()).unwrap_or(1.0),
+                    _ => 1.0,
+                };
+                block_life_damage.push(r.miner.damage * s);
+            }
+        }
+        let uncertainty = window_uncertainty(life_damage, a.window_length_s(), &block_life_damage);
         summaries.push(DamageSummary {
             hot_spot_id: id,
             sub_condition,
             flags: spot_flags,
             reserved: 0,
+            ci95_relative: uncertainty.map_or(0.0, |u| u.ci95_relative),
             window_damage: a.miner.damage,
             life_scale: scale,
             life_damage,
@@ -302,6 +361,8 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), NodeError> {
                 life_damage,
                 flags: spot_flags,
                 invalid_because: brash_schemas::validity::describe(spot_flags),
+                block_life_damage,
+                uncertainty,
             },
         );
     }
