@@ -216,6 +216,7 @@ pub fn run() -> Result<ExitCode, CliError> {
             verbose,
         } => {
             let mut plan = brash_launch::load(&launch)?;
+            crate::check::check_plan(&plan, &launch.display().to_string())?;
             if let Some(out) = output {
                 if plan.output.is_none() {
                     return Err(CliError::Input(format!(

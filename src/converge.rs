@@ -261,6 +261,7 @@ pub fn converge(req: &ConvergeRequest) -> Result<ExitCode, CliError> {
     let text = std::fs::read_to_string(&req.launch)
         .map_err(|e| input(format!("{file}: cannot read: {e}")))?;
     let plan = brash_launch::load(&req.launch)?;
+    crate::check::check_plan(&plan, &file)?;
     for kind in ["dem", "fem", "fatigue"] {
         if node_of_kind(&plan, kind).is_none() {
             return Err(input(format!(

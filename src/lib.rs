@@ -7,6 +7,7 @@
 //! * [`replay`] — `brash replay`: feed a recording into one node and check its outputs;
 //! * [`inspect`] — `brash inspect`: what a recording holds, CSV export;
 //! * [`import`] — `brash import`: a measured series into a recording;
+//! * [`check`] — the built-in nodes' parameters checked before any process starts;
 //! * [`converge`] — `brash converge`: the damage against the load interval and another knob;
 //! * [`assess`] — the FEM and fatigue stages in memory on a recording's panel loads;
 //! * [`plots`] — the plots brash draws (SVG);
@@ -17,6 +18,7 @@
 #![warn(missing_docs)]
 
 pub mod assess;
+pub mod check;
 pub mod cli;
 pub mod converge;
 pub mod error;

@@ -245,3 +245,77 @@ to = ["sink"]
         original
     );
 }
+
+#[test]
+fn bad_node_parameters_are_refused_before_anything_starts() {
+    // chain-small with one bad value per node kind: each exits 2 naming the file, the node's key
+    // and what is allowed; nothing is started (no recording, no report) and the good result stays.
+    let cases = [
+        (
+            "sub_condition = 5",
+            "sub_condition = 13",
+            "nodes.fatigue.params: sub_condition = 13 is not in Table 1 (allowed 1 ..= 12)",
+        ),
+        (
+            "curve = \"D-air\"",
+            "curve = \"D-airr\"",
+            "nodes.fatigue.params",
+        ),
+        (
+            "method = \"direct\"",
+            "methd = \"direct\"",
+            "nodes.fem.params: unknown field `methd`",
+        ),
+        (
+            "method = \"direct\"",
+            "method = \"direct\"\nintegrator = { scheme = \"generalized_alpha\", spectral_radius = 1.5 }",
+            "nodes.fem.params: integrator.spectral_radius: 1.5 must lie in [0, 1]",
+        ),
+        (
+            "method = \"direct\"",
+            "method = \"direct\"\ndamping_ratio = -0.1",
+            "nodes.fem.params: damping_ratio: -0.1 must lie in [0, 1)",
+        ),
+        (
+            "concentration = 0.7",
+            "concentratoin = 0.7",
+            "nodes.dem.params: unknown field `concentratoin`",
+        ),
+        (
+            "speed_kn = 6.0",
+            "speed_kn = 60.0",
+            "nodes.dem.params: scene: speed_kn = 60 is out of range (allowed 0 ..= 30)",
+        ),
+        (
+            "load_interval_s = 0.0005",
+            "load_interval_s = 0.0007",
+            "nodes.dem.params: load_interval_s = 0.0007 and coupling_interval_s = 0.01: one must be a whole multiple of the other",
+        ),
+        (
+            "fluid = \"still\"",
+            "fluid = \"stil\"",
+            "nodes.coupler.params: fluid = \"stil\" is not a model",
+        ),
+        (
+            "bow = { x_from_m = 2.5 }",
+            "bow = { x_from_m = 2.5 }, jam = { speed_loss = 0.0 }",
+            "nodes.coupler.params: jam.speed_loss = 0 must be > 0",
+        ),
+    ];
+    let text = std::fs::read_to_string(repo().join("launch/chain-small.toml")).unwrap();
+    for (from, to, expected) in cases {
+        let dir = with_good_result();
+        assert!(text.contains(from), "chain-small has no {from:?}");
+        let scene = dir.path().join("scene.toml");
+        std::fs::write(
+            &scene,
+            text.replacen(from, to, 1).replace(
+                "output = \"../recordings/out/chain-small.mcap\"",
+                "output = \"out/run.mcap\"",
+            ),
+        )
+        .unwrap();
+        refuses(dir.path(), &["run", scene.to_str().unwrap()], expected);
+        assert_nothing_started_or_overwritten(dir.path());
+    }
+}

@@ -213,7 +213,8 @@ impl ChannelSceneConfig {
         ]
     }
 
-    fn check(&self) -> Result<(), SceneError> {
+    /// Checks every value, naming the key and what is allowed.
+    pub fn check(&self) -> Result<(), SceneError> {
         let bad = |key: &str, v: f64, allowed: &str| {
             Err(SceneError(format!(
                 "{key} = {v} is out of range (allowed {allowed})"

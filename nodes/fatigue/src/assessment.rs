@@ -180,7 +180,7 @@ pub fn window_uncertainty(
     block_life_damage: &[f64],
 ) -> Option<WindowUncertainty> {
     let b = block_life_damage.len();
-    if b < 3 || !(whole_life_damage > 0.0) {
+    if b < 3 || whole_life_damage.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
         return None;
     }
     let mean = block_life_damage.iter().sum::<f64>() / b as f64;

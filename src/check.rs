@@ -1,0 +1,106 @@
+//! The built-in nodes' parameters checked before any process starts: a misspelt key, a value
+//! out of range or a sub-condition not in Table 1 is refused with exit code 2 naming the file,
+//! the node's key and what is allowed — instead of a node exiting after the run has begun.
+//!
+//! Each node kind's own parameter type and its checks are used (the same code the node runs),
+//! so what passes here is what the node accepts.
+
+use brash_launch::{NodeLaunch, NodePlan, Plan};
+
+use crate::error::CliError;
+
+fn decode<P: serde::de::DeserializeOwned>(node: &NodePlan) -> Result<P, String> {
+    serde_json::from_value(node.params.clone()).map_err(|e| e.to_string())
+}
+
+/// The DEM node of the plan's scene (the producer of `hull_mesh`), if any.
+fn dem_scene(plan: &Plan) -> Option<brash_dem::node::DemParams> {
+    plan.nodes
+        .iter()
+        .find(|n| matches!(&n.launch, NodeLaunch::Builtin(k) if k == "dem"))
+        .and_then(|n| decode(n).ok())
+}
+
+/// One node's parameters.
+fn check_node(plan: &Plan, node: &NodePlan, kind: &str) -> Result<(), String> {
+    match kind {
+        "dem" => {
+            let p: brash_dem::node::DemParams = decode(node)?;
+            p.scene.check().map_err(|e| format!("scene: {e}"))?;
+            p.scene.hull_params().map_err(|e| format!("scene: {e}"))?;
+            brash_dem::node::align_time_step(1.0, p.coupling_interval_s, p.load_interval_s)?;
+            if !(p.overlap_validity_ratio > 0.0 && p.overlap_validity_ratio <= p.max_overlap_ratio)
+            {
+                return Err(format!(
+                    "overlap_validity_ratio = {} must lie in (0, max_overlap_ratio = {}]",
+                    p.overlap_validity_ratio, p.max_overlap_ratio
+                ));
+            }
+            Ok(())
+        }
+        "fem" => {
+            let p: brash_fem::params::FemParams = decode(node)?;
+            let hull = match p.own_hull().map_err(|e| e.to_string())? {
+                Some(h) => h,
+                None => match dem_scene(plan) {
+                    Some(d) => d
+                        .scene
+                        .hull_params()
+                        .map_err(|e| format!("the DEM scene: {e}"))?,
+                    None => {
+                        return Err(
+                            "no hull: give hull or hull_params (no DEM node in this run)".into(),
+                        );
+                    }
+                },
+            };
+            let dt = dem_scene(plan).map_or(1.0, |d| d.load_interval_s);
+            p.settings(&hull, dt).map_err(|e| e.to_string())?;
+            Ok(())
+        }
+        "fatigue" => {
+            let p: brash_fatigue::node::FatigueParams = decode(node)?;
+            p.model().map_err(|e| e.to_string())?;
+            p.condition().map_err(|e| e.to_string())?;
+            if p.uncertainty_blocks == 1 || p.uncertainty_blocks == 2 {
+                return Err(format!(
+                    "uncertainty_blocks = {}: use 0 (none) or at least 3",
+                    p.uncertainty_blocks
+                ));
+            }
+            Ok(())
+        }
+        "coupler" => {
+            let p: brash_coupler::node::CouplerParams = decode(node)?;
+            if let Some(f) = &p.fluid
+                && f != "still"
+                && f != "potential"
+            {
+                return Err(format!(
+                    "fluid = {f:?} is not a model (allowed: \"still\", \"potential\")"
+                ));
+            }
+            if !(p.jam.speed_loss > 0.0 && p.jam.speed_loss.is_finite()) {
+                return Err(format!("jam.speed_loss = {} must be > 0", p.jam.speed_loss));
+            }
+            Ok(())
+        }
+        "fluid" => {
+            let p: brash_fluid::node::FluidParams = decode(node)?;
+            p.check()
+        }
+        _ => Ok(()),
+    }
+}
+
+/// Checks every built-in node's parameters in `plan` (from `file`).
+pub fn check_plan(plan: &Plan, file: &str) -> Result<(), CliError> {
+    for node in &plan.nodes {
+        if let NodeLaunch::Builtin(kind) = &node.launch {
+            check_node(plan, node, kind).map_err(|why| {
+                CliError::Input(format!("{file}: nodes.{}.params: {why}", node.name))
+            })?;
+        }
+    }
+    Ok(())
+}
