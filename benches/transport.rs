@@ -141,6 +141,7 @@ fn bench_plan(dir: &Path, messages: u64, items: usize, period_us: u64, record: b
         duration_s: messages as f64 * 1e-3,
         output: record.then(|| dir.join("bench.mcap")),
         run_id: 1,
+        scene: None,
         nodes,
         channels: vec![ChannelPlan {
             name: "bench".into(),

@@ -13,14 +13,6 @@ fn decode<P: serde::de::DeserializeOwned>(node: &NodePlan) -> Result<P, String> 
     serde_json::from_value(node.params.clone()).map_err(|e| e.to_string())
 }
 
-/// The DEM node of the plan's scene (the producer of `hull_mesh`), if any.
-fn dem_scene(plan: &Plan) -> Option<brash_dem::node::DemParams> {
-    plan.nodes
-        .iter()
-        .find(|n| matches!(&n.launch, NodeLaunch::Builtin(k) if k == "dem"))
-        .and_then(|n| decode(n).ok())
-}
-
 /// One node's parameters.
 fn check_node(plan: &Plan, node: &NodePlan, kind: &str) -> Result<(), String> {
     match kind {
@@ -40,21 +32,23 @@ fn check_node(plan: &Plan, node: &NodePlan, kind: &str) -> Result<(), String> {
         }
         "fem" => {
             let p: brash_fem::params::FemParams = decode(node)?;
-            let hull = match p.own_hull().map_err(|e| e.to_string())? {
+            let scene = crate::scene::resolve(plan).ok().flatten();
+            let own = p.own_hull().map_err(|e| e.to_string())?;
+            if let (Some(own), Some(scene)) = (&own, &scene)
+                && *own != scene.hull
+            {
+                return Err(format!(
+                    "hull: the FEM node's hull differs from the DEM scene's ({}): give the same hull to both, or none to the FEM node",
+                    scene.owner
+                ));
+            }
+            let hull = match own {
                 Some(h) => h,
-                None => match dem_scene(plan) {
-                    Some(d) => d
-                        .scene
-                        .hull_params()
-                        .map_err(|e| format!("the DEM scene: {e}"))?,
-                    None => {
-                        return Err(
-                            "no hull: give hull or hull_params (no DEM node in this run)".into(),
-                        );
-                    }
-                },
+                None => scene.as_ref().map(|s| s.hull).ok_or_else(|| {
+                    "no hull: give hull or hull_params (no DEM node in this run)".to_string()
+                })?,
             };
-            let dt = dem_scene(plan).map_or(1.0, |d| d.load_interval_s);
+            let dt = scene.map_or(1.0, |s| s.load_interval_s);
             p.settings(&hull, dt).map_err(|e| e.to_string())?;
             Ok(())
         }
@@ -71,18 +65,9 @@ fn check_node(plan: &Plan, node: &NodePlan, kind: &str) -> Result<(), String> {
             Ok(())
         }
         "coupler" => {
-            let p: brash_coupler::node::CouplerParams = decode(node)?;
-            if let Some(f) = &p.fluid
-                && f != "still"
-                && f != "potential"
-            {
-                return Err(format!(
-                    "fluid = {f:?} is not a model (allowed: \"still\", \"potential\")"
-                ));
-            }
-            if !(p.jam.speed_loss > 0.0 && p.jam.speed_loss.is_finite()) {
-                return Err(format!("jam.speed_loss = {} must be > 0", p.jam.speed_loss));
-            }
+            let p: brash_coupler::params::CouplerParams = decode(node)?;
+            p.check()?;
+            p.fluid_model(node.inputs.iter().any(|i| i == "flow_field"))?;
             Ok(())
         }
         "fluid" => {

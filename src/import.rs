@@ -129,6 +129,7 @@ fn import_plan(req: &ImportRequest, text: &str, hot_spots: usize, end_s: f64) ->
         duration_s: end_s.max(f64::MIN_POSITIVE),
         output: None,
         run_id: 0,
+        scene: None,
         nodes: vec![NodePlan {
             name: SOURCE_NODE.into(),
             launch: NodeLaunch::Builtin("player".into()),

@@ -8,6 +8,7 @@
 //! * [`inspect`] — `brash inspect`: what a recording holds, CSV export;
 //! * [`import`] — `brash import`: a measured series into a recording;
 //! * [`check`] — the built-in nodes' parameters checked before any process starts;
+//! * [`scene`] — the scene the nodes share, resolved from the DEM node's parameters;
 //! * [`converge`] — `brash converge`: the damage against the load interval and another knob;
 //! * [`assess`] — the FEM and fatigue stages in memory on a recording's panel loads;
 //! * [`plots`] — the plots brash draws (SVG);
@@ -29,4 +30,5 @@ pub mod launcher;
 pub mod node;
 pub mod plots;
 pub mod replay;
+pub mod scene;
 pub mod series;

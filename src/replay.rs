@@ -41,6 +41,11 @@ pub fn replay(req: &ReplayRequest) -> Result<ExitCode, CliError> {
     let recording = Recording::open(&rec_path)?;
     let mut recorded = recording.plan()?;
     let file = rec_path.display();
+    // A recording made before the scene travelled with the plan: resolve it from the recorded
+    // DEM node, which the replay does not start.
+    if recorded.scene.is_none() {
+        recorded.scene = crate::scene::resolve(&recorded).ok().flatten();
+    }
     if recorded.node(&req.into).is_none() {
         add_builtin_node(&mut recorded, &req.into, &recording);
     }
@@ -61,7 +66,7 @@ pub fn replay(req: &ReplayRequest) -> Result<ExitCode, CliError> {
             ))
         })?
         .clone();
-    let node = &node;
+    let node = &without_unrecorded_answers(node, &recording);
     for (flag, v) in [("--from", req.from), ("--to", req.to)] {
         if v.is_some_and(|v| !v.is_finite() || v < 0.0) {
             return Err(CliError::Input(format!(
@@ -169,6 +174,36 @@ pub fn replay(req: &ReplayRequest) -> Result<ExitCode, CliError> {
         let _ = std::fs::remove_file(&capture);
     }
     result
+}
+
+/// `node` without the inputs that the recording holds only as a view (or not at all) and whose
+/// only use is an output answering them message for message (the kind's `answers`, e.g. the
+/// coupler's `particle_states` → `hydro_forces`): the replay then runs without both and checks
+/// the node's other outputs. Any other input missing is refused later, naming it.
+fn without_unrecorded_answers(node: NodePlan, recording: &Recording) -> NodePlan {
+    let NodeLaunch::Builtin(kind) = &node.launch else {
+        return node;
+    };
+    let Some(brash_launch::KindSpec {
+        ports: brash_launch::KindPorts::Fixed { answers, .. },
+        ..
+    }) = brash_launch::builtin_kind(kind)
+    else {
+        return node;
+    };
+    let mut node = node;
+    for (input, output) in answers.iter() {
+        let exact = recording.channel(input).is_some_and(|c| c.is_complete());
+        if node.inputs.iter().any(|i| i == input) && !exact {
+            eprintln!(
+                "brash: '{input}' is recorded only as a view: '{}' is replayed without it, and without its answer '{output}'",
+                node.name
+            );
+            node.inputs.retain(|i| i != input);
+            node.outputs.retain(|o| o != output);
+        }
+    }
+    node
 }
 
 /// Adds a built-in node kind with fixed ports (e.g. `fatigue`) and default parameters to a

@@ -277,6 +277,11 @@ fn bad_node_parameters_are_refused_before_anything_starts() {
             "nodes.fem.params: damping_ratio: -0.1 must lie in [0, 1)",
         ),
         (
+            "method = \"direct\"",
+            "method = \"direct\"\nhull = \"cargo-120m\"",
+            "nodes.fem.params: hull: the FEM node's hull differs from the DEM scene's (dem)",
+        ),
+        (
             "concentration = 0.7",
             "concentratoin = 0.7",
             "nodes.dem.params: unknown field `concentratoin`",
@@ -294,7 +299,7 @@ fn bad_node_parameters_are_refused_before_anything_starts() {
         (
             "fluid = \"still\"",
             "fluid = \"stil\"",
-            "nodes.coupler.params: fluid = \"stil\" is not a model",
+            "nodes.coupler.params: unknown variant `stil`, expected `still` or `potential`",
         ),
         (
             "bow = { x_from_m = 2.5 }",

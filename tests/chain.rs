@@ -1,7 +1,7 @@
 //! The whole chain as processes (issues 5 and 6 joined): DEM + coupler + FEM + fatigue on the
 //! small channel scene; the hot-spot stresses recorded exactly, the damage per hot spot, the FEM
-//! report; and the FEM stage replayed from the recorded ice load reproducing its stresses bit for
-//! bit.
+//! report; and the FEM, coupler and fatigue stages replayed from the recording reproducing their
+//! outputs bit for bit — the coupler's also as a transport-free stage fed in memory.
 
 mod common;
 
@@ -78,6 +78,118 @@ fn the_small_chain_runs_to_damage_and_the_fem_stage_replays_bit_exactly() {
         "{}",
         String::from_utf8_lossy(&rerun.stdout)
     );
+    // The coupler replayed from the recorded hull mesh and panel loads: its ice load and bow
+    // panel loads bit for bit (the particle states are recorded only as a 3D view, so it runs
+    // without them and without their answer, hydro_forces). The jam check runs too: the ship
+    // comes with the recorded scene.
+    let rerun = run_brash(
+        dir.path(),
+        &[
+            "replay",
+            out.to_str().unwrap(),
+            "--into",
+            "coupler",
+            "--check",
+        ],
+    );
+    assert_ok(&rerun);
+    assert!(
+        String::from_utf8_lossy(&rerun.stdout).contains("identical: 4000 messages on 2 channels"),
+        "{}",
+        String::from_utf8_lossy(&rerun.stdout)
+    );
+    assert!(
+        String::from_utf8_lossy(&rerun.stderr).contains("without its answer 'hydro_forces'"),
+        "{}",
+        String::from_utf8_lossy(&rerun.stderr)
+    );
+    // The fatigue stage from the recorded stresses: the same damage.
+    let rerun = run_brash(
+        dir.path(),
+        &[
+            "replay",
+            out.to_str().unwrap(),
+            "--into",
+            "fatigue",
+            "--check",
+        ],
+    );
+    assert_ok(&rerun);
+    assert!(
+        String::from_utf8_lossy(&rerun.stdout).contains("identical: 1 messages on 1 channel"),
+        "{}",
+        String::from_utf8_lossy(&rerun.stdout)
+    );
+    coupler_stage_fed_in_memory_reproduces_the_recording(&out);
+}
+
+/// The coupler's transport-free stage fed the recording's hull mesh and panel loads in memory,
+/// with the recorded scene: every bow panel load and ice load as recorded, bit for bit.
+fn coupler_stage_fed_in_memory_reproduces_the_recording(path: &std::path::Path) {
+    use brash_coupler::stage::CouplerStage;
+    use brash_schemas::envelope::decode;
+    use brash_schemas::messages::{HullPanelLoad, HullTriangle, IceLoad, PanelIceLoad};
+
+    let rec = brash_recording::Recording::open(path).unwrap();
+    let plan = rec.plan().unwrap();
+    let coupler = plan.node("coupler").unwrap();
+    let params: brash_coupler::params::CouplerParams =
+        serde_json::from_value(coupler.params.clone()).unwrap();
+    let fluid = params.fluid_model(false).unwrap();
+    let mut stage = CouplerStage::new(params, fluid, plan.scene.clone()).unwrap();
+    let id = |name: &str| rec.channel(name).unwrap().id;
+    let (mesh, loads, panels, totals) = (
+        id("hull_mesh"),
+        id("hull_panel_loads"),
+        id("ice_load_panels"),
+        id("ice_load"),
+    );
+    let mut recorded_panels = Vec::new();
+    let mut recorded_totals = Vec::new();
+    let mut fresh_panels = Vec::new();
+    let mut fresh_totals = Vec::new();
+    for m in rec.messages() {
+        if m.channel_id == mesh {
+            // The DEM sends the mesh in one message (the end of stream is not recorded).
+            let e = decode::<HullTriangle>(&m.data).unwrap();
+            stage.on_hull_mesh(&e.items);
+            stage.hull_mesh_done();
+        } else if m.channel_id == loads {
+            let e = decode::<HullPanelLoad>(&m.data).unwrap();
+            if !e.header.end_of_stream {
+                stage
+                    .on_panel_loads(
+                        e.header.step,
+                        e.header.sim_time_s,
+                        &e.items,
+                        |step, t, total, p| {
+                            fresh_totals.push((step, t.to_bits(), format!("{total:?}")));
+                            fresh_panels.push((step, t.to_bits(), format!("{p:?}")));
+                            Ok::<(), ()>(())
+                        },
+                    )
+                    .unwrap();
+            }
+        } else if m.channel_id == panels {
+            let e = decode::<PanelIceLoad>(&m.data).unwrap();
+            if !e.header.end_of_stream {
+                let t = e.header.sim_time_s.to_bits();
+                recorded_panels.push((e.header.step, t, format!("{:?}", e.items)));
+            }
+        } else if m.channel_id == totals {
+            let e = decode::<IceLoad>(&m.data).unwrap();
+            if !e.header.end_of_stream {
+                let t = e.header.sim_time_s.to_bits();
+                recorded_totals.push((e.header.step, t, format!("{:?}", e.items[0])));
+            }
+        }
+    }
+    assert_eq!(recorded_panels.len(), 2000);
+    assert_eq!(fresh_panels.len(), recorded_panels.len());
+    for (fresh, recorded) in fresh_panels.iter().zip(&recorded_panels) {
+        assert_eq!(fresh, recorded);
+    }
+    assert_eq!(fresh_totals, recorded_totals);
 }
 
 #[test]

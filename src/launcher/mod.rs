@@ -82,6 +82,8 @@ impl Outcome {
 /// Runs `plan` to its end. Errors: [`CliError::Input`] when nothing could be started,
 /// [`CliError::Failed`] when the run failed or was interrupted.
 pub fn run_plan(plan: &Plan, options: &Options) -> Result<Outcome, CliError> {
+    // The shared scene, resolved from its owner before any process starts.
+    let plan = &*crate::scene::with_scene(plan).map_err(CliError::Input)?;
     let session = Session::new_unique();
     let run_dir = std::env::temp_dir()
         .join("brash-runs")

@@ -5,10 +5,11 @@
 use std::time::Instant;
 
 use brash_dem::node::{DemParams, align_time_step, apply_hydro_forces, particle_states};
-use brash_dem::scene::{ChannelScene, KNOT_M_S, SceneError};
+use brash_dem::scene::{ChannelScene, SceneError};
 use brash_fluid::grid::FlowGrid;
 
-use crate::piece_forces::{PieceForces, WaterModel};
+use crate::params::{CouplerParams, FluidModel};
+use crate::stage::CouplerStage;
 
 /// What a coupled run measured.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -44,8 +45,10 @@ pub fn run_coupled_in(
     sim_s: f64,
     flow: Option<&FlowGrid>,
 ) -> Result<CoupledRun, SceneError> {
-    let hull = params.scene.hull_params()?;
-    let speed = params.scene.speed_kn * KNOT_M_S;
+    let ship =
+        params
+            .scene
+            .ship_scene("dem", params.load_interval_s, params.coupling_interval_s)?;
     let mut scene = ChannelScene::new(params.scene.clone(), seed, true)?;
     let (dt, per_coupling, _) = align_time_step(
         scene.settings.dt_s,
@@ -55,24 +58,27 @@ pub fn run_coupled_in(
     .map_err(SceneError)?;
     scene.settings.dt_s = dt;
     scene.stepper.energy_interval = per_coupling;
-    let mut water = PieceForces::new(WaterModel::default(), params.scene.ice.thickness_m);
+    // The coupler's own stage answers the pieces, as the node does.
+    let fluid = if flow.is_some() {
+        FluidModel::Potential
+    } else {
+        FluidModel::Still
+    };
+    let mut water = CouplerStage::new(CouplerParams::default(), fluid, Some(ship))
+        .map_err(|e| SceneError(e.to_string()))?;
+    if let Some(grid) = flow {
+        water.on_flow_field(grid.nodes());
+        water
+            .flow_field_done()
+            .map_err(|e| SceneError(e.to_string()))?;
+    }
     let mut states = Vec::new();
     let mut forces = Vec::new();
     let mut interval = |scene: &mut ChannelScene, count: bool| -> Result<(f64, f64), SceneError> {
         particle_states(scene, &mut states);
-        forces.clear();
-        match flow {
-            Some(grid) => {
-                let mut o = params.scene.hull_origin_m(&hull, scene.time_s);
-                o[2] += hull.draught_m;
-                forces.extend(
-                    states
-                        .iter()
-                        .map(|p| water.force_in_grid(p, grid, o, speed)),
-                );
-            }
-            None => forces.extend(states.iter().map(|p| water.force(p))),
-        }
+        water
+            .on_particle_states(scene.time_s, &states, &mut forces)
+            .map_err(|e| SceneError(e.to_string()))?;
         apply_hydro_forces(scene, &forces);
         let (mut sphere_steps, mut fx) = (0.0, 0.0);
         // As the node does it: the steps of the interval on the thread pool in one go.

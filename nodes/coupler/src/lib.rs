@@ -14,7 +14,9 @@
 //! * [`ice_load`] — the DEM's panel loads summed over the bow area and the hull (the ice-load
 //!   channel), and the mean ice resistance;
 //! * [`in_process`] — DEM and coupler stepped together in one process (benchmarks, tests);
-//! * [`node`] — the coupler as a process: lock-step answers to the DEM, ice load out;
+//! * [`params`] — the node's parameters and their checks;
+//! * [`stage`] — the coupler's physics without transport, fed message by message;
+//! * [`node`] — the coupler as a process: the stage on its ports;
 //! * [`resistance`] — reference formulas for the ice resistance in a brash channel: the
 //!   Finnish-Swedish Ice Class Rules R_CH (with its ship data measured on the parametric hull)
 //!   and the paper's Dubrovin load (Eq. 17–19).
@@ -28,5 +30,7 @@ pub mod ice_load;
 pub mod in_process;
 pub mod jam;
 pub mod node;
+pub mod params;
 pub mod piece_forces;
 pub mod resistance;
+pub mod stage;

@@ -23,8 +23,7 @@ use crate::system::{MovingMesh, SceneSettings, Stepper};
 use crate::timestep::stable_time_step_s;
 use crate::vec3::{add, sub};
 
-/// One knot, m/s.
-pub const KNOT_M_S: f64 = 1852.0 / 3600.0;
+pub use brash_hull::KNOT_M_S;
 
 /// The ice of the channel.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -199,6 +198,26 @@ impl ChannelSceneConfig {
             return Ok(p);
         }
         HullParams::preset(&self.hull).map_err(|e| SceneError(e.0))
+    }
+
+    /// The scene the other nodes share ([`brash_hull::ShipScene`]): this configuration's hull,
+    /// speed, track and ice, with the owner's load and coupling intervals, s.
+    pub fn ship_scene(
+        &self,
+        owner: &str,
+        load_interval_s: f64,
+        coupling_interval_s: f64,
+    ) -> Result<brash_hull::ShipScene, SceneError> {
+        let hull = self.hull_params()?;
+        Ok(brash_hull::ShipScene {
+            owner: owner.to_string(),
+            hull,
+            speed_kn: self.speed_kn,
+            origin_x0_m: self.hull_origin_m(&hull, 0.0)[0],
+            ice_thickness_m: self.ice.thickness_m,
+            load_interval_s,
+            coupling_interval_s,
+        })
     }
 
     /// World position of the hull frame's origin (midship, keel, centreline) at `time_s` for

@@ -42,42 +42,12 @@ impl From<ParamError> for FemNodeError {
     }
 }
 
-/// The DEM node's hull (the producer of `hull_mesh`, when it is a DEM node in this run).
-fn dem_hull(ctx: &NodeContext) -> Result<Option<HullParams>, FemNodeError> {
-    let Some(scene) = ctx
-        .plan()
-        .channel("hull_mesh")
-        .and_then(|c| ctx.plan().nodes.iter().find(|n| n.name == c.producer))
-        .filter(|n| matches!(&n.launch, brash_launch::NodeLaunch::Builtin(k) if k == "dem"))
-        .map(|n| {
-            n.params
-                .get("scene")
-                .cloned()
-                .unwrap_or(serde_json::Value::Null)
-        })
-    else {
-        return Ok(None);
-    };
-    if let Some(p) = scene.get("hull_params").filter(|v| !v.is_null()) {
-        let p: HullParams = serde_json::from_value(p.clone())
-            .map_err(|e| FemNodeError::Params(format!("the DEM scene's hull_params: {e}")))?;
-        return Ok(Some(p));
-    }
-    let name = scene
-        .get("hull")
-        .and_then(|v| v.as_str())
-        .unwrap_or("cargo-120m");
-    HullParams::preset(name)
-        .map(Some)
-        .map_err(|e| FemNodeError::Params(e.0))
-}
-
-/// The hull: the node's own `hull_params` or `hull`, which must then match the DEM's; else the
-/// DEM's. A replay of this node alone has no DEM node, so the launch file should give the hull
-/// to the FEM node too.
+/// The hull: the node's own `hull_params` or `hull`, which must then match the run's scene's;
+/// else the scene's (resolved from the DEM node by the launcher, recorded with the plan, so a
+/// replay of this node sees it too).
 fn hull_of(ctx: &NodeContext, params: &FemParams) -> Result<HullParams, FemNodeError> {
     let own = params.own_hull()?;
-    let dem = dem_hull(ctx)?;
+    let dem = ctx.plan().scene.as_ref().map(|s| s.hull);
     match (own, dem) {
         (Some(own), Some(dem)) if own != dem => Err(FemNodeError::Params(format!(
             "hull: the FEM node's hull {own:?} differs from the DEM scene's {dem:?}: give the same hull to both"
@@ -85,7 +55,7 @@ fn hull_of(ctx: &NodeContext, params: &FemParams) -> Result<HullParams, FemNodeE
         (Some(own), _) => Ok(own),
         (None, Some(dem)) => Ok(dem),
         (None, None) => Err(FemNodeError::Params(
-            "no hull: give hull or hull_params (no DEM node in this run produces hull_mesh, e.g. in a replay)".into(),
+            "no hull: give hull or hull_params (the run has no scene: no DEM node)".into(),
         )),
     }
 }
@@ -118,15 +88,11 @@ fn user_model(
 pub fn run(ctx: &mut NodeContext) -> Result<(), FemNodeError> {
     let params: FemParams = ctx.params()?;
     let hull = hull_of(ctx, &params)?;
-    // The load step: the node's own dt_s, else the DEM's load interval (the producer of the
-    // panel loads the coupler sums), else — in a replay of this node alone — the spacing of the
-    // first two samples (every later one is checked against it).
-    let dem_dt = ctx
-        .plan()
-        .channel("hull_panel_loads")
-        .and_then(|c| ctx.plan().nodes.iter().find(|n| n.name == c.producer))
-        .and_then(|dem| dem.params["load_interval_s"].as_f64());
-    let known_dt = params.dt_s.or(dem_dt);
+    // The load step: the node's own dt_s, else the scene's load interval (the DEM's, whose
+    // panel loads the coupler sums), else — loads of a run without a scene, e.g. imported — the
+    // spacing of the first two samples (every later one is checked against it).
+    let scene_dt = ctx.plan().scene.as_ref().map(|s| s.load_interval_s);
+    let known_dt = params.dt_s.or(scene_dt);
     // Checked now with a stand-in step where it is still unknown.
     let settings = params.settings(&hull, known_dt.unwrap_or(1.0))?;
     let ship = user_model(ctx, &params)?;

@@ -3,7 +3,7 @@
 //!
 //! | key | meaning | default |
 //! |---|---|---|
-//! | `hull`, `hull_params` | preset name or full hull parameters (must match the DEM's; needed to replay this node alone) | the DEM node's scene (the producer of `hull_mesh`) |
+//! | `hull`, `hull_params` | preset name or full hull parameters (must match the run's scene's) | the run's scene (the DEM node's hull) |
 //! | `structure` | keys of [`ShipStructureParams`] to change (e.g. `added_mass = { model = "none" }`) | its defaults scaled to the hull ([`ShipStructureParams::for_hull`]) |
 //! | `model` | a user's model instead: Nastran bulk data (GRID, CQUAD4, CTRIA3, CBAR, PSHELL, PBAR, MAT1, SPC1; see [`crate::nastran`]) in the hull frame, SI units | — |
 //! | `hot_spots` | with `model`: `[{ name, toe_m, direction, surface = "top" \| "bottom" }, …]` | — |
@@ -13,7 +13,7 @@
 //! | `modes` | modes kept by the modal method (and bounding the damping band) | 100 |
 //! | `damping_ratio` | Rayleigh damping ratio at the first and the last kept mode | 0.02 |
 //! | `lumped_mass` | lumped (true) or consistent mass | true |
-//! | `dt_s` | load step, s | the DEM node's `load_interval_s` |
+//! | `dt_s` | load step, s | the run's scene (the DEM node's `load_interval_s`), else the spacing of the first two samples |
 //! | `validation_s` | direct Newmark runs alongside a reduced method for the first … s | 1.0 |
 //! | `validation_budget` | a reduced method's largest error there (relative to the direct peak) before its stresses are flagged | 0.10 |
 //! | `yield_pa` | the material's yield stress: a hot-spot stress above it is flagged (linear elasticity no longer holds) | 355 MPa (AH36) |

@@ -21,7 +21,7 @@
 
 use std::time::Instant;
 
-use brash_hull::HullParams;
+use brash_hull::{HullParams, ShipScene};
 use brash_runtime::{NodeContext, RuntimeError};
 use brash_schemas::messages::FlowFieldNode;
 use serde::{Deserialize, Serialize};
@@ -30,8 +30,7 @@ use crate::body::HullPanelling;
 use crate::grid::GridBox;
 use crate::ship::{GridAccuracy, ShipFlow, ShipFlowError, WaveSettings};
 
-/// One knot, m/s.
-pub const KNOT_M_S: f64 = 1852.0 / 3600.0;
+pub use brash_hull::KNOT_M_S;
 
 /// The grid's extent and spacing (ship frame), m; `None` for the defaults.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
@@ -205,21 +204,7 @@ pub struct FluidReport {
     pub interpolation: GridAccuracy,
 }
 
-/// The hull and speed of the run's DEM node's scene, if there is one.
-fn dem_scene(ctx: &NodeContext) -> Option<serde_json::Value> {
-    ctx.plan()
-        .nodes
-        .iter()
-        .find(|n| matches!(&n.launch, brash_launch::NodeLaunch::Builtin(k) if k == "dem"))
-        .map(|n| {
-            n.params
-                .get("scene")
-                .cloned()
-                .unwrap_or(serde_json::Value::Object(Default::default()))
-        })
-}
-
-fn hull_of(params: &FluidParams, scene: Option<&serde_json::Value>) -> Result<HullParams, String> {
+fn hull_of(params: &FluidParams, scene: Option<&ShipScene>) -> Result<HullParams, String> {
     if let Some(p) = params.hull_params {
         p.validate().map_err(|e| format!("hull_params: {e}"))?;
         return Ok(p);
@@ -227,18 +212,9 @@ fn hull_of(params: &FluidParams, scene: Option<&serde_json::Value>) -> Result<Hu
     if let Some(name) = &params.hull {
         return HullParams::preset(name).map_err(|e| e.0);
     }
-    let Some(scene) = scene else {
-        return Err("no hull: give hull or hull_params (no DEM node in this run)".into());
-    };
-    if let Some(p) = scene.get("hull_params").filter(|v| !v.is_null()) {
-        return serde_json::from_value(p.clone())
-            .map_err(|e| format!("the DEM scene's hull_params: {e}"));
-    }
-    let name = scene
-        .get("hull")
-        .and_then(|v| v.as_str())
-        .unwrap_or("cargo-120m");
-    HullParams::preset(name).map_err(|e| e.0)
+    scene.map(|s| s.hull).ok_or_else(|| {
+        "no hull: give hull or hull_params (the run has no scene: no DEM node)".into()
+    })
 }
 
 /// The grid box of the parameters around `hull`.
@@ -310,17 +286,15 @@ pub fn ship_flow(
 pub fn run(ctx: &mut NodeContext) -> Result<(), FluidNodeError> {
     let params: FluidParams = ctx.params()?;
     params.check().map_err(FluidNodeError::Params)?;
-    let scene = dem_scene(ctx);
-    let hull = hull_of(&params, scene.as_ref()).map_err(FluidNodeError::Params)?;
+    let scene = ctx.plan().scene.as_ref();
+    let hull = hull_of(&params, scene).map_err(FluidNodeError::Params)?;
     let speed_kn = params
         .speed_kn
-        .or_else(|| {
-            scene
-                .as_ref()
-                .map(|s| s["speed_kn"].as_f64().unwrap_or(6.0))
-        })
+        .or(scene.map(|s| s.speed_kn))
         .ok_or_else(|| {
-            FluidNodeError::Params("no speed: give speed_kn (no DEM node in this run)".into())
+            FluidNodeError::Params(
+                "no speed: give speed_kn (the run has no scene: no DEM node)".into(),
+            )
         })?;
     if !(speed_kn.is_finite() && speed_kn > 0.0 && speed_kn <= 30.0) {
         return Err(FluidNodeError::Params(format!(

@@ -21,6 +21,8 @@
 
 mod mesh;
 mod params;
+pub mod scene;
 
 pub use mesh::{HullMesh, Panel, PanelGeometry, panel_geometry};
 pub use params::{HullError, HullParams};
+pub use scene::{KNOT_M_S, ShipScene};

@@ -13,6 +13,10 @@ pub enum KindPorts {
         outputs: &'static [(&'static str, MessageType)],
         /// Ports that may be left unwired (the node then runs without them).
         optional: &'static [&'static str],
+        /// (input, output): the output is the node's answer to the input, message for message,
+        /// and nothing else depends on that input — so a replay from a recording that holds the
+        /// input only as a view runs without both and checks the other outputs.
+        answers: &'static [(&'static str, &'static str)],
     },
     /// Outputs are whatever channels the launch file gives it, of their declared types; no inputs.
     OutputsFromChannels,
@@ -42,6 +46,7 @@ pub const BUILTIN_KINDS: &[KindSpec] = &[
             inputs: &[("hot_spot_stress", MessageType::HotSpotStress)],
             outputs: &[("damage", MessageType::DamageSummary)],
             optional: &[],
+            answers: &[],
         },
         doc: "rainflow, mean-stress correction, S-N curve, Miner damage per hot spot (params: see brash-fatigue)",
     },
@@ -64,6 +69,7 @@ pub const BUILTIN_KINDS: &[KindSpec] = &[
                 "hull_pose",
                 "hull_mesh",
             ],
+            answers: &[],
         },
         doc: "brash ice channel: plate pieces, Hertz-Mindlin contact, bonded level ice, the hull sailing through (params: see brash-dem node.rs); runs dry unless hydro_forces is wired",
     },
@@ -90,6 +96,7 @@ pub const BUILTIN_KINDS: &[KindSpec] = &[
                 "ice_load",
                 "ice_load_panels",
             ],
+            answers: &[("particle_states", "hydro_forces")],
         },
         doc: "still water on the ice (buoyancy, drag) in lock-step with the DEM; the ice load on the bow and hull from the DEM's panel loads (params: see brash-coupler node.rs)",
     },
@@ -99,6 +106,7 @@ pub const BUILTIN_KINDS: &[KindSpec] = &[
             inputs: &[],
             outputs: &[("flow_field", MessageType::FlowFieldNode)],
             optional: &[],
+            answers: &[],
         },
         doc: "the steady potential flow around the hull at the run's speed (Hess-Smith source panels, double body, Kelvin waves above a Froude number), sampled once on a ship-frame grid (params: see brash-fluid node.rs)",
     },
@@ -111,6 +119,7 @@ pub const BUILTIN_KINDS: &[KindSpec] = &[
             ],
             outputs: &[("hot_spot_stress", MessageType::HotSpotStress)],
             optional: &[],
+            answers: &[],
         },
         doc: "the ship structure (shells, offset stiffeners and frames) under the bow panels' ice load: hot-spot stresses by quasi-static, modal or direct response (params: see brash-fem node.rs)",
     },

@@ -29,6 +29,11 @@ pub struct Plan {
     pub nodes: Vec<NodePlan>,
     /// The channels, sorted by name.
     pub channels: Vec<ChannelPlan>,
+    /// The scene the nodes share (hull, speed, track, ice, load interval), resolved by the
+    /// launcher from the node that owns it (the DEM node), absent in a run without one. Every
+    /// node reads it here instead of another node's parameters; it is recorded with the plan.
+    #[serde(default)]
+    pub scene: Option<brash_hull::ShipScene>,
 }
 
 /// How a node process is started.

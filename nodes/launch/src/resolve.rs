@@ -187,6 +187,7 @@ impl Resolver<'_> {
             run_id: 0,
             nodes,
             channels,
+            scene: None,
         };
         plan.run_id = run_id_of(&plan);
         Ok(plan)
@@ -226,7 +227,12 @@ impl Resolver<'_> {
                     )));
                 }
                 let ports = match spec.ports {
-                    KindPorts::Fixed { inputs, outputs, optional } => NodePorts {
+                    KindPorts::Fixed {
+                        inputs,
+                        outputs,
+                        optional,
+                        ..
+                    } => NodePorts {
                         inputs: inputs.iter().map(|(c, t)| (c.to_string(), *t)).collect(),
                         outputs: outputs.iter().map(|(c, t)| (c.to_string(), *t)).collect(),
                         outputs_from_channels: false,
