@@ -2,8 +2,8 @@
 //! recording's bow panel loads — for studies that vary what those stages see (the load
 //! interval, the integrator, the damping …) without re-running the ice: `brash converge`.
 //!
-//! Each hot spot's damage is computed as the fatigue node computes it (the same
-//! [`HotSpotAssessment`], S–N curve, mean-stress correction and life scale, Eq. 20–22), and
+//! Each hot spot's damage is computed by the fatigue node's own stage ([`FatigueStage`]: the
+//! same counting, S–N curve, mean-stress correction and life scale, Eq. 20–22), and
 //! besides the whole window over `blocks` equal sub-windows, whose spread gives a confidence
 //! interval on the damage rate: the damage of a finite window is a random quantity.
 
@@ -11,11 +11,9 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::Instant;
 
-use brash_fatigue::assessment::{
-    HotSpotAssessment, MatrixSettings, WindowUncertainty, window_uncertainty,
-};
-use brash_fatigue::damage::life_scale;
-use brash_fatigue::node::FatigueParams;
+use brash_fatigue::assessment::WindowUncertainty;
+use brash_fatigue::params::FatigueParams;
+use brash_fatigue::stage::FatigueStage;
 use brash_fem::stage::{FemModel, FemReport, FemStage};
 use brash_recording::Recording;
 use brash_schemas::messages::{HullTriangle, PanelIceLoad};
@@ -169,25 +167,11 @@ pub fn assess(
 ) -> Result<TailResult, CliError> {
     let clock = Instant::now();
     let failed = |e: &dyn std::fmt::Display| CliError::Failed(format!("assessment: {e}"));
-    let model = fatigue
-        .model()
-        .map_err(|e| CliError::Input(e.to_string()))?;
-    let (_, speed, distance) = fatigue
-        .condition()
-        .map_err(|e| CliError::Input(e.to_string()))?;
     let mut stage = FemStage::new(setup).map_err(|e| failed(&e))?;
     stage.set_hull_mesh(&loads.triangles);
-    let n = setup.outputs.len();
-    let new_assessment = || {
-        HotSpotAssessment::new(fatigue.counting, model.clone(), &MatrixSettings::default())
-            .map_err(|e| CliError::Input(e.to_string()))
-    };
-    let mut whole: Vec<HotSpotAssessment> =
-        (0..n).map(|_| new_assessment()).collect::<Result<_, _>>()?;
     let blocks = blocks.max(1);
-    let mut parts: Vec<Vec<HotSpotAssessment>> = (0..blocks)
-        .map(|_| (0..n).map(|_| new_assessment()).collect::<Result<_, _>>())
-        .collect::<Result<_, _>>()?;
+    let mut fatigue_stage = FatigueStage::new(fatigue, if blocks >= 3 { blocks } else { 0 })
+        .map_err(|e| CliError::Input(e.to_string()))?;
     let counted: Vec<f64> = loads
         .samples
         .iter()
@@ -202,59 +186,34 @@ pub fn assess(
             )));
         }
     };
+    // Equal sub-windows of the counted window.
     let block_of =
         |t: f64| (((t - first) / (last - first) * blocks as f64) as usize).min(blocks - 1);
-    let mut peak = vec![0.0f64; n];
-    let mut flags = vec![0u32; n];
     for (t, items) in &loads.samples {
         let stresses = stage.on_loads(*t, items).map_err(|e| failed(&e))?;
         if *t < from_s - 1e-12 {
             continue;
         }
-        let b = block_of(*t);
-        for (k, s) in stresses.iter().enumerate() {
-            whole[k].push(*t, s.stress_pa).map_err(|e| failed(&e))?;
-            parts[b][k].push(*t, s.stress_pa).map_err(|e| failed(&e))?;
-            peak[k] = peak[k].max(s.stress_pa.abs());
-            flags[k] |= s.flags;
+        for s in stresses {
+            fatigue_stage
+                .push(s.hot_spot_id, *t, s.stress_pa, s.flags, block_of(*t))
+                .map_err(|e| failed(&e))?;
         }
     }
-    let scale_for = |window_s: f64| -> Result<f64, CliError> {
-        match (speed, distance) {
-            (Some(v), Some(s)) => life_scale(s, v, window_s).map_err(|e| failed(&e)),
-            _ => Ok(1.0),
-        }
-    };
-    let mut part_results: Vec<Vec<(f64, f64)>> = vec![Vec::new(); n];
-    for part in parts {
-        for (k, a) in part.into_iter().enumerate() {
-            // A sub-window with a single sample has no length: it gives no rate.
-            if let Ok(r) = a.finish()
-                && r.window_length_s() > 0.0
-            {
-                part_results[k].push((
-                    r.miner.damage * scale_for(r.window_length_s())?,
-                    r.window_length_s(),
-                ));
-            }
-        }
-    }
-    let mut hot_spots = Vec::with_capacity(n);
-    for (k, a) in whole.into_iter().enumerate() {
-        let r = a.finish().map_err(|e| failed(&e))?;
-        let life_damage = r.miner.damage * scale_for(r.window_length_s())?;
-        let block_life_damage: Vec<f64> = part_results[k].iter().map(|p| p.0).collect();
-        let uncertainty = window_uncertainty(life_damage, r.window_length_s(), &block_life_damage);
-        hot_spots.push(HotSpotDamage {
-            hot_spot_id: k as u32 + 1,
-            life_damage,
-            peak_stress_pa: peak[k],
-            max_range_pa: r.miner.max_range_pa,
-            flags: flags[k],
-            block_life_damage,
-            uncertainty,
-        });
-    }
+    let hot_spots = fatigue_stage
+        .finish()
+        .map_err(|e| failed(&e))?
+        .into_iter()
+        .map(|r| HotSpotDamage {
+            hot_spot_id: r.hot_spot_id,
+            life_damage: r.life_damage,
+            peak_stress_pa: r.peak_stress_pa,
+            max_range_pa: r.assessment.miner.max_range_pa,
+            flags: r.flags,
+            block_life_damage: r.block_life_damage,
+            uncertainty: r.uncertainty,
+        })
+        .collect();
     Ok(TailResult {
         interval_s: setup.settings.dt_s,
         hot_spots,

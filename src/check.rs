@@ -53,16 +53,8 @@ fn check_node(plan: &Plan, node: &NodePlan, kind: &str) -> Result<(), String> {
             Ok(())
         }
         "fatigue" => {
-            let p: brash_fatigue::node::FatigueParams = decode(node)?;
-            p.model().map_err(|e| e.to_string())?;
-            p.condition().map_err(|e| e.to_string())?;
-            if p.uncertainty_blocks == 1 || p.uncertainty_blocks == 2 {
-                return Err(format!(
-                    "uncertainty_blocks = {}: use 0 (none) or at least 3",
-                    p.uncertainty_blocks
-                ));
-            }
-            Ok(())
+            let p: brash_fatigue::params::FatigueParams = decode(node)?;
+            p.check().map_err(|e| e.to_string())
         }
         "coupler" => {
             let p: brash_coupler::params::CouplerParams = decode(node)?;

@@ -19,7 +19,7 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use brash_fatigue::node::FatigueParams;
+use brash_fatigue::params::FatigueParams;
 use brash_fem::params::FemParams;
 use brash_fem::stage::FemModel;
 use serde::Serialize;

@@ -15,7 +15,10 @@
 //! 7. [`weibull`] — closed-form damage for Weibull ranges; Weibull and log-normal fits;
 //! 8. [`simplified`] — a rule-style simplified assessment (assumptions stated there);
 //! 9. [`assessment`] — a hot spot's whole assessment, fed sample by sample: what the node runs and
-//!    what `brash fatigue` runs, one implementation.
+//!    what `brash fatigue` runs, one implementation;
+//! 10. [`params`], [`stage`], [`node`] — the node's parameters, its transport-free stage (every
+//!     hot spot's damage, flags and 95 % interval from equal sub-windows) and the short loop that
+//!     feeds it from its port.
 //!
 //! Units: stresses in Pa everywhere; S–N curves take MPa internally, as they are published.
 
@@ -27,9 +30,11 @@ mod error;
 pub mod matrix;
 pub mod mean_stress;
 pub mod node;
+pub mod params;
 pub mod rainflow;
 pub mod simplified;
 pub mod sn_curve;
+pub mod stage;
 pub mod turning_points;
 pub mod weibull;
 
