@@ -18,17 +18,7 @@ fn check_node(plan: &Plan, node: &NodePlan, kind: &str) -> Result<(), String> {
     match kind {
         "dem" => {
             let p: brash_dem::node::DemParams = decode(node)?;
-            p.scene.check().map_err(|e| format!("scene: {e}"))?;
-            p.scene.hull_params().map_err(|e| format!("scene: {e}"))?;
-            brash_dem::node::align_time_step(1.0, p.coupling_interval_s, p.load_interval_s)?;
-            if !(p.overlap_validity_ratio > 0.0 && p.overlap_validity_ratio <= p.max_overlap_ratio)
-            {
-                return Err(format!(
-                    "overlap_validity_ratio = {} must lie in (0, max_overlap_ratio = {}]",
-                    p.overlap_validity_ratio, p.max_overlap_ratio
-                ));
-            }
-            Ok(())
+            p.check()
         }
         "fem" => {
             let p: brash_fem::params::FemParams = decode(node)?;

@@ -4,8 +4,9 @@
 
 use std::time::Instant;
 
-use brash_dem::node::{DemParams, align_time_step, apply_hydro_forces, particle_states};
-use brash_dem::scene::{ChannelScene, SceneError};
+use brash_dem::node::DemParams;
+use brash_dem::scene::SceneError;
+use brash_dem::stage::{DemError, DemStage};
 use brash_fluid::grid::FlowGrid;
 
 use crate::params::{CouplerParams, FluidModel};
@@ -49,15 +50,14 @@ pub fn run_coupled_in(
         params
             .scene
             .ship_scene("dem", params.load_interval_s, params.coupling_interval_s)?;
-    let mut scene = ChannelScene::new(params.scene.clone(), seed, true)?;
-    let (dt, per_coupling, _) = align_time_step(
-        scene.settings.dt_s,
-        params.coupling_interval_s,
-        params.load_interval_s,
-    )
-    .map_err(SceneError)?;
-    scene.settings.dt_s = dt;
-    scene.stepper.energy_interval = per_coupling;
+    let coupling = params.coupling_interval_s;
+    let (skip, n) = (
+        (skip_s / coupling).round() as u64,
+        (sim_s / coupling).round() as u64,
+    );
+    // The DEM node's own stage, run for the skipped and the measured intervals.
+    let mut dem = DemStage::new(params, seed, true, (skip + n) as f64 * coupling)
+        .map_err(|e| SceneError(e.to_string()))?;
     // The coupler's own stage answers the pieces, as the node does.
     let fluid = if flow.is_some() {
         FluidModel::Potential
@@ -74,17 +74,23 @@ pub fn run_coupled_in(
     }
     let mut states = Vec::new();
     let mut forces = Vec::new();
-    let mut interval = |scene: &mut ChannelScene, count: bool| -> Result<(f64, f64), SceneError> {
-        particle_states(scene, &mut states);
+    let mut t0 = Instant::now();
+    let (mut sphere_steps, mut fx, mut steps) = (0.0, 0.0, 0.0);
+    let mut interval = 0u64;
+    while !dem.is_finished() {
+        if interval == skip {
+            t0 = Instant::now();
+        }
+        let count = interval >= skip;
+        dem.particle_states(&mut states);
         water
-            .on_particle_states(scene.time_s, &states, &mut forces)
+            .on_particle_states(dem.time_s(), &states, &mut forces)
             .map_err(|e| SceneError(e.to_string()))?;
-        apply_hydro_forces(scene, &forces);
-        let (mut sphere_steps, mut fx) = (0.0, 0.0);
-        // As the node does it: the steps of the interval on the thread pool in one go.
-        let spheres = scene.sphere_count() as f64;
-        rayon::scope(|_| {
-            scene.steps(per_coupling as usize, |stepper| {
+        dem.apply_hydro_forces(&forces);
+        let spheres = dem.scene.sphere_count() as f64;
+        let step_before = dem.step();
+        dem.advance(
+            |stepper| {
                 if count {
                     sphere_steps += spheres;
                     fx += stepper
@@ -93,29 +99,20 @@ pub fn run_coupled_in(
                         .map(|p| p.force_n[0])
                         .sum::<f64>();
                 }
-            })
-        });
-        scene.maintain_window()?;
-        Ok((sphere_steps, fx))
-    };
-    let coupling = dt * per_coupling as f64;
-    for _ in 0..(skip_s / coupling).round() as usize {
-        interval(&mut scene, false)?;
-    }
-    let t0 = Instant::now();
-    let (mut sphere_steps, mut fx, mut steps) = (0.0, 0.0, 0.0);
-    let n = (sim_s / coupling).round() as usize;
-    for _ in 0..n {
-        let (s, f) = interval(&mut scene, true)?;
-        sphere_steps += s;
-        fx += f;
-        steps += per_coupling as f64;
+            },
+            |_, _, _, _| Ok::<(), DemError>(()),
+        )
+        .map_err(|e| SceneError(e.to_string()))?;
+        if count {
+            steps += (dem.step() - step_before) as f64;
+        }
+        interval += 1;
     }
     Ok(CoupledRun {
         wall_s: t0.elapsed().as_secs_f64(),
         sim_s: n as f64 * coupling,
         sphere_steps,
-        spheres_end: scene.sphere_count(),
+        spheres_end: dem.scene.sphere_count(),
         mean_resistance_n: -fx / steps.max(1.0),
     })
 }

@@ -20,7 +20,9 @@
 //!   of an unsafe step), [`monitor`] (blow-ups caught and named);
 //! * the scene — [`channel`] (filling by the inverse method), [`scene`] (hull, channel,
 //!   level-ice edges, moving window);
-//! * [`node`] — the DEM node: the scene as a process (dry, or lock-step with the coupler).
+//! * [`params`], [`stage`], [`node`] — the DEM node's parameters, its transport-free stage (one
+//!   coupling interval at a time, the loads, the validity flag, the monitor) and the process
+//!   around it (dry, or lock-step with the coupler).
 //!
 //! Verified against Chung & Ooi (2011) tests 1–7 (tests 4–7 in the sliding regime), bonds
 //! (cantilever chain, stiffness, breaking), clumps and the hard cases of issue 4 (`tests/`).
@@ -41,9 +43,11 @@ pub mod monitor;
 pub mod node;
 pub mod normal;
 pub mod pair_list;
+pub mod params;
 pub mod particles;
 pub mod pieces;
 pub mod scene;
+pub mod stage;
 pub mod system;
 pub mod tangential;
 pub mod team;
