@@ -53,8 +53,13 @@ fn check_node(plan: &Plan, node: &NodePlan, kind: &str) -> Result<(), String> {
             Ok(())
         }
         "fluid" => {
-            let p: brash_fluid::node::FluidParams = decode(node)?;
-            p.check()
+            let p: brash_fluid::params::FluidParams = decode(node)?;
+            p.check()?;
+            let scene = crate::scene::resolve(plan).ok().flatten();
+            let hull = p.hull(scene.as_ref())?;
+            p.speed_kn(scene.as_ref())?;
+            brash_fluid::params::grid_box(&hull, &p.grid)?;
+            Ok(())
         }
         _ => Ok(()),
     }

@@ -16,7 +16,8 @@
 //! * [`grid`] — the flow sampled on a ship-frame grid and interpolated (the compact form on the
 //!   `flow_field` channel);
 //! * [`ship`] — the hull's flow at one speed put together, and the grid's interpolation error;
-//! * [`node`] — the fluid node.
+//! * [`params`], [`stage`], [`node`] — the fluid node's parameters, the flow solved and sampled
+//!   on its grid without transport, and the node that publishes it.
 
 #![warn(missing_docs)]
 
@@ -25,5 +26,7 @@ pub mod flow;
 pub mod grid;
 pub mod node;
 pub mod panel;
+pub mod params;
 pub mod ship;
+pub mod stage;
 pub mod waves;
