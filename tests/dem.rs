@@ -149,7 +149,13 @@ fn the_channel_scene_in_the_potential_flow_runs_fluid_dem_and_coupler_together()
     // The fluid stage re-run from the recorded parameters and scene: the same grid, bit for bit.
     let rerun = run_brash(
         dir.path(),
-        &["replay", out.to_str().unwrap(), "--into", "fluid", "--check"],
+        &[
+            "replay",
+            out.to_str().unwrap(),
+            "--into",
+            "fluid",
+            "--check",
+        ],
     );
     assert_ok(&rerun);
     assert!(

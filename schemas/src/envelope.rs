@@ -188,6 +188,7 @@ mod tests {
         }
     }
 
+    #[cfg(feature = "zero-copy")]
     #[test]
     fn iceoryx_type_names_match_schema_names_and_versions() {
         use iceoryx2::prelude::ZeroCopySend;

@@ -1,5 +1,6 @@
 //! The header every message carries.
 
+#[cfg(feature = "zero-copy")]
 use iceoryx2::prelude::ZeroCopySend;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
@@ -10,10 +11,12 @@ use serde::{Deserialize, Serialize};
 /// stress sample); `sim_time_s` is the simulated time the message belongs to. A message with
 /// `end_of_stream = true` carries no items and tells the consumer its input is complete.
 #[repr(C)]
-#[derive(
-    Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[cfg_attr(
+    feature = "zero-copy",
+    derive(ZeroCopySend),
+    type_name("brash.MessageHeader.v1")
 )]
-#[type_name("brash.MessageHeader.v1")]
 #[serde(deny_unknown_fields)]
 pub struct MessageHeader {
     /// Identifies the run: a hash of the resolved launch file (seed included), so that two runs of

@@ -5,7 +5,7 @@
 //! * [`MessageHeader`] — carried by every message as the iceoryx2 *user header*: run id, step and
 //!   simulated time, and the end-of-stream marker.
 //! * The element types of the channels ([`messages`]): a message on a channel is a header plus a
-//!   slice of elements of one `#[repr(C)]`, [`ZeroCopySend`](iceoryx2::prelude::ZeroCopySend) type —
+//!   slice of elements of one `#[repr(C)]`, `ZeroCopySend` type (iceoryx2's derive, with the `zero-copy` feature) —
 //!   no heap pointers, so it can live in shared memory.
 //! * [`MessageType`] — the closed list of element types, each with a stable type name and a version.
 //! * [`CATALOGUE`] — every channel of the pipeline: name, type, producer, consumers, record policy.

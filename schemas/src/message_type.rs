@@ -2,16 +2,28 @@
 
 use core::fmt::Debug;
 
-use iceoryx2::prelude::ZeroCopySend;
 use schemars::JsonSchema;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
 use crate::messages::*;
 
+/// What the transport needs of an element type: iceoryx2's `ZeroCopySend` with the `zero-copy`
+/// feature (the transport's build), nothing without it (the physics crates' build).
+#[cfg(feature = "zero-copy")]
+pub trait Shareable: iceoryx2::prelude::ZeroCopySend {}
+#[cfg(feature = "zero-copy")]
+impl<T: iceoryx2::prelude::ZeroCopySend> Shareable for T {}
+/// What the transport needs of an element type: iceoryx2's `ZeroCopySend` with the `zero-copy`
+/// feature (the transport's build), nothing without it (the physics crates' build).
+#[cfg(not(feature = "zero-copy"))]
+pub trait Shareable {}
+#[cfg(not(feature = "zero-copy"))]
+impl<T> Shareable for T {}
+
 /// A channel element type: plain `#[repr(C)]` data that can be shared, recorded and replayed.
 pub trait Message:
-    ZeroCopySend + Copy + Debug + PartialEq + Serialize + DeserializeOwned + JsonSchema + Send + 'static
+    Shareable + Copy + Debug + PartialEq + Serialize + DeserializeOwned + JsonSchema + Send + 'static
 {
     /// The entry of this type in [`MessageType`].
     const TYPE: MessageType;

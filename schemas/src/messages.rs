@@ -8,6 +8,7 @@
 //! The `#[type_name]` of each is `"<schema name>.v<version>"` and must match
 //! [`MessageType`](crate::MessageType) — a unit test checks it.
 
+#[cfg(feature = "zero-copy")]
 use iceoryx2::prelude::ZeroCopySend;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
@@ -18,10 +19,12 @@ use serde::{Deserialize, Serialize};
 /// then y, then z. Velocities and gradients are the water's own, earth-fixed (zero far from the
 /// ship).
 #[repr(C)]
-#[derive(
-    Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[cfg_attr(
+    feature = "zero-copy",
+    derive(ZeroCopySend),
+    type_name("brash.FlowFieldNode.v1")
 )]
-#[type_name("brash.FlowFieldNode.v1")]
 #[serde(deny_unknown_fields)]
 pub struct FlowFieldNode {
     /// Grid point (ship frame), m.
@@ -36,10 +39,12 @@ pub struct FlowFieldNode {
 
 /// State of one ice piece (a rigid clump of spheres) at a coupling step.
 #[repr(C)]
-#[derive(
-    Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[cfg_attr(
+    feature = "zero-copy",
+    derive(ZeroCopySend),
+    type_name("brash.ParticleState.v1")
 )]
-#[type_name("brash.ParticleState.v1")]
 #[serde(deny_unknown_fields)]
 pub struct ParticleState {
     /// Stable id of the piece for its whole life in the run.
@@ -62,10 +67,12 @@ pub struct ParticleState {
 
 /// Hydrodynamic force and torque on one ice piece for one coupling step (§2.3, Eq. 14–16).
 #[repr(C)]
-#[derive(
-    Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[cfg_attr(
+    feature = "zero-copy",
+    derive(ZeroCopySend),
+    type_name("brash.HydroForce.v2")
 )]
-#[type_name("brash.HydroForce.v2")]
 #[serde(deny_unknown_fields)]
 pub struct HydroForce {
     /// The piece this force acts on.
@@ -82,10 +89,12 @@ pub struct HydroForce {
 
 /// Ice contact load summed over one hull panel during one DEM step.
 #[repr(C)]
-#[derive(
-    Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[cfg_attr(
+    feature = "zero-copy",
+    derive(ZeroCopySend),
+    type_name("brash.HullPanelLoad.v2")
 )]
-#[type_name("brash.HullPanelLoad.v2")]
 #[serde(deny_unknown_fields)]
 pub struct HullPanelLoad {
     /// Panel index in the hull geometry.
@@ -106,10 +115,12 @@ pub struct HullPanelLoad {
 
 /// Total ice load at one step (§4.3): on the bow high-pressure area and on the whole hull.
 #[repr(C)]
-#[derive(
-    Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[cfg_attr(
+    feature = "zero-copy",
+    derive(ZeroCopySend),
+    type_name("brash.IceLoad.v1")
 )]
-#[type_name("brash.IceLoad.v1")]
 #[serde(deny_unknown_fields)]
 pub struct IceLoad {
     /// Force on the bow area, N.
@@ -126,10 +137,12 @@ pub struct IceLoad {
 
 /// Ice load on one panel of the bow area at one step: the FEM node's load input.
 #[repr(C)]
-#[derive(
-    Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[cfg_attr(
+    feature = "zero-copy",
+    derive(ZeroCopySend),
+    type_name("brash.PanelIceLoad.v2")
 )]
-#[type_name("brash.PanelIceLoad.v2")]
 #[serde(deny_unknown_fields)]
 pub struct PanelIceLoad {
     /// Panel index in the hull geometry.
@@ -147,10 +160,12 @@ pub struct PanelIceLoad {
 
 /// Stress at one structural hot spot at one time (§5.2): FEM output, fatigue input.
 #[repr(C)]
-#[derive(
-    Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[cfg_attr(
+    feature = "zero-copy",
+    derive(ZeroCopySend),
+    type_name("brash.HotSpotStress.v2")
 )]
-#[type_name("brash.HotSpotStress.v2")]
 #[serde(deny_unknown_fields)]
 pub struct HotSpotStress {
     /// Hot-spot index (HS1 = 1 …).
@@ -164,10 +179,12 @@ pub struct HotSpotStress {
 
 /// Fatigue damage of one hot spot in one sub-condition (§6, Eq. 20–23).
 #[repr(C)]
-#[derive(
-    Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[cfg_attr(
+    feature = "zero-copy",
+    derive(ZeroCopySend),
+    type_name("brash.DamageSummary.v2")
 )]
-#[type_name("brash.DamageSummary.v2")]
 #[serde(deny_unknown_fields)]
 pub struct DamageSummary {
     /// Hot-spot index.
@@ -199,10 +216,12 @@ pub struct DamageSummary {
 
 /// Pose of the hull (rigid body) in the world frame.
 #[repr(C)]
-#[derive(
-    Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[cfg_attr(
+    feature = "zero-copy",
+    derive(ZeroCopySend),
+    type_name("brash.HullPose.v1")
 )]
-#[type_name("brash.HullPose.v1")]
 #[serde(deny_unknown_fields)]
 pub struct HullPose {
     /// Position of the hull reference point (midship, keel, centreline), m.
@@ -215,10 +234,12 @@ pub struct HullPose {
 
 /// One triangle of the hull surface, in the hull frame.
 #[repr(C)]
-#[derive(
-    Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[cfg_attr(
+    feature = "zero-copy",
+    derive(ZeroCopySend),
+    type_name("brash.HullTriangle.v1")
 )]
-#[type_name("brash.HullTriangle.v1")]
 #[serde(deny_unknown_fields)]
 pub struct HullTriangle {
     /// Panel this triangle belongs to.
@@ -234,10 +255,12 @@ pub struct HullTriangle {
 /// kinetic + rotational + potential + elastic + bond + damping + friction + fracture
 /// − hull_work − external_work − kinematic_work + removed constant.
 #[repr(C)]
-#[derive(
-    Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[cfg_attr(
+    feature = "zero-copy",
+    derive(ZeroCopySend),
+    type_name("brash.DemEnergy.v1")
 )]
-#[type_name("brash.DemEnergy.v1")]
 #[serde(deny_unknown_fields)]
 pub struct DemEnergy {
     /// Translational kinetic energy, J.
@@ -274,10 +297,12 @@ pub struct DemEnergy {
 
 /// Launcher command: start the run, or stop it early.
 #[repr(C)]
-#[derive(
-    Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[cfg_attr(
+    feature = "zero-copy",
+    derive(ZeroCopySend),
+    type_name("brash.RunControl.v1")
 )]
-#[type_name("brash.RunControl.v1")]
 #[serde(deny_unknown_fields)]
 pub struct RunControl {
     /// [`RunControl::CONNECT`], [`RunControl::START`], [`RunControl::STOP`] or [`RunControl::EXIT`].
@@ -301,10 +326,12 @@ impl RunControl {
 
 /// A node's state and progress, published to the launcher.
 #[repr(C)]
-#[derive(
-    Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[cfg_attr(
+    feature = "zero-copy",
+    derive(ZeroCopySend),
+    type_name("brash.NodeStatus.v1")
 )]
-#[type_name("brash.NodeStatus.v1")]
 #[serde(deny_unknown_fields)]
 pub struct NodeStatus {
     /// Index of the node in the run plan.

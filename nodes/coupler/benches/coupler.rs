@@ -9,9 +9,11 @@ use std::path::Path;
 use std::time::Instant;
 
 use brash_coupler::piece_forces::{PieceForces, WaterModel};
-use brash_dem::node::{DemParams, align_time_step, particle_states};
+use brash_dem::params::{DemParams, align_time_step};
 use brash_dem::scene::{ChannelScene, KNOT_M_S};
-use brash_fluid::node::{FluidParams, grid_box, ship_flow};
+use brash_dem::stage::particle_states;
+use brash_fluid::params::{FluidParams, grid_box};
+use brash_fluid::stage::ship_flow;
 use brash_schemas::messages::ParticleState;
 
 fn median(mut v: Vec<f64>) -> f64 {

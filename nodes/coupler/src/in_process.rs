@@ -4,7 +4,7 @@
 
 use std::time::Instant;
 
-use brash_dem::node::DemParams;
+use brash_dem::params::DemParams;
 use brash_dem::scene::SceneError;
 use brash_dem::stage::{DemError, DemStage};
 use brash_fluid::grid::FlowGrid;

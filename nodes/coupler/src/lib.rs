@@ -29,6 +29,7 @@ pub mod hydrostatics;
 pub mod ice_load;
 pub mod in_process;
 pub mod jam;
+#[cfg(feature = "node")]
 pub mod node;
 pub mod params;
 pub mod piece_forces;

@@ -9,9 +9,9 @@ use std::f64::consts::PI;
 use brash_coupler::floating::{HeavingSphere, StillWater};
 use brash_coupler::piece_forces::{PieceForces, WaterModel};
 use brash_dem::material::Material;
-use brash_dem::node::clump_state;
 use brash_dem::particles::{Ice, Spheres};
 use brash_dem::pieces::{PlateLibrary, SPHERE_SHAPE};
+use brash_dem::stage::clump_state;
 use brash_dem::system::{SceneSettings, Stepper};
 use brash_schemas::messages::ParticleState;
 

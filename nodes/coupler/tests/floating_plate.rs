@@ -6,9 +6,9 @@
 
 use brash_coupler::piece_forces::{PieceForces, WaterModel};
 use brash_dem::material::Material;
-use brash_dem::node::clump_state as state;
 use brash_dem::particles::Ice;
 use brash_dem::pieces::PlateLibrary;
+use brash_dem::stage::clump_state as state;
 use brash_dem::system::{SceneSettings, Stepper};
 use nalgebra::{UnitQuaternion, Vector3};
 

@@ -11,7 +11,7 @@ use brash_coupler::in_process::{run_coupled, run_coupled_in};
 use brash_coupler::resistance::{
     dubrovin_for_hull, fsicr_channel_resistance_n, fsicr_ship_from_hull,
 };
-use brash_dem::node::DemParams;
+use brash_dem::params::DemParams;
 use brash_dem::scene::KNOT_M_S;
 
 #[test]
@@ -26,7 +26,8 @@ fn ice_resistance_at_5_kn_beside_fsicr_and_dubrovin() {
     // The same in the potential flow around the hull (the fluid node's default model and grid
     // of launch/channel-small-potential.toml; Fr 0.24, waves on).
     let potential = {
-        use brash_fluid::node::{FluidParams, grid_box, ship_flow};
+        use brash_fluid::params::{FluidParams, grid_box};
+        use brash_fluid::stage::ship_flow;
         let plan =
             brash_launch::load(&launch.with_file_name("channel-small-potential.toml")).unwrap();
         let fluid: FluidParams = serde_json::from_value(

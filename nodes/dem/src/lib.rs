@@ -40,6 +40,7 @@ pub mod hertz_mindlin;
 pub mod material;
 pub mod mesh_contact;
 pub mod monitor;
+#[cfg(feature = "node")]
 pub mod node;
 pub mod normal;
 pub mod pair_list;

@@ -29,6 +29,7 @@ pub mod damage;
 mod error;
 pub mod matrix;
 pub mod mean_stress;
+#[cfg(feature = "node")]
 pub mod node;
 pub mod params;
 pub mod rainflow;

@@ -36,6 +36,7 @@ pub mod frame;
 pub mod hotspot;
 pub mod mapping;
 pub mod nastran;
+#[cfg(feature = "node")]
 pub mod node;
 pub mod params;
 pub mod problems;

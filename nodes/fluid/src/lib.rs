@@ -24,6 +24,7 @@
 pub mod body;
 pub mod flow;
 pub mod grid;
+#[cfg(feature = "node")]
 pub mod node;
 pub mod panel;
 pub mod params;
