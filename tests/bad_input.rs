@@ -307,15 +307,40 @@ fn bad_node_parameters_are_refused_before_anything_starts() {
             "nodes.coupler.params: jam.speed_loss = 0 must be > 0",
         ),
     ];
-    let text = std::fs::read_to_string(repo().join("launch/chain-small.toml")).unwrap();
-    for (from, to, expected) in cases {
+    let chain = std::fs::read_to_string(repo().join("launch/chain-small.toml")).unwrap();
+    // The fluid node is in the potential-flow channel scene: a bad grid and a bad wave source.
+    let potential =
+        std::fs::read_to_string(repo().join("launch/channel-small-potential.toml")).unwrap();
+    let fluid_cases = [
+        (
+            "spacing_m = [0.25, 0.2, 0.2]",
+            "spacing_m = [0.25, 0.0, 0.2]",
+            "nodes.fluid.params: grid.spacing_m = [0.25, 0.0, 0.2]: each must be > 0",
+        ),
+        (
+            "[nodes.fluid.params]",
+            "[nodes.fluid.params]\nwaves = { sources = \"stern\" }",
+            "nodes.fluid.params: unknown variant `stern`, expected `forebody` or `hull`",
+        ),
+        (
+            "speed_kn = 6.0",
+            "speed_kn = \"six\"",
+            "nodes.dem.params: invalid type: string \"six\", expected f64",
+        ),
+    ];
+    let all = cases.iter().map(|c| (&chain, "chain-small", *c)).chain(
+        fluid_cases
+            .iter()
+            .map(|c| (&potential, "channel-small-potential", *c)),
+    );
+    for (text, scene_name, (from, to, expected)) in all {
         let dir = with_good_result();
-        assert!(text.contains(from), "chain-small has no {from:?}");
+        assert!(text.contains(from), "{scene_name} has no {from:?}");
         let scene = dir.path().join("scene.toml");
         std::fs::write(
             &scene,
             text.replacen(from, to, 1).replace(
-                "output = \"../recordings/out/chain-small.mcap\"",
+                &format!("output = \"../recordings/out/{scene_name}.mcap\""),
                 "output = \"out/run.mcap\"",
             ),
         )
