@@ -10,11 +10,11 @@
 //! sphere the next step's first half as soon as it has finished this step's second half, while
 //! the sphere's data are still in cache ([`crate::force_pass`]). Both give the same bits.
 
-use crate::force_pass::ForceSums;
 use crate::hertz_mindlin::ContactLaw;
 use crate::pair_list::displacement2_m2;
 use crate::particles::{ExternalLoads, Vec3};
-use crate::system::{SceneSettings, SphereMotion, rigid_contact};
+use crate::step_common::ForceSums;
+use crate::step_common::{SceneSettings, SphereMotion, rigid_contact};
 use crate::tangential::TangentialHistory;
 use crate::vec3::{add_to, dot, scale, sub};
 

@@ -50,67 +50,18 @@ use std::sync::{Mutex, OnceLock};
 use blocks::{Block, CHUNK};
 use walk::{BlockOwner, BlockShared, PairContact, finish};
 
+use std::marker::PhantomData;
+
 use crate::chunk_claims::ChunkClaims;
 use crate::first_half::FirstHalf;
 use crate::hertz_mindlin::ContactLaw;
 use crate::particles::{ExternalLoads, Vec3};
-use crate::system::SceneSettings;
+use crate::step_common::SceneSettings;
 use crate::tangential::TangentialHistory;
 use crate::team::{Backoff, Team};
 use crate::vec3::add_to;
 
-/// Sums of a pass over one step (energies in J): the force pass's, and the own loads' of a first
-/// half (walls and external loads; no pairs or kinematic work there).
-#[derive(Debug, Clone, Copy, Default)]
-pub struct ForceSums {
-    /// Elastic energy stored in the normal contacts.
-    pub elastic_j: f64,
-    /// Dissipated by the normal and tangential dashpots (and the sticking springs' work).
-    pub damping_j: f64,
-    /// Dissipated by sliding friction and rolling resistance.
-    pub friction_j: f64,
-    /// Work of the external loads and of the added mass's reaction.
-    pub external_j: f64,
-    /// Work of kinematic spheres on the others.
-    pub kinematic_j: f64,
-    /// Largest overlap over radius.
-    pub max_overlap: f64,
-    /// Sphere pairs in contact.
-    pub touching_pairs: usize,
-    /// Largest squared displacement of a sphere from the pair list's reference after its
-    /// drift, m² (infinite without a reference; 0 over no spheres).
-    pub moved2_m2: f64,
-    /// Largest squared speed of a sphere whose displacement is bounded instead of measured
-    /// (see [`FirstHalf::moved2_m2`]), m²/s².
-    pub fastest_speed2_m2_s2: Option<f64>,
-    /// Translational kinetic energy of the free spheres (when the energies are due).
-    pub kinetic_j: f64,
-    /// Rotational kinetic energy of the free spheres (when due).
-    pub rotational_j: f64,
-    /// Gravitational potential energy of the free spheres (when due).
-    pub potential_j: f64,
-}
-
-impl ForceSums {
-    /// Adds `o` to these.
-    pub fn add(&mut self, o: &ForceSums) {
-        self.elastic_j += o.elastic_j;
-        self.damping_j += o.damping_j;
-        self.friction_j += o.friction_j;
-        self.external_j += o.external_j;
-        self.kinematic_j += o.kinematic_j;
-        self.max_overlap = self.max_overlap.max(o.max_overlap);
-        self.touching_pairs += o.touching_pairs;
-        self.moved2_m2 = self.moved2_m2.max(o.moved2_m2);
-        self.fastest_speed2_m2_s2 = match (self.fastest_speed2_m2_s2, o.fastest_speed2_m2_s2) {
-            (Some(a), Some(b)) => Some(a.max(b)),
-            (a, b) => a.or(b),
-        };
-        self.kinetic_j += o.kinetic_j;
-        self.rotational_j += o.rotational_j;
-        self.potential_j += o.potential_j;
-    }
-}
+pub use crate::step_common::ForceSums;
 
 /// What the pass reads and does not change.
 pub struct ForceInputs<'a> {
@@ -222,20 +173,34 @@ pub(super) struct ChunkSums {
 /// spheres reached are later in the block or deferred. So no motion is written while another thread
 /// may read it, and no `&` or `&mut` to the arrays is used while the pass runs.
 #[derive(Clone, Copy)]
-struct SharedMotion {
+struct SharedMotion<'a> {
     x: *mut Vec3,
     v: *mut Vec3,
     w: *mut Vec3,
     len: usize,
+    /// The slices it was made from stay mutably borrowed for as long as it lives.
+    _borrow: PhantomData<&'a mut [Vec3]>,
 }
 
 // SAFETY: see the type's safety argument; the pointers come from `&mut` slices held for the
 // whole pass.
-unsafe impl Send for SharedMotion {}
+unsafe impl Send for SharedMotion<'_> {}
 // SAFETY: as above.
-unsafe impl Sync for SharedMotion {}
+unsafe impl Sync for SharedMotion<'_> {}
 
-impl SharedMotion {
+impl<'a> SharedMotion<'a> {
+    /// Shares the positions, velocities and angular velocities (of equal length) for the pass.
+    fn new(x: &'a mut [Vec3], v: &'a mut [Vec3], w: &'a mut [Vec3]) -> SharedMotion<'a> {
+        assert!(x.len() == v.len() && x.len() == w.len());
+        SharedMotion {
+            len: x.len(),
+            x: x.as_mut_ptr(),
+            v: v.as_mut_ptr(),
+            w: w.as_mut_ptr(),
+            _borrow: PhantomData,
+        }
+    }
+
     /// Position of sphere `i`.
     ///
     /// # Safety
@@ -283,22 +248,46 @@ impl SharedMotion {
 /// the owner no longer touches the chunk; a deferred sphere once the walks that reach it are done,
 /// by the thread that takes its piece. So no two threads access one sphere's loads at once.
 #[derive(Clone, Copy)]
-pub(super) struct SharedLoads {
+pub(super) struct SharedLoads<'a> {
     force: *mut Vec3,
     torque: *mut Vec3,
     wall_history: *mut TangentialHistory,
     wall_touching: *mut u32,
     stride: usize,
     len: usize,
+    /// The slices it was made from stay mutably borrowed for as long as it lives.
+    _borrow: PhantomData<&'a mut [Vec3]>,
 }
 
 // SAFETY: see the type's safety argument; the pointers come from `&mut` slices held for the
 // whole pass.
-unsafe impl Send for SharedLoads {}
+unsafe impl Send for SharedLoads<'_> {}
 // SAFETY: as above.
-unsafe impl Sync for SharedLoads {}
+unsafe impl Sync for SharedLoads<'_> {}
 
-impl SharedLoads {
+impl<'a> SharedLoads<'a> {
+    /// Shares the loads and the wall histories (`stride` per sphere) for the pass.
+    fn new(
+        force: &'a mut [Vec3],
+        torque: &'a mut [Vec3],
+        wall_history: &'a mut [TangentialHistory],
+        wall_touching: &'a mut [u32],
+        stride: usize,
+    ) -> SharedLoads<'a> {
+        let len = force.len();
+        assert!(torque.len() == len && wall_touching.len() == len);
+        assert_eq!(wall_history.len(), len * stride);
+        SharedLoads {
+            force: force.as_mut_ptr(),
+            torque: torque.as_mut_ptr(),
+            wall_history: wall_history.as_mut_ptr(),
+            wall_touching: wall_touching.as_mut_ptr(),
+            stride,
+            len,
+            _borrow: PhantomData,
+        }
+    }
+
     /// Adds force `f` and torque `t` to sphere `i`'s.
     ///
     /// # Safety
@@ -318,7 +307,7 @@ impl SharedLoads {
     /// # Safety
     /// As [`SharedLoads::add`], for as long as the result lives.
     #[inline]
-    unsafe fn sphere<'a>(&self, i: usize) -> OneSphereLoads<'a> {
+    unsafe fn sphere(&self, i: usize) -> OneSphereLoads<'a> {
         assert!(i < self.len);
         // SAFETY: in bounds (the wall histories are `stride` per sphere); exclusive by the
         // caller's contract.
@@ -360,24 +349,22 @@ impl ForcePass {
         assert_eq!(state.position_m.len(), n);
         assert_eq!(state.velocity_m_s.len(), n);
         assert_eq!(state.angular_velocity_rad_s.len(), n);
-        let motion = SharedMotion {
-            x: state.position_m.as_mut_ptr(),
-            v: state.velocity_m_s.as_mut_ptr(),
-            w: state.angular_velocity_rad_s.as_mut_ptr(),
-            len: n,
-        };
+        let motion = SharedMotion::new(
+            state.position_m,
+            state.velocity_m_s,
+            state.angular_velocity_rad_s,
+        );
         let fresh = state.fresh;
         assert_eq!(state.torque.len(), n);
         assert_eq!(state.wall_touching.len(), n);
         assert_eq!(state.wall_history.len(), n * state.wall_stride);
-        let loads = SharedLoads {
-            force: state.force.as_mut_ptr(),
-            torque: state.torque.as_mut_ptr(),
-            wall_history: state.wall_history.as_mut_ptr(),
-            wall_touching: state.wall_touching.as_mut_ptr(),
-            stride: state.wall_stride,
-            len: n,
-        };
+        let loads = SharedLoads::new(
+            state.force,
+            state.torque,
+            state.wall_history,
+            state.wall_touching,
+            state.wall_stride,
+        );
         let chunks = self.chunk_reach.len();
         if self.stolen.len() < chunks {
             self.stolen.resize_with(chunks, Default::default);
@@ -516,7 +503,7 @@ fn finish_deferred(
     k: usize,
     spheres: &Range<usize>,
     input: &ForceInputs,
-    motion: SharedMotion,
+    motion: SharedMotion<'_>,
 ) -> PassSums {
     let spills = wait_for_deferred(shared, k, spheres);
     let mut sums = PassSums::default();

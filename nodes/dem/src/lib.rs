@@ -49,6 +49,7 @@ pub mod particles;
 pub mod pieces;
 pub mod scene;
 pub mod stage;
+pub mod step_common;
 pub mod system;
 pub mod tangential;
 pub mod team;

@@ -56,15 +56,8 @@ const CHUNK: usize = 1024;
 const PARALLEL_MIN: usize = 4096;
 
 pub use crate::particles::{Spheres, Vec3};
-
-/// A rigid plane wall: points with (x − point)·normal ≥ 0 are inside the domain.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Wall {
-    /// A point of the plane, m.
-    pub point_m: Vec3,
-    /// Unit normal pointing into the domain.
-    pub normal: Vec3,
-}
+pub use crate::step_common::{SceneSettings, SphereMotion, Wall};
+use crate::step_common::{rigid_contact, surface_law, with_added_mass};
 
 /// A rigid, kinematic triangle mesh (the hull) moving at a prescribed velocity.
 #[derive(Debug, Clone)]
@@ -157,29 +150,6 @@ pub struct PanelLoad {
     pub force_n: Vec3,
     /// Moment about the panel centroid, N·m.
     pub moment_nm: Vec3,
-}
-
-/// What the spheres are made of and what acts on them.
-#[derive(Debug, Clone)]
-pub struct SceneSettings {
-    /// Sphere material.
-    pub material: Material,
-    /// Wall material.
-    pub wall: Material,
-    /// Coefficient of restitution.
-    pub restitution: f64,
-    /// Friction coefficient.
-    pub friction: f64,
-    /// Rolling resistance coefficient μ_r (0: none): a torque μ_r R* F_n against the relative
-    /// rotation of the contact (constant directional torque, Ai et al. 2011, type A), never
-    /// more than stops that rotation within the step.
-    pub rolling_friction: f64,
-    /// Gravity, m/s².
-    pub gravity_m_s2: Vec3,
-    /// Walls.
-    pub walls: Vec<Wall>,
-    /// Time step, s.
-    pub dt_s: f64,
 }
 
 /// Energies of the system now, J.
@@ -354,26 +324,6 @@ fn bond_step(s: &Spheres, b: &mut Bond, dt: f64) -> BondLoad {
         elastic_j,
         failure: st.failure(p),
     }
-}
-
-/// Rolling resistance on body i of a contact with normal force `fn_` and relative angular
-/// velocity `w_rel` (i minus j): the torque and the energy it takes out in the step.
-pub(crate) fn rolling_torque(
-    settings: &SceneSettings,
-    r_star: f64,
-    fn_: f64,
-    w_rel: Vec3,
-    inertia_i: f64,
-) -> (Vec3, f64) {
-    if settings.rolling_friction <= 0.0 || fn_ <= 0.0 {
-        return ([0.0; 3], 0.0);
-    }
-    let w = dot(w_rel, w_rel).sqrt();
-    if w == 0.0 {
-        return ([0.0; 3], 0.0);
-    }
-    let m = (settings.rolling_friction * r_star * fn_).min(inertia_i * w / settings.dt_s);
-    (scale(w_rel, -m / w), m * w * settings.dt_s)
 }
 
 /// `v` turned into the plane normal to `n`, its length kept.
@@ -1100,80 +1050,6 @@ fn first_half_of<'a>(
 /// The pair-list rebuild and the walls that the walls' near bits were made for.
 type WallNearFor = Option<(u64, Vec<Wall>)>;
 
-/// The motion of one sphere that a contact reads.
-pub struct SphereMotion {
-    /// Radius, m.
-    pub radius_m: f64,
-    /// Velocity, m/s.
-    pub velocity_m_s: Vec3,
-    /// Angular velocity, rad/s.
-    pub angular_velocity_rad_s: Vec3,
-}
-
-/// What a contact with a rigid surface does to sphere i in a step.
-pub(crate) struct RigidContact {
-    pub force_n: Vec3,
-    pub torque_nm: Vec3,
-    pub elastic_j: f64,
-    pub damping_j: f64,
-    pub friction_j: f64,
-}
-
-/// Contact of sphere `i` with a rigid surface (a wall or the hull) of material `surface`:
-/// `normal` points from the surface to the sphere centre, `delta` is the overlap and
-/// `surface_velocity` the velocity of the surface. Updates the tangential `history`.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn rigid_contact(
-    s: &SphereMotion,
-    mass: f64,
-    law: &ContactLaw,
-    normal: Vec3,
-    delta: f64,
-    surface_velocity: Vec3,
-    history: &mut TangentialHistory,
-    settings: &SceneSettings,
-) -> RigidContact {
-    let r = s.radius_m;
-    let into = scale(normal, -1.0); // from the sphere centre towards the surface
-    let vc = sub(
-        add(
-            s.velocity_m_s,
-            cross(s.angular_velocity_rad_s, scale(into, r)),
-        ),
-        surface_velocity,
-    );
-    // (A flat: R* = r, m* = m.)
-    let c = crate::hertz_mindlin::contact(law, r, mass, delta, into, vc, history);
-    let inertia = 0.4 * mass * r * r;
-    let (rolling, rolling_j) = rolling_torque(
-        settings,
-        r,
-        c.normal_force_n,
-        s.angular_velocity_rad_s,
-        inertia,
-    );
-    RigidContact {
-        force_n: add(scale(normal, c.normal_force_n), c.tangential_force_n),
-        torque_nm: add(cross(scale(into, r), c.tangential_force_n), rolling),
-        elastic_j: c.elastic_j,
-        damping_j: c.damping_j,
-        friction_j: c.friction_j + rolling_j,
-    }
-}
-
-/// The Hertz–Mindlin law of the ice spheres against a rigid `surface` (E* and G* of the
-/// pair; R* and m* are the sphere's).
-pub(crate) fn surface_law(settings: &SceneSettings, surface: &Material, beta: f64) -> ContactLaw {
-    let e = Effective::sphere_wall(&settings.material, 1.0, 1.0, surface);
-    ContactLaw::new(
-        e.young_pa,
-        e.shear_pa,
-        beta,
-        settings.friction,
-        settings.dt_s,
-    )
-}
-
 impl Stepper {
     /// Sphere–hull contacts: forces on the spheres, loads on the panels (equal and opposite),
     /// the hull's work booked. Each sphere is tested against the triangles in the hull grid
@@ -1259,25 +1135,4 @@ impl Stepper {
         self.ledger.hull_work_j += work_j;
         (damping_j, friction_j)
     }
-}
-
-/// Scales the total force `f` on a body of mass `mass_kg` carrying `added_kg` of entrained
-/// water to the force that gives the body the acceleration f/(m + m_a) (Eq. 16 integrated
-/// implicitly: stable for any m_a/m). Returns the work of the difference — the reaction
-/// −m_a a of the entrained water — over the step, J (external work: it goes into the water's
-/// kinetic energy).
-pub(crate) fn with_added_mass(
-    f: &mut Vec3,
-    mass_kg: f64,
-    added_kg: f64,
-    velocity: Vec3,
-    dt: f64,
-) -> f64 {
-    if added_kg <= 0.0 {
-        return 0.0;
-    }
-    let scaled = scale(*f, mass_kg / (mass_kg + added_kg));
-    let work = dot(sub(scaled, *f), velocity) * dt;
-    *f = scaled;
-    work
 }

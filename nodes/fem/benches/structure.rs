@@ -10,8 +10,8 @@
 
 use std::time::Instant;
 
+use brash_fem::dynamics::history::ModalResponse;
 use brash_fem::dynamics::lanczos::lowest_modes;
-use brash_fem::dynamics::modal::ModalResponse;
 use brash_fem::dynamics::{LinearSystem, LoadBasis, LoadHistory, OutputMap, Rayleigh, direct};
 use brash_fem::problems;
 use brash_fem::shell::ShellSection;

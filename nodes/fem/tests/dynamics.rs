@@ -3,8 +3,8 @@
 //! correction against direct Newmark for an ice-impact history; the quasi-static response as the
 //! slow limit.
 
+use brash_fem::dynamics::history::{DirectResponse, ModalResponse, QuasiStatic};
 use brash_fem::dynamics::lanczos::lowest_modes;
-use brash_fem::dynamics::modal::{ModalResponse, QuasiStatic};
 use brash_fem::dynamics::{LoadBasis, LoadHistory, OutputMap, Rayleigh, direct};
 use brash_fem::problems;
 use brash_fem::shell::ShellSection;
@@ -171,7 +171,7 @@ fn modal_superposition_with_static_correction_matches_direct_newmark() {
     sys.damping = Rayleigh::from_two_frequencies(0.02, probe.omega_rad_s[0], probe.omega_rad_s[9]);
     let (loads, history) = impacts(&model);
     let outputs = stress_outputs(&model, n);
-    let direct = direct::respond(&sys, &loads, &history, &outputs).unwrap();
+    let direct = DirectResponse::respond(&sys, &loads, &history, &outputs).unwrap();
     let peak = direct
         .iter()
         .flat_map(|y| y.iter())

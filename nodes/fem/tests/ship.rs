@@ -4,9 +4,9 @@
 //! hot spots within 1 % (with 400 modes, to about 46 Hz: the bow hot spot needs the local plate
 //! modes; measured 6 %/18 % at 40 modes, 0.06 %/0.8 % at 240, 0.03 %/0.3 % at 400 for HS1/HS4).
 
+use brash_fem::dynamics::history::{DirectResponse, ModalResponse};
 use brash_fem::dynamics::lanczos::{Modes, lowest_modes};
-use brash_fem::dynamics::modal::ModalResponse;
-use brash_fem::dynamics::{LoadBasis, LoadHistory, OutputMap, Rayleigh, direct};
+use brash_fem::dynamics::{LoadBasis, LoadHistory, OutputMap, Rayleigh};
 use brash_fem::ship::{ShipStructure, ShipStructureParams, SideHotSpot};
 use brash_fem::structure::{Element, Model};
 use brash_hull::HullParams;
@@ -190,7 +190,7 @@ fn modal_superposition_matches_direct_newmark_at_the_hot_spots() {
     let mut sys = model.linear_system(true, Rayleigh::NONE);
     let all = lowest_modes(&sys, 400, 0.0, 1e-8).unwrap();
     sys.damping = Rayleigh::from_two_frequencies(0.02, all.omega_rad_s[0], all.omega_rad_s[39]);
-    let reference = direct::respond(&sys, &loads, &history, &outputs).unwrap();
+    let reference = DirectResponse::respond(&sys, &loads, &history, &outputs).unwrap();
     // The error against direct Newmark as modes are added: the hatch corner (global response)
     // converges by a hundred modes; the bow hot spot, loaded locally, needs the local plate
     // modes too.

@@ -13,7 +13,7 @@ use super::{
 use crate::chunk_claims::ChunkClaims;
 use crate::hertz_mindlin::contact;
 use crate::particles::{FREE, Vec3};
-use crate::system::{SphereMotion, rolling_torque, with_added_mass};
+use crate::step_common::{SphereMotion, rolling_torque, with_added_mass};
 use crate::tangential::TangentialHistory;
 use crate::vec3::{add, add_to, cross, dot, scale, sub};
 
@@ -49,7 +49,7 @@ pub(super) struct BlockShared<'a> {
     pub(super) sums: &'a [Mutex<ChunkSums>],
     /// The loads of all spheres (the block's written by its owner, a stolen chunk's spheres
     /// by whoever finishes them once published).
-    pub(super) loads: SharedLoads,
+    pub(super) loads: SharedLoads<'a>,
     /// The block's chunks its owner has walked so far (summed, when stolen).
     pub(super) walked: AtomicUsize,
     /// The block's spill buffer once its owner is done walking (so its spills are complete).
@@ -78,7 +78,12 @@ impl BlockShared<'_> {
 
     /// Steals chunks from the back of the block while the owner has not reached them:
     /// computes their contacts into [`BlockShared::stolen`]. Returns how many it took.
-    pub(super) fn steal(&self, input: &ForceInputs, motion: SharedMotion, fresh: bool) -> usize {
+    pub(super) fn steal(
+        &self,
+        input: &ForceInputs,
+        motion: SharedMotion<'_>,
+        fresh: bool,
+    ) -> usize {
         let mut got = 0;
         while let Some(c) = self.claims.thief_claims() {
             let (_, pairs) = self.chunk(c);
@@ -113,7 +118,7 @@ impl BlockShared<'_> {
     /// Finishes the spheres of the block's stolen chunks that the owner has summed and no one
     /// has taken yet — waiting, chunk by chunk, for the owner to publish them (call this when
     /// nothing is left to steal from the block). Returns how many chunks it finished.
-    pub(super) fn help_finish(&self, input: &ForceInputs, motion: SharedMotion) -> usize {
+    pub(super) fn help_finish(&self, input: &ForceInputs, motion: SharedMotion<'_>) -> usize {
         let mut got = 0;
         for c in 0..self.histories.len() {
             if !self.claims.finish_claim(c) {
@@ -143,7 +148,7 @@ impl<'a> BlockOwner<'a> {
         mut self,
         shared: &BlockShared<'a>,
         input: &ForceInputs,
-        motion: SharedMotion,
+        motion: SharedMotion<'_>,
         fresh: bool,
     ) {
         for c in 0..shared.histories.len() {
@@ -217,7 +222,7 @@ impl<'a> BlockOwner<'a> {
         shared: &BlockShared,
         c: usize,
         input: &ForceInputs,
-        motion: SharedMotion,
+        motion: SharedMotion<'_>,
         pair_sums: &mut ForceSums,
         finish_sums: &mut PassSums,
         mut contact: impl FnMut(usize, usize, usize) -> Option<PairContact>,
@@ -276,7 +281,7 @@ impl<'a> BlockOwner<'a> {
 #[inline]
 pub(super) unsafe fn finish(
     input: &ForceInputs,
-    motion: SharedMotion,
+    motion: SharedMotion<'_>,
     i: usize,
     loads: OneSphereLoads,
     sums: &mut PassSums,
@@ -346,7 +351,7 @@ pub(super) unsafe fn finish(
 #[inline(always)]
 unsafe fn chunk_pair_contact(
     input: &ForceInputs,
-    motion: SharedMotion,
+    motion: SharedMotion<'_>,
     fresh: bool,
     (history, touching): (&mut [TangentialHistory], &mut [bool]),
     k: usize,
@@ -380,7 +385,7 @@ pub(super) struct PairContact {
 #[inline(always)]
 unsafe fn pair_contact(
     input: &ForceInputs,
-    motion: SharedMotion,
+    motion: SharedMotion<'_>,
     hist: &mut TangentialHistory,
     was_touching: bool,
     i: usize,

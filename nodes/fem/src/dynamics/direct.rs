@@ -14,8 +14,7 @@
 //! The effective matrix (1−α_f) K + (1−α_f)γ/(βΔt) C + (1−α_m)/(βΔt²) M is factored once; a step
 //! is one or two sparse products and one solve, in buffers kept here.
 
-use super::stream::Method;
-use super::{LinearSystem, LoadBasis, LoadHistory, OutputMap};
+use super::LinearSystem;
 use crate::sparse::{Cholesky, NotPositiveDefinite};
 
 /// Parameters of the Newmark family, generalized-α included.
@@ -187,17 +186,6 @@ impl<'a> Newmark<'a> {
             self.a[i] = a_new;
         }
     }
-}
-
-/// Integrates from rest through a whole load history, returning the outputs at every sample
-/// (`outputs[n][k]`, n = 0 at rest under the first sample).
-pub fn respond(
-    system: &LinearSystem,
-    loads: &LoadBasis,
-    history: &LoadHistory,
-    outputs: &OutputMap,
-) -> Result<Vec<Vec<f64>>, NotPositiveDefinite> {
-    super::modal::run(system, loads, outputs, history, Method::Direct, None, false)
 }
 
 #[cfg(test)]

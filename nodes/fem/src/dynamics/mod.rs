@@ -7,11 +7,11 @@
 //!
 //! * [`direct::Newmark`] — direct integration, average acceleration (β = ¼, γ = ½), the effective
 //!   stiffness factored once; the reference the others are measured against;
-//! * [`modal::ModalResponse`] — modal superposition on the lowest modes ([`lanczos`]), each
+//! * [`history::ModalResponse`] — modal superposition on the lowest modes ([`lanczos`]), each
 //!   modal equation by the same Newmark rule, plus the static correction of the modes left out
 //!   (mode acceleration: y = H K⁻¹ B F − Σ ψᵢ Γᵢ F / ωᵢ²), all precomputed so that a step costs
 //!   O(modes × (loads + outputs)) whatever the mesh size;
-//! * [`modal::QuasiStatic`] — influence coefficients y = H K⁻¹ B F, where the dynamics do not
+//! * [`history::QuasiStatic`] — influence coefficients y = H K⁻¹ B F, where the dynamics do not
 //!   matter;
 //! * [`stream::StreamingResponse`] — any of the three sample by sample, as the FEM node receives
 //!   its load (the whole-history functions above run it).
@@ -19,8 +19,8 @@
 //! Damping is Rayleigh's, C = a M + b K ([`Rayleigh`]), diagonal in the modes.
 
 pub mod direct;
+pub mod history;
 pub mod lanczos;
-pub mod modal;
 pub mod stream;
 
 use crate::sparse::Pattern;

@@ -1,5 +1,7 @@
-//! Modal superposition with static correction, and quasi-static influence coefficients, over a
-//! whole load history (both run [`StreamingResponse`]).
+//! The whole-history drivers: direct integration, modal superposition with static correction,
+//! and quasi-static influence coefficients over a whole load history, from rest — each runs the
+//! sample-by-sample [`StreamingResponse`] (the methods themselves live in [`super::direct`],
+//! [`super::stream`] and [`super::lanczos`]; nothing there imports this file).
 
 use super::lanczos::Modes;
 use super::stream::{Method, StreamingResponse};
@@ -62,6 +64,23 @@ impl ModalResponse {
             Some(modes),
             static_correction,
         )
+    }
+}
+
+/// Direct integration (average acceleration) from rest through a whole load history: the outputs
+/// at every sample (`outputs[n][k]`, n = 0 at rest under the first sample).
+#[derive(Debug, Clone, Copy)]
+pub struct DirectResponse;
+
+impl DirectResponse {
+    /// Outputs at every sample of the history, from rest.
+    pub fn respond(
+        system: &LinearSystem,
+        loads: &LoadBasis,
+        history: &LoadHistory,
+        outputs: &OutputMap,
+    ) -> Result<Vec<Vec<f64>>, NotPositiveDefinite> {
+        run(system, loads, outputs, history, Method::Direct, None, false)
     }
 }
 
