@@ -71,7 +71,7 @@ pub const BUILTIN_KINDS: &[KindSpec] = &[
             ],
             answers: &[],
         },
-        doc: "brash ice channel: plate pieces, Hertz-Mindlin contact, bonded level ice, the hull sailing through (params: see brash-dem node.rs); runs dry unless hydro_forces is wired",
+        doc: "brash ice channel: plate pieces, Hertz-Mindlin contact, bonded level ice, the hull sailing through (params: see brash-dem params.rs); runs dry unless hydro_forces is wired",
     },
     KindSpec {
         name: "coupler",
@@ -98,7 +98,7 @@ pub const BUILTIN_KINDS: &[KindSpec] = &[
             ],
             answers: &[("particle_states", "hydro_forces")],
         },
-        doc: "still water on the ice (buoyancy, drag) in lock-step with the DEM; the ice load on the bow and hull from the DEM's panel loads (params: see brash-coupler node.rs)",
+        doc: "still water on the ice (buoyancy, drag) in lock-step with the DEM; the ice load on the bow and hull from the DEM's panel loads (params: see brash-coupler params.rs)",
     },
     KindSpec {
         name: "fluid",
@@ -108,7 +108,7 @@ pub const BUILTIN_KINDS: &[KindSpec] = &[
             optional: &[],
             answers: &[],
         },
-        doc: "the steady potential flow around the hull at the run's speed (Hess-Smith source panels, double body, Kelvin waves above a Froude number), sampled once on a ship-frame grid (params: see brash-fluid node.rs)",
+        doc: "the steady potential flow around the hull at the run's speed (Hess-Smith source panels, double body, Kelvin waves above a Froude number), sampled once on a ship-frame grid (params: see brash-fluid params.rs)",
     },
     KindSpec {
         name: "fem",
@@ -121,7 +121,7 @@ pub const BUILTIN_KINDS: &[KindSpec] = &[
             optional: &[],
             answers: &[],
         },
-        doc: "the ship structure (shells, offset stiffeners and frames) under the bow panels' ice load: hot-spot stresses by quasi-static, modal or direct response (params: see brash-fem node.rs)",
+        doc: "the ship structure (shells, offset stiffeners and frames) under the bow panels' ice load: hot-spot stresses by quasi-static, modal or direct response (params: see brash-fem params.rs)",
     },
 ];
 
