@@ -4,6 +4,7 @@
 //! consumer misses a first message) → start → watch (status, exits, Ctrl-C) → on a failure stop
 //! the rest within 2 s → remove everything of the run from shared memory.
 
+mod output_guard;
 mod process;
 mod progress;
 
@@ -84,6 +85,8 @@ impl Outcome {
 pub fn run_plan(plan: &Plan, options: &Options) -> Result<Outcome, CliError> {
     // The shared scene, resolved from its owner before any process starts.
     let plan = &*crate::scene::with_scene(plan).map_err(CliError::Input)?;
+    // The output checked and claimed for this run until it ends.
+    let _output = output_guard::claim(plan)?;
     let session = Session::new_unique();
     let run_dir = std::env::temp_dir()
         .join("brash-runs")

@@ -1,0 +1,108 @@
+//! A run's output is claimed before anything starts (issue 18, in part): an output that is a
+//! directory, or the very recording a player node plays, is refused with exit 2; a second run
+//! writing the same output while the first runs is refused, and the first's recording comes out
+//! whole.
+
+mod common;
+
+use common::*;
+
+fn refused(out: &std::process::Output, expected: &str) {
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains(expected), "expected {expected:?} in:\n{err}");
+}
+
+#[test]
+fn an_output_that_is_a_directory_is_refused_before_anything_starts() {
+    let dir = scratch();
+    std::fs::create_dir_all(dir.path().join("taken.mcap")).unwrap();
+    let scene = repo().join("launch/dem-dry-small.toml");
+    let out = run_brash(
+        dir.path(),
+        &["run", scene.to_str().unwrap(), "--output", "taken.mcap"],
+    );
+    refused(&out, "taken.mcap is a directory");
+    assert!(dir.path().join("taken.mcap").is_dir());
+}
+
+#[test]
+fn an_output_that_is_the_players_own_input_is_refused() {
+    let dir = scratch();
+    let input = dir.path().join("m.mcap");
+    std::fs::copy(
+        repo().join("recordings/reference/synthetic-hs-stress.mcap"),
+        &input,
+    )
+    .unwrap();
+    let before = std::fs::read(&input).unwrap();
+    let scene = r#"
+[run]
+name = "loop"
+duration_s = 1.0
+output = "m.mcap"
+
+[nodes.feed]
+kind = "player"
+params = { recording = "m.mcap" }
+
+[nodes.fatigue]
+kind = "fatigue"
+
+[channels.hot_spot_stress]
+from = "feed"
+to = ["fatigue"]
+
+[channels.damage]
+from = "fatigue"
+"#;
+    std::fs::write(dir.path().join("loop.toml"), scene).unwrap();
+    let out = run_brash(dir.path(), &["run", "loop.toml"]);
+    refused(&out, "is the recording node 'feed' plays");
+    assert_eq!(
+        std::fs::read(&input).unwrap(),
+        before,
+        "the input was touched"
+    );
+}
+
+#[test]
+fn a_second_run_on_the_same_output_is_refused_and_the_first_recording_is_whole() {
+    let dir = scratch();
+    let scene = repo().join("launch/dem-dry-small.toml");
+    let output = dir.path().join("same.mcap");
+    let args = ["run", scene.to_str().unwrap(), "--output", "same.mcap"];
+    let first = std::process::Command::new(brash())
+        .args(args)
+        .current_dir(dir.path())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Once the first run has claimed the output, the second is refused.
+    let lock = dir.path().join("same.mcap.lock");
+    let t0 = std::time::Instant::now();
+    while !lock.exists() {
+        assert!(
+            t0.elapsed().as_secs() < 30,
+            "the first run never claimed its output"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let second = run_brash(dir.path(), &args);
+    refused(&second, "is being written by another brash run");
+    let first = first.wait_with_output().unwrap();
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    assert!(!lock.exists(), "the claim outlived the run");
+    // The first run's recording is whole: every panel-load message of its 2 s is there.
+    let loads = payloads(&output, "/hull_panel_loads");
+    assert_eq!(loads.len(), 400, "{} panel-load messages", loads.len());
+    // A claim left by a run that died (a pid that is gone) is taken over.
+    std::fs::write(&lock, "999999999").unwrap();
+    assert_ok(&run_brash(dir.path(), &args));
+    assert!(!lock.exists());
+}
