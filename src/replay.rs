@@ -112,6 +112,24 @@ pub fn replay(req: &ReplayRequest) -> Result<ExitCode, CliError> {
             true,
         ),
     };
+    // A temporary capture is removed however the replay ends.
+    struct RemoveOnDrop(Option<PathBuf>);
+    impl Drop for RemoveOnDrop {
+        fn drop(&mut self) {
+            // The capture, its incomplete form and the node's report beside it (STEM.*).
+            let Some(p) = &self.0 else { return };
+            let (Some(dir), Some(stem)) = (p.parent(), p.file_stem()) else {
+                return;
+            };
+            let prefix = format!("{}.", stem.to_string_lossy());
+            for e in std::fs::read_dir(dir).into_iter().flatten().flatten() {
+                if e.file_name().to_string_lossy().starts_with(&prefix) {
+                    let _ = std::fs::remove_file(e.path());
+                }
+            }
+        }
+    }
+    let _temporary_capture = RemoveOnDrop(temporary.then(|| capture.clone()));
     let plan = replay_plan(
         &recorded,
         node,
@@ -139,7 +157,7 @@ pub fn replay(req: &ReplayRequest) -> Result<ExitCode, CliError> {
         }
     );
 
-    let result = if req.check {
+    if req.check {
         let fresh = Recording::open(&capture).map_err(|e| CliError::Failed(e.to_string()))?;
         let window = req.from.is_some() || req.to.is_some();
         let report = compare::compare(&recording, &fresh, &node.outputs, window)?;
@@ -169,11 +187,7 @@ pub fn replay(req: &ReplayRequest) -> Result<ExitCode, CliError> {
         }
     } else {
         Ok(ExitCode::SUCCESS)
-    };
-    if temporary {
-        let _ = std::fs::remove_file(&capture);
     }
-    result
 }
 
 /// `node` without the inputs that the recording holds only as a view (or not at all) and whose

@@ -106,3 +106,59 @@ fn a_second_run_on_the_same_output_is_refused_and_the_first_recording_is_whole()
     assert_ok(&run_brash(dir.path(), &args));
     assert!(!lock.exists());
 }
+
+#[test]
+fn replays_and_failed_runs_leave_nothing_in_the_temporary_folder() {
+    let dir = scratch();
+    let tmp = dir.path().join("tmp");
+    std::fs::create_dir_all(&tmp).unwrap();
+    let brash_in_tmp = |args: &[&str]| {
+        std::process::Command::new(brash())
+            .args(args)
+            .current_dir(dir.path())
+            .env("TMPDIR", &tmp)
+            .output()
+            .unwrap()
+    };
+    let rec = repo().join("recordings/reference/synthetic-hs-stress.mcap");
+    let out = brash_in_tmp(&[
+        "replay",
+        rec.to_str().unwrap(),
+        "--into",
+        "fatigue",
+        "--check",
+    ]);
+    assert_ok(&out);
+    // A run whose node fails: the failure is reported, and its run folder goes too.
+    let scene = std::fs::read_to_string(repo().join("launch/dem-dry-small.toml"))
+        .unwrap()
+        .replace("duration_s = 2.0", "duration_s = 0.5");
+    let bad = scene.replace(
+        "[nodes.dem.params]",
+        "[nodes.dem.params]\nmax_overlap_ratio = 1e-9\noverlap_validity_ratio = 1e-9",
+    );
+    assert_ne!(bad, scene);
+    std::fs::write(dir.path().join("bad.toml"), bad).unwrap();
+    let failed = brash_in_tmp(&["run", "bad.toml", "--output", "bad.mcap"]);
+    assert_eq!(
+        failed.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&failed.stderr)
+    );
+    let left: Vec<_> = walk(&tmp);
+    assert!(left.is_empty(), "left behind: {left:?}");
+}
+
+fn walk(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir).unwrap().flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            out.extend(walk(&p));
+        } else {
+            out.push(p);
+        }
+    }
+    out
+}

@@ -143,9 +143,9 @@ pub fn run_plan(plan: &Plan, options: &Options) -> Result<Outcome, CliError> {
     })();
 
     let _ = session.remove_leftovers();
-    if result.is_ok() {
-        let _ = std::fs::remove_dir_all(&run_dir);
-    }
+    // The run's folder (the plan and each node's log) goes in every case: a failure's message
+    // already carries the failing node's last log lines.
+    let _ = std::fs::remove_dir_all(&run_dir);
     result
 }
 
