@@ -587,3 +587,25 @@ fn contacts_computed_by_another_thread_give_the_same_bits() {
     assert_eq!(ea.kinetic.to_bits(), eb.kinetic.to_bits());
     assert_eq!(ea.elastic.to_bits(), eb.elastic.to_bits());
 }
+
+#[test]
+fn a_few_parallel_steps_with_stolen_chunks_are_sound_under_miri() {
+    // Sized for Miri (`cargo +nightly miri test -p brash-dem --test system under_miri`): the
+    // parallel force pass — its shared motion and loads, stolen chunks finished by the other
+    // thread, spills between blocks — over 3 steps of the 5 832-sphere lattice on 2 threads,
+    // against the same steps left to timing. Natively it runs in a blink.
+    let (r, settings) = (0.1, falling_lattice_box());
+    let run = |steal_first: bool| {
+        common::on_threads(2, || {
+            let mut ice = Ice::from_spheres(falling_lattice(r));
+            let mut stepper = Stepper::new(&settings);
+            stepper.steal_first_for_tests(steal_first);
+            stepper.advance_steps(&mut ice, None, &settings, 3, |_| {});
+            (ice, stepper.stolen_chunks())
+        })
+    };
+    let (a, _) = run(false);
+    let (b, stolen) = run(true);
+    assert!(stolen > 0, "no chunk was stolen");
+    assert!(a == b, "the states differ");
+}
