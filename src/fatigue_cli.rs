@@ -97,6 +97,18 @@ pub fn count(
         counter.push(x, i as u64, &mut |c| cycles.push(c));
     }
     counter.finish(&mut |c| cycles.push(c));
+    if let Some(c) = cycles
+        .iter()
+        .find(|c| !(c.range.is_finite() && c.mean.is_finite()))
+    {
+        return Err(CliError::Input(format!(
+            "{}: the cycle from sample {} to {} has a range of {}: the values are too large to count (their differences overflow)",
+            args.series.display(),
+            c.start,
+            c.end,
+            c.range
+        )));
+    }
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     let written = if json {
         let list: Vec<_> = cycles
@@ -249,6 +261,7 @@ pub fn damage(args: &CountArgs, d: &DamageArgs) -> Result<ExitCode, CliError> {
         _ => 1e6,
     };
     let file = args.series.display().to_string();
+    crate::import::check_stress_magnitudes(&args.series, &series, unit, &d.unit)?;
     let mut a = HotSpotAssessment::new(settings, model, &MatrixSettings::default())
         .map_err(|e| CliError::Input(e.to_string()))?;
     for (&t, &x) in series.time.iter().zip(&series.columns[k]) {

@@ -47,6 +47,7 @@ pub fn import(req: &ImportRequest) -> Result<ExitCode, CliError> {
         other => return Err(bad(format!("--unit {other}: allowed Pa, kPa, MPa"))),
     };
     let series = crate::series::read_csv(&req.csv, Some(&req.time_column))?;
+    check_stress_magnitudes(&req.csv, &series, scale, &req.unit)?;
     let rows: Vec<(f64, Vec<HotSpotStress>)> = series
         .time
         .iter()
@@ -156,4 +157,33 @@ fn import_plan(req: &ImportRequest, text: &str, hot_spots: usize, end_s: f64) ->
     // The run id of an import is a hash of the imported text, so re-importing gives the same id.
     plan.run_id = brash_launch::fnv1a_64(text.as_bytes());
     plan
+}
+
+/// The largest |stress| a series may hold, Pa: a thousand times any structural steel's
+/// strength. Beyond it the value is not a stress (and ranges of such values overflow).
+pub const MAX_STRESS_PA: f64 = 1e12;
+
+/// Refuses a value whose magnitude in Pa (`value × scale`) passes [`MAX_STRESS_PA`], naming its
+/// row (the header is row 1) and column.
+pub fn check_stress_magnitudes(
+    file: &std::path::Path,
+    series: &crate::series::Series,
+    scale: f64,
+    unit: &str,
+) -> Result<(), CliError> {
+    for (k, column) in series.columns.iter().enumerate() {
+        if let Some(r) = column.iter().position(|v| {
+            (v * scale).abs().partial_cmp(&MAX_STRESS_PA) != Some(std::cmp::Ordering::Less)
+        }) {
+            return Err(CliError::Input(format!(
+                "{}: row {}, column '{}': {:e} {unit} is beyond any stress (|value| < {:e} Pa allowed)",
+                file.display(),
+                r + 2,
+                series.names[k],
+                column[r],
+                MAX_STRESS_PA
+            )));
+        }
+    }
+    Ok(())
 }

@@ -169,6 +169,10 @@ fn import_refuses_bad_series_naming_the_row() {
             "time,HS1\n0.0,1.0\n0.2,2.0\n0.1,3.0\n",
             "row 4: time 0.1 s does not increase",
         ),
+        (
+            "time,HS1\n0.0,1.0\n0.1,1e308\n",
+            "row 3, column 'HS1': 1e308 MPa is beyond any stress",
+        ),
         ("time,HS1\n", "no data rows"),
         ("", "empty file"),
         ("t,HS1\n0,1\n", "no time column 'time'"),
@@ -178,7 +182,7 @@ fn import_refuses_bad_series_naming_the_row() {
         std::fs::write(dir.path().join(&file), csv).unwrap();
         refuses(
             dir.path(),
-            &["import", &file, "--output", "m.mcap"],
+            &["import", &file, "--output", "m.mcap", "--unit", "MPa"],
             expected,
         );
         assert!(!dir.path().join("m.mcap").exists());
@@ -348,4 +352,42 @@ fn bad_node_parameters_are_refused_before_anything_starts() {
         refuses(dir.path(), &["run", scene.to_str().unwrap()], expected);
         assert_nothing_started_or_overwritten(dir.path());
     }
+}
+
+#[test]
+fn values_too_large_to_be_stresses_are_refused_not_counted_to_infinity() {
+    let dir = scratch();
+    std::fs::write(
+        dir.path().join("huge.csv"),
+        "time,HS1\n0.0,0.0\n0.1,1e308\n0.2,-1e308\n0.3,1e308\n0.4,0.0\n",
+    )
+    .unwrap();
+    refuses(
+        dir.path(),
+        &[
+            "fatigue",
+            "count",
+            "huge.csv",
+            "--time-column",
+            "time",
+            "--column",
+            "HS1",
+        ],
+        "the values are too large to count",
+    );
+    refuses(
+        dir.path(),
+        &[
+            "fatigue",
+            "damage",
+            "huge.csv",
+            "--time-column",
+            "time",
+            "--column",
+            "HS1",
+            "--curve",
+            "D-air",
+        ],
+        "is beyond any stress",
+    );
 }
