@@ -68,58 +68,20 @@ fn the_small_chain_runs_to_damage_and_the_fem_stage_replays_bit_exactly() {
     assert!(report["free_dofs"].as_u64().unwrap() > 10_000, "{report}");
     assert!(report["panels"].as_u64().unwrap() > 0, "{report}");
     // Replaying the recorded hull mesh and ice load into the FEM node reproduces its stresses.
-    let rerun = run_brash(
-        dir.path(),
-        &["replay", out.to_str().unwrap(), "--into", "fem", "--check"],
-    );
-    assert_ok(&rerun);
-    assert!(
-        String::from_utf8_lossy(&rerun.stdout).contains("identical: 2000 messages on 1 channel"),
-        "{}",
-        String::from_utf8_lossy(&rerun.stdout)
-    );
+    assert_replays_identically(dir.path(), &out, "fem", "2000 messages on 1 channel");
     // The coupler replayed from the recorded hull mesh and panel loads: its ice load and bow
     // panel loads bit for bit (the particle states are recorded only as a 3D view, so it runs
     // without them and without their answer, hydro_forces). The jam check runs too: the ship
     // comes with the recorded scene.
-    let rerun = run_brash(
-        dir.path(),
-        &[
-            "replay",
-            out.to_str().unwrap(),
-            "--into",
-            "coupler",
-            "--check",
-        ],
-    );
-    assert_ok(&rerun);
-    assert!(
-        String::from_utf8_lossy(&rerun.stdout).contains("identical: 4000 messages on 2 channels"),
-        "{}",
-        String::from_utf8_lossy(&rerun.stdout)
-    );
+    let rerun =
+        assert_replays_identically(dir.path(), &out, "coupler", "4000 messages on 2 channels");
     assert!(
         String::from_utf8_lossy(&rerun.stderr).contains("without its answer 'hydro_forces'"),
         "{}",
         String::from_utf8_lossy(&rerun.stderr)
     );
     // The fatigue stage from the recorded stresses: the same damage.
-    let rerun = run_brash(
-        dir.path(),
-        &[
-            "replay",
-            out.to_str().unwrap(),
-            "--into",
-            "fatigue",
-            "--check",
-        ],
-    );
-    assert_ok(&rerun);
-    assert!(
-        String::from_utf8_lossy(&rerun.stdout).contains("identical: 1 messages on 1 channel"),
-        "{}",
-        String::from_utf8_lossy(&rerun.stdout)
-    );
+    assert_replays_identically(dir.path(), &out, "fatigue", "1 messages on 1 channel");
     coupler_stage_fed_in_memory_reproduces_the_recording(&out);
 }
 

@@ -147,22 +147,7 @@ fn the_channel_scene_in_the_potential_flow_runs_fluid_dem_and_coupler_together()
         coupler["mean_ice_resistance_n"].as_f64().unwrap()
     );
     // The fluid stage re-run from the recorded parameters and scene: the same grid, bit for bit.
-    let rerun = run_brash(
-        dir.path(),
-        &[
-            "replay",
-            out.to_str().unwrap(),
-            "--into",
-            "fluid",
-            "--check",
-        ],
-    );
-    assert_ok(&rerun);
-    assert!(
-        String::from_utf8_lossy(&rerun.stdout).contains("identical: 1 messages on 1 channel"),
-        "{}",
-        String::from_utf8_lossy(&rerun.stdout)
-    );
+    assert_replays_identically(dir.path(), &out, "fluid", "1 messages on 1 channel");
 }
 
 #[test]

@@ -212,3 +212,30 @@ pub fn independent_read(recording: &Path, sample_topic: &str, n: usize) -> serde
     );
     serde_json::from_slice(&out.stdout).unwrap()
 }
+
+/// Replays `recording` into `node` with `--check` and asserts the check's line reports
+/// `identical` with `expected` (e.g. "2000 messages on 1 channel"); returns the run's output.
+pub fn assert_replays_identically(
+    dir: &Path,
+    recording: &Path,
+    node: &str,
+    expected: &str,
+) -> Output {
+    let rerun = run_brash(
+        dir,
+        &[
+            "replay",
+            recording.to_str().unwrap(),
+            "--into",
+            node,
+            "--check",
+        ],
+    );
+    assert_ok(&rerun);
+    let stdout = String::from_utf8_lossy(&rerun.stdout);
+    assert!(
+        stdout.contains(&format!("identical: {expected}")),
+        "replay into {node}: {stdout}"
+    );
+    rerun
+}
