@@ -98,15 +98,6 @@ impl FatigueStage {
         })
     }
 
-    fn assessment(&self) -> Result<HotSpotAssessment, StageError> {
-        HotSpotAssessment::new(
-            self.counting,
-            self.model.clone(),
-            &MatrixSettings::default(),
-        )
-        .map_err(StageError::Settings)
-    }
-
     /// One hot spot's stress `stress_pa` at `time_s` with its validity `flags`, in sub-window
     /// `block` (< the stage's count; ignored without sub-windows).
     pub fn push(
@@ -117,44 +108,34 @@ impl FatigueStage {
         flags: u32,
         block: usize,
     ) -> Result<(), StageError> {
-        if !self.spots.contains_key(&hot_spot_id) {
-            let whole = self.assessment()?;
-            self.spots.insert(
-                hot_spot_id,
-                HotSpotState {
-                    whole,
-                    blocks: BTreeMap::new(),
-                    peak_stress_pa: 0.0,
-                    flags: 0,
-                },
-            );
-        }
+        use std::collections::btree_map::Entry;
+        let (counting, model) = (self.counting, &self.model);
+        let fresh = || {
+            HotSpotAssessment::new(counting, model.clone(), &MatrixSettings::default())
+                .map_err(StageError::Settings)
+        };
         let fatigue = |error| StageError::Fatigue {
             hot_spot: hot_spot_id,
             error,
         };
-        let part = if self.blocks >= 3 {
-            let b = block.min(self.blocks - 1);
-            let missing = !self.spots[&hot_spot_id].blocks.contains_key(&b);
-            let fresh = if missing {
-                Some(self.assessment()?)
-            } else {
-                None
-            };
-            Some((b, fresh))
-        } else {
-            None
+        let spot = match self.spots.entry(hot_spot_id) {
+            Entry::Occupied(e) => e.into_mut(),
+            Entry::Vacant(e) => e.insert(HotSpotState {
+                whole: fresh()?,
+                blocks: BTreeMap::new(),
+                peak_stress_pa: 0.0,
+                flags: 0,
+            }),
         };
-        let spot = self.spots.get_mut(&hot_spot_id).expect("inserted above");
         spot.whole.push(time_s, stress_pa).map_err(fatigue)?;
         spot.flags |= flags;
         spot.peak_stress_pa = spot.peak_stress_pa.max(stress_pa.abs());
-        if let Some((b, fresh)) = part {
-            let a = match fresh {
-                Some(a) => spot.blocks.entry(b).or_insert(a),
-                None => spot.blocks.get_mut(&b).expect("present"),
+        if self.blocks >= 3 {
+            let part = match spot.blocks.entry(block.min(self.blocks - 1)) {
+                Entry::Occupied(e) => e.into_mut(),
+                Entry::Vacant(e) => e.insert(fresh()?),
             };
-            a.push(time_s, stress_pa).map_err(fatigue)?;
+            part.push(time_s, stress_pa).map_err(fatigue)?;
         }
         Ok(())
     }
