@@ -5,7 +5,7 @@ mod common;
 
 use brash_dem::material::{Effective, Material};
 use brash_dem::particles::Ice;
-use brash_dem::system::{SceneSettings, Spheres, Stepper, Wall};
+use brash_dem::system::{Energy, SceneSettings, Spheres, Stepper, Wall};
 use brash_dem::timestep::{hertz_peak_overlap_m, rayleigh_time_s};
 
 const ICE: Material = Material {
@@ -554,6 +554,26 @@ fn steps_taken_in_one_call_give_the_states_of_one_call_each() {
     }
 }
 
+/// What a run of `steps` steps of the falling lattice in one call on 2 threads leaves: the ice,
+/// the energies, the contact count, and the chunks stolen and handed back — with every thread
+/// made to steal first and leave its stolen chunks' finishing to the other, or left to timing.
+fn stealing_run(steps: usize, steal_first: bool) -> (Ice, Energy, usize, u64, u64) {
+    let (r, settings) = (0.1, falling_lattice_box());
+    common::on_threads(2, || {
+        let mut ice = Ice::from_spheres(falling_lattice(r));
+        let mut stepper = Stepper::new(&settings);
+        stepper.steal_first_for_tests(steal_first);
+        stepper.advance_steps(&mut ice, None, &settings, steps, |_| {});
+        (
+            ice,
+            stepper.energy,
+            stepper.contact_count(),
+            stepper.stolen_chunks(),
+            stepper.handed_chunks(),
+        )
+    })
+}
+
 #[test]
 fn contacts_computed_by_another_thread_give_the_same_bits() {
     // A thread done with its block of the force pass computes the contacts of chunks at the
@@ -562,24 +582,9 @@ fn contacts_computed_by_another_thread_give_the_same_bits() {
     // to leave the finishing of its stolen chunks to the other (so that many chunks change
     // hands twice) must give the same bits as leaving it to timing: 5 832 spheres falling into
     // a box, 300 steps in one call on 2 threads.
-    let (r, settings) = (0.1, falling_lattice_box());
-    let run = |steal_first: bool| {
-        common::on_threads(2, || {
-            let mut ice = Ice::from_spheres(falling_lattice(r));
-            let mut stepper = Stepper::new(&settings);
-            stepper.steal_first_for_tests(steal_first);
-            stepper.advance_steps(&mut ice, None, &settings, 300, |_| {});
-            assert!(stepper.contact_count() > 1000);
-            (
-                ice,
-                stepper.energy,
-                stepper.stolen_chunks(),
-                stepper.handed_chunks(),
-            )
-        })
-    };
-    let (a, ea, _, _) = run(false);
-    let (b, eb, stolen, handed) = run(true);
+    let (a, ea, contacts_a, _, _) = stealing_run(300, false);
+    let (b, eb, contacts_b, stolen, handed) = stealing_run(300, true);
+    assert!(contacts_a > 1000 && contacts_b > 1000);
     assert!(stolen > 300, "only {stolen} chunks stolen in 300 steps");
     assert_eq!(handed, stolen, "every stolen chunk finished by the thief");
     assert!(a == b, "the states differ");
@@ -594,18 +599,8 @@ fn a_few_parallel_steps_with_stolen_chunks_are_sound_under_miri() {
     // parallel force pass — its shared motion and loads, stolen chunks finished by the other
     // thread, spills between blocks — over 3 steps of the 5 832-sphere lattice on 2 threads,
     // against the same steps left to timing. Natively it runs in a blink.
-    let (r, settings) = (0.1, falling_lattice_box());
-    let run = |steal_first: bool| {
-        common::on_threads(2, || {
-            let mut ice = Ice::from_spheres(falling_lattice(r));
-            let mut stepper = Stepper::new(&settings);
-            stepper.steal_first_for_tests(steal_first);
-            stepper.advance_steps(&mut ice, None, &settings, 3, |_| {});
-            (ice, stepper.stolen_chunks())
-        })
-    };
-    let (a, _) = run(false);
-    let (b, stolen) = run(true);
+    let (a, ..) = stealing_run(3, false);
+    let (b, _, _, stolen, _) = stealing_run(3, true);
     assert!(stolen > 0, "no chunk was stolen");
     assert!(a == b, "the states differ");
 }
