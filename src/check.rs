@@ -9,48 +9,68 @@ use brash_launch::{NodeLaunch, NodePlan, Plan};
 
 use crate::error::CliError;
 
-fn decode<P: serde::de::DeserializeOwned>(node: &NodePlan) -> Result<P, String> {
-    serde_json::from_value(node.params.clone()).map_err(|e| e.to_string())
+/// Why a node's parameters are refused.
+#[derive(Debug, thiserror::Error)]
+enum NodeCheckError {
+    /// Not the node's parameter type (a misspelt key, a wrong type).
+    #[error("{0}")]
+    Decode(#[from] serde_json::Error),
+    /// A value not allowed.
+    #[error(transparent)]
+    Param(#[from] brash_schemas::ParamError),
+    /// The fatigue node's settings.
+    #[error(transparent)]
+    Fatigue(#[from] brash_fatigue::FatigueError),
+}
+
+fn decode<P: serde::de::DeserializeOwned>(node: &NodePlan) -> Result<P, NodeCheckError> {
+    Ok(serde_json::from_value(node.params.clone())?)
 }
 
 /// One node's parameters.
-fn check_node(plan: &Plan, node: &NodePlan, kind: &str) -> Result<(), String> {
+fn check_node(plan: &Plan, node: &NodePlan, kind: &str) -> Result<(), NodeCheckError> {
+    use brash_schemas::ParamError;
     match kind {
         "dem" => {
             let p: brash_dem::node::DemParams = decode(node)?;
-            p.check()
+            p.check()?;
         }
         "fem" => {
             let p: brash_fem::params::FemParams = decode(node)?;
             let scene = crate::scene::resolve(plan).ok().flatten();
-            let own = p.own_hull().map_err(|e| e.to_string())?;
+            let own = p.own_hull()?;
             if let (Some(own), Some(scene)) = (&own, &scene)
                 && *own != scene.hull
             {
-                return Err(format!(
-                    "hull: the FEM node's hull differs from the DEM scene's ({}): give the same hull to both, or none to the FEM node",
-                    scene.owner
-                ));
+                return Err(ParamError::new(
+                    "hull",
+                    format!(
+                        "the FEM node's hull differs from the DEM scene's ({}): give the same hull to both, or none to the FEM node",
+                        scene.owner
+                    ),
+                )
+                .into());
             }
             let hull = match own {
                 Some(h) => h,
                 None => scene.as_ref().map(|s| s.hull).ok_or_else(|| {
-                    "no hull: give hull or hull_params (no DEM node in this run)".to_string()
+                    ParamError::new(
+                        "hull",
+                        "none given: give hull or hull_params (no DEM node in this run)",
+                    )
                 })?,
             };
             let dt = scene.map_or(1.0, |s| s.load_interval_s);
-            p.settings(&hull, dt).map_err(|e| e.to_string())?;
-            Ok(())
+            p.settings(&hull, dt)?;
         }
         "fatigue" => {
             let p: brash_fatigue::params::FatigueParams = decode(node)?;
-            p.check().map_err(|e| e.to_string())
+            p.check()?;
         }
         "coupler" => {
             let p: brash_coupler::params::CouplerParams = decode(node)?;
             p.check()?;
             p.fluid_model(node.inputs.iter().any(|i| i == "flow_field"))?;
-            Ok(())
         }
         "fluid" => {
             let p: brash_fluid::params::FluidParams = decode(node)?;
@@ -59,10 +79,10 @@ fn check_node(plan: &Plan, node: &NodePlan, kind: &str) -> Result<(), String> {
             let hull = p.hull(scene.as_ref())?;
             p.speed_kn(scene.as_ref())?;
             brash_fluid::params::grid_box(&hull, &p.grid)?;
-            Ok(())
         }
-        _ => Ok(()),
+        _ => {}
     }
+    Ok(())
 }
 
 /// Checks every built-in node's parameters in `plan` (from `file`).

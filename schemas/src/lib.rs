@@ -21,8 +21,10 @@ pub mod envelope;
 mod header;
 mod message_type;
 pub mod messages;
+mod param_error;
 pub mod validity;
 
 pub use catalogue::{CATALOGUE, ChannelSpec, DefaultRecord, catalogue_entry};
 pub use header::MessageHeader;
 pub use message_type::{Message, MessageType, UnknownMessageType};
+pub use param_error::ParamError;

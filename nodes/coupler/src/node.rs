@@ -46,10 +46,10 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), CouplerNodeError> {
     let mut mesh: Option<Input<HullTriangle>> = ctx.input_if_wired("hull_mesh")?;
     let mut loads: Option<Input<HullPanelLoad>> = ctx.input_if_wired("hull_panel_loads")?;
     if loads.is_some() && mesh.is_none() {
-        return Err(CouplerError::Params(
-            "hull_panel_loads needs hull_mesh wired to this node too (for the panel geometry)"
-                .into(),
-        )
+        return Err(CouplerError::Params(brash_schemas::ParamError::new(
+            "hull_panel_loads",
+            "needs hull_mesh wired to this node too (for the panel geometry)",
+        ))
         .into());
     }
     let mut forces_out = ctx.output_if_wired::<HydroForce>("hydro_forces")?;

@@ -10,6 +10,7 @@
 //! | `jam` | `{ speed_loss, ship_mass_kg }`: the jam check ([`crate::jam`]) | 0.1; ρ_w × the hull's displacement |
 //! | `report` | JSON report path (relative to the launch file) | beside the recording, `NAME.coupler.json` |
 
+use brash_schemas::ParamError;
 use serde::{Deserialize, Serialize};
 
 use crate::ice_load::BowArea;
@@ -75,38 +76,43 @@ impl Default for JamParams {
 
 impl CouplerParams {
     /// Checks every value, naming the key and what is allowed.
-    pub fn check(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), ParamError> {
         if !(self.jam.speed_loss > 0.0 && self.jam.speed_loss.is_finite()) {
-            return Err(format!(
-                "jam.speed_loss = {} must be > 0",
-                self.jam.speed_loss
+            return Err(ParamError::value(
+                "jam.speed_loss",
+                self.jam.speed_loss,
+                "must be > 0",
             ));
         }
         if let Some(m) = self.jam.ship_mass_kg
             && !(m > 0.0 && m.is_finite())
         {
-            return Err(format!("jam.ship_mass_kg = {m} must be > 0"));
+            return Err(ParamError::value("jam.ship_mass_kg", m, "must be > 0"));
         }
         if let Some(h) = self.ice_thickness_m
             && !(h > 0.0 && h.is_finite())
         {
-            return Err(format!("ice_thickness_m = {h} must be > 0"));
+            return Err(ParamError::value("ice_thickness_m", h, "must be > 0"));
         }
         Ok(())
     }
 
     /// The water model: the parameter, else `potential` exactly when `flow_field` is wired; an
     /// error when the parameter and the wiring disagree.
-    pub fn fluid_model(&self, flow_field_wired: bool) -> Result<FluidModel, String> {
+    pub fn fluid_model(&self, flow_field_wired: bool) -> Result<FluidModel, ParamError> {
         match (self.fluid, flow_field_wired) {
             (None, false) | (Some(FluidModel::Still), false) => Ok(FluidModel::Still),
             (None, true) | (Some(FluidModel::Potential), true) => Ok(FluidModel::Potential),
-            (Some(FluidModel::Still), true) => Err(
-                "fluid = \"still\" but flow_field is wired to this node: give fluid = \"potential\" or unwire it".into(),
-            ),
-            (Some(FluidModel::Potential), false) => Err(
-                "fluid = \"potential\" needs the flow_field channel from a fluid node wired to this node".into(),
-            ),
+            (Some(FluidModel::Still), true) => Err(ParamError::value(
+                "fluid",
+                "\"still\"",
+                "but flow_field is wired to this node: give fluid = \"potential\" or unwire it",
+            )),
+            (Some(FluidModel::Potential), false) => Err(ParamError::value(
+                "fluid",
+                "\"potential\"",
+                "needs the flow_field channel from a fluid node wired to this node",
+            )),
         }
     }
 }

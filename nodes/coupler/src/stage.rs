@@ -4,6 +4,7 @@
 
 use brash_fluid::grid::FlowGrid;
 use brash_hull::ShipScene;
+use brash_schemas::ParamError;
 use brash_schemas::messages::{
     FlowFieldNode, HullPanelLoad, HullTriangle, HydroForce, IceLoad, PanelIceLoad, ParticleState,
 };
@@ -19,7 +20,7 @@ use crate::piece_forces::PieceForces;
 pub enum CouplerError {
     /// A parameter, or a parameter against the wiring or the scene.
     #[error("params: {0}")]
-    Params(String),
+    Params(#[from] ParamError),
     /// The flow grid received is not a grid.
     #[error("flow_field: {0}")]
     FlowField(String),
@@ -36,7 +37,7 @@ pub struct CouplerReport {
     /// Parameters.
     pub params: CouplerParams,
     /// The water model used: `still` or `potential`.
-    pub fluid: String,
+    pub fluid: FluidModel,
     /// Nodes of the flow grid received (0 in still water).
     pub flow_grid_nodes: usize,
     /// Bow panel ids.
@@ -82,11 +83,13 @@ impl CouplerStage {
         fluid: FluidModel,
         scene: Option<ShipScene>,
     ) -> Result<CouplerStage, CouplerError> {
-        params.check().map_err(CouplerError::Params)?;
+        params.check()?;
         if fluid == FluidModel::Potential && scene.is_none() {
-            return Err(CouplerError::Params(
-                "fluid = \"potential\" needs the run's scene (a DEM node) to place the flow around the ship".into(),
-            ));
+            return Err(CouplerError::Params(ParamError::value(
+                "fluid",
+                "\"potential\"",
+                "needs the run's scene (a DEM node) to place the flow around the ship",
+            )));
         }
         let thickness = params
             .ice_thickness_m
@@ -247,7 +250,7 @@ impl CouplerStage {
         let s = self.summer.as_ref()?;
         Some(CouplerReport {
             params: self.params.clone(),
-            fluid: self.fluid.as_str().into(),
+            fluid: self.fluid,
             flow_grid_nodes: self.flow.as_ref().map_or(0, |g| g.nodes().len()),
             bow_panels: s.bow_panels().to_vec(),
             mean_ice_resistance_n: s.mean_resistance_n(),

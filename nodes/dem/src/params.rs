@@ -12,6 +12,7 @@
 //! The DEM time step is the largest that is within the stable bound (or `scene.dt_s`) and
 //! divides both intervals into whole steps ([`align_time_step`]).
 
+use brash_schemas::ParamError;
 use serde::{Deserialize, Serialize};
 
 use crate::scene::ChannelSceneConfig;
@@ -49,24 +50,31 @@ impl Default for DemParams {
 impl DemParams {
     /// Checks every value (the scene's, the intervals', the overlap limits'), naming the key and
     /// what is allowed.
-    pub fn check(&self) -> Result<(), String> {
-        self.scene.check().map_err(|e| format!("scene: {e}"))?;
+    pub fn check(&self) -> Result<(), ParamError> {
+        self.scene
+            .check()
+            .map_err(|e| ParamError::new("scene", e.to_string()))?;
         self.scene
             .hull_params()
-            .map_err(|e| format!("scene: {e}"))?;
+            .map_err(|e| ParamError::new("scene", e.to_string()))?;
         align_time_step(1.0, self.coupling_interval_s, self.load_interval_s)?;
         if !(self.max_overlap_ratio > 0.0 && self.max_overlap_ratio.is_finite()) {
-            return Err(format!(
-                "max_overlap_ratio = {} must be > 0",
-                self.max_overlap_ratio
+            return Err(ParamError::value(
+                "max_overlap_ratio",
+                self.max_overlap_ratio,
+                "must be > 0",
             ));
         }
         if !(self.overlap_validity_ratio > 0.0
             && self.overlap_validity_ratio <= self.max_overlap_ratio)
         {
-            return Err(format!(
-                "overlap_validity_ratio = {} must lie in (0, max_overlap_ratio = {}]",
-                self.overlap_validity_ratio, self.max_overlap_ratio
+            return Err(ParamError::value(
+                "overlap_validity_ratio",
+                self.overlap_validity_ratio,
+                &format!(
+                    "must lie in (0, max_overlap_ratio = {}]",
+                    self.max_overlap_ratio
+                ),
             ));
         }
         Ok(())
@@ -80,11 +88,17 @@ pub fn align_time_step(
     dt_max: f64,
     coupling_s: f64,
     load_s: f64,
-) -> Result<(f64, u64, u64), String> {
-    if !(coupling_s > 0.0 && load_s > 0.0 && dt_max > 0.0) {
-        return Err(format!(
-            "coupling_interval_s = {coupling_s} and load_interval_s = {load_s} must be > 0"
-        ));
+) -> Result<(f64, u64, u64), ParamError> {
+    for (key, v) in [
+        ("coupling_interval_s", coupling_s),
+        ("load_interval_s", load_s),
+    ] {
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(ParamError::value(key, v, "must be > 0"));
+        }
+    }
+    if dt_max.is_nan() || dt_max <= 0.0 {
+        return Err(ParamError::value("scene.dt_s", dt_max, "must be > 0"));
     }
     let whole = |x: f64| (x - x.round()).abs() < 1e-9 * x.max(1.0) && x.round() >= 1.0;
     let (short, ratio) = if whole(coupling_s / load_s) {
@@ -92,8 +106,12 @@ pub fn align_time_step(
     } else if whole(load_s / coupling_s) {
         (coupling_s, load_s / coupling_s)
     } else {
-        return Err(format!(
-            "load_interval_s = {load_s} and coupling_interval_s = {coupling_s}: one must be a whole multiple of the other"
+        return Err(ParamError::value(
+            "load_interval_s",
+            load_s,
+            &format!(
+                "and coupling_interval_s = {coupling_s}: one must be a whole multiple of the other"
+            ),
         ));
     };
     let per_short = (short / dt_max).ceil().max(1.0) as u64;
@@ -122,6 +140,7 @@ mod tests {
         let (_, n, m) = align_time_step(1e-3, 0.01, 0.02).unwrap();
         assert_eq!((n, m), (10, 20));
         let e = align_time_step(3e-4, 0.01, 0.0033).unwrap_err();
-        assert!(e.contains("load_interval_s = 0.0033"), "{e}");
+        assert_eq!(e.key, "load_interval_s");
+        assert!(e.to_string().contains("load_interval_s = 0.0033"), "{e}");
     }
 }

@@ -20,7 +20,7 @@ use crate::system::Stepper;
 pub enum DemError {
     /// A parameter.
     #[error("params: {0}")]
-    Params(String),
+    Params(#[from] brash_schemas::ParamError),
     /// The scene.
     #[error("params.scene: {0}")]
     Scene(#[from] SceneError),
@@ -190,14 +190,13 @@ impl DemStage {
         coupled: bool,
         duration_s: f64,
     ) -> Result<DemStage, DemError> {
-        params.check().map_err(DemError::Params)?;
+        params.check()?;
         let mut scene = ChannelScene::new(params.scene.clone(), seed, coupled)?;
         let (dt, per_coupling, per_load) = align_time_step(
             scene.settings.dt_s,
             params.coupling_interval_s,
             params.load_interval_s,
-        )
-        .map_err(DemError::Params)?;
+        )?;
         scene.settings.dt_s = dt;
         // Energies are published (and checked) once per coupling interval.
         scene.stepper.energy_interval = per_coupling;

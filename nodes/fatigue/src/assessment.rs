@@ -1,6 +1,7 @@
 //! A hot spot's assessment, fed one sample at a time: validation, rainflow counting, damage and
 //! the matrices, in bounded memory. The node and the `brash fatigue` command both run this.
 
+use brash_schemas::ParamError;
 use serde::{Deserialize, Serialize};
 
 use crate::FatigueError;
@@ -61,8 +62,8 @@ impl HotSpotAssessment {
         model: DamageModel,
         matrices: &MatrixSettings,
     ) -> Result<HotSpotAssessment, FatigueError> {
-        let counter =
-            RainflowCounter::new(count).map_err(|e| FatigueError::Settings(e.to_string()))?;
+        let counter = RainflowCounter::new(count)
+            .map_err(|e| FatigueError::from(ParamError::new("counting", e.to_string())))?;
         model.correction.validate()?;
         Ok(HotSpotAssessment {
             counter,

@@ -1,6 +1,7 @@
 //! Palmgren–Miner damage (Eq. 20–21), its scaling to the ship's life (Eq. 22) and the sum over
 //! sub-conditions (Eq. 23), with the study plan of the paper's Table 1.
 
+use brash_schemas::ParamError;
 use serde::{Deserialize, Serialize};
 
 use crate::FatigueError;
@@ -75,9 +76,18 @@ pub fn life_scale(
     window_s: f64,
 ) -> Result<f64, FatigueError> {
     if !(speed_kn > 0.0 && window_s > 0.0 && life_distance_nmile >= 0.0) {
-        return Err(FatigueError::Settings(format!(
-            "life scaling needs speed > 0 kn ({speed_kn}), a window > 0 s ({window_s}) and a life distance >= 0 nmile ({life_distance_nmile})"
-        )));
+        let (key, value, allowed) = if speed_kn.is_nan() || speed_kn <= 0.0 {
+            ("speed_kn", speed_kn, "must be > 0 for the life scaling")
+        } else if window_s.is_nan() || window_s <= 0.0 {
+            ("window_s", window_s, "must be > 0 for the life scaling")
+        } else {
+            (
+                "life_distance_nmile",
+                life_distance_nmile,
+                "must be >= 0 for the life scaling",
+            )
+        };
+        return Err(ParamError::value(key, value, allowed).into());
     }
     let sailed_nmile = speed_kn * window_s / 3600.0;
     Ok(life_distance_nmile / sailed_nmile)

@@ -56,7 +56,32 @@ pub enum FatigueError {
         /// The strength, Pa.
         strength_pa: f64,
     },
-    /// Inconsistent settings.
+    /// A setting (a node parameter or a command's option) that cannot be used.
+    #[error(transparent)]
+    Settings(#[from] brash_schemas::ParamError),
+    /// Values a distribution cannot be fitted to.
     #[error("{0}")]
-    Settings(String),
+    Fit(#[from] FitError),
+}
+
+/// Why amplitudes cannot be fitted (Fig. 7's Weibull and log-normal fits).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FitError {
+    /// Fewer than three values.
+    #[error("a fit needs at least 3 values (got {got})")]
+    TooFew {
+        /// How many were given.
+        got: usize,
+    },
+    /// A value that is not a finite positive amplitude.
+    #[error("value {index} = {value}: amplitudes must be finite and > 0")]
+    NotPositive {
+        /// Its index.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// The Weibull shape equation has no finite root.
+    #[error("Weibull fit: no finite shape (the values are all equal?)")]
+    NoFiniteShape,
 }

@@ -1,6 +1,7 @@
 //! Rainflow matrices and histograms on fixed, user-set bins, so that the matrices of different
 //! runs can be compared cell by cell.
 
+use brash_schemas::ParamError;
 use serde::{Deserialize, Serialize};
 
 use crate::FatigueError;
@@ -17,9 +18,12 @@ impl Bins {
     /// `n` equal bins from `lo` to `hi`.
     pub fn uniform(lo: f64, hi: f64, n: usize) -> Result<Bins, FatigueError> {
         if !(lo.is_finite() && hi.is_finite() && hi > lo && n > 0) {
-            return Err(FatigueError::Settings(format!(
-                "bins need lo < hi and n > 0 (got {lo}, {hi}, {n})"
-            )));
+            return Err(ParamError::value(
+                "bins",
+                format!("({lo}, {hi}, {n})"),
+                "need lo < hi and n > 0",
+            )
+            .into());
         }
         Ok(Bins {
             edges: (0..=n)

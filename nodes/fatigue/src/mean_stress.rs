@@ -6,6 +6,7 @@
 //! rule); [`CompressiveMean::Apply`] applies the formula as it stands (a compressive mean then
 //! lowers the equivalent range; Gerber, being even in S_m, always raises it).
 
+use brash_schemas::ParamError;
 use serde::{Deserialize, Serialize};
 
 use crate::FatigueError;
@@ -89,9 +90,12 @@ impl MeanStressCorrection {
         if v.is_finite() && v > 0.0 {
             Ok(())
         } else {
-            Err(FatigueError::Settings(format!(
-                "mean-stress correction strength = {v} Pa must be > 0"
-            )))
+            Err(ParamError::value(
+                "mean-stress correction strength",
+                format!("{v} Pa"),
+                "must be > 0",
+            )
+            .into())
         }
     }
 }

@@ -17,6 +17,7 @@
 //!
 //! Without a speed, the damage is given for the window only (life scale 1).
 
+use brash_schemas::ParamError;
 use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
@@ -112,10 +113,7 @@ impl FatigueParams {
             None => SnCurve::by_name(&self.curve, self.knee)?,
         };
         if !(self.thickness_mm.is_finite() && self.thickness_mm > 0.0) {
-            return Err(FatigueError::Settings(format!(
-                "thickness_mm = {} must be > 0",
-                self.thickness_mm
-            )));
+            return Err(ParamError::value("thickness_mm", self.thickness_mm, "must be > 0").into());
         }
         self.mean_stress.validate()?;
         Ok(DamageModel {
@@ -134,8 +132,10 @@ impl FatigueParams {
                 .into_iter()
                 .find(|c| c.number == n)
                 .ok_or_else(|| {
-                    FatigueError::Settings(format!(
-                        "sub_condition = {n} is not in Table 1 (allowed 1 ..= 12)"
+                    FatigueError::from(ParamError::value(
+                        "sub_condition",
+                        n,
+                        "is not in Table 1 (allowed 1 ..= 12)",
                     ))
                 })?;
             number = n;
@@ -153,10 +153,12 @@ impl FatigueParams {
         self.model()?;
         self.condition()?;
         if self.uncertainty_blocks == 1 || self.uncertainty_blocks == 2 {
-            return Err(FatigueError::Settings(format!(
-                "uncertainty_blocks = {}: use 0 (none) or at least 3",
-                self.uncertainty_blocks
-            )));
+            return Err(ParamError::value(
+                "uncertainty_blocks",
+                format!("{}:", self.uncertainty_blocks),
+                "use 0 (none) or at least 3",
+            )
+            .into());
         }
         Ok(())
     }

@@ -17,6 +17,7 @@
 //! 5. The damage is the closed form of [`crate::weibull::weibull_damage`] on the chosen S–N curve:
 //!    stress ranges are Weibull with the load's shape and the load's scale times l·SCF/(8 Z).
 
+use brash_schemas::ParamError;
 use serde::{Deserialize, Serialize};
 
 use crate::FatigueError;
@@ -71,13 +72,16 @@ pub fn simplified_damage(
     ];
     for (k, v) in positive {
         if !(v.is_finite() && v > 0.0) {
-            return Err(FatigueError::Settings(format!("{k} = {v} must be > 0")));
+            return Err(ParamError::value(k, v, "must be > 0").into());
         }
     }
     if !(i.impacts_per_nmile >= 0.0 && i.life_distance_nmile >= 0.0) {
-        return Err(FatigueError::Settings(
-            "impacts_per_nmile and life_distance_nmile must be >= 0".into(),
-        ));
+        let (k, v) = if i.impacts_per_nmile >= 0.0 {
+            ("life_distance_nmile", i.life_distance_nmile)
+        } else {
+            ("impacts_per_nmile", i.impacts_per_nmile)
+        };
+        return Err(ParamError::value(k, v, "must be >= 0").into());
     }
     let stress_range_mpa = Weibull {
         shape: i.load_amplitude_n.shape,

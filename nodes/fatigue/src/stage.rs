@@ -3,6 +3,7 @@
 //! the validity flags of its history and the 95 % interval of its damage from equal sub-windows.
 //! The node ([`crate::node`]) feeds it from its port; `brash converge` feeds it in memory.
 
+use brash_schemas::ParamError;
 use std::collections::BTreeMap;
 
 use serde::Serialize;
@@ -81,9 +82,14 @@ impl FatigueStage {
     pub fn new(params: &FatigueParams, blocks: usize) -> Result<FatigueStage, StageError> {
         params.check().map_err(StageError::Settings)?;
         if blocks == 1 || blocks == 2 {
-            return Err(StageError::Settings(FatigueError::Settings(format!(
-                "{blocks} sub-windows: use 0 (none) or at least 3"
-            ))));
+            return Err(StageError::Settings(
+                ParamError::value(
+                    "uncertainty_blocks",
+                    format!("{blocks}:"),
+                    "use 0 (none) or at least 3",
+                )
+                .into(),
+            ));
         }
         let model = params.model().map_err(StageError::Settings)?;
         let (_, speed_kn, life_distance_nmile) =

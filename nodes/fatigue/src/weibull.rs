@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 use statrs::function::gamma::{gamma, gamma_lr, ln_gamma};
 
 use crate::FatigueError;
+use crate::error::FitError;
 use crate::sn_curve::SnCurve;
 
 /// A two-parameter Weibull distribution.
@@ -124,19 +125,18 @@ pub struct Fit<D> {
 
 fn check_sample(data: &[f64]) -> Result<(), FatigueError> {
     if data.len() < 3 {
-        return Err(FatigueError::Settings(format!(
-            "a fit needs at least 3 values (got {})",
-            data.len()
-        )));
+        return Err(FitError::TooFew { got: data.len() }.into());
     }
     if let Some((i, x)) = data
         .iter()
         .enumerate()
         .find(|(_, x)| !(x.is_finite() && **x > 0.0))
     {
-        return Err(FatigueError::Settings(format!(
-            "value {i} = {x}: amplitudes must be finite and > 0"
-        )));
+        return Err(FitError::NotPositive {
+            index: i,
+            value: *x,
+        }
+        .into());
     }
     Ok(())
 }
@@ -180,9 +180,7 @@ pub fn fit_weibull(data: &[f64]) -> Result<Fit<Weibull>, FatigueError> {
     while g(hi) > 0.0 {
         hi *= 2.0;
         if hi > 1e4 {
-            return Err(FatigueError::Settings(
-                "Weibull fit: no finite shape (the values are all equal?)".into(),
-            ));
+            return Err(FitError::NoFiniteShape.into());
         }
     }
     for _ in 0..200 {

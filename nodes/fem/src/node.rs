@@ -30,16 +30,10 @@ pub enum FemNodeError {
     Runtime(#[from] RuntimeError),
     /// A parameter.
     #[error("params: {0}")]
-    Params(String),
+    Params(#[from] ParamError),
     /// The stage.
     #[error(transparent)]
     Stage(#[from] FemError),
-}
-
-impl From<ParamError> for FemNodeError {
-    fn from(e: ParamError) -> Self {
-        FemNodeError::Params(e.to_string())
-    }
 }
 
 /// The hull: the node's own `hull_params` or `hull`, which must then match the run's scene's;
@@ -49,14 +43,18 @@ fn hull_of(ctx: &NodeContext, params: &FemParams) -> Result<HullParams, FemNodeE
     let own = params.own_hull()?;
     let dem = ctx.plan().scene.as_ref().map(|s| s.hull);
     match (own, dem) {
-        (Some(own), Some(dem)) if own != dem => Err(FemNodeError::Params(format!(
-            "hull: the FEM node's hull {own:?} differs from the DEM scene's {dem:?}: give the same hull to both"
+        (Some(own), Some(dem)) if own != dem => Err(FemNodeError::Params(ParamError::new(
+            "hull",
+            format!(
+                "the FEM node's hull {own:?} differs from the DEM scene's {dem:?}: give the same hull to both"
+            ),
         ))),
         (Some(own), _) => Ok(own),
         (None, Some(dem)) => Ok(dem),
-        (None, None) => Err(FemNodeError::Params(
-            "no hull: give hull or hull_params (the run has no scene: no DEM node)".into(),
-        )),
+        (None, None) => Err(FemNodeError::Params(ParamError::new(
+            "hull",
+            "none given: give hull or hull_params (the run has no scene: no DEM node)",
+        ))),
     }
 }
 
@@ -75,9 +73,9 @@ fn user_model(
         .unwrap_or(std::path::Path::new("."))
         .join(file);
     let text = std::fs::read_to_string(&path)
-        .map_err(|e| FemNodeError::Params(format!("model {}: {e}", path.display())))?;
+        .map_err(|e| ParamError::new("model", format!("{}: {e}", path.display())))?;
     let (structure, _) = crate::nastran::read(&path.display().to_string(), &text)
-        .map_err(|e| FemNodeError::Params(e.to_string()))?;
+        .map_err(|e| ParamError::new("model", e.to_string()))?;
     Ok(Some(ShipStructure {
         structure,
         hot_spots: params.hot_spots.clone().unwrap_or_default(),

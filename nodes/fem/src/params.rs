@@ -93,21 +93,10 @@ impl Default for FemParams {
     }
 }
 
-/// A parameter that cannot be used; names the key and what is allowed.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{key}: {why}")]
-pub struct ParamError {
-    /// The key, e.g. `integrator.spectral_radius`.
-    pub key: String,
-    /// What is wrong and what is allowed.
-    pub why: String,
-}
+pub use brash_schemas::ParamError;
 
 fn bad(key: &str, why: String) -> ParamError {
-    ParamError {
-        key: key.into(),
-        why,
-    }
+    ParamError::new(key, why)
 }
 
 /// Merges the JSON object `changes` into `base`, key by key (objects recursively).

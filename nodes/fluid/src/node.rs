@@ -28,11 +28,11 @@ pub enum FluidNodeError {
 /// Runs the fluid node.
 pub fn run(ctx: &mut NodeContext) -> Result<(), FluidNodeError> {
     let params: FluidParams = ctx.params()?;
-    params.check().map_err(FluidError::Params)?;
+    params.check().map_err(FluidError::from)?;
     let scene = ctx.plan().scene.as_ref();
-    let hull = params.hull(scene).map_err(FluidError::Params)?;
-    let speed_kn = params.speed_kn(scene).map_err(FluidError::Params)?;
-    grid_box(&hull, &params.grid).map_err(FluidError::Params)?;
+    let hull = params.hull(scene).map_err(FluidError::from)?;
+    let speed_kn = params.speed_kn(scene).map_err(FluidError::from)?;
+    grid_box(&hull, &params.grid).map_err(FluidError::from)?;
     let mut out = ctx.output::<FlowFieldNode>("flow_field")?;
     if ctx.start()? == brash_runtime::Wake::Stop {
         return Ok(());

@@ -14,6 +14,7 @@
 //! | `report` | JSON report path (relative to the launch file) | beside the recording, `NAME.fluid.json` |
 
 use brash_hull::{HullParams, ShipScene};
+use brash_schemas::ParamError;
 use serde::{Deserialize, Serialize};
 
 use crate::body::HullPanelling;
@@ -70,12 +71,24 @@ impl Default for WaveParams {
     }
 }
 
+/// The fluid node's model. Only the potential flow is a fluid node's job; `still` is named so
+/// that a launch file giving it gets the pointer to the coupler's still water.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FluidNodeModel {
+    /// The potential flow around the hull with its Kelvin waves (Eq. 1–2 of the paper's fluid
+    /// domain, §2.1).
+    Potential,
+    /// Still water: not a fluid node's model (refused by [`FluidParams::check`]).
+    Still,
+}
+
 /// Parameters of the fluid node.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct FluidParams {
     /// The model.
-    pub model: String,
+    pub model: FluidNodeModel,
     /// Hull preset.
     pub hull: Option<String>,
     /// Hull parameters.
@@ -99,7 +112,7 @@ pub struct FluidParams {
 impl Default for FluidParams {
     fn default() -> Self {
         FluidParams {
-            model: "potential".into(),
+            model: FluidNodeModel::Potential,
             hull: None,
             hull_params: None,
             speed_kn: None,
@@ -116,33 +129,47 @@ impl Default for FluidParams {
 impl FluidParams {
     /// Checks what can be checked before the run starts; errors name the key and what is
     /// allowed.
-    pub fn check(&self) -> Result<(), String> {
-        if self.model != "potential" {
-            return Err(format!(
-                "model = {:?} is not a fluid-node model (allowed: \"potential\"; still water needs no fluid node — give the coupler fluid = \"still\")",
-                self.model
+    pub fn check(&self) -> Result<(), ParamError> {
+        if self.model == FluidNodeModel::Still {
+            return Err(ParamError::value(
+                "model",
+                "\"still\"",
+                "is not a fluid-node model (allowed: \"potential\"; still water needs no fluid node — give the coupler fluid = \"still\")",
             ));
         }
         if let Some(l) = self.waves.shortest_wavelength_m
             && !(l.is_finite() && l > 0.0)
         {
-            return Err(format!("waves.shortest_wavelength_m = {l} must be > 0"));
+            return Err(ParamError::value(
+                "waves.shortest_wavelength_m",
+                l,
+                "must be > 0",
+            ));
         }
         if self.waves.above_froude.is_nan() || self.waves.above_froude < 0.0 {
-            return Err(format!(
-                "waves.above_froude = {} must be >= 0",
-                self.waves.above_froude
+            return Err(ParamError::value(
+                "waves.above_froude",
+                self.waves.above_froude,
+                "must be >= 0",
             ));
         }
         let p = &self.panels;
         if p.stations < 4 || p.levels < 1 || p.across < 1 {
-            return Err(format!(
-                "panels = {{ stations = {}, levels = {}, across = {} }}: needs stations >= 4, levels >= 1, across >= 1",
-                p.stations, p.levels, p.across
+            return Err(ParamError::value(
+                "panels",
+                format!(
+                    "{{ stations = {}, levels = {}, across = {} }}:",
+                    p.stations, p.levels, p.across
+                ),
+                "needs stations >= 4, levels >= 1, across >= 1",
             ));
         }
         if !(self.gravity_m_s2.is_finite() && self.gravity_m_s2 > 0.0) {
-            return Err(format!("gravity_m_s2 = {} must be > 0", self.gravity_m_s2));
+            return Err(ParamError::value(
+                "gravity_m_s2",
+                self.gravity_m_s2,
+                "must be > 0",
+            ));
         }
         Ok(())
     }
@@ -150,27 +177,36 @@ impl FluidParams {
 
 impl FluidParams {
     /// The hull: the node's own `hull_params` or `hull`, else the run's scene's.
-    pub fn hull(&self, scene: Option<&ShipScene>) -> Result<HullParams, String> {
+    pub fn hull(&self, scene: Option<&ShipScene>) -> Result<HullParams, ParamError> {
         if let Some(p) = self.hull_params {
-            p.validate().map_err(|e| format!("hull_params: {e}"))?;
+            p.validate()
+                .map_err(|e| ParamError::new("hull_params", e.to_string()))?;
             return Ok(p);
         }
         if let Some(name) = &self.hull {
-            return HullParams::preset(name).map_err(|e| e.0);
+            return HullParams::preset(name).map_err(|e| ParamError::new("hull", e.0));
         }
         scene.map(|s| s.hull).ok_or_else(|| {
-            "no hull: give hull or hull_params (the run has no scene: no DEM node)".into()
+            ParamError::new(
+                "hull",
+                "none given: give hull or hull_params (the run has no scene: no DEM node)",
+            )
         })
     }
 
     /// The ship speed, kn: the node's own `speed_kn`, else the run's scene's.
-    pub fn speed_kn(&self, scene: Option<&ShipScene>) -> Result<f64, String> {
+    pub fn speed_kn(&self, scene: Option<&ShipScene>) -> Result<f64, ParamError> {
         let v = self.speed_kn.or(scene.map(|s| s.speed_kn)).ok_or_else(|| {
-            "no speed: give speed_kn (the run has no scene: no DEM node)".to_string()
+            ParamError::new(
+                "speed_kn",
+                "none given: give speed_kn (the run has no scene: no DEM node)",
+            )
         })?;
         if !(v.is_finite() && v > 0.0 && v <= 30.0) {
-            return Err(format!(
-                "speed_kn = {v} is out of range (allowed > 0 ..= 30)"
+            return Err(ParamError::value(
+                "speed_kn",
+                v,
+                "is out of range (allowed > 0 ..= 30)",
             ));
         }
         Ok(v)
@@ -178,7 +214,7 @@ impl FluidParams {
 }
 
 /// The grid box of the parameters around `hull`.
-pub fn grid_box(hull: &HullParams, g: &GridParams) -> Result<GridBox, String> {
+pub fn grid_box(hull: &HullParams, g: &GridParams) -> Result<GridBox, ParamError> {
     let (l, b, t) = (hull.length_m, hull.breadth_m, hull.draught_m);
     let stem = hull.stem_x_m(t) - 0.5 * l;
     let spacing = g.spacing_m.unwrap_or([l / 120.0, b / 20.0, t / 8.0]);
@@ -191,19 +227,26 @@ pub fn grid_box(hull: &HullParams, g: &GridParams) -> Result<GridBox, String> {
     ];
     for (k, v) in lengths {
         if !(v.is_finite() && v >= 0.0) {
-            return Err(format!("{k} = {v} must be >= 0"));
+            return Err(ParamError::value(k, v, "must be >= 0"));
         }
     }
     if spacing.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
-        return Err(format!("grid.spacing_m = {spacing:?}: each must be > 0"));
+        return Err(ParamError::value(
+            "grid.spacing_m",
+            format!("{spacing:?}:"),
+            "each must be > 0",
+        ));
     }
     let min = [-0.5 * l - lengths[1].1, -lengths[2].1, -lengths[3].1];
     let max = [stem + lengths[0].1, lengths[2].1, lengths[4].1];
     let counts = [0, 1, 2].map(|d| ((max[d] - min[d]) / spacing[d]).ceil() as usize + 1);
     let nodes: usize = counts.iter().product();
     if counts.iter().any(|&c| c < 2) || nodes > 20_000_000 {
-        return Err(format!(
-            "grid of {counts:?} nodes: each direction needs 2 or more and at most 2e7 in all (change grid.spacing_m)"
+        return Err(ParamError::new(
+            "grid.spacing_m",
+            format!(
+                "makes a grid of {counts:?} nodes: each direction needs 2 or more and at most 2e7 in all"
+            ),
         ));
     }
     Ok(GridBox {

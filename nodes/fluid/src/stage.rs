@@ -10,13 +10,14 @@ use serde::Serialize;
 use crate::grid::{FlowGrid, GridBox};
 use crate::params::{FluidParams, WaveSources, grid_box};
 use crate::ship::{GridAccuracy, ShipFlow, ShipFlowError, WaveSettings};
+use brash_schemas::ParamError;
 
 /// Errors of the fluid stage.
 #[derive(Debug, thiserror::Error)]
 pub enum FluidError {
     /// A parameter.
     #[error("params: {0}")]
-    Params(String),
+    Params(#[from] ParamError),
     /// The flow.
     #[error(transparent)]
     Flow(#[from] ShipFlowError),
@@ -64,7 +65,7 @@ pub fn ship_flow(
     speed_m_s: f64,
     grid: &GridBox,
 ) -> Result<ShipFlow, FluidError> {
-    params.check().map_err(FluidError::Params)?;
+    params.check()?;
     let (g, speed) = (params.gravity_m_s2, speed_m_s);
     let froude = speed / (g * hull.length_m).sqrt();
     let forebody_only = params.waves.sources == WaveSources::Forebody;
@@ -91,7 +92,7 @@ pub fn flow_field(
     hull: &HullParams,
     speed_kn: f64,
 ) -> Result<(FlowGrid, FluidReport), FluidError> {
-    let grid = grid_box(hull, &params.grid).map_err(FluidError::Params)?;
+    let grid = grid_box(hull, &params.grid)?;
     let speed = speed_kn * brash_hull::KNOT_M_S;
     let froude = speed / (params.gravity_m_s2 * hull.length_m).sqrt();
     let t0 = Instant::now();
@@ -144,7 +145,7 @@ mod tests {
     #[test]
     fn bad_grid_and_wave_parameters_are_named() {
         let hull = HullParams::ice_class_cargo_120m();
-        let bad = |g: GridParams| grid_box(&hull, &g).unwrap_err();
+        let bad = |g: GridParams| grid_box(&hull, &g).unwrap_err().to_string();
         let e = bad(GridParams {
             depth_m: Some(-1.0),
             ..Default::default()
@@ -175,19 +176,27 @@ mod tests {
             params
                 .check()
                 .unwrap_err()
+                .to_string()
                 .contains("waves.shortest_wavelength_m = 0")
         );
         let mut params = FluidParams::default();
         params.panels.stations = 2;
-        assert!(params.check().unwrap_err().contains("stations >= 4"));
+        assert!(
+            params
+                .check()
+                .unwrap_err()
+                .to_string()
+                .contains("stations >= 4")
+        );
         let params = FluidParams {
-            model: "still".into(),
+            model: crate::params::FluidNodeModel::Still,
             ..FluidParams::default()
         };
         assert!(
             params
                 .check()
                 .unwrap_err()
+                .to_string()
                 .contains("give the coupler fluid = \"still\"")
         );
     }

@@ -63,11 +63,22 @@ pub enum PlayerError {
     },
     /// Bad parameters.
     #[error("params: {0}")]
-    Params(String),
+    Params(#[from] brash_schemas::ParamError),
+}
+
+/// Why a recorded message could not be played.
+#[derive(Debug, thiserror::Error)]
+enum FeedError {
+    /// Its bytes do not decode as the channel's type.
+    #[error(transparent)]
+    Decode(#[from] envelope::EnvelopeError),
+    /// The transport refused it.
+    #[error(transparent)]
+    Transport(#[from] RuntimeError),
 }
 
 trait Feed {
-    fn publish(&mut self, data: &[u8]) -> Result<(u64, f64), String>;
+    fn publish(&mut self, data: &[u8]) -> Result<(u64, f64), FeedError>;
     fn close(&mut self) -> Result<(), RuntimeError>;
 }
 
@@ -76,11 +87,9 @@ struct TypedFeed<T: Message> {
 }
 
 impl<T: Message> Feed for TypedFeed<T> {
-    fn publish(&mut self, data: &[u8]) -> Result<(u64, f64), String> {
-        let msg = envelope::decode::<T>(data).map_err(|e| e.to_string())?;
-        self.output
-            .forward(&msg.header, &msg.items)
-            .map_err(|e| e.to_string())?;
+    fn publish(&mut self, data: &[u8]) -> Result<(u64, f64), FeedError> {
+        let msg = envelope::decode::<T>(data)?;
+        self.output.forward(&msg.header, &msg.items)?;
         Ok((msg.header.step, msg.header.sim_time_s))
     }
 
@@ -99,9 +108,10 @@ fn feed_for<T: Message>(ctx: &NodeContext, channel: &str) -> Result<Box<dyn Feed
 pub fn run(ctx: &mut NodeContext) -> Result<(), PlayerError> {
     let params: PlayerParams = ctx.params()?;
     if !(params.speed.is_finite() && params.speed >= 0.0) {
-        return Err(PlayerError::Params(format!(
-            "speed = {} is out of range (0 = as fast as possible, or > 0)",
-            params.speed
+        return Err(PlayerError::Params(brash_schemas::ParamError::value(
+            "speed",
+            params.speed,
+            "is out of range (0 = as fast as possible, or > 0)",
         )));
     }
     let base = ctx
@@ -170,13 +180,11 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), PlayerError> {
             // Stopped: no end-of-stream markers, the streams did not end.
             return Ok(());
         }
-        let (step, time) = feed
-            .publish(&msg.data)
-            .map_err(|message| PlayerError::Channel {
-                recording: name.clone(),
-                channel: channel.clone(),
-                message,
-            })?;
+        let (step, time) = feed.publish(&msg.data).map_err(|e| PlayerError::Channel {
+            recording: name.clone(),
+            channel: channel.clone(),
+            message: e.to_string(),
+        })?;
         ctx.progress(step, time)?;
     }
     for (_, feed) in feeds.values_mut() {
