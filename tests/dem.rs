@@ -40,6 +40,42 @@ fn the_dry_channel_scene_records_hull_loads_and_reruns_bit_exactly() {
     );
     assert_eq!(payloads(&out, "/view/hull_mesh").len(), 1);
     assert_eq!(payloads(&out, "/view/ice").len(), 20);
+    // Each stage of the step timed, once per coupling interval: running sums that never fall,
+    // the steps counted.
+    let times: Vec<serde_json::Value> = payloads(&out, "/dem_stage_times")
+        .iter()
+        .map(|m| serde_json::from_slice::<serde_json::Value>(m).unwrap()["items"][0].clone())
+        .collect();
+    assert_eq!(times.len(), 200);
+    let stages = [
+        "clumps_s",
+        "integration_s",
+        "neighbour_search_s",
+        "walls_s",
+        "bonds_s",
+        "hull_s",
+        "contact_forces_s",
+        "energy_s",
+        "outside_step_s",
+    ];
+    for pair in times.windows(2) {
+        for key in stages {
+            let (a, b) = (
+                pair[0][key].as_f64().unwrap(),
+                pair[1][key].as_f64().unwrap(),
+            );
+            assert!(a >= 0.0 && b >= a, "{key}: {a} then {b}");
+        }
+        assert!(pair[1]["steps"].as_u64() > pair[0]["steps"].as_u64());
+    }
+    let last = times.last().unwrap();
+    let energy = payloads(&out, "/dem_energy");
+    assert_eq!(energy.len(), 200);
+    let spent: f64 = stages.iter().map(|k| last[k].as_f64().unwrap()).sum();
+    assert!(
+        spent > 0.0 && last["contact_forces_s"].as_f64().unwrap() > 0.0,
+        "{last}"
+    );
     let rerun = run_brash(
         dir.path(),
         &["replay", out.to_str().unwrap(), "--into", "dem", "--check"],
@@ -49,6 +85,14 @@ fn the_dry_channel_scene_records_hull_loads_and_reruns_bit_exactly() {
         String::from_utf8_lossy(&rerun.stdout).contains("identical: 600 messages on 2 channels"),
         "{}",
         String::from_utf8_lossy(&rerun.stdout)
+    );
+    // The timings are recorded but differ from run to run: the check says it leaves them out.
+    assert!(
+        String::from_utf8_lossy(&rerun.stderr).contains(
+            "'dem_stage_times' holds wall-clock timings, which differ from run to run; not compared"
+        ),
+        "{}",
+        String::from_utf8_lossy(&rerun.stderr)
     );
 }
 

@@ -122,6 +122,14 @@ pub const CATALOGUE: &[ChannelSpec] = &[
         doc: "DEM energy bookkeeping (kinetic, elastic, dissipated, supplied), every coupling step",
     },
     ChannelSpec {
+        name: "dem_stage_times",
+        message: MessageType::DemStageTimes,
+        producer: "dem",
+        consumers: &[],
+        record: DefaultRecord::Exact,
+        doc: "DEM wall time per stage of its step so far (running sums), every coupling step; not compared by replay --check",
+    },
+    ChannelSpec {
         name: "run_control",
         message: MessageType::RunControl,
         producer: "launcher",

@@ -123,6 +123,10 @@ macro_rules! with_message_type {
                 type $T = m::DemEnergy;
                 $body
             }
+            $crate::MessageType::DemStageTimes => {
+                type $T = m::DemStageTimes;
+                $body
+            }
             $crate::MessageType::RunControl => {
                 type $T = m::RunControl;
                 $body
@@ -158,10 +162,20 @@ message_types! {
     HullTriangle = HullTriangle, "brash.HullTriangle", 1;
     /// DEM energy bookkeeping.
     DemEnergy = DemEnergy, "brash.DemEnergy", 1;
+    /// DEM wall time per stage of its step.
+    DemStageTimes = DemStageTimes, "brash.DemStageTimes", 1;
     /// A command from the launcher to the nodes.
     RunControl = RunControl, "brash.RunControl", 1;
     /// A node's state and progress, to the launcher.
     NodeStatus = NodeStatus, "brash.NodeStatus", 1;
+}
+
+impl MessageType {
+    /// Whether the messages are wall-clock measurements (timings), which differ from run to
+    /// run: recorded, but not compared by a replay's check.
+    pub fn is_wall_clock(self) -> bool {
+        matches!(self, MessageType::DemStageTimes)
+    }
 }
 
 /// A message type name that is not in [`MessageType`].

@@ -295,6 +295,41 @@ pub struct DemEnergy {
     pub contacts: u64,
 }
 
+/// Wall time the DEM has spent in each stage of its step since the run started, s (running
+/// sums, every coupling interval). Wall-clock measurements: they differ from run to run, so
+/// `brash replay --check` does not compare them ([`crate::MessageType::is_wall_clock`]).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[cfg_attr(
+    feature = "zero-copy",
+    derive(ZeroCopySend),
+    type_name("brash.DemStageTimes.v1")
+)]
+#[serde(deny_unknown_fields)]
+pub struct DemStageTimes {
+    /// Clumps: half kicks, drift and turn, members placed, members' loads gathered, s.
+    pub clumps_s: f64,
+    /// Integration, first half: the free spheres' half kick and drift, own loads, s.
+    pub integration_s: f64,
+    /// Neighbour search: the pair list checked and rebuilt, s.
+    pub neighbour_search_s: f64,
+    /// Walls: which walls each sphere may touch, s.
+    pub walls_s: f64,
+    /// Bonds: loads and failures, s.
+    pub bonds_s: f64,
+    /// Hull: contacts and panel loads, s.
+    pub hull_s: f64,
+    /// Contact forces: the sphere pairs and the second half kick, s.
+    pub contact_forces_s: f64,
+    /// Energy: the energies and the ledger, s.
+    pub energy_s: f64,
+    /// Outside the step: the scene's moving window, the hydrodynamic forces applied, the loads
+    /// accumulated and handed out, s.
+    pub outside_step_s: f64,
+    /// DEM steps taken.
+    pub steps: u64,
+}
+
 /// Launcher command: start the run, or stop it early.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, JsonSchema)]

@@ -32,6 +32,16 @@ pub fn compare(
     let mut total = 0;
     let mut compared_channels = 0;
     for channel in channels {
+        if recorded
+            .channel(channel)
+            .and_then(|c| brash_schemas::MessageType::from_name(&c.schema_name).ok())
+            .is_some_and(|t| t.is_wall_clock())
+        {
+            eprintln!(
+                "brash: replay check: output '{channel}' holds wall-clock timings, which differ from run to run; not compared"
+            );
+            continue;
+        }
         let Some(rec_info) = recorded.channel(channel).filter(|c| c.is_complete()) else {
             eprintln!(
                 "brash: replay check: output '{channel}' was not recorded exactly in the original run; not compared"

@@ -4,7 +4,7 @@
 //! (a counting sort, no allocation once the buffers have grown), and each sphere takes its pairs
 //! with the later spheres (higher index) in its own cell and the 26 around it, sorted. So the
 //! pair list comes out sorted as it is made, in parallel over fixed ranges of spheres (on the
-//! stepper's [`Team`], whose threads are already spinning), and everything downstream is
+//! stepper's `Team`, whose threads are already spinning), and everything downstream is
 //! independent of how the work was shared out.
 
 use crate::team::Team;

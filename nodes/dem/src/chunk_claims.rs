@@ -20,23 +20,65 @@ use crate::team::Backoff;
 /// Spins of a wait for another thread before it starts yielding.
 const SPINS: u32 = 1 << 12;
 
-/// Not claimed yet.
-const FREE: u8 = 0;
-/// The owner walks it.
-const OWNER: u8 = 1;
-/// A thief is computing its contacts.
-const STOLEN: u8 = 2;
-/// A thief has computed its contacts.
-const DONE: u8 = 3;
-/// The owner has summed a thief's contacts: the chunk's spheres may be finished.
-const READY: u8 = 4;
-/// A thread is finishing (or has finished) a stolen chunk's spheres.
-const TAKEN: u8 = 5;
+/// Where a chunk stands, kept as one atomic byte per chunk. The only moves are Free → Owner
+/// (the owner's walk) or Free → Stolen → Done → Ready → Taken (a thief's, then the finishing).
+#[repr(u8)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Claim {
+    /// Not claimed yet.
+    Free = 0,
+    /// The owner walks it.
+    Owner = 1,
+    /// A thief is computing its contacts.
+    Stolen = 2,
+    /// A thief has computed its contacts.
+    Done = 3,
+    /// The owner has summed a thief's contacts: the chunk's spheres may be finished.
+    Ready = 4,
+    /// A thread is finishing (or has finished) a stolen chunk's spheres.
+    Taken = 5,
+}
+
+impl Claim {
+    /// The state a byte holds (only [`Claim`]s are ever stored).
+    fn from_byte(b: u8) -> Claim {
+        match b {
+            0 => Claim::Free,
+            1 => Claim::Owner,
+            2 => Claim::Stolen,
+            3 => Claim::Done,
+            4 => Claim::Ready,
+            5 => Claim::Taken,
+            _ => unreachable!("chunk claim byte {b}"),
+        }
+    }
+}
+
+/// One chunk's claim: a [`Claim`] in an atomic byte.
+#[derive(Debug)]
+struct ClaimCell(AtomicU8);
+
+impl ClaimCell {
+    fn load(&self, order: Ordering) -> Claim {
+        Claim::from_byte(self.0.load(order))
+    }
+
+    fn store(&self, claim: Claim, order: Ordering) {
+        self.0.store(claim as u8, order);
+    }
+
+    /// Moves `from` → `to`; false (and nothing changed) if it is not `from`.
+    fn moves(&self, from: Claim, to: Claim, success: Ordering, failure: Ordering) -> bool {
+        self.0
+            .compare_exchange(from as u8, to as u8, success, failure)
+            .is_ok()
+    }
+}
 
 /// The claims on the chunks of one block.
 #[derive(Debug, Default)]
 pub struct ChunkClaims {
-    state: Vec<AtomicU8>,
+    state: Vec<ClaimCell>,
     /// Chunks a thief has not tried yet: it tries `back − 1` next.
     back: AtomicUsize,
 }
@@ -45,7 +87,9 @@ impl ChunkClaims {
     /// Claims on `chunks` chunks, none claimed.
     pub fn new(chunks: usize) -> ChunkClaims {
         ChunkClaims {
-            state: (0..chunks).map(|_| AtomicU8::new(FREE)).collect(),
+            state: (0..chunks)
+                .map(|_| ClaimCell(AtomicU8::new(Claim::Free as u8)))
+                .collect(),
             back: AtomicUsize::new(chunks),
         }
     }
@@ -55,9 +99,12 @@ impl ChunkClaims {
     /// [`ChunkClaims::wait_done`]).
     #[inline]
     pub fn owner_claims(&self, c: usize) -> bool {
-        self.state[c]
-            .compare_exchange(FREE, OWNER, Ordering::Acquire, Ordering::Acquire)
-            .is_ok()
+        self.state[c].moves(
+            Claim::Free,
+            Claim::Owner,
+            Ordering::Acquire,
+            Ordering::Acquire,
+        )
     }
 
     /// A thief claims the last chunk not claimed yet; `None` once the owner has reached it
@@ -71,21 +118,25 @@ impl ChunkClaims {
             .ok()?
             - 1;
         self.state[c]
-            .compare_exchange(FREE, STOLEN, Ordering::Acquire, Ordering::Acquire)
-            .is_ok()
+            .moves(
+                Claim::Free,
+                Claim::Stolen,
+                Ordering::Acquire,
+                Ordering::Acquire,
+            )
             .then_some(c)
     }
 
     /// The thief is done with chunk `c`: its buffer is complete.
     #[inline]
     pub fn thief_done(&self, c: usize) {
-        self.state[c].store(DONE, Ordering::Release);
+        self.state[c].store(Claim::Done, Ordering::Release);
     }
 
     /// Waits until the thief that has chunk `c` is done with it.
     pub fn wait_done(&self, c: usize) {
         let mut wait = Backoff::new(SPINS);
-        while self.state[c].load(Ordering::Acquire) != DONE {
+        while self.state[c].load(Ordering::Acquire) != Claim::Done {
             wait.snooze();
         }
     }
@@ -96,8 +147,8 @@ impl ChunkClaims {
     /// its spheres' loads are complete, and it does not touch them again.
     #[inline]
     pub fn publish(&self, c: usize) {
-        debug_assert_eq!(self.state[c].load(Ordering::Relaxed), DONE);
-        self.state[c].store(READY, Ordering::Release);
+        debug_assert_eq!(self.state[c].load(Ordering::Relaxed), Claim::Done);
+        self.state[c].store(Claim::Ready, Ordering::Release);
     }
 
     /// Claims the finishing of chunk `c` once nothing is left to steal from the block: true if
@@ -107,16 +158,18 @@ impl ChunkClaims {
         let mut wait = Backoff::new(SPINS);
         loop {
             match self.state[c].load(Ordering::Acquire) {
-                READY => {
-                    if self.state[c]
-                        .compare_exchange(READY, TAKEN, Ordering::AcqRel, Ordering::Acquire)
-                        .is_ok()
-                    {
+                Claim::Ready => {
+                    if self.state[c].moves(
+                        Claim::Ready,
+                        Claim::Taken,
+                        Ordering::AcqRel,
+                        Ordering::Acquire,
+                    ) {
                         return true;
                     }
                 }
-                STOLEN | DONE => wait.snooze(),
-                _ => return false,
+                Claim::Stolen | Claim::Done => wait.snooze(),
+                Claim::Free | Claim::Owner | Claim::Taken => return false,
             }
         }
     }

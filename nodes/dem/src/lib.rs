@@ -12,12 +12,15 @@
 //!   their exact-through-thickness mass properties);
 //! * stepping — [`broad_phase`] (cell grid for sphere pairs, triangle grid for the hull),
 //!   [`pair_list`] (the Verlet list with per-pair histories), [`mesh_contact`] (sphere–triangle
-//!   contact, shared edges and vertices once), [`system`] (the stepper: its passes, bonds,
-//!   walls, hull, clumps, velocity Verlet, the energy ledger), [`first_half`] (a sphere's half
-//!   kick, drift and own loads), [`force_pass`] (sphere pairs scattered onto both spheres in
-//!   per-thread blocks, the second half kick and the next step's first half), [`team`] (the
-//!   stepper's threads, spinning between passes), [`timestep`] (stable bounds and the refusal
-//!   of an unsafe step), [`monitor`] (blow-ups caught and named);
+//!   contact, shared edges and vertices once), [`system`] (the stepper as a folder of stages,
+//!   each timed: clumps, integration, neighbour search, walls, bonds, hull, contact forces,
+//!   energy; `one_step` calls them in order), [`step_common`] (the scene's settings and the
+//!   contact kernels the stages share), [`timestep`] (stable bounds and the refusal of an
+//!   unsafe step), [`monitor`] (blow-ups caught and named); inside the crate, `first_half` (a
+//!   sphere's half kick, drift and own loads), `force_pass` (sphere pairs scattered onto both
+//!   spheres in per-thread blocks, the second half kick and the next step's first half),
+//!   `team` (the stepper's threads, spinning between passes) and `chunk_claims` (who computes
+//!   and who finishes each chunk, its states an enum);
 //! * the scene — [`channel`] (filling by the inverse method), [`scene`] (hull, channel,
 //!   level-ice edges, moving window);
 //! * [`params`], [`stage`], [`node`] — the DEM node's parameters, its transport-free stage (one
@@ -32,10 +35,10 @@
 pub mod bond;
 pub mod broad_phase;
 pub mod channel;
-pub mod chunk_claims;
+pub(crate) mod chunk_claims;
 pub mod clump;
-pub mod first_half;
-pub mod force_pass;
+pub(crate) mod first_half;
+pub(crate) mod force_pass;
 pub mod hertz_mindlin;
 pub mod material;
 pub mod mesh_contact;
@@ -52,6 +55,6 @@ pub mod stage;
 pub mod step_common;
 pub mod system;
 pub mod tangential;
-pub mod team;
+pub(crate) mod team;
 pub mod timestep;
 pub mod vec3;

@@ -11,6 +11,7 @@
 //! | out `hull_pose` | `HullPose` | every load interval |
 //! | out `hull_mesh` | `HullTriangle` (hull frame) | once, at the start |
 //! | out `dem_energy` | `DemEnergy` | every coupling interval: energies now, dissipated and supplied so far |
+//! | out `dem_stage_times` | `DemStageTimes` | every coupling interval: wall time per stage of the step so far |
 //!
 //! Coupled (`hydro_forces` wired): lock-step. At each coupling step the node publishes the
 //! states, waits for the forces that answer them, and sub-cycles the DEM steps of the interval
@@ -21,7 +22,7 @@
 
 use brash_runtime::{CloseOutput, Input, NodeContext, RuntimeError, Wake, close_all};
 use brash_schemas::messages::{
-    DemEnergy, HullPanelLoad, HullPose, HullTriangle, HydroForce, ParticleState,
+    DemEnergy, DemStageTimes, HullPanelLoad, HullPose, HullTriangle, HydroForce, ParticleState,
 };
 
 pub use crate::params::{DemParams, align_time_step};
@@ -62,6 +63,7 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), DemNodeError> {
     let mut pose_out = ctx.output_if_wired::<HullPose>("hull_pose")?;
     let mut mesh_out = ctx.output_if_wired::<HullTriangle>("hull_mesh")?;
     let mut energy_out = ctx.output_if_wired::<DemEnergy>("dem_energy")?;
+    let mut times_out = ctx.output_if_wired::<DemStageTimes>("dem_stage_times")?;
     let scene = &stage.scene;
     eprintln!(
         "dem: {} spheres ({} pieces) at the start, dt = {:.4e} s (bound {:.4e} s: {}), {} steps per coupling interval, {}",
@@ -139,6 +141,9 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), DemNodeError> {
         if let Some(out) = energy_out.as_mut() {
             out.send(stage.step(), stage.time_s(), &[energy])?;
         }
+        if let Some(out) = times_out.as_mut() {
+            out.send(stage.step(), stage.time_s(), &[stage.stage_times()])?;
+        }
         ctx.progress(stage.step(), stage.time_s())?;
     }
     close_all(&mut [
@@ -146,6 +151,7 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), DemNodeError> {
         loads_out.as_mut().map(|o| o as &mut dyn CloseOutput),
         pose_out.as_mut().map(|o| o as &mut dyn CloseOutput),
         energy_out.as_mut().map(|o| o as &mut dyn CloseOutput),
+        times_out.as_mut().map(|o| o as &mut dyn CloseOutput),
     ])?;
     let l = &stage.scene.stepper.ledger;
     eprintln!(

@@ -6,7 +6,9 @@
 
 use std::collections::HashMap;
 
-use brash_schemas::messages::{DemEnergy, HullPanelLoad, HullPose, HydroForce, ParticleState};
+use brash_schemas::messages::{
+    DemEnergy, DemStageTimes, HullPanelLoad, HullPose, HydroForce, ParticleState,
+};
 
 use crate::monitor::{Blowup, Monitor};
 use crate::params::{DemParams, align_time_step};
@@ -179,6 +181,8 @@ pub struct DemStage {
     per_load: u64,
     total_steps: u64,
     step: u64,
+    /// Wall time spent in [`DemStage::advance`] so far, s.
+    advance_s: f64,
 }
 
 impl DemStage {
@@ -214,6 +218,7 @@ impl DemStage {
             per_load,
             total_steps: (duration_s / dt).round() as u64,
             step: 0,
+            advance_s: 0.0,
         })
     }
 
@@ -272,6 +277,7 @@ impl DemStage {
         mut after_step: impl FnMut(&Stepper) + Send,
         mut on_load: impl FnMut(u64, f64, &[HullPanelLoad], &HullPose) -> Result<(), E>,
     ) -> Result<DemEnergy, E> {
+        let started = std::time::Instant::now();
         let interval_end = self.step + self.per_coupling.min(self.total_steps - self.step);
         while self.step < interval_end {
             // The steps up to the next load output, on the thread pool in one go (the stepper's
@@ -307,6 +313,25 @@ impl DemStage {
             })?;
         let energy = energy_message(&self.scene);
         self.scene.maintain_window().map_err(DemError::from)?;
+        self.advance_s += started.elapsed().as_secs_f64();
         Ok(energy)
+    }
+
+    /// Wall time per stage of the step so far, and what [`DemStage::advance`] spent outside
+    /// the step (the window, the loads accumulated and handed out), for `dem_stage_times`.
+    pub fn stage_times(&self) -> DemStageTimes {
+        let t = self.scene.stepper.stage_times();
+        DemStageTimes {
+            clumps_s: t.clumps_s,
+            integration_s: t.integration_s,
+            neighbour_search_s: t.neighbour_search_s,
+            walls_s: t.walls_s,
+            bonds_s: t.bonds_s,
+            hull_s: t.hull_s,
+            contact_forces_s: t.contact_forces_s,
+            energy_s: t.energy_s,
+            outside_step_s: (self.advance_s - t.total_s()).max(0.0),
+            steps: t.steps,
+        }
     }
 }

@@ -1,7 +1,7 @@
 //! What every pass of the DEM step shares, apart from the stepper: the scene's settings (materials,
 //! friction, gravity, walls, the time step) and the kernels of one contact or one body — a
 //! sphere against a rigid surface, rolling resistance, the implicit added mass (Eq. 16). The
-//! stepper ([`crate::system`]) and its passes ([`crate::first_half`], [`crate::force_pass`])
+//! stepper ([`crate::system`]) and its passes (`first_half`, `force_pass`)
 //! import these; nothing here imports them back.
 
 use crate::hertz_mindlin::ContactLaw;
@@ -179,7 +179,7 @@ pub struct ForceSums {
     /// drift, m² (infinite without a reference; 0 over no spheres).
     pub moved2_m2: f64,
     /// Largest squared speed of a sphere whose displacement is bounded instead of measured
-    /// (see [`crate::first_half::FirstHalf::moved2_m2`]), m²/s².
+    /// (see `first_half::FirstHalf::moved2_m2`), m²/s².
     pub fastest_speed2_m2_s2: Option<f64>,
     /// Translational kinetic energy of the free spheres (when the energies are due).
     pub kinetic_j: f64,

@@ -60,9 +60,11 @@ pub const BUILTIN_KINDS: &[KindSpec] = &[
                 ("hull_pose", MessageType::HullPose),
                 ("hull_mesh", MessageType::HullTriangle),
                 ("dem_energy", MessageType::DemEnergy),
+                ("dem_stage_times", MessageType::DemStageTimes),
             ],
             optional: &[
                 "dem_energy",
+                "dem_stage_times",
                 "hydro_forces",
                 "particle_states",
                 "hull_panel_loads",

@@ -1,5 +1,5 @@
 //! The response computed sample by sample, as a node receives its load: the same three methods
-//! as [`super::direct`] and [`super::modal`], with load patterns added as they first appear (a
+//! as the whole-history drivers of [`super::history`], with load patterns added as they first appear (a
 //! bow panel's load mapped onto the nodes the first time it carries load).
 
 use super::direct::{Newmark, NewmarkParams};
