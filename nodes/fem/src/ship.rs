@@ -267,6 +267,142 @@ fn nearest(values: &[f64], x: f64) -> usize {
         .expect("non-empty")
 }
 
+/// The grid lines of the ship model ([`ShipStructureParams::build`]'s first step).
+struct GridLines {
+    /// Frame stations, m from the aft end (x at the waterline).
+    frames: Vec<f64>,
+    /// Stations, m (x at the waterline; the bow's are drawn along the stem).
+    xs: Vec<f64>,
+    /// Levels up the side, m from the keel.
+    zs: Vec<f64>,
+    /// Lines across bottom and deck, as a fraction of the local half-breadth (−1 ..= 1).
+    etas: Vec<f64>,
+    /// Levels of the side longitudinals, m.
+    stiffener_z: Vec<f64>,
+    /// Bottom and deck longitudinals, as a fraction of the half-breadth (one side).
+    stiffener_eta: Vec<f64>,
+    /// HS1's station, m.
+    hs1_x: f64,
+    /// The side hot spots' levels (at their stiffeners), m.
+    hs_z: Vec<f64>,
+    /// The hatch's half-width as a fraction of the half-breadth.
+    eta_h: f64,
+    /// The hatch's ends, m.
+    hatch_x_m: (f64, f64),
+    /// Where the bow starts, m.
+    bow_m: f64,
+    /// The ship's length, m.
+    length_m: f64,
+}
+
+/// The nodes on the grid lines: `side[port = 0 | starboard = 1][station][level]` (the stem
+/// station shared), and `bottom` and `deck` `[station][line across]` (η = ±1 the side's).
+struct GridNodes {
+    side: Vec<Vec<Vec<usize>>>,
+    bottom: Vec<Vec<usize>>,
+    deck: Vec<Vec<usize>>,
+}
+
+impl GridLines {
+    /// The station `xw` (at the waterline) at level `z`: aft of the bow as it is, in the bow
+    /// drawn along the stem's rake.
+    fn station_x(&self, hull: &HullParams, xw: f64, z: f64) -> f64 {
+        let (bow, l) = (self.bow_m, self.length_m);
+        if xw <= bow {
+            xw
+        } else {
+            bow + (xw - bow) / (l - bow) * (hull.stem_x_m(z) - bow)
+        }
+    }
+
+    /// Whether the deck cell (station interval `i`, line interval `k`) lies in the hatch opening.
+    fn in_hatch(&self, i: usize, k: usize) -> bool {
+        let xm = 0.5 * (self.xs[i] + self.xs[i + 1]);
+        let em = 0.5 * (self.etas[k] + self.etas[k + 1]);
+        xm > self.hatch_x_m.0 && xm < self.hatch_x_m.1 && em.abs() < self.eta_h
+    }
+
+    /// Places the nodes: the sides (on the hull surface), then the bottom's and the deck's
+    /// across (η = ±1 being the sides' nodes).
+    fn place_nodes(&self, s: &mut Structure, hull: &HullParams) -> GridNodes {
+        let x0 = 0.5 * hull.length_m;
+        let (xs, zs, etas) = (&self.xs, &self.zs, &self.etas);
+        let (nx, nz, ne) = (xs.len(), zs.len(), etas.len());
+        let last = nx - 1;
+        let mut side = vec![vec![vec![usize::MAX; nz]; nx]; 2];
+        for j in 0..nz {
+            for i in 0..nx {
+                let x = self.station_x(hull, xs[i], zs[j]);
+                for (k, sign) in [(0usize, 1.0), (1, -1.0)] {
+                    if i == last && k == 1 {
+                        side[1][i][j] = side[0][i][j];
+                        continue;
+                    }
+                    let y = if i == last {
+                        0.0
+                    } else {
+                        sign * hull.half_breadth_m(x, zs[j])
+                    };
+                    side[k][i][j] = s.nodes.len();
+                    s.nodes.push([x - x0, y, zs[j]]);
+                }
+            }
+        }
+        let across = |s: &mut Structure, j: usize| -> Vec<Vec<usize>> {
+            let mut grid = vec![vec![usize::MAX; ne]; nx];
+            for i in 0..nx {
+                for (k, &eta) in etas.iter().enumerate() {
+                    grid[i][k] = if k == 0 {
+                        side[1][i][j]
+                    } else if k == ne - 1 || i == last {
+                        side[0][i][j]
+                    } else {
+                        let x = self.station_x(hull, xs[i], zs[j]);
+                        let y = eta * hull.half_breadth_m(x, zs[j]);
+                        s.nodes.push([x - x0, y, zs[j]]);
+                        s.nodes.len() - 1
+                    };
+                }
+            }
+            grid
+        };
+        let bottom = across(s, 0);
+        let deck = across(s, nz - 1);
+        GridNodes { side, bottom, deck }
+    }
+}
+
+/// Adds the shell on nodes `n` (a quadrilateral, or a triangle where two corners coincide,
+/// nothing where both pairs do).
+fn quad(s: &mut Structure, n: [usize; 4], section: usize) {
+    if n[0] == n[1] && n[2] == n[3] {
+        return;
+    }
+    let nodes = if n[1] == n[2] {
+        ShellNodes::Tri([n[0], n[1], n[3]])
+    } else if n[2] == n[3] {
+        ShellNodes::Tri([n[0], n[1], n[2]])
+    } else {
+        ShellNodes::Quad(n)
+    };
+    s.shells.push(Shell { nodes, section });
+}
+
+/// Clamps every node of the aft cut (the first station: sides, bottom, deck).
+fn clamp_aft_cut(s: &mut Structure, n: &GridNodes) {
+    let nz = n.side[0][0].len();
+    let mut cut: Vec<usize> = (0..nz)
+        .flat_map(|j| [n.side[0][0][j], n.side[1][0][j]])
+        .collect();
+    cut.extend(n.bottom[0].iter().copied());
+    cut.extend(n.deck[0].iter().copied());
+    cut.sort_unstable();
+    cut.dedup();
+    for node in cut {
+        s.fixed.extend((0..6).map(|dof| (node, dof)));
+    }
+}
+
 impl ShipStructureParams {
     /// The defaults (drawn for the 120 m ship) scaled to `hull` by geometric similarity: the aft
     /// cut and the hatch keep their distances aft of the bow run's start (scaled by L/120), the
@@ -403,13 +539,34 @@ impl ShipStructureParams {
         Ok(())
     }
 
-    /// Builds the structure on `hull`.
+    /// Builds the structure on `hull`, in named steps: the grid lines, the sections, the
+    /// nodes, the plating (side, bottom, deck with its opening), the hatch coaming, the
+    /// stiffeners and frames, the wetted plating's added mass, the clamped aft cut and the hot
+    /// spots. (The order of nodes and elements is the order of these steps.)
     pub fn build(&self, hull: &HullParams) -> Result<ShipStructure, ShipStructureError> {
         hull.validate()
             .map_err(|e| ShipStructureError(e.to_string()))?;
         self.check(hull)?;
+        let lines = self.grid_lines(hull)?;
+        let mut s = self.sections();
+        let nodes = lines.place_nodes(&mut s, hull);
+        self.plating(&mut s, &lines, &nodes);
+        self.hatch_coaming(&mut s, &lines, &nodes);
+        self.stiffeners_and_frames(&mut s, hull, &lines, &nodes);
+        self.add_wetted_mass(&mut s, hull.draught_m);
+        clamp_aft_cut(&mut s, &nodes);
+        let hot_spots = self.hot_spots(&s, &lines, &nodes);
+        Ok(ShipStructure {
+            structure: s.without_unused_nodes(),
+            hot_spots,
+        })
+    }
+
+    /// The grid lines: stations along the ship (frames, the bow's start, the hatch's ends), levels
+    /// up the side (stiffeners, the waterline), lines across bottom and deck as a fraction η of
+    /// the half-breadth (stiffeners, the hatch's sides), each graded down around the hot spots.
+    fn grid_lines(&self, hull: &HullParams) -> Result<GridLines, ShipStructureError> {
         let (l, d) = (hull.length_m, hull.depth_m);
-        let x0 = 0.5 * l;
         let bow = hull.bow_start_m();
         let half = 0.5 * hull.breadth_m;
         let g = self.growth_ratio;
@@ -465,15 +622,26 @@ impl ShipStructureParams {
             &[(eta_h, self.deck_thickness_m / half)],
             g,
         );
+        Ok(GridLines {
+            frames,
+            xs,
+            zs,
+            etas,
+            stiffener_z,
+            stiffener_eta,
+            hs1_x,
+            hs_z,
+            eta_h,
+            hatch_x_m: (self.hatch.x_from_m, self.hatch.x_to_m),
+            bow_m: bow,
+            length_m: l,
+        })
+    }
 
-        let station_x = |xw: f64, z: f64| -> f64 {
-            if xw <= bow {
-                xw
-            } else {
-                bow + (xw - bow) / (l - bow) * (hull.stem_x_m(z) - bow)
-            }
-        };
-        let mut s = Structure {
+    /// An empty structure with the shell sections (side, bottom, deck, coaming) and the beam
+    /// sections (longitudinal, frame).
+    fn sections(&self) -> Structure {
+        Structure {
             shell_sections: vec![
                 self.section(self.side_thickness_m),
                 self.section(self.bottom_thickness_m),
@@ -497,120 +665,57 @@ impl ShipStructureParams {
                 ),
             ],
             ..Default::default()
-        };
-        let (nx, nz, ne) = (xs.len(), zs.len(), etas.len());
-        let last = nx - 1;
-        // Side nodes: side[sign][i][j]; the stem station is shared by both sides.
-        let mut side = vec![vec![vec![usize::MAX; nz]; nx]; 2];
-        for j in 0..nz {
-            for i in 0..nx {
-                let x = station_x(xs[i], zs[j]);
-                for (k, sign) in [(0usize, 1.0), (1, -1.0)] {
-                    if i == last && k == 1 {
-                        side[1][i][j] = side[0][i][j];
-                        continue;
-                    }
-                    let y = if i == last {
-                        0.0
-                    } else {
-                        sign * hull.half_breadth_m(x, zs[j])
-                    };
-                    side[k][i][j] = s.nodes.len();
-                    s.nodes.push([x - x0, y, zs[j]]);
-                }
-            }
         }
-        // Bottom (j = 0) and deck (j = nz − 1) nodes across: η = ±1 are the side nodes.
-        let across = |s: &mut Structure, j: usize| -> Vec<Vec<usize>> {
-            let mut grid = vec![vec![usize::MAX; ne]; nx];
-            for i in 0..nx {
-                for (k, &eta) in etas.iter().enumerate() {
-                    grid[i][k] = if k == 0 {
-                        side[1][i][j]
-                    } else if k == ne - 1 || i == last {
-                        side[0][i][j]
-                    } else {
-                        let x = station_x(xs[i], zs[j]);
-                        let y = eta * hull.half_breadth_m(x, zs[j]);
-                        s.nodes.push([x - x0, y, zs[j]]);
-                        s.nodes.len() - 1
-                    };
-                }
-            }
-            grid
-        };
-        let bottom = across(&mut s, 0);
-        let deck = across(&mut s, nz - 1);
+    }
 
-        let quad = |s: &mut Structure, n: [usize; 4], section: usize| {
-            if n[0] == n[1] && n[2] == n[3] {
-                return;
-            }
-            let nodes = if n[1] == n[2] {
-                ShellNodes::Tri([n[0], n[1], n[3]])
-            } else if n[2] == n[3] {
-                ShellNodes::Tri([n[0], n[1], n[2]])
-            } else {
-                ShellNodes::Quad(n)
-            };
-            s.shells.push(Shell { nodes, section });
-        };
-        // Side shell, outward normals: port (+y) a, d, c, b order; starboard a, b, c, d.
+    /// The plating: the side shell (outward normals: port a, d, c, b; starboard a, b, c, d),
+    /// the bottom (outward −z) and the deck (outward +z) without the hatch opening.
+    fn plating(&self, s: &mut Structure, g: &GridLines, n: &GridNodes) {
+        let (nz, ne) = (g.zs.len(), g.etas.len());
+        let last = g.xs.len() - 1;
         for i in 0..last {
             for j in 0..nz - 1 {
-                let p = &side[0];
-                quad(
-                    &mut s,
-                    [p[i][j], p[i][j + 1], p[i + 1][j + 1], p[i + 1][j]],
-                    0,
-                );
-                let q = &side[1];
-                quad(
-                    &mut s,
-                    [q[i][j], q[i + 1][j], q[i + 1][j + 1], q[i][j + 1]],
-                    0,
-                );
+                let p = &n.side[0];
+                quad(s, [p[i][j], p[i][j + 1], p[i + 1][j + 1], p[i + 1][j]], 0);
+                let q = &n.side[1];
+                quad(s, [q[i][j], q[i + 1][j], q[i + 1][j + 1], q[i][j + 1]], 0);
             }
         }
-        // Bottom (outward −z) and deck (outward +z, with the hatch opening).
-        let in_hatch = |i: usize, k: usize| {
-            let xm = 0.5 * (xs[i] + xs[i + 1]);
-            let em = 0.5 * (etas[k] + etas[k + 1]);
-            xm > self.hatch.x_from_m && xm < self.hatch.x_to_m && em.abs() < eta_h
-        };
         for i in 0..last {
             for k in 0..ne - 1 {
-                let b = &bottom;
-                let n = [b[i][k], b[i][k + 1], b[i + 1][k + 1], b[i + 1][k]];
+                let b = &n.bottom;
+                let m = [b[i][k], b[i][k + 1], b[i + 1][k + 1], b[i + 1][k]];
                 // At the stem station all nodes coincide: the last interval closes as a fan.
                 if i + 1 == last {
                     s.shells.push(Shell {
-                        nodes: ShellNodes::Tri([n[0], n[1], n[2]]),
+                        nodes: ShellNodes::Tri([m[0], m[1], m[2]]),
                         section: 1,
                     });
                 } else {
-                    quad(&mut s, n, 1);
+                    quad(s, m, 1);
                 }
-                if in_hatch(i, k) {
+                if g.in_hatch(i, k) {
                     continue;
                 }
-                let t = &deck;
-                let n = [t[i][k], t[i + 1][k], t[i + 1][k + 1], t[i][k + 1]];
+                let t = &n.deck;
+                let m = [t[i][k], t[i + 1][k], t[i + 1][k + 1], t[i][k + 1]];
                 if i + 1 == last {
                     s.shells.push(Shell {
-                        nodes: ShellNodes::Tri([n[0], n[1], n[3]]),
+                        nodes: ShellNodes::Tri([m[0], m[1], m[3]]),
                         section: 2,
                     });
                 } else {
-                    quad(&mut s, n, 2);
+                    quad(s, m, 2);
                 }
             }
         }
-        // The coaming: a vertical plate on the opening's edge, two elements high.
-        let i_from = nearest(&xs, self.hatch.x_from_m);
-        let i_to = nearest(&xs, self.hatch.x_to_m);
-        let k_lo = nearest(&etas, -eta_h);
-        let k_hi = nearest(&etas, eta_h);
+    }
+
+    /// The hatch coaming: a vertical plate on the opening's edge, two elements high.
+    fn hatch_coaming(&self, s: &mut Structure, g: &GridLines, n: &GridNodes) {
+        let deck = &n.deck;
+        let (i_from, i_to) = (nearest(&g.xs, g.hatch_x_m.0), nearest(&g.xs, g.hatch_x_m.1));
+        let (k_lo, k_hi) = (nearest(&g.etas, -g.eta_h), nearest(&g.etas, g.eta_h));
         let mut edge: Vec<usize> = Vec::new();
         edge.extend((i_from..=i_to).map(|i| deck[i][k_lo]));
         edge.extend((k_lo + 1..=k_hi).map(|k| deck[i_to][k]));
@@ -634,11 +739,23 @@ impl ShipStructureParams {
             for m in 0..edge.len() {
                 let m2 = (m + 1) % edge.len();
                 let (a, b) = (&rings[lev], &rings[lev + 1]);
-                quad(&mut s, [a[m], a[m2], b[m2], b[m]], 3);
+                quad(s, [a[m], a[m2], b[m2], b[m]], 3);
             }
         }
+    }
 
-        // Longitudinals (beam section 0) and frames (section 1), offset inward.
+    /// The longitudinals (beam section 0) and frames (section 1) on the sides, the bottom and
+    /// the deck (not across the hatch opening), offset inward by half the plate and half the web.
+    fn stiffeners_and_frames(
+        &self,
+        s: &mut Structure,
+        hull: &HullParams,
+        g: &GridLines,
+        n: &GridNodes,
+    ) {
+        let x0 = 0.5 * hull.length_m;
+        let (nz, ne) = (g.zs.len(), g.etas.len());
+        let last = g.xs.len() - 1;
         let beam =
             |s: &mut Structure, a: usize, b: usize, inward: [f64; 3], section: usize, t: f64| {
                 let web = if section == 0 {
@@ -672,72 +789,68 @@ impl ShipStructureParams {
             [slope / norm, -sign / norm, 0.0]
         };
         for (k, sign) in [(0usize, 1.0), (1, -1.0)] {
-            for &zj in &stiffener_z {
-                let j = nearest(&zs, zj);
+            for &zj in &g.stiffener_z {
+                let j = nearest(&g.zs, zj);
                 for i in 0..last - 1 {
-                    let (a, b) = (side[k][i][j], side[k][i + 1][j]);
-                    let inward = side_inward(&s, a, sign);
-                    beam(&mut s, a, b, inward, 0, self.side_thickness_m);
+                    let (a, b) = (n.side[k][i][j], n.side[k][i + 1][j]);
+                    let inward = side_inward(s, a, sign);
+                    beam(s, a, b, inward, 0, self.side_thickness_m);
                 }
             }
-            for &xf in frames.iter().skip(1) {
-                let i = nearest(&xs, xf);
+            for &xf in g.frames.iter().skip(1) {
+                let i = nearest(&g.xs, xf);
                 for j in 0..nz - 1 {
-                    let (a, b) = (side[k][i][j], side[k][i][j + 1]);
-                    let inward = side_inward(&s, a, sign);
-                    beam(&mut s, a, b, inward, 1, self.side_thickness_m);
+                    let (a, b) = (n.side[k][i][j], n.side[k][i][j + 1]);
+                    let inward = side_inward(s, a, sign);
+                    beam(s, a, b, inward, 1, self.side_thickness_m);
                 }
             }
         }
         for (grid, inward, t, hatch) in [
-            (&bottom, [0.0, 0.0, 1.0], self.bottom_thickness_m, false),
-            (&deck, [0.0, 0.0, -1.0], self.deck_thickness_m, true),
+            (&n.bottom, [0.0, 0.0, 1.0], self.bottom_thickness_m, false),
+            (&n.deck, [0.0, 0.0, -1.0], self.deck_thickness_m, true),
         ] {
-            for &e in &stiffener_eta {
+            for &e in &g.stiffener_eta {
                 for eta in [e, -e] {
-                    let k = nearest(&etas, eta);
+                    let k = nearest(&g.etas, eta);
                     for i in 0..last - 1 {
-                        if hatch && in_hatch(i, k.min(ne - 2)) && in_hatch(i, k.saturating_sub(1)) {
+                        if hatch
+                            && g.in_hatch(i, k.min(ne - 2))
+                            && g.in_hatch(i, k.saturating_sub(1))
+                        {
                             continue;
                         }
-                        beam(&mut s, grid[i][k], grid[i + 1][k], inward, 0, t);
+                        beam(s, grid[i][k], grid[i + 1][k], inward, 0, t);
                     }
                 }
             }
-            for &xf in frames.iter().skip(1) {
-                let i = nearest(&xs, xf);
+            for &xf in g.frames.iter().skip(1) {
+                let i = nearest(&g.xs, xf);
                 for k in 0..ne - 1 {
-                    if hatch && i > 0 && in_hatch(i - 1, k) && i < last && in_hatch(i, k) {
+                    if hatch && i > 0 && g.in_hatch(i - 1, k) && i < last && g.in_hatch(i, k) {
                         continue;
                     }
-                    beam(&mut s, grid[i][k], grid[i][k + 1], inward, 1, t);
+                    beam(s, grid[i][k], grid[i][k + 1], inward, 1, t);
                 }
             }
         }
-        self.add_wetted_mass(&mut s, hull.draught_m);
-        // Clamp the aft cut.
-        let mut cut: Vec<usize> = (0..nz)
-            .flat_map(|j| [side[0][0][j], side[1][0][j]])
-            .collect();
-        cut.extend((0..ne).map(|k| bottom[0][k]));
-        cut.extend((0..ne).map(|k| deck[0][k]));
-        cut.sort_unstable();
-        cut.dedup();
-        for n in cut {
-            s.fixed.extend((0..6).map(|dof| (n, dof)));
-        }
+    }
 
-        // Hot spots.
+    /// The hot spots: HS1 at the hatch corner's toe on the deck (stress across the ship, top
+    /// surface), then each side hot spot at its stiffener on the port side (stress up the side,
+    /// inner surface).
+    fn hot_spots(&self, s: &Structure, g: &GridLines, n: &GridNodes) -> Vec<HotSpot> {
+        let k_hi = nearest(&g.etas, g.eta_h);
         let mut hot_spots = vec![HotSpot {
             name: "HS1".into(),
-            toe_m: s.nodes[deck[nearest(&xs, hs1_x)][k_hi]],
+            toe_m: s.nodes[n.deck[nearest(&g.xs, g.hs1_x)][k_hi]],
             direction: [0.0, 1.0, 0.0],
             surface: Surface::Top,
         }];
-        for (h, &z) in self.side_hot_spots.iter().zip(&hs_z) {
-            let i = nearest(&xs, h.x_m);
-            let j = nearest(&zs, z);
-            let (a, b) = (s.nodes[side[0][i][j]], s.nodes[side[0][i][j + 1]]);
+        for (h, &z) in self.side_hot_spots.iter().zip(&g.hs_z) {
+            let i = nearest(&g.xs, h.x_m);
+            let j = nearest(&g.zs, z);
+            let (a, b) = (s.nodes[n.side[0][i][j]], s.nodes[n.side[0][i][j + 1]]);
             hot_spots.push(HotSpot {
                 name: h.name.clone(),
                 toe_m: a,
@@ -745,10 +858,7 @@ impl ShipStructureParams {
                 surface: Surface::Bottom,
             });
         }
-        Ok(ShipStructure {
-            structure: s.without_unused_nodes(),
-            hot_spots,
-        })
+        hot_spots
     }
 
     /// The added mass per unit area of the wetted plating (kg/m², 0 without), ρ_w / k.

@@ -2,15 +2,26 @@
 //! it (every problem named by element or node), builds the elements once, numbers the free
 //! degrees of freedom and lays out the sparse pattern; stiffness and mass are then assembled
 //! on that pattern.
+//!
+//! This file holds the model's types, [`Model::new`] and the degree-of-freedom maps; the rest is
+//! one job per file: `checks` (what `new` refuses), `assembly` (element matrices onto the
+//! pattern), `solve` (factorisation, static solutions) and `stress` (recovery at a point).
 
-use nalgebra::{SMatrix, SymmetricEigen, Vector3};
+mod assembly;
+mod checks;
+mod solve;
+mod stress;
 
-use crate::beam::{self, BeamSection, Matrix12};
-use crate::dynamics::{LinearSystem, Rayleigh, SparseVector};
+use assembly::{beam_matrices, pattern};
+use checks::{check_coincident, check_held, check_nodes};
+
+use nalgebra::SymmetricEigen;
+
+use crate::beam::{BeamSection, Matrix12};
 use crate::shell::quad::Mitc4;
 use crate::shell::tri::Mitc3;
 use crate::shell::{ElementGeometryError, ShellSection};
-use crate::sparse::{Cholesky, Pattern};
+use crate::sparse::Pattern;
 
 /// Names of the six degrees of freedom of a node.
 pub const DOF_NAMES: [&str; 6] = ["ux", "uy", "uz", "θx", "θy", "θz"];
@@ -447,79 +458,6 @@ impl Model {
         })
     }
 
-    /// Adds an element matrix into `values` on the pattern.
-    fn scatter<const D: usize>(
-        &self,
-        nodes: &[usize],
-        ke: &SMatrix<f64, D, D>,
-        values: &mut [f64],
-    ) {
-        for i in 0..D {
-            let gi = self.dof_index[6 * nodes[i / 6] + i % 6];
-            if gi == FIXED {
-                continue;
-            }
-            for j in 0..D {
-                let gj = self.dof_index[6 * nodes[j / 6] + j % 6];
-                if gj == FIXED {
-                    continue;
-                }
-                let k = self.pattern.position(gi, gj).expect("in the pattern");
-                values[k] += ke[(i, j)];
-            }
-        }
-    }
-
-    /// The stiffness on the free degrees of freedom (values on [`Model::pattern`]).
-    pub fn stiffness(&self) -> Vec<f64> {
-        let mut values = vec![0.0; self.pattern.nnz()];
-        for e in &self.elements {
-            match e {
-                Element::Quad(q, n) => self.scatter(n, &q.stiffness(), &mut values),
-                Element::Tri(t, n) => self.scatter(n, &t.stiffness(), &mut values),
-                Element::Beam(m, n) => self.scatter(n, &m[0], &mut values),
-            }
-        }
-        values
-    }
-
-    /// The mass on the free degrees of freedom, consistent or lumped.
-    pub fn mass(&self, lumped: bool) -> Vec<f64> {
-        let mut values = vec![0.0; self.pattern.nnz()];
-        for e in &self.elements {
-            match e {
-                Element::Quad(q, n) => self.scatter(n, &q.mass(lumped), &mut values),
-                Element::Tri(t, n) => self.scatter(n, &t.mass(lumped), &mut values),
-                Element::Beam(m, n) => self.scatter(n, &m[if lumped { 2 } else { 1 }], &mut values),
-            }
-        }
-        for m in &self.structure.point_masses {
-            let block =
-                SMatrix::<f64, 6, 6>::from_fn(
-                    |r, c| {
-                        if r < 3 && c < 3 { m.mass_kg[r][c] } else { 0.0 }
-                    },
-                );
-            self.scatter(&[m.node], &block, &mut values);
-        }
-        values
-    }
-
-    /// Nodal loads (force N and moment N·m in global axes, per node) as a vector on the free
-    /// degrees of freedom; loads on fixed ones go to the support.
-    pub fn load_vector(&self, nodal: &[(usize, [f64; 6])]) -> Vec<f64> {
-        let mut f = vec![0.0; self.free_dofs];
-        for (node, load) in nodal {
-            for (d, v) in load.iter().enumerate() {
-                let g = self.dof_index[6 * node + d];
-                if g != FIXED {
-                    f[g] += v;
-                }
-            }
-        }
-        f
-    }
-
     /// Displacements per node (u, v, w, θx, θy, θz; fixed ones zero) from a free vector.
     pub fn expand(&self, free: &[f64]) -> Vec<[f64; 6]> {
         (0..self.structure.nodes.len())
@@ -546,30 +484,6 @@ impl Model {
             .collect()
     }
 
-    /// Factors a matrix on the pattern, turning a failure into a named [`StructureError`].
-    pub fn factor(&self, values: &[f64]) -> Result<Cholesky, StructureError> {
-        Cholesky::new(&self.pattern, values).map_err(|e| self.singular(e.row))
-    }
-
-    /// The error for a failed pivot at equation `row`.
-    pub fn singular(&self, row: usize) -> StructureError {
-        let (node, dof) = self.equation_dof(row);
-        StructureError::Singular {
-            node: self.structure.node_name(node),
-            dof: DOF_NAMES[dof],
-        }
-    }
-
-    /// The linear system for dynamics: stiffness, mass (lumped or consistent), damping.
-    pub fn linear_system(&self, lumped: bool, damping: Rayleigh) -> LinearSystem {
-        LinearSystem {
-            pattern: self.pattern.clone(),
-            stiffness: self.stiffness(),
-            mass: self.mass(lumped),
-            damping,
-        }
-    }
-
     /// The mass a rigid translation along global axis `axis` (0, 1, 2) of the free degrees of
     /// freedom carries, uᵀ M u (kg): the structure's mass less what sits on the supports.
     pub fn free_mass_along(&self, mass: &[f64], axis: usize) -> f64 {
@@ -583,321 +497,5 @@ impl Model {
         u.iter().zip(&mu).map(|(a, b)| a * b).sum()
     }
 
-    /// The surface stresses of shell `element` at natural coordinates (ξ, η) (ignored for a
-    /// triangle, whose stresses are constant) as six rows over the free degrees of freedom:
-    /// σx, σy, τxy at the bottom, then the top, in the element's local axes (Pa per m or rad).
-    /// `None` for a beam.
-    pub fn stress_rows(&self, element: usize, xi: f64, eta: f64) -> Option<[SparseVector; 6]> {
-        let (op, nodes): (Vec<[f64; 6]>, &[usize]) = match &self.elements[element] {
-            Element::Quad(q, n) => {
-                let m = q.stress_operator(xi, eta);
-                (
-                    (0..24)
-                        .map(|c| std::array::from_fn(|r| m[(r, c)]))
-                        .collect(),
-                    n,
-                )
-            }
-            Element::Tri(t, n) => {
-                let m = t.stress_operator();
-                (
-                    (0..18)
-                        .map(|c| std::array::from_fn(|r| m[(r, c)]))
-                        .collect(),
-                    n,
-                )
-            }
-            Element::Beam(..) => return None,
-        };
-        Some(std::array::from_fn(|r| {
-            op.iter()
-                .enumerate()
-                .filter_map(|(c, column)| {
-                    let g = self.dof_index[6 * nodes[c / 6] + c % 6];
-                    (g != FIXED && column[r] != 0.0).then_some((g, column[r]))
-                })
-                .collect()
-        }))
-    }
-
-    /// Static displacements per node under nodal loads and prescribed values of fixed degrees
-    /// of freedom `(node, dof, value)` (m or rad; a fixed degree of freedom not listed stays 0).
-    pub fn solve_static_prescribed(
-        &self,
-        nodal: &[(usize, [f64; 6])],
-        prescribed: &[(usize, usize, f64)],
-    ) -> Result<Vec<[f64; 6]>, StructureError> {
-        let mut u_fixed = vec![0.0; self.dof_index.len()];
-        for &(node, dof, value) in prescribed {
-            if self.dof_index.get(6 * node + dof) != Some(&FIXED) {
-                return Err(StructureError::BadSupport { node, dof });
-            }
-            u_fixed[6 * node + dof] = value;
-        }
-        let mut f = self.load_vector(nodal);
-        // f_free −= K_free,fixed u_fixed, element by element.
-        fn lift<const D: usize>(
-            model: &Model,
-            nodes: &[usize],
-            ke: &SMatrix<f64, D, D>,
-            u_fixed: &[f64],
-            f: &mut [f64],
-        ) {
-            let ue = SMatrix::<f64, D, 1>::from_fn(|i, _| u_fixed[6 * nodes[i / 6] + i % 6]);
-            if ue.iter().all(|&v| v == 0.0) {
-                return;
-            }
-            let fe = ke * ue;
-            for i in 0..D {
-                let g = model.dof_index[6 * nodes[i / 6] + i % 6];
-                if g != FIXED {
-                    f[g] -= fe[i];
-                }
-            }
-        }
-        for e in &self.elements {
-            match e {
-                Element::Quad(q, n) => lift(self, n, &q.stiffness(), &u_fixed, &mut f),
-                Element::Tri(t, n) => lift(self, n, &t.stiffness(), &u_fixed, &mut f),
-                Element::Beam(m, n) => lift(self, n, &m[0], &u_fixed, &mut f),
-            }
-        }
-        let mut chol = self.factor(&self.stiffness())?;
-        chol.solve_in_place(&mut f);
-        let mut u = self.expand(&f);
-        for &(node, dof, value) in prescribed {
-            u[node][dof] = value;
-        }
-        Ok(u)
-    }
-
-    /// Static displacements per node under nodal loads.
-    pub fn solve_static(
-        &self,
-        nodal: &[(usize, [f64; 6])],
-    ) -> Result<Vec<[f64; 6]>, StructureError> {
-        let k = self.stiffness();
-        let mut chol = self.factor(&k)?;
-        let mut u = self.load_vector(nodal);
-        chol.solve_in_place(&mut u);
-        Ok(self.expand(&u))
-    }
 }
 
-fn check_nodes(
-    s: &Structure,
-    e: usize,
-    nodes: &[usize],
-    used: &mut [bool],
-) -> Result<(), StructureError> {
-    for (k, &i) in nodes.iter().enumerate() {
-        if i >= s.nodes.len() {
-            return Err(StructureError::NoSuchNode {
-                element: s.element_name(e),
-                node: i,
-                count: s.nodes.len(),
-            });
-        }
-        if nodes[..k].contains(&i) {
-            return Err(StructureError::RepeatedNode {
-                element: s.element_name(e),
-                node: s.node_name(i),
-            });
-        }
-        used[i] = true;
-    }
-    Ok(())
-}
-
-/// Global stiffness, consistent mass and lumped mass of a beam, with its offset as rigid links:
-/// u_axis = u_node + θ × e.
-fn beam_matrices(s: &Structure, b: &Beam) -> Option<[Matrix12; 3]> {
-    let section = &s.beam_sections[b.section];
-    let off = Vector3::from(b.offset_m);
-    let ends = b.nodes.map(|i| (Vector3::from(s.nodes[i]) + off).into());
-    let (r, l) = beam::local_axes(ends[0], ends[1], b.up)?;
-    let mut link = Matrix12::identity();
-    let skew = -off.cross_matrix();
-    link.fixed_view_mut::<3, 3>(0, 3).copy_from(&skew);
-    link.fixed_view_mut::<3, 3>(6, 9).copy_from(&skew);
-    let global = |m: &Matrix12| {
-        let g = beam::to_global(m, &r);
-        link.transpose() * g * link
-    };
-    Some([
-        global(&beam::local_stiffness(section, l)),
-        global(&beam::local_mass(section, l, false)),
-        global(&beam::local_mass(section, l, true)),
-    ])
-}
-
-/// Nodes closer than 1e-9 of the model's size are the same place.
-fn check_coincident(s: &Structure) -> Result<(), StructureError> {
-    let n = s.nodes.len();
-    if n < 2 {
-        return Ok(());
-    }
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in &s.nodes {
-        for d in 0..3 {
-            lo[d] = lo[d].min(p[d]);
-            hi[d] = hi[d].max(p[d]);
-        }
-    }
-    let size = (0..3).map(|d| (hi[d] - lo[d]).powi(2)).sum::<f64>().sqrt();
-    let tol = 1e-9 * size.max(f64::MIN_POSITIVE);
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&a, &b| s.nodes[a][0].total_cmp(&s.nodes[b][0]));
-    for (k, &a) in order.iter().enumerate() {
-        for &b in &order[k + 1..] {
-            if s.nodes[b][0] - s.nodes[a][0] > tol {
-                break;
-            }
-            let d2: f64 = (0..3)
-                .map(|d| (s.nodes[a][d] - s.nodes[b][d]).powi(2))
-                .sum();
-            if d2.sqrt() <= tol {
-                let (a, b) = (a.min(b), a.max(b));
-                return Err(StructureError::CoincidentNodes {
-                    a: s.node_name(a),
-                    b: s.node_name(b),
-                    at: s.nodes[a],
-                });
-            }
-        }
-    }
-    Ok(())
-}
-
-/// Every connected part must be held against all six rigid-body motions: the supports of a part
-/// must not all vanish on some rigid motion (translation t, rotation ω about its centroid c:
-/// u = t + ω × (x − c), θ = ω).
-fn check_held(s: &Structure, elements: &[Element], fixed: &[bool]) -> Result<(), StructureError> {
-    let n = s.nodes.len();
-    let mut parent: Vec<usize> = (0..n).collect();
-    fn root(p: &mut [usize], mut i: usize) -> usize {
-        while p[i] != i {
-            p[i] = p[p[i]];
-            i = p[i];
-        }
-        i
-    }
-    for e in elements {
-        let nodes = e.nodes();
-        for w in nodes.windows(2) {
-            let (a, b) = (root(&mut parent, w[0]), root(&mut parent, w[1]));
-            if a != b {
-                parent[a.max(b)] = a.min(b);
-            }
-        }
-    }
-    let mut parts: std::collections::BTreeMap<usize, Vec<usize>> = Default::default();
-    for i in 0..n {
-        let r = root(&mut parent, i);
-        parts.entry(r).or_default().push(i);
-    }
-    for nodes in parts.values() {
-        let centre = nodes
-            .iter()
-            .map(|&i| Vector3::from(s.nodes[i]))
-            .sum::<Vector3<f64>>()
-            / nodes.len() as f64;
-        let size = nodes
-            .iter()
-            .map(|&i| (Vector3::from(s.nodes[i]) - centre).norm())
-            .fold(0.0, f64::max)
-            .max(1e-12);
-        // Rows of the rigid motions (t = eₖ; ω = eₖ scaled by the part's size) at the fixed dofs.
-        let mut g = SMatrix::<f64, 6, 6>::zeros();
-        for &i in nodes {
-            let r = (Vector3::from(s.nodes[i]) - centre) / size;
-            for d in 0..6 {
-                if !fixed[6 * i + d] {
-                    continue;
-                }
-                let mut row = [0.0; 6];
-                for k in 0..3 {
-                    let mut axis = Vector3::zeros();
-                    axis[k] = 1.0;
-                    row[k] = if d < 3 { axis[d] } else { 0.0 };
-                    row[3 + k] = if d < 3 {
-                        axis.cross(&r)[d]
-                    } else {
-                        axis[d - 3]
-                    };
-                }
-                for a in 0..6 {
-                    for b in 0..6 {
-                        g[(a, b)] += row[a] * row[b];
-                    }
-                }
-            }
-        }
-        let eig = SymmetricEigen::new(g);
-        let (k, &min) = eig
-            .eigenvalues
-            .iter()
-            .enumerate()
-            .min_by(|a, b| a.1.total_cmp(b.1))
-            .expect("six eigenvalues");
-        if min < 1e-9 {
-            let v = eig.eigenvectors.column(k);
-            let translation = Vector3::new(v[0], v[1], v[2]);
-            let rotation = Vector3::new(v[3], v[4], v[5]);
-            let axis = |w: &Vector3<f64>| {
-                let names = ["x", "y", "z"];
-                let m = (0..3)
-                    .max_by(|&a, &b| w[a].abs().total_cmp(&w[b].abs()))
-                    .unwrap();
-                names[m]
-            };
-            let motion = if translation.norm() >= rotation.norm() {
-                format!("translate along {}", axis(&translation))
-            } else {
-                let c = centre;
-                format!(
-                    "rotate about an axis along {} through ({:.3}, {:.3}, {:.3}) m",
-                    axis(&rotation),
-                    c[0],
-                    c[1],
-                    c[2]
-                )
-            };
-            return Err(StructureError::Unconstrained {
-                node: s.node_name(nodes[0]),
-                nodes: nodes.len(),
-                motion,
-            });
-        }
-    }
-    Ok(())
-}
-
-/// The pattern of node-to-node coupling through elements, on the free degrees of freedom.
-fn pattern(n: usize, elements: &[Element], dof_index: &[usize], free: usize) -> Pattern {
-    let mut neighbours: Vec<Vec<usize>> = vec![Vec::new(); n];
-    for e in elements {
-        let nodes = e.nodes();
-        for &a in nodes {
-            neighbours[a].extend_from_slice(nodes);
-        }
-    }
-    let mut columns = vec![Vec::new(); free];
-    for (a, list) in neighbours.iter_mut().enumerate() {
-        list.sort_unstable();
-        list.dedup();
-        let rows: Vec<usize> = list
-            .iter()
-            .flat_map(|&b| (0..6).map(move |d| 6 * b + d))
-            .filter_map(|d| (dof_index[d] != FIXED).then_some(dof_index[d]))
-            .collect();
-        for d in 0..6 {
-            let g = dof_index[6 * a + d];
-            if g != FIXED {
-                columns[g] = rows.clone();
-            }
-        }
-    }
-    Pattern::from_columns(&columns)
-}
