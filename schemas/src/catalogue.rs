@@ -31,7 +31,7 @@ pub struct ChannelSpec {
     pub doc: &'static str,
 }
 
-/// Every channel of the brash pipeline (see `shared/reference/dataflow-sketch.md`).
+/// Every channel of the brash pipeline.
 pub const CATALOGUE: &[ChannelSpec] = &[
     ChannelSpec {
         name: "flow_field",

@@ -1,4 +1,5 @@
-//! Hydrostatics of a sphere cut by the free surface (verification.md, "Hydrostatics").
+//! Hydrostatics of a sphere cut by the free surface (Archimedes: the spherical cap's volume and
+//! centroid).
 //!
 //! For a sphere of radius R whose lowest point is a depth h below the surface (0 ≤ h ≤ 2R), the
 //! submerged cap has volume V = π h² (3R − h)/3; its centroid lies 3(2R − h)²/(4(3R − h)) from
@@ -73,7 +74,7 @@ mod tests {
 
     #[test]
     fn ice_floats_at_the_draft_of_the_cap_balance() {
-        // verification.md: h/R ≈ 1.564 for 900/1025; the balance itself to 1e-12.
+        // Archimedes for ρ_ice/ρ_w = 900/1025: h/R ≈ 1.564; the balance itself to 1e-12.
         let r = 0.5;
         let h = floating_draft_m(r, 900.0, 1025.0).unwrap();
         assert!((h * h * (3.0 * r - h) / (4.0 * r.powi(3)) - 900.0 / 1025.0).abs() < 1e-12);

@@ -1,4 +1,5 @@
-//! Elastic materials and effective contact values (verification.md, "Effective values").
+//! Elastic materials and effective contact values (Johnson 1985, Hertz contact; as used by
+//! Chung & Ooi 2011).
 
 /// An isotropic elastic material.
 #[derive(Debug, Clone, Copy, PartialEq)]

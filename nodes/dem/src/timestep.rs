@@ -1,4 +1,5 @@
-//! Time-step bounds: the Rayleigh time and the Hertz contact time (verification.md).
+//! Time-step bounds: the Rayleigh time and the Hertz contact time (Johnson 1985; the DEM
+//! practice of Cundall & Strack 1979 and O'Sullivan & Bray 2004).
 
 use crate::material::{Effective, Material};
 

@@ -1,4 +1,4 @@
-//! Chung & Ooi (2011) benchmark tests 1–3 (parameters in shared/reference/verification.md): the
+//! Chung & Ooi (2011) benchmark tests 1–3 (parameters as published there): the
 //! normal contact law integrated through whole impacts, against Hertz theory.
 
 use brash_dem::material::{Effective, Material};

@@ -292,7 +292,7 @@ mod tests {
 
     #[test]
     fn astm_e1049_example_5_4_4_is_counted_exactly() {
-        // ASTM E1049-85 §5.4.4 (verification.md): ranges (counts) 3 (0.5), 4 (1.5), 6 (0.5),
+        // ASTM E1049-85 §5.4.4, Fig. 6: ranges (counts) 3 (0.5), 4 (1.5), 6 (0.5),
         // 8 (1.0), 9 (0.5).
         let series = [-2.0, 1.0, -3.0, 5.0, -1.0, 3.0, -4.0, 4.0, -2.0];
         let cycles = count(&series, astm()).unwrap();

@@ -24,14 +24,16 @@
 //!   hot-spot stresses out, with the validity checks (yield, a reduced model's error);
 //! * [`params`] — the node's parameters, checked and resolved into the stage's settings;
 //! * [`node`] — the `fem` node: the stage on its ports;
-//! * [`frame`] — beams assembled densely (the beam element's tests);
-//! * [`problems`] — the shell problems of `verification.md` as structures;
-//! * [`reference`](mod@reference) — closed-form solutions the tests check against.
+//! * with the `verification` feature only (the crate's tests, benches and examples turn it on):
+//!   `frame` — beams assembled densely (the beam element's tests); `problems` — the shell
+//!   verification problems as structures; `reference` — closed-form solutions the tests
+//!   check against.
 
 #![warn(missing_docs)]
 
 pub mod beam;
 pub mod dynamics;
+#[cfg(any(test, feature = "verification"))]
 pub mod frame;
 pub mod hotspot;
 pub mod mapping;
@@ -39,7 +41,9 @@ pub mod nastran;
 #[cfg(feature = "node")]
 pub mod node;
 pub mod params;
+#[cfg(any(test, feature = "verification"))]
 pub mod problems;
+#[cfg(any(test, feature = "verification"))]
 pub mod reference;
 pub mod shell;
 pub mod ship;

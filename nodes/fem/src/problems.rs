@@ -1,5 +1,6 @@
-//! The shell problems of `verification.md` as [`Structure`]s with their loads: the tests check
-//! them against the published answers and the benchmarks time them.
+//! The standard shell verification problems (MacNeal & Harder 1985; Timoshenko &
+//! Woinowsky-Krieger's plates) as [`Structure`]s with their loads: the tests check them
+//! against the published answers and the benchmarks time them.
 //!
 //! Each builder takes the mesh density and returns the structure, the nodal loads and the node
 //! and degree of freedom whose displacement has the published value.

@@ -43,7 +43,7 @@ mod tests {
 
     #[test]
     fn the_navier_series_gives_the_tabulated_coefficient() {
-        // verification.md: centre w = 0.0040624 q a⁴ / D (ν = 0.3 enters only through D).
+        // Timoshenko & Woinowsky-Krieger (1959), Table 8: centre w = 0.0040624 q a⁴ / D (ν = 0.3 enters only through D).
         let w = navier_square_plate_center(1.0, 1.0, 1.0, 401);
         assert!((w - 0.0040624).abs() < 5e-7, "{w}");
     }

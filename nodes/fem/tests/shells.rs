@@ -1,4 +1,4 @@
-//! Shell elements (issue 5) on the problems of `verification.md`, each against its published
+//! Shell elements (issue 5) on the standard verification problems (MacNeal & Harder 1985), each against its published
 //! answer within 2 % on a moderate mesh and converging under refinement; the membrane and bending
 //! patch tests; a stiffener with offset on a plate strip against the composite section; bad input
 //! named.

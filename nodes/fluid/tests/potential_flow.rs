@@ -1,5 +1,5 @@
-//! The panel method and the wave model against the published answers
-//! (`shared/reference/verification.md`, "Hydrostatics and hydrodynamics").
+//! The panel method and the wave model against the published answers (the sphere in uniform
+//! flow, Lamb 1932; Kelvin's wedge; Michell 1898's thin-ship wave resistance of a Wigley hull).
 
 use std::f64::consts::PI;
 

@@ -81,7 +81,6 @@ impl Model {
         }
         f
     }
-
 }
 
 /// Global stiffness, consistent mass and lumped mass of a beam, with its offset as rigid links:

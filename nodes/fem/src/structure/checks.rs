@@ -73,7 +73,11 @@ pub(super) fn check_coincident(s: &Structure) -> Result<(), StructureError> {
 /// Every connected part must be held against all six rigid-body motions: the supports of a part
 /// must not all vanish on some rigid motion (translation t, rotation ω about its centroid c:
 /// u = t + ω × (x − c), θ = ω).
-pub(super) fn check_held(s: &Structure, elements: &[Element], fixed: &[bool]) -> Result<(), StructureError> {
+pub(super) fn check_held(
+    s: &Structure,
+    elements: &[Element],
+    fixed: &[bool],
+) -> Result<(), StructureError> {
     let n = s.nodes.len();
     let mut parent: Vec<usize> = (0..n).collect();
     fn root(p: &mut [usize], mut i: usize) -> usize {

@@ -496,6 +496,4 @@ impl Model {
         self.pattern.mul_vec(mass, &u, &mut mu);
         u.iter().zip(&mu).map(|(a, b)| a * b).sum()
     }
-
 }
-

@@ -32,7 +32,6 @@ impl Model {
         }
     }
 
-
     /// Static displacements per node under nodal loads and prescribed values of fixed degrees
     /// of freedom `(node, dof, value)` (m or rad; a fixed degree of freedom not listed stays 0).
     pub fn solve_static_prescribed(
