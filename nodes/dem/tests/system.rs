@@ -340,7 +340,7 @@ fn a_blow_up_from_an_oversized_time_step_is_caught_and_named() {
 
 /// Spheres per side of [`falling_lattice`]: 18³ = 5 832, above the 4 096 from which the
 /// stepper cuts its work into blocks per thread.
-const LATTICE_SIDE: usize = 18;
+const LATTICE_SIDE: usize = if cfg!(miri) { 6 } else { 18 };
 
 /// A lattice of spheres of radius `r`, slightly wobbled, just above the floor of
 /// [`falling_lattice_box`], one of them sliding.
@@ -557,11 +557,14 @@ fn steps_taken_in_one_call_give_the_states_of_one_call_each() {
 /// What a run of `steps` steps of the falling lattice in one call on 2 threads leaves: the ice,
 /// the energies, the contact count, and the chunks stolen and handed back — with every thread
 /// made to steal first and leave its stolen chunks' finishing to the other, or left to timing.
+/// (On the stepper's own two threads, not a rayon pool's: Miri finds Stacked-Borrows faults in
+/// crossbeam-epoch, which rayon's pool uses, before it reaches brash's code.)
 fn stealing_run(steps: usize, steal_first: bool) -> (Ice, Energy, usize, u64, u64) {
     let (r, settings) = (0.1, falling_lattice_box());
-    common::on_threads(2, || {
+    {
         let mut ice = Ice::from_spheres(falling_lattice(r));
         let mut stepper = Stepper::new(&settings);
+        stepper.threads = Some(2);
         stepper.steal_first_for_tests(steal_first);
         stepper.advance_steps(&mut ice, None, &settings, steps, |_| {});
         (
@@ -571,7 +574,7 @@ fn stealing_run(steps: usize, steal_first: bool) -> (Ice, Energy, usize, u64, u6
             stepper.stolen_chunks(),
             stepper.handed_chunks(),
         )
-    })
+    }
 }
 
 #[test]
@@ -595,10 +598,11 @@ fn contacts_computed_by_another_thread_give_the_same_bits() {
 
 #[test]
 fn a_few_parallel_steps_with_stolen_chunks_are_sound_under_miri() {
-    // Sized for Miri (`cargo +nightly miri test -p brash-dem --test system under_miri`): the
-    // parallel force pass — its shared motion and loads, stolen chunks finished by the other
-    // thread, spills between blocks — over 3 steps of the 5 832-sphere lattice on 2 threads,
-    // against the same steps left to timing. Natively it runs in a blink.
+    // Sized for Miri (`.ci/miri`: `cargo +nightly miri test -p brash-dem --no-default-features
+    // --test system under_miri`): the parallel force pass — its shared motion and loads, stolen
+    // chunks finished by the other thread, spills between blocks — over 3 steps of the lattice
+    // on 2 threads, against the same steps left to timing. Under Miri the lattice is 6³ = 216
+    // spheres in chunks of 16 (natively 18³ in chunks of 256), so every parallel path runs.
     let (a, ..) = stealing_run(3, false);
     let (b, _, _, stolen, _) = stealing_run(3, true);
     assert!(stolen > 0, "no chunk was stolen");

@@ -76,8 +76,8 @@ impl Default for WaveParams {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FluidNodeModel {
-    /// The potential flow around the hull with its Kelvin waves (Eq. 1–2 of the paper's fluid
-    /// domain, §2.1).
+    /// The potential flow around the hull with its Kelvin waves (in place of the paper's
+    /// viscous CFD, Eq. 1–2 of §2.1: the flow the pieces float in, without its viscosity).
     Potential,
     /// Still water: not a fluid node's model (refused by [`FluidParams::check`]).
     Still,

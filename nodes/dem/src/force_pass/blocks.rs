@@ -116,8 +116,9 @@ impl ForcePass {
 }
 
 /// Spheres per chunk: the blocks are cut at chunk boundaries, the touching pairs counted per
-/// chunk, the deferred spheres finished a chunk's worth at a time.
-pub(super) const CHUNK: usize = 256;
+/// chunk, the deferred spheres finished a chunk's worth at a time. (Under Miri 16, so that a
+/// lattice small enough for the interpreter still has chunks to steal.)
+pub(super) const CHUNK: usize = if cfg!(miri) { 16 } else { 256 };
 
 /// The work of a sphere — its finish (second half kick, the next step's first half) — in the
 /// cost units of the blocks' cut (about nanoseconds: fitted to the two blocks' times per step on

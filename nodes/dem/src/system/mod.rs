@@ -64,8 +64,9 @@ const CHUNK: usize = 1024;
 
 /// Below this many spheres (or pairs, or bonds) a loop runs on the calling thread: handing
 /// small work to other threads costs more than it saves. (The chunked per-sphere loops give the
-/// same bits either way; the force pass cuts its blocks by thread count.)
-const PARALLEL_MIN: usize = 4096;
+/// same bits either way; the force pass cuts its blocks by thread count.) Under Miri 64, so that
+/// the parallel paths are checked on a lattice small enough for the interpreter.
+const PARALLEL_MIN: usize = if cfg!(miri) { 64 } else { 4096 };
 
 pub use crate::particles::{Spheres, Vec3};
 pub use crate::step_common::{SceneSettings, SphereMotion, Wall};
@@ -121,6 +122,9 @@ pub struct Stepper {
     pub broken_bonds: Vec<(Bond, BondFailure)>,
     /// Steps taken.
     pub steps: u64,
+    /// The threads of the per-step passes: `None` (the default) as many as the current rayon
+    /// pool, `Some(n)` exactly `n` (without touching rayon's pool).
+    pub threads: Option<usize>,
     /// Wall time per stage so far.
     stage_times: StageTimes,
 }
@@ -165,6 +169,7 @@ impl Stepper {
             panel_loads: Vec::new(),
             broken_bonds: Vec::new(),
             steps: 0,
+            threads: None,
             stage_times: StageTimes::default(),
         }
     }
@@ -174,7 +179,9 @@ impl Stepper {
     /// changes).
     fn team(&mut self, n: usize) -> Arc<Team> {
         let threads = if n >= PARALLEL_MIN {
-            rayon::current_num_threads().max(1)
+            self.threads
+                .unwrap_or_else(rayon::current_num_threads)
+                .max(1)
         } else {
             1
         };
