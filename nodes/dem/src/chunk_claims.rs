@@ -182,7 +182,8 @@ mod tests {
 
     #[test]
     fn owner_and_thieves_share_the_chunks_once_the_owner_in_front_and_finish_the_stolen_once() {
-        for _ in 0..200 {
+        // (A few rounds under Miri, which checks each for undefined behaviour, not timing.)
+        for _ in 0..if cfg!(miri) { 3 } else { 200 } {
             let chunks = 64;
             let claims = Arc::new(ChunkClaims::new(chunks));
             let thieves: Vec<_> = (0..2)

@@ -22,11 +22,12 @@ pub(crate) struct Backoff {
 }
 
 impl Backoff {
-    /// A wait that spins `spin_limit` times before it starts yielding.
+    /// A wait that spins `spin_limit` times before it starts yielding. (Under Miri it yields
+    /// at once: the interpreter runs one thread at a time, so a spin only delays the others.)
     pub(crate) fn new(spin_limit: u32) -> Backoff {
         Backoff {
             spins: 0,
-            spin_limit,
+            spin_limit: if cfg!(miri) { 0 } else { spin_limit },
         }
     }
 
@@ -255,7 +256,8 @@ fn helper(s: &Shared, index: usize) {
                 break e;
             }
             spins += 1;
-            if spins.is_multiple_of(64) && since.elapsed() > SPIN {
+            // (Under Miri park at once: see `Backoff::new`.)
+            if cfg!(miri) || (spins.is_multiple_of(64) && since.elapsed() > SPIN) {
                 let mut parked = s.parked.lock().expect("team park lock");
                 *parked += 1;
                 while s.epoch.load(Ordering::Acquire) == seen && !s.stop.load(Ordering::Relaxed) {
@@ -304,7 +306,7 @@ mod tests {
     #[test]
     fn every_member_runs_each_job_once() {
         let team = Team::new(3);
-        for round in 0..1000usize {
+        for round in 0..if cfg!(miri) { 5 } else { 1000usize } {
             let hits: Vec<AtomicUsize> = (0..3).map(|_| AtomicUsize::new(0)).collect();
             team.run(|i| {
                 hits[i].fetch_add(round + 1, Ordering::Relaxed);

@@ -340,7 +340,7 @@ fn a_blow_up_from_an_oversized_time_step_is_caught_and_named() {
 
 /// Spheres per side of [`falling_lattice`]: 18³ = 5 832, above the 4 096 from which the
 /// stepper cuts its work into blocks per thread.
-const LATTICE_SIDE: usize = if cfg!(miri) { 6 } else { 18 };
+const LATTICE_SIDE: usize = if cfg!(miri) { 4 } else { 18 };
 
 /// A lattice of spheres of radius `r`, slightly wobbled, just above the floor of
 /// [`falling_lattice_box`], one of them sliding.
@@ -600,11 +600,12 @@ fn contacts_computed_by_another_thread_give_the_same_bits() {
 fn a_few_parallel_steps_with_stolen_chunks_are_sound_under_miri() {
     // Sized for Miri (`.ci/miri`: `cargo +nightly miri test -p brash-dem --no-default-features
     // --test system under_miri`): the parallel force pass — its shared motion and loads, stolen
-    // chunks finished by the other thread, spills between blocks — over 3 steps of the lattice
-    // on 2 threads, against the same steps left to timing. Under Miri the lattice is 6³ = 216
+    // chunks finished by the other thread, spills between blocks — over 3 steps (2 under Miri) of
+    // the lattice on 2 threads, against the same steps left to timing. Under Miri the lattice is 4³ = 64
     // spheres in chunks of 16 (natively 18³ in chunks of 256), so every parallel path runs.
-    let (a, ..) = stealing_run(3, false);
-    let (b, _, _, stolen, _) = stealing_run(3, true);
+    let steps = if cfg!(miri) { 2 } else { 3 };
+    let (a, ..) = stealing_run(steps, false);
+    let (b, _, _, stolen, _) = stealing_run(steps, true);
     assert!(stolen > 0, "no chunk was stolen");
     assert!(a == b, "the states differ");
 }

@@ -7,7 +7,8 @@
 //! | `structure` | keys of [`ShipStructureParams`] to change (e.g. `added_mass = { model = "none" }`) | its defaults scaled to the hull ([`ShipStructureParams::for_hull`]) |
 //! | `model` | a user's model instead: Nastran bulk data (GRID, CQUAD4, CTRIA3, CBAR, PSHELL, PBAR, MAT1, SPC1; see [`crate::nastran`]) in the hull frame, SI units | — |
 //! | `hot_spots` | with `model`: `[{ name, toe_m, direction, surface = "top" \| "bottom" }, …]` | — |
-//! | `method` | `"quasi_static"`, `"modal"` or `"direct"` | `"modal"` |
+//! | `method` | `"quasi_static"`, `"modal"`, `"ritz"` (load-dependent Ritz vectors, [`crate::dynamics::ritz`]) or `"direct"` | `"modal"` |
+//! | `ritz_blocks` | Krylov blocks per load pattern of the Ritz method (1: each pattern's static response only) | 2 |
 //! | `integrator` | `{ scheme = "average_acceleration" }` or `{ scheme = "generalized_alpha", spectral_radius = ρ∞ }` | average acceleration |
 //! | `load_mapping` | `"traction"` (each panel's force and moment as a traction over its area) or `"point"` (at its centroid) | `"traction"` |
 //! | `modes` | modes kept by the modal method (and bounding the damping band) | 100 |
@@ -51,6 +52,8 @@ pub struct FemParams {
     pub load_mapping: LoadMapping,
     /// Modes kept.
     pub modes: usize,
+    /// Krylov blocks per load pattern of the Ritz method.
+    pub ritz_blocks: usize,
     /// Rayleigh damping ratio.
     pub damping_ratio: f64,
     /// Lumped or consistent mass.
@@ -81,6 +84,7 @@ impl Default for FemParams {
             integrator: Integrator::AverageAcceleration,
             load_mapping: LoadMapping::Traction,
             modes: 100,
+            ritz_blocks: 2,
             damping_ratio: 0.02,
             lumped_mass: true,
             dt_s: None,
@@ -151,6 +155,12 @@ impl FemParams {
         if self.modes == 0 {
             return Err(bad("modes", "must be at least 1".into()));
         }
+        if !(1..=20).contains(&self.ritz_blocks) {
+            return Err(bad(
+                "ritz_blocks",
+                format!("{} must lie in 1 ..= 20", self.ritz_blocks),
+            ));
+        }
         if let Integrator::GeneralizedAlpha { spectral_radius } = self.integrator
             && !(0.0..=1.0).contains(&spectral_radius)
         {
@@ -193,6 +203,7 @@ impl FemParams {
             integrator: self.integrator,
             load_mapping: self.load_mapping,
             modes: self.modes,
+            ritz_blocks: self.ritz_blocks,
             damping_ratio: self.damping_ratio,
             lumped_mass: self.lumped_mass,
             dt_s,

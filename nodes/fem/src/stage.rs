@@ -74,6 +74,9 @@ pub struct FemSettings {
     pub load_mapping: LoadMapping,
     /// Modes kept by the modal method (and bounding the damping band).
     pub modes: usize,
+    /// Krylov blocks per load pattern of the Ritz method.
+    #[serde(default = "default_ritz_blocks")]
+    pub ritz_blocks: usize,
     /// Rayleigh damping ratio at the first and the last kept mode.
     pub damping_ratio: f64,
     /// Lumped or consistent mass.
@@ -90,6 +93,10 @@ pub struct FemSettings {
     /// The material's yield stress, Pa: a hot-spot stress above it is outside the linear
     /// elastic model and flagged.
     pub yield_pa: f64,
+}
+
+fn default_ritz_blocks() -> usize {
+    2
 }
 
 /// Errors of the FEM stage.
@@ -312,7 +319,7 @@ impl<'m> FemStage<'m> {
     /// A stage at rest on `setup`.
     pub fn new(setup: &'m FemModel) -> Result<FemStage<'m>, FemError> {
         let s = &setup.settings;
-        let response = StreamingResponse::new(
+        let response = StreamingResponse::with_ritz_blocks(
             &setup.system,
             &setup.outputs,
             s.method,
@@ -320,6 +327,7 @@ impl<'m> FemStage<'m> {
             setup.modes.as_ref(),
             true,
             s.integrator.params(),
+            s.ritz_blocks,
         )
         .map_err(|e| setup.model.singular(e.row))?;
         let reference = if s.method != Method::Direct && s.validation_s > 0.0 {
@@ -536,6 +544,13 @@ impl<'m> FemStage<'m> {
         if !window_done {
             return None;
         }
+        self.over_budget_so_far()
+    }
+
+    /// The worst hot spot whose validation error so far is over budget (at the end of a run
+    /// shorter than its window, the window is what was run).
+    fn over_budget_so_far(&self) -> Option<Exceedance> {
+        let s = &self.setup.settings;
         let errors = self.errors()?;
         let (k, e) = errors
             .iter()
@@ -552,6 +567,14 @@ impl<'m> FemStage<'m> {
     /// The report of the run so far.
     pub fn report(&self) -> FemReport {
         let setup = self.setup;
+        // The run may end inside the validation window: what was compared counts.
+        let over_budget = self.over_budget_so_far();
+        let flags = self.flags
+            | if over_budget.is_some() {
+                validity::REDUCED_MODEL
+            } else {
+                0
+            };
         FemReport {
             settings: setup.settings.clone(),
             nodes: setup.counts[0],
@@ -573,9 +596,9 @@ impl<'m> FemStage<'m> {
             validation_samples: self.validation_samples,
             validation_direct_peak_pa: (self.validation_samples > 0)
                 .then(|| self.reference_peak.clone()),
-            flags: self.flags,
+            flags,
             first_above_yield: self.first_above_yield,
-            reduced_model_over_budget: self.over_budget(),
+            reduced_model_over_budget: over_budget,
         }
     }
 }

@@ -3,8 +3,9 @@
 //! correction against direct Newmark for an ice-impact history; the quasi-static response as the
 //! slow limit.
 
-use brash_fem::dynamics::history::{DirectResponse, ModalResponse, QuasiStatic};
+use brash_fem::dynamics::history::{DirectResponse, ModalResponse, QuasiStatic, RitzResponse};
 use brash_fem::dynamics::lanczos::lowest_modes;
+use brash_fem::dynamics::stream::{Method, StreamingResponse};
 use brash_fem::dynamics::{LoadBasis, LoadHistory, OutputMap, Rayleigh, direct};
 use brash_fem::problems;
 use brash_fem::shell::ShellSection;
@@ -197,6 +198,103 @@ fn modal_superposition_with_static_correction_matches_direct_newmark() {
         e_corr < e_plain,
         "the static correction must help: {e_corr} vs {e_plain}"
     );
+}
+
+#[test]
+fn load_dependent_ritz_vectors_match_direct_newmark_and_converge_with_their_blocks() {
+    // The same impacts as the modal test (four patches, 20–80 ms pulses, 1 ms step): the Ritz
+    // reduction is the direct integrator on the span of each patch's static response and its
+    // Krylov blocks, so its only error is the subspace's, and it falls with every block.
+    let n = 12;
+    let model = plate(n);
+    let mut sys = model.linear_system(false, Rayleigh::NONE);
+    let probe = lowest_modes(&sys, 10, 0.0, 1e-10).unwrap();
+    sys.damping = Rayleigh::from_two_frequencies(0.02, probe.omega_rad_s[0], probe.omega_rad_s[9]);
+    let (loads, history) = impacts(&model);
+    let outputs = stress_outputs(&model, n);
+    let direct = DirectResponse::respond(&sys, &loads, &history, &outputs).unwrap();
+    let errors: Vec<f64> = (1..=4)
+        .map(|blocks| {
+            let ritz = RitzResponse::respond(&sys, &loads, &outputs, &history, blocks).unwrap();
+            worst_relative(&ritz, &direct)
+        })
+        .collect();
+    println!(
+        "Ritz, 4 patterns × 1..4 blocks (4..16 vectors): worst error against direct Newmark {:?} %",
+        errors.iter().map(|e| 100.0 * e).collect::<Vec<_>>()
+    );
+    // With the static response alone the first sample is exact but the ringing is not.
+    for w in errors.windows(2) {
+        assert!(w[1] < w[0], "each block must help: {errors:?}");
+    }
+    assert!(errors[3] < 0.02, "4 blocks: {:.4}", errors[3]);
+    // 16 Ritz vectors against 30 eigenmodes with static correction.
+    let modes = lowest_modes(&sys, 30, 0.0, 1e-10).unwrap();
+    let modal = ModalResponse::respond(&sys, &modes, &loads, &outputs, &history, true).unwrap();
+    println!(
+        "30 eigenmodes with static correction: {:.3} %",
+        100.0 * worst_relative(&modal, &direct)
+    );
+}
+
+#[test]
+fn a_load_pattern_that_appears_mid_run_grows_the_ritz_basis_and_the_state_carries_over() {
+    // A stage adds a bow panel's patterns the first time it carries load: the basis grows then,
+    // the old coordinates keep their state (the old vectors stay, the new are M-orthogonal to
+    // them). Direct Newmark streamed the same way is the reference. Until every pattern is known
+    // the subspace holds only the blocks seen so far (4 vectors for the first pulse instead of
+    // 16), so the error is larger than with all known — the coupler therefore sends every bow
+    // panel in every message, and the FEM stage knows them all at its first sample.
+    let n = 12;
+    let model = plate(n);
+    let mut sys = model.linear_system(false, Rayleigh::NONE);
+    let probe = lowest_modes(&sys, 10, 0.0, 1e-10).unwrap();
+    sys.damping = Rayleigh::from_two_frequencies(0.02, probe.omega_rad_s[0], probe.omega_rad_s[9]);
+    let (loads, history) = impacts(&model);
+    let outputs = stress_outputs(&model, n);
+    let streamed = |method: Method| -> Vec<Vec<f64>> {
+        let mut s = StreamingResponse::with_ritz_blocks(
+            &sys,
+            &outputs,
+            method,
+            history.dt_s,
+            None,
+            false,
+            direct::NewmarkParams::AVERAGE_ACCELERATION,
+            4,
+        )
+        .unwrap();
+        let mut known = 0;
+        history
+            .values
+            .iter()
+            .map(|f| {
+                // Each patch's pattern added at its first non-zero load.
+                while known < f.len() && f[known..].iter().any(|&v| v != 0.0) {
+                    let next = f.iter().position(|&v| v != 0.0).unwrap().max(known);
+                    while known <= next {
+                        s.add_load(loads.columns[known].clone());
+                        known += 1;
+                    }
+                }
+                s.step(&f[..known]).unwrap().to_vec()
+            })
+            .collect()
+    };
+    let ritz = streamed(Method::Ritz);
+    let reference = streamed(Method::Direct);
+    let all_known = RitzResponse::respond(&sys, &loads, &outputs, &history, 4).unwrap();
+    let (late, early) = (
+        worst_relative(&ritz, &reference),
+        worst_relative(&all_known, &reference),
+    );
+    println!(
+        "patterns added as they appear: {:.3} %, all known at the start: {:.3} %",
+        100.0 * late,
+        100.0 * early
+    );
+    assert!(early < 0.02, "all known: {early}");
+    assert!(late < 0.2, "patterns added as they appear: {late}");
 }
 
 /// The centre stress of the 12 × 12 plate under a 5 ms half-sine pressure pulse on a patch,

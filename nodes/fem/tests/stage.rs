@@ -176,3 +176,56 @@ fn the_loads_flags_pass_through_to_the_stresses() {
         validity::JAM
     );
 }
+
+#[test]
+fn the_ritz_method_follows_direct_newmark_on_the_strip() {
+    // The same suddenly applied load: the panel's six traction patterns and two Krylov blocks
+    // each hold its static response exactly and the first ringing; its error against direct
+    // Newmark over the 50 ms window is well inside a 10 % budget, and nothing is flagged.
+    let (ship, mesh) = strip();
+    let hull = brash_hull::HullParams::ice_class_cargo_120m();
+    let model = FemModel::new(settings(Method::Ritz, 0.10), &hull, Some(ship)).unwrap();
+    let mut stage = FemStage::new(&model).unwrap();
+    stage.set_hull_mesh(&mesh);
+    for k in 0..100 {
+        let f = if k >= 5 { 1e3 } else { 0.0 };
+        let load = PanelIceLoad {
+            panel_id: 7,
+            force_n: [0.0, 0.0, -f],
+            ..Default::default()
+        };
+        stage.on_loads(k as f64 * 1e-3, &[load]).unwrap();
+    }
+    let report = stage.report();
+    let error = report.error_against_direct.as_ref().unwrap()[0];
+    println!(
+        "Ritz (2 blocks) against direct Newmark over 50 ms: {:.3} % of the peak",
+        100.0 * error
+    );
+    assert!(error < 0.01, "{error}");
+    assert_eq!(report.flags, 0);
+    assert!(report.reduced_model_over_budget.is_none());
+}
+
+#[test]
+fn a_run_shorter_than_its_validation_window_still_reports_a_reduced_model_over_budget() {
+    // 30 ms run inside a 50 ms window: the error of the three modes is what was compared, and
+    // over its 0.2 % budget the report flags it (it used to pass unnoticed).
+    let (ship, mesh) = strip();
+    let hull = brash_hull::HullParams::ice_class_cargo_120m();
+    let model = FemModel::new(settings(Method::Modal, 0.002), &hull, Some(ship)).unwrap();
+    let mut stage = FemStage::new(&model).unwrap();
+    stage.set_hull_mesh(&mesh);
+    for k in 0..30 {
+        let f = if k >= 5 { 1e3 } else { 0.0 };
+        let load = PanelIceLoad {
+            panel_id: 7,
+            force_n: [0.0, 0.0, -f],
+            ..Default::default()
+        };
+        stage.on_loads(k as f64 * 1e-3, &[load]).unwrap();
+    }
+    let report = stage.report();
+    assert!(report.reduced_model_over_budget.is_some(), "{report:?}");
+    assert!(report.flags & validity::REDUCED_MODEL != 0);
+}

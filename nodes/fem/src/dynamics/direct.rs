@@ -14,6 +14,8 @@
 //! The effective matrix (1−α_f) K + (1−α_f)γ/(βΔt) C + (1−α_m)/(βΔt²) M is factored once; a step
 //! is one or two sparse products and one solve, in buffers kept here.
 
+use std::borrow::Cow;
+
 use super::LinearSystem;
 use crate::sparse::{Cholesky, NotPositiveDefinite};
 
@@ -57,7 +59,8 @@ impl NewmarkParams {
 /// A system being integrated: state and buffers.
 #[derive(Debug)]
 pub struct Newmark<'a> {
-    system: &'a LinearSystem,
+    /// The system: borrowed (the full structure) or owned (a reduced one, [`super::ritz`]).
+    system: Cow<'a, LinearSystem>,
     dt: f64,
     p: NewmarkParams,
     factor: Cholesky,
@@ -88,6 +91,29 @@ impl<'a> Newmark<'a> {
     /// Prepares the integration from displacements `u0` and velocities `v0` under the load `f0`.
     pub fn from_state(
         system: &'a LinearSystem,
+        dt: f64,
+        p: NewmarkParams,
+        u0: Vec<f64>,
+        v0: Vec<f64>,
+        f0: &[f64],
+    ) -> Result<Newmark<'a>, NotPositiveDefinite> {
+        Self::on(Cow::Borrowed(system), dt, p, u0, v0, f0)
+    }
+
+    /// As [`Newmark::from_state`], owning its system.
+    pub fn owning(
+        system: LinearSystem,
+        dt: f64,
+        p: NewmarkParams,
+        u0: Vec<f64>,
+        v0: Vec<f64>,
+        f0: &[f64],
+    ) -> Result<Newmark<'static>, NotPositiveDefinite> {
+        Newmark::on(Cow::Owned(system), dt, p, u0, v0, f0)
+    }
+
+    fn on(
+        system: Cow<'a, LinearSystem>,
         dt: f64,
         p: NewmarkParams,
         u0: Vec<f64>,

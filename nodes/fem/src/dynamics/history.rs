@@ -84,6 +84,42 @@ impl DirectResponse {
     }
 }
 
+/// The load-dependent Ritz reduction ([`super::ritz`]) from rest through a whole load history,
+/// integrated by average acceleration like [`DirectResponse`]: the outputs at every sample.
+#[derive(Debug, Clone, Copy)]
+pub struct RitzResponse;
+
+impl RitzResponse {
+    /// Outputs at every sample of the history, from rest, with `blocks` Krylov blocks per load
+    /// pattern (1: each pattern's static response only).
+    pub fn respond(
+        system: &LinearSystem,
+        loads: &LoadBasis,
+        outputs: &OutputMap,
+        history: &LoadHistory,
+        blocks: usize,
+    ) -> Result<Vec<Vec<f64>>, NotPositiveDefinite> {
+        let mut s = StreamingResponse::with_ritz_blocks(
+            system,
+            outputs,
+            Method::Ritz,
+            history.dt_s,
+            None,
+            false,
+            super::direct::NewmarkParams::AVERAGE_ACCELERATION,
+            blocks,
+        )?;
+        for col in &loads.columns {
+            s.add_load(col.clone());
+        }
+        history
+            .values
+            .iter()
+            .map(|f| s.step(f).map(<[f64]>::to_vec))
+            .collect()
+    }
+}
+
 /// Runs a method over a whole history.
 pub(crate) fn run(
     system: &LinearSystem,

@@ -21,6 +21,7 @@
 pub mod direct;
 pub mod history;
 pub mod lanczos;
+pub mod ritz;
 pub mod stream;
 
 use crate::sparse::Pattern;

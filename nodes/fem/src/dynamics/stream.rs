@@ -1,9 +1,11 @@
-//! The response computed sample by sample, as a node receives its load: the same three methods
-//! as the whole-history drivers of [`super::history`], with load patterns added as they first appear (a
-//! bow panel's load mapped onto the nodes the first time it carries load).
+//! The response computed sample by sample, as a node receives its load: the methods of the
+//! whole-history drivers of [`super::history`] and the load-dependent Ritz reduction
+//! ([`super::ritz`]), with load patterns added as they first appear (a bow panel's load mapped
+//! onto the nodes the first time it carries load).
 
 use super::direct::{Newmark, NewmarkParams};
 use super::lanczos::Modes;
+use super::ritz::RitzBasis;
 use super::{LinearSystem, OutputMap, SparseVector};
 use crate::sparse::{Cholesky, NotPositiveDefinite};
 
@@ -17,6 +19,27 @@ pub enum Method {
     Modal,
     /// Direct Newmark on the full system.
     Direct,
+    /// The direct method's integrator on the structure projected onto load-dependent Ritz
+    /// vectors ([`super::ritz`]): each load pattern's static response and its first Krylov
+    /// blocks.
+    Ritz,
+}
+
+/// The Ritz reduction's state as samples arrive.
+#[derive(Debug)]
+struct RitzState {
+    /// Krylov blocks per load pattern (1: the static response only).
+    blocks: usize,
+    basis: RitzBasis,
+    /// H X: outputs × basis vectors.
+    outputs: Vec<Vec<f64>>,
+    /// Xᵀ b per load pattern.
+    loads: Vec<Vec<f64>>,
+    /// The integrator on the reduced system; made again when the basis grew.
+    newmark: Option<Newmark<'static>>,
+    /// The basis size the integrator was made for.
+    made_for: usize,
+    force: Vec<f64>,
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -57,6 +80,7 @@ pub struct StreamingResponse<'a> {
     residual_target_prev: Vec<f64>,
     y: Vec<f64>,
     started: bool,
+    ritz: Option<RitzState>,
 }
 
 impl std::fmt::Debug for StreamingResponse<'_> {
@@ -82,8 +106,34 @@ impl<'a> StreamingResponse<'a> {
         static_correction: bool,
         integrator: NewmarkParams,
     ) -> Result<Self, NotPositiveDefinite> {
+        Self::with_ritz_blocks(
+            system,
+            outputs,
+            method,
+            dt,
+            modes,
+            static_correction,
+            integrator,
+            2,
+        )
+    }
+
+    /// As [`StreamingResponse::new`], with `ritz_blocks` Krylov blocks per load pattern for
+    /// [`Method::Ritz`] (1: each pattern's static response only).
+    #[allow(clippy::too_many_arguments)]
+    pub fn with_ritz_blocks(
+        system: &'a LinearSystem,
+        outputs: &'a OutputMap,
+        method: Method,
+        dt: f64,
+        modes: Option<&'a Modes>,
+        static_correction: bool,
+        integrator: NewmarkParams,
+        ritz_blocks: usize,
+    ) -> Result<Self, NotPositiveDefinite> {
         let factor = match method {
             Method::Direct => None,
+            Method::Ritz => Some(Cholesky::new(&system.pattern, &system.stiffness)?),
             Method::Modal if !static_correction => None,
             _ => Some(Cholesky::new(&system.pattern, &system.stiffness)?),
         };
@@ -121,6 +171,15 @@ impl<'a> StreamingResponse<'a> {
             residual_target_prev: vec![0.0; outputs.len()],
             y: vec![0.0; outputs.len()],
             started: false,
+            ritz: (method == Method::Ritz).then(|| RitzState {
+                blocks: ritz_blocks.max(1),
+                basis: RitzBasis::default(),
+                outputs: vec![Vec::new(); outputs.len()],
+                loads: Vec::new(),
+                newmark: None,
+                made_for: 0,
+                force: Vec::new(),
+            }),
         })
     }
 
@@ -129,6 +188,31 @@ impl<'a> StreamingResponse<'a> {
     pub fn add_load(&mut self, nodal: SparseVector) -> usize {
         let mut influence = vec![0.0; self.outputs.len()];
         let mut participation = Vec::new();
+        if let Some(ritz) = self.ritz.as_mut() {
+            let factor = self.factor.as_mut().expect("Ritz factors K");
+            let before = ritz.basis.len();
+            ritz.basis
+                .add_load(self.system, factor, &nodal, ritz.blocks);
+            // The new vectors' outputs and every pattern's projection on them.
+            for (k, row) in ritz.outputs.iter_mut().enumerate() {
+                let h = &self.outputs.rows[k];
+                row.extend(
+                    ritz.basis.vectors()[before..]
+                        .iter()
+                        .map(|x| h.iter().map(|&(i, v)| v * x[i]).sum::<f64>()),
+                );
+            }
+            for (c, projected) in self.columns.iter().zip(ritz.loads.iter_mut()) {
+                projected.extend(ritz.basis.project(&c.nodal, before));
+            }
+            ritz.loads.push(ritz.basis.project(&nodal, 0));
+            self.columns.push(Column {
+                nodal,
+                influence,
+                participation,
+            });
+            return self.columns.len() - 1;
+        }
         if let Some(factor) = self.factor.as_mut() {
             let mut x = vec![0.0; self.system.pattern.dim()];
             for &(i, v) in &nodal {
@@ -204,6 +288,50 @@ impl<'a> StreamingResponse<'a> {
                 }
                 let u = &self.newmark.as_ref().expect("started").u;
                 self.outputs.apply(u, &mut self.y);
+            }
+            Method::Ritz => {
+                let ritz = self.ritz.as_mut().expect("Ritz state");
+                let m = ritz.basis.len();
+                ritz.force.clear();
+                ritz.force.resize(m, 0.0);
+                for (j, projected) in ritz.loads.iter().enumerate() {
+                    let f = amp(j);
+                    if f != 0.0 {
+                        ritz.force
+                            .iter_mut()
+                            .zip(projected)
+                            .for_each(|(r, p)| *r += p * f);
+                    }
+                }
+                if m > 0 {
+                    match ritz.newmark.as_mut() {
+                        Some(n) if ritz.made_for == m => n.step(&ritz.force),
+                        _ => {
+                            // First sample, or the basis grew: the state carries over (the old
+                            // vectors stay), the new coordinates start at rest.
+                            let (mut u, mut v) = ritz
+                                .newmark
+                                .take()
+                                .map_or((Vec::new(), Vec::new()), |n| (n.u, n.v));
+                            u.resize(m, 0.0);
+                            v.resize(m, 0.0);
+                            let reduced = ritz.basis.reduced_system(self.system);
+                            ritz.newmark = Some(Newmark::owning(
+                                reduced,
+                                self.dt,
+                                self.integrator,
+                                u,
+                                v,
+                                &ritz.force,
+                            )?);
+                            ritz.made_for = m;
+                        }
+                    }
+                }
+                let q = ritz.newmark.as_ref().map_or(&[][..], |n| &n.u[..]);
+                for (y, row) in self.y.iter_mut().zip(&ritz.outputs) {
+                    *y = dot(row, q);
+                }
             }
             Method::Modal => {
                 let modes = self.modes.expect("modal has modes");
