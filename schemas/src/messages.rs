@@ -323,8 +323,9 @@ pub struct DemStageTimes {
     pub contact_forces_s: f64,
     /// Energy: the energies and the ledger, s.
     pub energy_s: f64,
-    /// Outside the step: the scene's moving window, the hydrodynamic forces applied, the loads
-    /// accumulated and handed out, s.
+    /// Outside the step but inside the DEM's interval: the scene's moving window (seeding and
+    /// removing strips), the loads accumulated and handed out — including any wait for a
+    /// consumer whose queue is full (a slower FEM holds the DEM back here), s.
     pub outside_step_s: f64,
     /// DEM steps taken.
     pub steps: u64,

@@ -97,7 +97,9 @@ fn clamped_restitution(beta: f64) -> f64 {
     let k = 4.0 / 3.0; // F_e = k δ^(3/2)
     let damping = |x: f64| -2.0 * (5.0f64 / 6.0).sqrt() * beta * (2.0 * x.sqrt()).sqrt();
     let delta_max = (15.0 / 16.0f64).powf(0.4);
-    let dt = delta_max / 20_000.0;
+    // (Under Miri a hundred times coarser: the interpreter is there to check the memory safety
+    // of the stepping that follows, not this number, which it would take hours to refine.)
+    let dt = delta_max / if cfg!(miri) { 200.0 } else { 20_000.0 };
     let (mut x, mut v) = (0.0f64, 1.0f64);
     let accel = |x: f64, v: f64| {
         if x <= 0.0 {
@@ -149,7 +151,7 @@ fn bisect_clamped_beta(e: f64) -> f64 {
     // Restitution decreases as |β| grows. The damping parameter is not bounded by the textbook
     // map e → β (which stays in (−1, 0]); the clamped law needs |β| > 1 for small e.
     let (mut lo, mut hi) = (-20.0, 0.0);
-    for _ in 0..60 {
+    for _ in 0..if cfg!(miri) { 20 } else { 60 } {
         let mid = 0.5 * (lo + hi);
         if clamped_restitution(mid) > e {
             hi = mid

@@ -318,7 +318,8 @@ impl DemStage {
     }
 
     /// Wall time per stage of the step so far, and what [`DemStage::advance`] spent outside
-    /// the step (the window, the loads accumulated and handed out), for `dem_stage_times`.
+    /// the step (the window, the loads accumulated and handed out — with any wait for a full
+    /// consumer queue), for `dem_stage_times`.
     pub fn stage_times(&self) -> DemStageTimes {
         let t = self.scene.stepper.stage_times();
         DemStageTimes {

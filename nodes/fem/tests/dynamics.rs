@@ -294,7 +294,8 @@ fn a_load_pattern_that_appears_mid_run_grows_the_ritz_basis_and_the_state_carrie
         100.0 * early
     );
     assert!(early < 0.02, "all known: {early}");
-    assert!(late < 0.2, "patterns added as they appear: {late}");
+    // (5.4 %; 12.9 % while a growth restarted the integrator one sample late.)
+    assert!(late < 0.08, "patterns added as they appear: {late}");
 }
 
 /// The centre stress of the 12 × 12 plate under a 5 ms half-sine pressure pulse on a patch,

@@ -40,6 +40,9 @@ struct RitzState {
     /// The basis size the integrator was made for.
     made_for: usize,
     force: Vec<f64>,
+    /// The last sample's amplitudes (to restart the integrator from the last step's balance
+    /// when the basis grows).
+    previous: Vec<f64>,
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -179,6 +182,7 @@ impl<'a> StreamingResponse<'a> {
                 newmark: None,
                 made_for: 0,
                 force: Vec::new(),
+                previous: Vec::new(),
             }),
         })
     }
@@ -304,30 +308,50 @@ impl<'a> StreamingResponse<'a> {
                     }
                 }
                 if m > 0 {
-                    match ritz.newmark.as_mut() {
-                        Some(n) if ritz.made_for == m => n.step(&ritz.force),
-                        _ => {
-                            // First sample, or the basis grew: the state carries over (the old
-                            // vectors stay), the new coordinates start at rest.
-                            let (mut u, mut v) = ritz
-                                .newmark
-                                .take()
-                                .map_or((Vec::new(), Vec::new()), |n| (n.u, n.v));
-                            u.resize(m, 0.0);
-                            v.resize(m, 0.0);
+                    match ritz.newmark.take() {
+                        Some(mut n) if ritz.made_for == m => {
+                            n.step(&ritz.force);
+                            ritz.newmark = Some(n);
+                        }
+                        None => {
+                            // The first sample: at rest under its load, as direct Newmark.
                             let reduced = ritz.basis.reduced_system(self.system);
                             ritz.newmark = Some(Newmark::owning(
                                 reduced,
                                 self.dt,
                                 self.integrator,
-                                u,
-                                v,
+                                vec![0.0; m],
+                                vec![0.0; m],
                                 &ritz.force,
                             )?);
-                            ritz.made_for = m;
+                        }
+                        Some(n) => {
+                            // The basis grew: the last sample's state carries over (the old
+                            // vectors stay, the new coordinates at rest), balanced under the
+                            // last sample's load on the new basis, then stepped to this one.
+                            let (mut u, mut v) = (n.u, n.v);
+                            u.resize(m, 0.0);
+                            v.resize(m, 0.0);
+                            let mut last = vec![0.0; m];
+                            for (j, projected) in ritz.loads.iter().enumerate() {
+                                let f = ritz.previous.get(j).copied().unwrap_or(0.0);
+                                if f != 0.0 {
+                                    last.iter_mut()
+                                        .zip(projected)
+                                        .for_each(|(r, p)| *r += p * f);
+                                }
+                            }
+                            let reduced = ritz.basis.reduced_system(self.system);
+                            let mut n =
+                                Newmark::owning(reduced, self.dt, self.integrator, u, v, &last)?;
+                            n.step(&ritz.force);
+                            ritz.newmark = Some(n);
                         }
                     }
+                    ritz.made_for = m;
                 }
+                ritz.previous.clear();
+                ritz.previous.extend((0..ritz.loads.len()).map(amp));
                 let q = ritz.newmark.as_ref().map_or(&[][..], |n| &n.u[..]);
                 for (y, row) in self.y.iter_mut().zip(&ritz.outputs) {
                     *y = dot(row, q);
