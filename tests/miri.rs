@@ -1,11 +1,18 @@
-//! The DEM's unsafe code under Miri (issue 17): the thread team's type-erased jobs, the chunk
-//! claims' atomics, and the force pass's shared motion and loads (raw pointers handed to two
-//! threads, stolen chunks finished by the other) run in Miri's interpreter, which fails on any
+//! The DEM's unsafe code under Miri (issue 17): the thread team's type-erased jobs (a job's
+//! lifetime erased while the helpers run it, their parking and wake-up) and the chunk claims'
+//! atomics (owner and thieves on real threads) run in Miri's interpreter, which fails on any
 //! undefined behaviour it sees (Stacked Borrows, data races, uninitialised reads, leaks).
 //!
 //! Miri runs on the nightly toolchain (`.ci/run` installs its component); sized so that the
-//! interpreter finishes in minutes (a 4³-sphere lattice in chunks of 16, a few rounds of the
-//! claims and team tests). Without the nightly Miri the test says so and is skipped.
+//! interpreter finishes in seconds (a few rounds of the claims and team tests). Without the
+//! nightly Miri the test says so and is skipped.
+//!
+//! Not here yet: the force pass's own Miri-sized test (`nodes/dem/tests/system.rs`,
+//! `a_few_parallel_steps_with_stolen_chunks_are_sound_under_miri`, 4³ spheres in chunks of 16,
+//! 40 s under Miri). Miri finds no undefined behaviour in it, but under its default schedule
+//! (seed 0; seeds 1–6 pass) the steal-first run ends with every sphere two half-kicks short of
+//! the run left to timing — a schedule on which the force pass's finishing is lost. It stays
+//! out of CI until that is found and fixed (issue 17's note).
 
 use std::process::Command;
 
@@ -24,33 +31,32 @@ fn the_dem_threads_and_shared_pointers_are_sound_under_miri() {
     let root = env!("CARGO_MANIFEST_DIR");
     // Its own target folder: the outer `cargo test` holds the build folder's lock.
     let target = std::path::Path::new(root).join("target/miri-ci");
-    for args in [&["--lib", "--", "team::", "chunk_claims::"][..]] {
-        let out = Command::new("cargo")
-            .current_dir(root)
-            .env("CARGO_TARGET_DIR", &target)
-            .env("MIRIFLAGS", "")
-            .args([
-                "+nightly",
-                "miri",
-                "test",
-                "-p",
-                "brash-dem",
-                "--no-default-features",
-            ])
-            .args(args)
-            .output()
-            .expect("cargo miri runs");
-        let (stdout, stderr) = (
-            String::from_utf8_lossy(&out.stdout),
-            String::from_utf8_lossy(&out.stderr),
-        );
-        assert!(
-            out.status.success() && stdout.contains("test result: ok"),
-            "cargo miri test {args:?} failed:\n{stdout}\n{stderr}"
-        );
-        assert!(
-            !stdout.contains("0 passed"),
-            "cargo miri test {args:?} ran nothing:\n{stdout}"
-        );
-    }
+    let args = ["--lib", "--", "team::", "chunk_claims::"];
+    let out = Command::new("cargo")
+        .current_dir(root)
+        .env("CARGO_TARGET_DIR", &target)
+        .env("MIRIFLAGS", "-Zmiri-deterministic-floats")
+        .args([
+            "+nightly",
+            "miri",
+            "test",
+            "-p",
+            "brash-dem",
+            "--no-default-features",
+        ])
+        .args(args)
+        .output()
+        .expect("cargo miri runs");
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr),
+    );
+    assert!(
+        out.status.success() && stdout.contains("test result: ok"),
+        "cargo miri test {args:?} failed:\n{stdout}\n{stderr}"
+    );
+    assert!(
+        !stdout.contains(" 0 passed"),
+        "cargo miri test {args:?} ran nothing:\n{stdout}"
+    );
 }
