@@ -227,7 +227,7 @@ fn load_dependent_ritz_vectors_match_direct_newmark_and_converge_with_their_bloc
     for w in errors.windows(2) {
         assert!(w[1] < w[0], "each block must help: {errors:?}");
     }
-    assert!(errors[3] < 0.02, "4 blocks: {:.4}", errors[3]);
+    assert!(errors[3] < 0.01, "4 blocks: {:.4}", errors[3]);
     // 16 Ritz vectors against 30 eigenmodes with static correction.
     let modes = lowest_modes(&sys, 30, 0.0, 1e-10).unwrap();
     let modal = ModalResponse::respond(&sys, &modes, &loads, &outputs, &history, true).unwrap();

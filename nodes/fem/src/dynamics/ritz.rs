@@ -13,53 +13,125 @@
 //! The basis grows as load patterns appear (a bow panel's six traction patterns the first time
 //! it carries load): the old vectors stay, so the reduced state carries over unchanged.
 
-use rayon::prelude::*;
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, Par};
+use nalgebra::{DMatrix, SymmetricEigen};
 
 use super::{LinearSystem, SparseVector};
 use crate::sparse::{Cholesky, Pattern};
 
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
-/// A vector whose M-norm after orthogonalization is below this fraction of its norm before
-/// adds nothing the basis does not hold: it is dropped.
-const DEPENDENT: f64 = 1e-8;
+/// A direction whose squared M-norm after orthogonalization is below this fraction of the
+/// largest squared M-norm of its block before adds nothing the basis does not hold: it is
+/// dropped. (The block's Gram matrix holds its eigenvalues only to about 1e-16 of the largest,
+/// so a direction must stand well above that: 1e-10, a norm ratio of 1e-5.)
+const DEPENDENT_SQUARED: f64 = 1e-10;
 
 /// The growing basis and the reduced matrices on it.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub struct RitzBasis {
-    /// The vectors x_i (free degrees of freedom), M-orthonormal.
-    vectors: Vec<Vec<f64>>,
+    /// The vectors x_i as columns (free degrees of freedom), M-orthonormal.
+    vectors: Mat<f64>,
     /// M x_i, for the orthogonalization.
-    mass_vectors: Vec<Vec<f64>>,
-    /// K_r = Xᵀ K X, row by row (symmetric; row i has i + 1 entries: j ≤ i).
-    stiffness_rows: Vec<Vec<f64>>,
-    /// M_r = Xᵀ M X (the identity up to rounding), as `stiffness_rows`.
-    mass_rows: Vec<Vec<f64>>,
-    /// Vectors dropped as dependent on the rest.
+    mass_vectors: Mat<f64>,
+    /// K_r = Xᵀ K X.
+    stiffness: Mat<f64>,
+    /// M_r = Xᵀ M X (the identity up to rounding).
+    mass: Mat<f64>,
+    /// Directions dropped as dependent on the rest.
     pub dropped: usize,
+}
+
+impl Default for RitzBasis {
+    fn default() -> Self {
+        RitzBasis {
+            vectors: Mat::zeros(0, 0),
+            mass_vectors: Mat::zeros(0, 0),
+            stiffness: Mat::zeros(0, 0),
+            mass: Mat::zeros(0, 0),
+            dropped: 0,
+        }
+    }
+}
+
+/// `sys`'s sparse matrix `values` times each column of `x`.
+fn times(pat: &Pattern, values: &[f64], x: &Mat<f64>) -> Mat<f64> {
+    let mut y = Mat::zeros(x.nrows(), x.ncols());
+    for j in 0..x.ncols() {
+        pat.mul_vec(values, x.col_as_slice(j), y.col_as_slice_mut(j));
+    }
+    y
 }
 
 impl RitzBasis {
     /// Vectors in the basis.
     pub fn len(&self) -> usize {
-        self.vectors.len()
+        self.vectors.ncols()
     }
 
     /// Whether the basis is empty.
     pub fn is_empty(&self) -> bool {
-        self.vectors.is_empty()
+        self.len() == 0
     }
 
-    /// The vectors.
-    pub fn vectors(&self) -> &[Vec<f64>] {
-        &self.vectors
+    /// Vector `i`.
+    pub fn vector(&self, i: usize) -> &[f64] {
+        self.vectors.col_as_slice(i)
     }
 
-    /// Adds the block of load pattern `load`: its static response K⁻¹ b and `blocks − 1` more
-    /// Krylov vectors (K⁻¹ M)ᵏ K⁻¹ b, each M-orthogonalized against the basis (twice, classical
-    /// Gram–Schmidt) and normalised; `factor` is K's. Returns how many vectors were added.
+    /// Adds the blocks of the load patterns `loads`: their static responses K⁻¹ b and
+    /// `blocks − 1` more Krylov blocks (K⁻¹ M)ᵏ K⁻¹ b, each block M-orthogonalized against the
+    /// basis (twice, block classical Gram–Schmidt, as matrix products) and M-orthonormalized
+    /// within itself (from the eigen-decomposition of its Gram matrix, dropping dependent
+    /// directions); `factor` is K's. Returns how many vectors were added.
+    pub fn add_loads(
+        &mut self,
+        system: &LinearSystem,
+        factor: &mut Cholesky,
+        loads: &[SparseVector],
+        blocks: usize,
+    ) -> usize {
+        let pat = &system.pattern;
+        let n = pat.dim();
+        if self.vectors.nrows() != n {
+            *self = RitzBasis {
+                vectors: Mat::zeros(n, 0),
+                mass_vectors: Mat::zeros(n, 0),
+                ..RitzBasis::default()
+            };
+        }
+        let mut block = Mat::<f64>::zeros(n, loads.len());
+        for (j, load) in loads.iter().enumerate() {
+            let col = block.col_as_slice_mut(j);
+            for &(i, v) in load {
+                col[i] += v;
+            }
+            factor.solve_in_place(col);
+        }
+        let before = self.len();
+        for level in 0..blocks.max(1) {
+            if level > 0 {
+                // The next Krylov block from the last one added: K⁻¹ M B.
+                let (first, q) = (self.len() - block.ncols(), block.ncols());
+                let mut next = Mat::<f64>::zeros(n, q);
+                for j in 0..q {
+                    let col = next.col_as_slice_mut(j);
+                    pat.mul_vec(&system.mass, self.vectors.col_as_slice(first + j), col);
+                    factor.solve_in_place(col);
+                }
+                block = next;
+            }
+            match self.orthonormal(system, block) {
+                Some(b) => {
+                    block = b;
+                    self.push(system, &block);
+                }
+                None => break,
+            }
+        }
+        self.len() - before
+    }
+
+    /// Adds the block of one load pattern ([`RitzBasis::add_loads`]).
     pub fn add_load(
         &mut self,
         system: &LinearSystem,
@@ -67,61 +139,113 @@ impl RitzBasis {
         load: &SparseVector,
         blocks: usize,
     ) -> usize {
-        let pat = &system.pattern;
-        let n = pat.dim();
-        let mut x = vec![0.0; n];
-        for &(i, v) in load {
-            x[i] += v;
-        }
-        factor.solve_in_place(&mut x);
-        let mut added = 0;
-        let mut mx = vec![0.0; n];
-        for block in 0..blocks.max(1) {
-            if block > 0 {
-                // The next Krylov vector from the last one added: K⁻¹ M x.
-                let last = self.vectors.last().expect("a vector was added");
-                pat.mul_vec(&system.mass, last, &mut x);
-                factor.solve_in_place(&mut x);
-            }
-            pat.mul_vec(&system.mass, &x, &mut mx);
-            let before = dot(&x, &mx).sqrt();
-            if !(before.is_finite() && before > 0.0) {
-                self.dropped += 1;
-                break;
-            }
-            for _pass in 0..2 {
-                let coefficients: Vec<f64> =
-                    self.mass_vectors.par_iter().map(|m| dot(m, &x)).collect();
-                for (c, v) in coefficients.iter().zip(&self.vectors) {
-                    x.iter_mut().zip(v).for_each(|(xi, vi)| *xi -= c * vi);
-                }
-            }
-            pat.mul_vec(&system.mass, &x, &mut mx);
-            let after = dot(&x, &mx).sqrt();
-            if after.is_nan() || after <= DEPENDENT * before {
-                self.dropped += 1;
-                break;
-            }
-            x.iter_mut().for_each(|v| *v /= after);
-            mx.iter_mut().for_each(|v| *v /= after);
-            self.push(system, x.clone(), mx.clone());
-            added += 1;
-        }
-        added
+        self.add_loads(system, factor, std::slice::from_ref(load), blocks)
     }
 
-    /// Appends an M-normalised vector with its M product, and its row of K_r and M_r.
-    fn push(&mut self, system: &LinearSystem, x: Vec<f64>, mx: Vec<f64>) {
-        let mut kx = vec![0.0; x.len()];
-        system.pattern.mul_vec(&system.stiffness, &x, &mut kx);
-        let mut k_row: Vec<f64> = self.vectors.par_iter().map(|v| dot(v, &kx)).collect();
-        k_row.push(dot(&x, &kx));
-        let mut m_row: Vec<f64> = self.vectors.par_iter().map(|v| dot(v, &mx)).collect();
-        m_row.push(dot(&x, &mx));
-        self.stiffness_rows.push(k_row);
-        self.mass_rows.push(m_row);
-        self.vectors.push(x);
-        self.mass_vectors.push(mx);
+    /// `b` made M-orthogonal to the basis and M-orthonormal in itself (dependent directions
+    /// dropped; `None` if none is left).
+    fn orthonormal(&mut self, system: &LinearSystem, mut b: Mat<f64>) -> Option<Mat<f64>> {
+        let pat = &system.pattern;
+        let mb = times(pat, &system.mass, &b);
+        let scale = (0..b.ncols())
+            .map(|j| dot(b.col_as_slice(j), mb.col_as_slice(j)))
+            .fold(0.0f64, f64::max);
+        if !(scale.is_finite() && scale > 0.0) {
+            self.dropped += b.ncols();
+            return None;
+        }
+        for _pass in 0..2 {
+            // Against the basis: B −= X (MX)ᵀ B.
+            if !self.is_empty() {
+                let mut c = Mat::<f64>::zeros(self.len(), b.ncols());
+                matmul(
+                    &mut c,
+                    Accum::Replace,
+                    self.mass_vectors.transpose(),
+                    &b,
+                    1.0,
+                    Par::Seq,
+                );
+                matmul(&mut b, Accum::Add, &self.vectors, &c, -1.0, Par::Seq);
+            }
+            // In itself: from G = Bᵀ M B = V Λ Vᵀ, B ← B V Λ^(-1/2) on the kept directions.
+            let mb = times(pat, &system.mass, &b);
+            let mut g = Mat::<f64>::zeros(b.ncols(), b.ncols());
+            matmul(&mut g, Accum::Replace, b.transpose(), &mb, 1.0, Par::Seq);
+            let p = b.ncols();
+            let gram = DMatrix::from_fn(p, p, |i, j| 0.5 * (g[(i, j)] + g[(j, i)]));
+            let eig = SymmetricEigen::new(gram);
+            let mut kept: Vec<usize> = (0..p)
+                .filter(|&k| eig.eigenvalues[k] > DEPENDENT_SQUARED * scale)
+                .collect();
+            // Largest first: a fixed order for a given block.
+            kept.sort_by(|&a, &c| eig.eigenvalues[c].total_cmp(&eig.eigenvalues[a]));
+            self.dropped += p - kept.len();
+            if kept.is_empty() {
+                return None;
+            }
+            let w = Mat::<f64>::from_fn(p, kept.len(), |i, k| {
+                eig.eigenvectors[(i, kept[k])] / eig.eigenvalues[kept[k]].sqrt()
+            });
+            let mut out = Mat::<f64>::zeros(b.nrows(), kept.len());
+            matmul(&mut out, Accum::Replace, &b, &w, 1.0, Par::Seq);
+            b = out;
+        }
+        Some(b)
+    }
+
+    /// Appends the M-orthonormal columns of `b` and their rows and columns of K_r and M_r.
+    fn push(&mut self, system: &LinearSystem, b: &Mat<f64>) {
+        let pat = &system.pattern;
+        let (m, q) = (self.len(), b.ncols());
+        let kb = times(pat, &system.stiffness, b);
+        let mb = times(pat, &system.mass, b);
+        let mut stiffness = Mat::<f64>::zeros(m + q, m + q);
+        let mut mass = Mat::<f64>::zeros(m + q, m + q);
+        for i in 0..m {
+            for j in 0..m {
+                stiffness[(i, j)] = self.stiffness[(i, j)];
+                mass[(i, j)] = self.mass[(i, j)];
+            }
+        }
+        let all = {
+            let mut x = Mat::<f64>::zeros(b.nrows(), m + q);
+            for j in 0..m {
+                x.col_as_slice_mut(j)
+                    .copy_from_slice(self.vectors.col_as_slice(j));
+            }
+            for j in 0..q {
+                x.col_as_slice_mut(m + j).copy_from_slice(b.col_as_slice(j));
+            }
+            x
+        };
+        let mut xk = Mat::<f64>::zeros(m + q, q);
+        matmul(&mut xk, Accum::Replace, all.transpose(), &kb, 1.0, Par::Seq);
+        let mut xm = Mat::<f64>::zeros(m + q, q);
+        matmul(&mut xm, Accum::Replace, all.transpose(), &mb, 1.0, Par::Seq);
+        for i in 0..m + q {
+            for j in 0..q {
+                stiffness[(i, m + j)] = xk[(i, j)];
+                stiffness[(m + j, i)] = xk[(i, j)];
+                mass[(i, m + j)] = xm[(i, j)];
+                mass[(m + j, i)] = xm[(i, j)];
+            }
+        }
+        let mut mass_vectors = Mat::<f64>::zeros(b.nrows(), m + q);
+        for j in 0..m {
+            mass_vectors
+                .col_as_slice_mut(j)
+                .copy_from_slice(self.mass_vectors.col_as_slice(j));
+        }
+        for j in 0..q {
+            mass_vectors
+                .col_as_slice_mut(m + j)
+                .copy_from_slice(mb.col_as_slice(j));
+        }
+        self.vectors = all;
+        self.mass_vectors = mass_vectors;
+        self.stiffness = stiffness;
+        self.mass = mass;
     }
 
     /// The projected system on the basis (dense, on a full pattern), with `system`'s damping.
@@ -131,12 +255,11 @@ impl RitzBasis {
         let mut stiffness = vec![0.0; pattern.nnz()];
         let mut mass = vec![0.0; pattern.nnz()];
         for i in 0..m {
-            for j in 0..=i {
-                for (r, c) in [(i, j), (j, i)] {
-                    let k = pattern.position(r, c).expect("full pattern");
-                    stiffness[k] = self.stiffness_rows[i][j];
-                    mass[k] = self.mass_rows[i][j];
-                }
+            for j in 0..m {
+                let k = pattern.position(i, j).expect("full pattern");
+                // Symmetrised against rounding.
+                stiffness[k] = 0.5 * (self.stiffness[(i, j)] + self.stiffness[(j, i)]);
+                mass[k] = 0.5 * (self.mass[(i, j)] + self.mass[(j, i)]);
             }
         }
         LinearSystem {
@@ -149,11 +272,17 @@ impl RitzBasis {
 
     /// The projection Xᵀ b of a sparse vector onto the vectors from `from` on.
     pub fn project(&self, b: &SparseVector, from: usize) -> Vec<f64> {
-        self.vectors[from..]
-            .iter()
-            .map(|x| b.iter().map(|&(i, v)| v * x[i]).sum())
+        (from..self.len())
+            .map(|k| {
+                let x = self.vector(k);
+                b.iter().map(|&(i, v)| v * x[i]).sum()
+            })
             .collect()
     }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 #[cfg(test)]
@@ -209,7 +338,7 @@ mod tests {
         exact[25] = 1.0;
         factor.solve_in_place(&mut exact);
         for (d, e) in exact.iter().enumerate() {
-            let u: f64 = basis.vectors().iter().zip(&q).map(|(x, c)| x[d] * c).sum();
+            let u: f64 = (0..basis.len()).map(|k| basis.vector(k)[d] * q[k]).sum();
             assert!(
                 (u - e).abs() < 1e-12 * exact[25].abs(),
                 "dof {d}: {u} against {e}"
@@ -218,5 +347,14 @@ mod tests {
         // The same pattern again adds nothing.
         assert_eq!(basis.add_load(&sys, &mut factor, &load, 2), 0);
         assert_eq!(basis.dropped, 1);
+        // Two patterns at once, one of them a combination already held: one block of new
+        // directions per level, the dependent one dropped.
+        let mut both = RitzBasis::default();
+        let other: SparseVector = vec![(10, 1.0)];
+        let twice: SparseVector = vec![(25, 2.0)];
+        assert_eq!(
+            both.add_loads(&sys, &mut factor, &[load.clone(), other, twice], 3),
+            6
+        );
     }
 }

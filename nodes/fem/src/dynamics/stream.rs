@@ -35,6 +35,9 @@ struct RitzState {
     outputs: Vec<Vec<f64>>,
     /// Xᵀ b per load pattern.
     loads: Vec<Vec<f64>>,
+    /// Patterns added since the basis was last extended (their blocks are made together, at
+    /// the next sample: one set of matrix products instead of one per pattern).
+    pending: Vec<SparseVector>,
     /// The integrator on the reduced system; made again when the basis grew.
     newmark: Option<Newmark<'static>>,
     /// The basis size the integrator was made for.
@@ -179,6 +182,7 @@ impl<'a> StreamingResponse<'a> {
                 basis: RitzBasis::default(),
                 outputs: vec![Vec::new(); outputs.len()],
                 loads: Vec::new(),
+                pending: Vec::new(),
                 newmark: None,
                 made_for: 0,
                 force: Vec::new(),
@@ -193,23 +197,8 @@ impl<'a> StreamingResponse<'a> {
         let mut influence = vec![0.0; self.outputs.len()];
         let mut participation = Vec::new();
         if let Some(ritz) = self.ritz.as_mut() {
-            let factor = self.factor.as_mut().expect("Ritz factors K");
-            let before = ritz.basis.len();
-            ritz.basis
-                .add_load(self.system, factor, &nodal, ritz.blocks);
-            // The new vectors' outputs and every pattern's projection on them.
-            for (k, row) in ritz.outputs.iter_mut().enumerate() {
-                let h = &self.outputs.rows[k];
-                row.extend(
-                    ritz.basis.vectors()[before..]
-                        .iter()
-                        .map(|x| h.iter().map(|&(i, v)| v * x[i]).sum::<f64>()),
-                );
-            }
-            for (c, projected) in self.columns.iter().zip(ritz.loads.iter_mut()) {
-                projected.extend(ritz.basis.project(&c.nodal, before));
-            }
-            ritz.loads.push(ritz.basis.project(&nodal, 0));
+            ritz.pending.push(nodal.clone());
+            ritz.loads.push(Vec::new());
             self.columns.push(Column {
                 nodal,
                 influence,
@@ -295,6 +284,26 @@ impl<'a> StreamingResponse<'a> {
             }
             Method::Ritz => {
                 let ritz = self.ritz.as_mut().expect("Ritz state");
+                if !ritz.pending.is_empty() {
+                    // The new patterns' blocks, together; the new vectors' outputs and every
+                    // pattern's projection on them.
+                    let factor = self.factor.as_mut().expect("Ritz factors K");
+                    let before = ritz.basis.len();
+                    let pending = std::mem::take(&mut ritz.pending);
+                    ritz.basis
+                        .add_loads(self.system, factor, &pending, ritz.blocks);
+                    for (k, row) in ritz.outputs.iter_mut().enumerate() {
+                        let h = &self.outputs.rows[k];
+                        row.extend((before..ritz.basis.len()).map(|b| {
+                            let x = ritz.basis.vector(b);
+                            h.iter().map(|&(i, v)| v * x[i]).sum::<f64>()
+                        }));
+                    }
+                    for (c, projected) in self.columns.iter().zip(ritz.loads.iter_mut()) {
+                        let from = if projected.is_empty() { 0 } else { before };
+                        projected.extend(ritz.basis.project(&c.nodal, from));
+                    }
+                }
                 let m = ritz.basis.len();
                 ritz.force.clear();
                 ritz.force.resize(m, 0.0);
