@@ -187,15 +187,7 @@ fn the_ritz_method_follows_direct_newmark_on_the_strip() {
     let model = FemModel::new(settings(Method::Ritz, 0.10), &hull, Some(ship)).unwrap();
     let mut stage = FemStage::new(&model).unwrap();
     stage.set_hull_mesh(&mesh);
-    for k in 0..100 {
-        let f = if k >= 5 { 1e3 } else { 0.0 };
-        let load = PanelIceLoad {
-            panel_id: 7,
-            force_n: [0.0, 0.0, -f],
-            ..Default::default()
-        };
-        stage.on_loads(k as f64 * 1e-3, &[load]).unwrap();
-    }
+    step_load(&mut stage, 100);
     let report = stage.report();
     let error = report.error_against_direct.as_ref().unwrap()[0];
     println!(
@@ -216,7 +208,15 @@ fn a_run_shorter_than_its_validation_window_still_reports_a_reduced_model_over_b
     let model = FemModel::new(settings(Method::Modal, 0.002), &hull, Some(ship)).unwrap();
     let mut stage = FemStage::new(&model).unwrap();
     stage.set_hull_mesh(&mesh);
-    for k in 0..30 {
+    step_load(&mut stage, 30);
+    let report = stage.report();
+    assert!(report.reduced_model_over_budget.is_some(), "{report:?}");
+    assert!(report.flags & validity::REDUCED_MODEL != 0);
+}
+
+/// `samples` samples of a 1 kN downward force on panel 7 applied from the sixth on, 1 ms apart.
+fn step_load(stage: &mut FemStage, samples: usize) {
+    for k in 0..samples {
         let f = if k >= 5 { 1e3 } else { 0.0 };
         let load = PanelIceLoad {
             panel_id: 7,
@@ -225,7 +225,4 @@ fn a_run_shorter_than_its_validation_window_still_reports_a_reduced_model_over_b
         };
         stage.on_loads(k as f64 * 1e-3, &[load]).unwrap();
     }
-    let report = stage.report();
-    assert!(report.reduced_model_over_budget.is_some(), "{report:?}");
-    assert!(report.flags & validity::REDUCED_MODEL != 0);
 }

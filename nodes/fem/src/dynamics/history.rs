@@ -99,24 +99,16 @@ impl RitzResponse {
         history: &LoadHistory,
         blocks: usize,
     ) -> Result<Vec<Vec<f64>>, NotPositiveDefinite> {
-        let mut s = StreamingResponse::with_ritz_blocks(
+        run_with(
             system,
+            loads,
             outputs,
+            history,
             Method::Ritz,
-            history.dt_s,
             None,
             false,
-            super::direct::NewmarkParams::AVERAGE_ACCELERATION,
             blocks,
-        )?;
-        for col in &loads.columns {
-            s.add_load(col.clone());
-        }
-        history
-            .values
-            .iter()
-            .map(|f| s.step(f).map(<[f64]>::to_vec))
-            .collect()
+        )
     }
 }
 
@@ -130,7 +122,31 @@ pub(crate) fn run(
     modes: Option<&Modes>,
     static_correction: bool,
 ) -> Result<Vec<Vec<f64>>, NotPositiveDefinite> {
-    let mut s = StreamingResponse::new(
+    run_with(
+        system,
+        loads,
+        outputs,
+        history,
+        method,
+        modes,
+        static_correction,
+        2,
+    )
+}
+
+/// [`run`] with `ritz_blocks` Krylov blocks per pattern for [`Method::Ritz`].
+#[allow(clippy::too_many_arguments)]
+fn run_with(
+    system: &LinearSystem,
+    loads: &LoadBasis,
+    outputs: &OutputMap,
+    history: &LoadHistory,
+    method: Method,
+    modes: Option<&Modes>,
+    static_correction: bool,
+    ritz_blocks: usize,
+) -> Result<Vec<Vec<f64>>, NotPositiveDefinite> {
+    let mut s = StreamingResponse::with_ritz_blocks(
         system,
         outputs,
         method,
@@ -138,6 +154,7 @@ pub(crate) fn run(
         modes,
         static_correction,
         super::direct::NewmarkParams::AVERAGE_ACCELERATION,
+        ritz_blocks,
     )?;
     for col in &loads.columns {
         s.add_load(col.clone());
