@@ -7,12 +7,13 @@
 //! interpreter finishes in seconds (a few rounds of the claims and team tests). Without the
 //! nightly Miri the test says so and is skipped.
 //!
-//! Not here yet: the force pass's own Miri-sized test (`nodes/dem/tests/system.rs`,
-//! `a_few_parallel_steps_with_stolen_chunks_are_sound_under_miri`, 4³ spheres in chunks of 16,
-//! 40 s under Miri). Miri finds no undefined behaviour in it, but under its default schedule
-//! (seed 0; seeds 1–6 pass) the steal-first run ends with every sphere two half-kicks short of
-//! the run left to timing — a schedule on which the force pass's finishing is lost. It stays
-//! out of CI until that is found and fixed (issue 17's note).
+//! And the force pass's own Miri-sized test (`nodes/dem/tests/system.rs`,
+//! `a_few_parallel_steps_with_stolen_chunks_are_sound_under_miri`: 4³ spheres in chunks of 16 on
+//! 2 threads, stolen chunks finished by the other thread) under eight of Miri's schedules
+//! (`-Zmiri-many-seeds=36..44`). Seed 38 is the schedule on which it once failed — no undefined
+//! behaviour, but a stolen chunk's finishing lost in the test-only steal-first mode, whose
+//! thieves could look for a chunk still being claimed (`ChunkClaims::finish_claim`); it is kept
+//! in the range as that bug's regression test.
 
 use std::process::Command;
 
@@ -28,14 +29,23 @@ fn the_dem_threads_and_shared_pointers_are_sound_under_miri() {
         );
         return;
     }
+    miri_test(&["--lib", "--", "team::", "chunk_claims::"], "");
+    miri_test(
+        &["--test", "system", "under_miri"],
+        " -Zmiri-many-seeds=36..44",
+    );
+}
+
+/// Runs `cargo +nightly miri test -p brash-dem ARGS` with `MIRIFLAGS` (deterministic floats and
+/// `flags`) and checks that its tests ran and passed.
+fn miri_test(args: &[&str], flags: &str) {
     let root = env!("CARGO_MANIFEST_DIR");
     // Its own target folder: the outer `cargo test` holds the build folder's lock.
     let target = std::path::Path::new(root).join("target/miri-ci");
-    let args = ["--lib", "--", "team::", "chunk_claims::"];
     let out = Command::new("cargo")
         .current_dir(root)
         .env("CARGO_TARGET_DIR", &target)
-        .env("MIRIFLAGS", "-Zmiri-deterministic-floats")
+        .env("MIRIFLAGS", format!("-Zmiri-deterministic-floats{flags}"))
         .args([
             "+nightly",
             "miri",

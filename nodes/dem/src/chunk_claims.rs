@@ -153,7 +153,11 @@ impl ChunkClaims {
 
     /// Claims the finishing of chunk `c` once nothing is left to steal from the block: true if
     /// it is the caller's to finish — a stolen chunk, waited for until the owner publishes it;
-    /// false for a chunk the owner walks itself or another thread finishes.
+    /// false for a chunk the owner walks itself, another thread finishes, or no thief has
+    /// claimed yet. (A thief takes a chunk's place first and claims it after, so a chunk can
+    /// still be stolen after a caller that found nothing left to steal has passed it: only
+    /// the owner's call, once its walk has passed every chunk, is sure to see every stolen
+    /// chunk — the force pass relies on that one.)
     pub fn finish_claim(&self, c: usize) -> bool {
         let mut wait = Backoff::new(SPINS);
         loop {

@@ -432,6 +432,7 @@ impl ForcePass {
         let next_block = AtomicUsize::new(0);
         let stolen = AtomicUsize::new(0);
         let handed = AtomicUsize::new(0);
+        let helped = AtomicUsize::new(0);
         let steal_first = self.steal_first && shared.len() > 1;
         let walks = |member: usize| {
             let steal = |from: usize| {
@@ -459,6 +460,21 @@ impl ForcePass {
             for from in (0..shared.len()).filter(|k| !own.contains(k)) {
                 let got = shared[from].help_finish(input, motion);
                 handed.fetch_add(got, Ordering::Relaxed);
+            }
+            if steal_first {
+                // The owner's call is the one that finds every stolen chunk published (its walk
+                // has passed them all): the others' may miss a chunk whose thief was between
+                // taking its place and claiming it when they looked
+                // ([`ChunkClaims::finish_claim`]). It comes once every member has helped, so
+                // that the others finish what they can.
+                helped.fetch_add(1, Ordering::AcqRel);
+                let mut wait = Backoff::new(1 << 12);
+                while helped.load(Ordering::Acquire) < team.size() {
+                    wait.snooze();
+                }
+                for &k in &own {
+                    shared[k].help_finish(input, motion);
+                }
             }
             loop {
                 let p = next_piece.fetch_add(1, Ordering::Relaxed);
