@@ -277,6 +277,11 @@ fn bad_node_parameters_are_refused_before_anything_starts() {
         ),
         (
             "method = \"direct\"",
+            "method = \"ritz\"\nmodes = 20\nritz_modes = 30",
+            "nodes.fem.params: ritz_modes: 30 must be at most modes = 20 (the modes found)",
+        ),
+        (
+            "method = \"direct\"",
             "method = \"direct\"\ndamping_ratio = -0.1",
             "nodes.fem.params: damping_ratio: -0.1 must lie in [0, 1)",
         ),

@@ -9,10 +9,12 @@
 //! | `hot_spots` | with `model`: `[{ name, toe_m, direction, surface = "top" \| "bottom" }, …]` | — |
 //! | `method` | `"quasi_static"`, `"modal"`, `"ritz"` (load-dependent Ritz vectors, [`crate::dynamics::ritz`]) or `"direct"` | `"modal"` |
 //! | `ritz_blocks` | Krylov blocks per load pattern of the Ritz method (1: each pattern's static response only) | 2 |
+//! | `ritz_modes` | the lowest eigenmodes put into the Ritz basis before the load patterns' blocks (at most `modes`) | 0 |
 //! | `integrator` | `{ scheme = "average_acceleration" }` or `{ scheme = "generalized_alpha", spectral_radius = ρ∞ }` | average acceleration |
 //! | `load_mapping` | `"traction"` (each panel's force and moment as a traction over its area) or `"point"` (at its centroid) | `"traction"` |
 //! | `modes` | modes kept by the modal method (and bounding the damping band) | 100 |
-//! | `damping_ratio` | Rayleigh damping ratio at the first and the last kept mode | 0.02 |
+//! | `damping_ratio` | Rayleigh damping ratio at the first and the last kept mode (or at the two frequencies of `damping_band_hz`) | 0.02 |
+//! | `damping_band_hz` | `[f1, f2]`: the two frequencies of the Rayleigh damping ratio, Hz, so that the damping does not move with `modes` | the first and the last kept mode |
 //! | `lumped_mass` | lumped (true) or consistent mass | true |
 //! | `dt_s` | load step, s | the run's scene (the DEM node's `load_interval_s`), else the spacing of the first two samples |
 //! | `validation_s` | direct Newmark runs alongside a reduced method for the first … s | 1.0 |
@@ -54,8 +56,12 @@ pub struct FemParams {
     pub modes: usize,
     /// Krylov blocks per load pattern of the Ritz method.
     pub ritz_blocks: usize,
+    /// Eigenmodes put into the Ritz basis first.
+    pub ritz_modes: usize,
     /// Rayleigh damping ratio.
     pub damping_ratio: f64,
+    /// The two frequencies of the damping ratio, Hz (default: the first and last kept mode).
+    pub damping_band_hz: Option<[f64; 2]>,
     /// Lumped or consistent mass.
     pub lumped_mass: bool,
     /// Load step, s.
@@ -85,7 +91,9 @@ impl Default for FemParams {
             load_mapping: LoadMapping::Traction,
             modes: 100,
             ritz_blocks: 2,
+            ritz_modes: 0,
             damping_ratio: 0.02,
+            damping_band_hz: None,
             lumped_mass: true,
             dt_s: None,
             validation_s: 1.0,
@@ -152,6 +160,14 @@ impl FemParams {
                 format!("{} must lie in [0, 1)", self.damping_ratio),
             ));
         }
+        if let Some([f1, f2]) = self.damping_band_hz
+            && !(f1 > 0.0 && f2 > f1 && f2.is_finite())
+        {
+            return Err(bad(
+                "damping_band_hz",
+                format!("[{f1}, {f2}] must be two frequencies 0 < f1 < f2, Hz"),
+            ));
+        }
         if self.modes == 0 {
             return Err(bad("modes", "must be at least 1".into()));
         }
@@ -159,6 +175,15 @@ impl FemParams {
             return Err(bad(
                 "ritz_blocks",
                 format!("{} must lie in 1 ..= 20", self.ritz_blocks),
+            ));
+        }
+        if self.ritz_modes > self.modes {
+            return Err(bad(
+                "ritz_modes",
+                format!(
+                    "{} must be at most modes = {} (the modes found)",
+                    self.ritz_modes, self.modes
+                ),
             ));
         }
         if let Integrator::GeneralizedAlpha { spectral_radius } = self.integrator
@@ -204,7 +229,9 @@ impl FemParams {
             load_mapping: self.load_mapping,
             modes: self.modes,
             ritz_blocks: self.ritz_blocks,
+            ritz_modes: self.ritz_modes,
             damping_ratio: self.damping_ratio,
+            damping_band_hz: self.damping_band_hz,
             lumped_mass: self.lumped_mass,
             dt_s,
             validation_s: self.validation_s,

@@ -77,8 +77,16 @@ pub struct FemSettings {
     /// Krylov blocks per load pattern of the Ritz method.
     #[serde(default = "default_ritz_blocks")]
     pub ritz_blocks: usize,
-    /// Rayleigh damping ratio at the first and the last kept mode.
+    /// The lowest eigenmodes put into the Ritz basis before the load patterns' blocks (at most
+    /// `modes`; 0: none).
+    #[serde(default)]
+    pub ritz_modes: usize,
+    /// Rayleigh damping ratio at the first and the last kept mode (or at `damping_band_hz`).
     pub damping_ratio: f64,
+    /// The two frequencies of the damping ratio, Hz; `None`: the first and the last kept mode
+    /// (then the damping, and so every stress, moves with the number of modes kept).
+    #[serde(default)]
+    pub damping_band_hz: Option<[f64; 2]>,
     /// Lumped or consistent mass.
     pub lumped_mass: bool,
     /// The load step, s.
@@ -193,7 +201,11 @@ impl FemModel {
             let count = settings.modes.min(model.free_dofs);
             Some(lowest_modes(&system, count, 0.0, 1e-8)?)
         };
-        if let Some(m) = &modes {
+        if let Some([f1, f2]) = settings.damping_band_hz {
+            let tau = std::f64::consts::TAU;
+            system.damping =
+                Rayleigh::from_two_frequencies(settings.damping_ratio, tau * f1, tau * f2);
+        } else if let Some(m) = &modes {
             let (w1, w2) = (m.omega_rad_s[0], *m.omega_rad_s.last().expect("modes"));
             system.damping = if w2 > w1 {
                 Rayleigh::from_two_frequencies(settings.damping_ratio, w1, w2)
@@ -330,6 +342,13 @@ impl<'m> FemStage<'m> {
             s.ritz_blocks,
         )
         .map_err(|e| setup.model.singular(e.row))?;
+        let mut response = response;
+        if s.method == Method::Ritz
+            && s.ritz_modes > 0
+            && let Some(modes) = setup.modes.as_ref()
+        {
+            response.add_ritz_modes(modes, s.ritz_modes);
+        }
         let reference = if s.method != Method::Direct && s.validation_s > 0.0 {
             Some(
                 StreamingResponse::new(

@@ -226,3 +226,41 @@ fn step_load(stage: &mut FemStage, samples: usize) {
         stage.on_loads(k as f64 * 1e-3, &[load]).unwrap();
     }
 }
+
+#[test]
+fn a_damping_band_in_hz_keeps_the_damping_when_the_modes_kept_change() {
+    // Rayleigh damping from the first and last kept mode moves with `modes`; given as a band
+    // in Hz it does not: ζ(2π f) = damping_ratio at both ends of the band, whatever `modes` is.
+    let hull = brash_hull::HullParams::ice_class_cargo_120m();
+    let model = |modes: usize, band: Option<[f64; 2]>| {
+        let params = FemParams {
+            method: Method::Modal,
+            modes,
+            damping_band_hz: band,
+            max_panel_distance_m: Some(0.01),
+            ..Default::default()
+        };
+        let settings = params.settings(&hull, 1e-3).unwrap();
+        FemModel::new(settings, &hull, Some(strip().0)).unwrap()
+    };
+    let (a, b) = (model(3, None), model(6, None));
+    assert_ne!(
+        a.system.damping, b.system.damping,
+        "the default follows the modes"
+    );
+    let band = [20.0, 400.0];
+    let (a, b) = (model(3, Some(band)), model(6, Some(band)));
+    assert_eq!(a.system.damping, b.system.damping);
+    for f in band {
+        let zeta = a.system.damping.ratio_at(std::f64::consts::TAU * f);
+        assert!((zeta - 0.02).abs() < 1e-12, "ζ at {f} Hz = {zeta}");
+    }
+    // A band the wrong way round is refused naming the key.
+    let err = FemParams {
+        damping_band_hz: Some([400.0, 20.0]),
+        ..Default::default()
+    }
+    .settings(&hull, 1e-3)
+    .unwrap_err();
+    assert!(err.to_string().contains("damping_band_hz"), "{err}");
+}

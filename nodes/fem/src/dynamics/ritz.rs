@@ -92,13 +92,7 @@ impl RitzBasis {
     ) -> usize {
         let pat = &system.pattern;
         let n = pat.dim();
-        if self.vectors.nrows() != n {
-            *self = RitzBasis {
-                vectors: Mat::zeros(n, 0),
-                mass_vectors: Mat::zeros(n, 0),
-                ..RitzBasis::default()
-            };
-        }
+        self.size_for(n);
         let mut block = Mat::<f64>::zeros(n, loads.len());
         for (j, load) in loads.iter().enumerate() {
             let col = block.col_as_slice_mut(j);
@@ -129,6 +123,38 @@ impl RitzBasis {
             }
         }
         self.len() - before
+    }
+
+    /// Adds `vectors` (of the free degrees of freedom: e.g. the structure's lowest eigenmodes)
+    /// as one block, M-orthogonalized against the basis and M-orthonormalized in itself as a
+    /// load's block is. Returns how many were added (dependent ones dropped).
+    ///
+    /// Eigenmodes put first hold the global vibration at its own frequencies, which the Krylov
+    /// blocks of local loads reach only slowly: on the paper's ship the hot-spot stresses away
+    /// from the bow ring at 2–50 Hz in the hull's global modes.
+    pub fn add_vectors(&mut self, system: &LinearSystem, vectors: &[Vec<f64>]) -> usize {
+        let n = system.pattern.dim();
+        self.size_for(n);
+        if vectors.is_empty() {
+            return 0;
+        }
+        let block = Mat::<f64>::from_fn(n, vectors.len(), |i, j| vectors[j][i]);
+        let before = self.len();
+        if let Some(b) = self.orthonormal(system, block) {
+            self.push(system, &b);
+        }
+        self.len() - before
+    }
+
+    /// An empty basis for `n` degrees of freedom unless it already is for them.
+    fn size_for(&mut self, n: usize) {
+        if self.vectors.nrows() != n {
+            *self = RitzBasis {
+                vectors: Mat::zeros(n, 0),
+                mass_vectors: Mat::zeros(n, 0),
+                ..RitzBasis::default()
+            };
+        }
     }
 
     /// Adds the block of one load pattern ([`RitzBasis::add_loads`]).
@@ -356,5 +382,58 @@ mod tests {
             both.add_loads(&sys, &mut factor, &[load.clone(), other, twice], 3),
             6
         );
+    }
+
+    #[test]
+    fn eigenmodes_put_first_keep_their_frequencies_and_the_static_response_is_still_held() {
+        // The chain's 5 lowest modes, then one load's blocks: the reduced system's 5 lowest
+        // eigenvalues are the modes' ω² (Rayleigh–Ritz on a space holding them: exact up to the
+        // modes' own accuracy, 1e-9 relative here), the basis stays M-orthonormal, and the
+        // static response K⁻¹ b is still held.
+        let sys = chain(40, 1000.0);
+        let modes = crate::dynamics::lanczos::lowest_modes(&sys, 5, 0.0, 1e-12).unwrap();
+        let mut factor = Cholesky::new(&sys.pattern, &sys.stiffness).unwrap();
+        let mut basis = RitzBasis::default();
+        assert_eq!(basis.add_vectors(&sys, &modes.shapes), 5);
+        let load: SparseVector = vec![(25, 1.0)];
+        assert_eq!(basis.add_load(&sys, &mut factor, &load, 3), 3);
+        let reduced = basis.reduced_system(&sys);
+        let m = basis.len();
+        let dense = |values: &[f64]| {
+            DMatrix::from_fn(m, m, |i, j| values[reduced.pattern.position(i, j).unwrap()])
+        };
+        let (kr, mr) = (dense(&reduced.stiffness), dense(&reduced.mass));
+        assert!(
+            (&mr - DMatrix::identity(m, m)).amax() < 1e-12,
+            "M_r is not I"
+        );
+        let mut ritz_values: Vec<f64> = SymmetricEigen::new(kr)
+            .eigenvalues
+            .iter()
+            .copied()
+            .collect();
+        ritz_values.sort_by(f64::total_cmp);
+        for (k, w) in modes.omega_rad_s.iter().enumerate() {
+            let rel = (ritz_values[k] / (w * w) - 1.0).abs();
+            assert!(
+                rel < 1e-9,
+                "mode {k}: Ritz value {} against ω² {}",
+                ritz_values[k],
+                w * w
+            );
+        }
+        let mut rf = Cholesky::new(&reduced.pattern, &reduced.stiffness).unwrap();
+        let mut q = basis.project(&load, 0);
+        rf.solve_in_place(&mut q);
+        let mut exact = vec![0.0; 40];
+        exact[25] = 1.0;
+        factor.solve_in_place(&mut exact);
+        for (d, e) in exact.iter().enumerate() {
+            let u: f64 = (0..m).map(|k| basis.vector(k)[d] * q[k]).sum();
+            assert!(
+                (u - e).abs() < 1e-10 * exact[25].abs(),
+                "dof {d}: {u} against {e}"
+            );
+        }
     }
 }

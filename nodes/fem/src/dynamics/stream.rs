@@ -191,6 +191,29 @@ impl<'a> StreamingResponse<'a> {
         })
     }
 
+    /// Puts the `count` lowest of `modes` into the Ritz basis before any load pattern's block
+    /// ([`RitzBasis::add_vectors`]); call it before the first load pattern is added. Returns
+    /// how many went in. (Nothing for the other methods.)
+    pub fn add_ritz_modes(&mut self, modes: &Modes, count: usize) -> usize {
+        let Some(ritz) = self.ritz.as_mut() else {
+            return 0;
+        };
+        assert!(
+            self.columns.is_empty() && ritz.basis.is_empty(),
+            "the modes go in before any load pattern"
+        );
+        let count = count.min(modes.shapes.len());
+        let added = ritz.basis.add_vectors(self.system, &modes.shapes[..count]);
+        for (k, row) in ritz.outputs.iter_mut().enumerate() {
+            let h = &self.outputs.rows[k];
+            row.extend((0..ritz.basis.len()).map(|b| {
+                let x = ritz.basis.vector(b);
+                h.iter().map(|&(i, v)| v * x[i]).sum::<f64>()
+            }));
+        }
+        added
+    }
+
     /// Adds a load pattern (a nodal vector on the free degrees of freedom); returns its index
     /// in the amplitudes [`StreamingResponse::step`] takes. The reduced methods solve once here.
     pub fn add_load(&mut self, nodal: SparseVector) -> usize {

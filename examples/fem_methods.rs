@@ -1,0 +1,166 @@
+//! The FEM stage's methods side by side on a recording's bow panel loads, in memory: direct
+//! Newmark once (the reference, kept in `DIR/direct.json` so that later runs reuse it), then
+//! each variant — a JSON object of FEM parameters merged into the scene's, e.g.
+//! `{"method":"ritz","ritz_blocks":3}` — with its wall time, its peak stress and its largest
+//! error against direct Newmark at every hot spot (relative to the direct peak, as the FEM
+//! report's validation measures it).
+//!
+//! ```text
+//! cargo run --release --example fem_methods -- launch/channel-6kn-90.toml RUN.mcap DIR \
+//!     '{"method":"ritz","ritz_blocks":3}' '{"method":"ritz","ritz_blocks":5}'
+//! ```
+//!
+//! The scene's launch file gives the FEM node's parameters and the DEM node's hull; the
+//! recording gives the loads (its `ice_load_panels` and `hull_mesh` channels). The structure
+//! and its modes are built once; only the method's own settings may change between variants
+//! (method, ritz_blocks, integrator), not the structure.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use brash::assess::RecordedLoads;
+use brash_fem::params::FemParams;
+use brash_fem::stage::{FemModel, FemStage};
+
+/// Per hot spot, the stress series, Pa.
+type Series = Vec<Vec<f64>>;
+
+fn run(setup: &FemModel, loads: &RecordedLoads) -> (Series, f64) {
+    let clock = Instant::now();
+    let mut stage = FemStage::new(setup).expect("stage");
+    stage.set_hull_mesh(&loads.triangles);
+    let mut series: Series = vec![Vec::new(); setup.outputs.len()];
+    for (t, items) in &loads.samples {
+        let out = stage.on_loads(*t, items).expect("loads");
+        for (k, s) in out.iter().enumerate() {
+            series[k].push(s.stress_pa);
+        }
+    }
+    (series, clock.elapsed().as_secs_f64())
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.len() < 3 {
+        eprintln!("usage: fem_methods LAUNCH RECORDING DIR [VARIANT_JSON ...]");
+        std::process::exit(2);
+    }
+    let (launch, recording, dir) = (
+        PathBuf::from(&args[0]),
+        PathBuf::from(&args[1]),
+        PathBuf::from(&args[2]),
+    );
+    std::fs::create_dir_all(&dir).expect("output directory");
+    let plan = brash_launch::load(&launch).expect("launch file");
+    let of_kind = |kind: &str| {
+        plan.nodes
+            .iter()
+            .find(|n| matches!(&n.launch, brash_launch::NodeLaunch::Builtin(k) if k == kind))
+            .unwrap_or_else(|| panic!("no {kind} node"))
+    };
+    let dem: brash_dem::node::DemParams =
+        serde_json::from_value(of_kind("dem").params.clone()).expect("dem params");
+    let hull = dem.scene.hull_params().expect("hull");
+    let mut fem_json = of_kind("fem").params.clone();
+    // Changes to the scene's FEM parameters for the model and every variant (e.g. `{"modes":
+    // 300}`: the damping band follows the modes kept, so the reference changes with it).
+    if let Ok(base) = std::env::var("BRASH_FEM_BASE") {
+        let base: serde_json::Value = serde_json::from_str(&base).expect("BRASH_FEM_BASE JSON");
+        for (k, v) in base.as_object().expect("a JSON object") {
+            fem_json[k] = v.clone();
+        }
+    }
+    let mut loads = RecordedLoads::read(&recording).expect("recording");
+    if std::env::var_os("BRASH_ALL_PANELS_FIRST").is_some() {
+        // Every panel that ever carries load named in the first sample (with zero load), so
+        // that the Ritz basis is built once, up front, instead of growing as panels appear.
+        let mut seen: std::collections::BTreeSet<u32> =
+            loads.samples[0].1.iter().map(|p| p.panel_id).collect();
+        let mut extra = Vec::new();
+        for (_, items) in &loads.samples {
+            for p in items {
+                if seen.insert(p.panel_id) {
+                    extra.push(brash_schemas::messages::PanelIceLoad {
+                        panel_id: p.panel_id,
+                        ..Default::default()
+                    });
+                }
+            }
+        }
+        eprintln!("{} panels named in the first sample", extra.len());
+        loads.samples[0].1.extend(extra);
+    }
+    let dt = loads.interval_s();
+    let settings_of = |changes: &serde_json::Value| {
+        let mut json = fem_json.clone();
+        for (k, v) in changes.as_object().expect("a JSON object") {
+            json[k] = v.clone();
+        }
+        json["validation_s"] = serde_json::json!(0.0);
+        let params: FemParams = serde_json::from_value(json).expect("fem params");
+        params.settings(&hull, dt).expect("settings")
+    };
+    let clock = Instant::now();
+    let mut setup = FemModel::new(
+        settings_of(&serde_json::json!({"method": "direct"})),
+        &hull,
+        None,
+    )
+    .expect("model");
+    eprintln!(
+        "model: {} free dofs, {} samples at {} ms, set up in {:.1} s",
+        setup.system.pattern.dim(),
+        loads.samples.len(),
+        dt * 1e3,
+        clock.elapsed().as_secs_f64()
+    );
+    let cache = dir.join("direct.json");
+    let (reference, direct_s): (Series, f64) = match std::fs::read(&cache) {
+        Ok(bytes) => serde_json::from_slice(&bytes).expect("cached reference"),
+        Err(_) => {
+            let r = run(&setup, &loads);
+            std::fs::write(&cache, serde_json::to_vec(&r).expect("json")).expect("cache");
+            r
+        }
+    };
+    let peak = |s: &[f64]| s.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    println!(
+        "direct: {direct_s:.1} s; peaks {}",
+        reference
+            .iter()
+            .map(|s| format!("{:.3} MPa", peak(s) / 1e6))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    for v in &args[3..] {
+        let changes: serde_json::Value = serde_json::from_str(v).expect("variant JSON");
+        let s = settings_of(&changes);
+        setup.settings.method = s.method;
+        setup.settings.ritz_blocks = s.ritz_blocks;
+        setup.settings.ritz_modes = s.ritz_modes;
+        setup.settings.integrator = s.integrator;
+        let (series, wall_s) = run(&setup, &loads);
+        let cells: Vec<String> = series
+            .iter()
+            .zip(&reference)
+            .map(|(s, r)| {
+                let worst = s
+                    .iter()
+                    .zip(r)
+                    .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+                format!(
+                    "err {:5.1} %, peak {:+5.1} %",
+                    100.0 * worst / peak(r),
+                    100.0 * (peak(s) / peak(r) - 1.0)
+                )
+            })
+            .collect();
+        println!("{v}: {wall_s:.1} s; {}", cells.join(" | "));
+        let name = v.replace(|c: char| !c.is_ascii_alphanumeric(), "_");
+        std::fs::write(
+            dir.join(format!("{name}.json")),
+            serde_json::to_vec(&(series, wall_s)).expect("json"),
+        )
+        .expect("write");
+    }
+}
