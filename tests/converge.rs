@@ -78,7 +78,7 @@ fn converge_tabulates_the_damage_against_the_interval_and_draws_it() {
             "converge",
             launch.to_str().unwrap(),
             "--intervals",
-            "0.002,0.001,0.0005",
+            "0.004,0.002,0.001",
             "--blocks",
             "3",
             "--dir",
