@@ -108,11 +108,13 @@ fn main() {
     )
     .expect("model");
     eprintln!(
-        "model: {} free dofs, {} samples at {} ms, set up in {:.1} s",
+        "model: {} free dofs, {} samples at {} ms, set up in {:.1} s; modes {:?} Hz, damping {:?}",
         setup.system.pattern.dim(),
         loads.samples.len(),
         dt * 1e3,
-        clock.elapsed().as_secs_f64()
+        clock.elapsed().as_secs_f64(),
+        setup.mode_range_hz(),
+        setup.system.damping
     );
     let cache = dir.join("direct.json");
     let (reference, direct_s): (Series, f64) = match std::fs::read(&cache) {
