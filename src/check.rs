@@ -61,7 +61,23 @@ fn check_node(plan: &Plan, node: &NodePlan, kind: &str) -> Result<(), NodeCheckE
                 })?,
             };
             let dt = scene.map_or(1.0, |s| s.load_interval_s);
-            p.settings(&hull, dt)?;
+            let settings = p.settings(&hull, dt)?;
+            // The first sample comes one load step in, so a window is complete only if it
+            // ends at least one step before the run does.
+            let last = plan.duration_s - settings.dt_s;
+            if settings.method != brash_fem::dynamics::stream::Method::Direct
+                && settings.validation_s > 0.0
+                && settings.validation_s > last + 1e-9 * plan.duration_s.max(1.0)
+            {
+                return Err(ParamError::new(
+                    "validation_s",
+                    format!(
+                        "{} s does not end before the run's last sample ({last} s): the verdict on the reduced method would come after all its stresses were published, and the damage could not be flagged; give a window of at most {last} s (or method = \"direct\")",
+                        settings.validation_s
+                    ),
+                )
+                .into());
+            }
         }
         "fatigue" => {
             let p: brash_fatigue::params::FatigueParams = decode(node)?;

@@ -277,6 +277,11 @@ fn bad_node_parameters_are_refused_before_anything_starts() {
         ),
         (
             "method = \"direct\"",
+            "method = \"ritz\"\nvalidation_s = 2.0",
+            "nodes.fem.params: validation_s: 2 s does not end before the run's last sample (1.9995 s)",
+        ),
+        (
+            "method = \"direct\"",
             "method = \"ritz\"\nmodes = 20\nritz_modes = 30",
             "nodes.fem.params: ritz_modes: 30 must be at most modes = 20 (the modes found)",
         ),
