@@ -184,6 +184,12 @@ enum FatigueCommand {
         /// Recordings of runs with a fatigue node (one per sub-condition).
         #[arg(required = true)]
         recordings: Vec<std::path::PathBuf>,
+        /// Print JSON instead: {"limit", "hot_spots": [{"hot_spot_id", "sub_conditions",
+        /// "life_damage" (per sub-condition), "total_damage", "margin", "criterion_met"}],
+        /// "sub_conditions_present", "sub_conditions_missing"} (sub-conditions of Table 1, 1–12;
+        /// damage dimensionless).
+        #[arg(long)]
+        json: bool,
     },
     /// Fit Weibull and log-normal distributions (maximum likelihood) to a column of amplitudes.
     Fit {
@@ -192,6 +198,11 @@ enum FatigueCommand {
         /// The column (default: the first).
         #[arg(long)]
         column: Option<String>,
+        /// Print JSON instead: {"column", "values", "weibull": {"shape", "scale",
+        /// "log_likelihood", "ks_statistic", "ks_p_value"}, "lognormal": {"mu", "sigma", …},
+        /// "better_fit"} (the scale in the column's unit).
+        #[arg(long)]
+        json: bool,
     },
     /// Fatigue damage of a column: rainflow, optional Goodman correction, S-N curve, Miner.
     Damage {
@@ -199,6 +210,11 @@ enum FatigueCommand {
         args: crate::fatigue_cli::CountArgs,
         #[command(flatten)]
         damage: crate::fatigue_cli::DamageArgs,
+        /// Print JSON instead: {"window_damage", "life_scale", "life_damage", "cycles",
+        /// "largest_range_pa", "limit", "criterion_met", "margin"} (damage dimensionless,
+        /// stresses in Pa).
+        #[arg(long)]
+        json: bool,
     },
 }
 
@@ -293,14 +309,16 @@ pub fn run() -> Result<ExitCode, CliError> {
                 .transpose()?;
             crate::fatigue_cli::count(&args, json, bins, from_to)
         }
-        Command::Fatigue(FatigueCommand::Total { recordings }) => {
-            crate::fatigue_cli::total(&recordings)
+        Command::Fatigue(FatigueCommand::Total { recordings, json }) => {
+            crate::fatigue_cli::total(&recordings, json)
         }
-        Command::Fatigue(FatigueCommand::Fit { series, column }) => {
-            crate::fatigue_cli::fit(&series, column.as_deref())
-        }
-        Command::Fatigue(FatigueCommand::Damage { args, damage }) => {
-            crate::fatigue_cli::damage(&args, &damage)
+        Command::Fatigue(FatigueCommand::Fit {
+            series,
+            column,
+            json,
+        }) => crate::fatigue_cli::fit(&series, column.as_deref(), json),
+        Command::Fatigue(FatigueCommand::Damage { args, damage, json }) => {
+            crate::fatigue_cli::damage(&args, &damage, json)
         }
         Command::Converge {
             launch,

@@ -226,7 +226,7 @@ pub struct DamageArgs {
 }
 
 /// `brash fatigue damage`.
-pub fn damage(args: &CountArgs, d: &DamageArgs) -> Result<ExitCode, CliError> {
+pub fn damage(args: &CountArgs, d: &DamageArgs, json: bool) -> Result<ExitCode, CliError> {
     let settings = args.settings()?;
     let (series, k) = args.column()?;
     let knee = if d.continuous_knee {
@@ -272,6 +272,20 @@ pub fn damage(args: &CountArgs, d: &DamageArgs) -> Result<ExitCode, CliError> {
         .finish()
         .map_err(|e| CliError::Input(format!("{file}: {e}")))?;
     let life = a.miner.damage * d.scale;
+    if json {
+        let v = serde_json::json!({
+            "window_damage": a.miner.damage,
+            "life_scale": d.scale,
+            "life_damage": life,
+            "cycles": a.miner.cycles,
+            "largest_range_pa": a.miner.max_range_pa,
+            "limit": DESIGN_DAMAGE_LIMIT,
+            "criterion_met": life < DESIGN_DAMAGE_LIMIT,
+            "margin": DESIGN_DAMAGE_LIMIT / life,
+        });
+        println!("{v:#}");
+        return Ok(ExitCode::SUCCESS);
+    }
     println!("window damage (Eq. 21)  {:.6e}", a.miner.damage);
     println!("life scale S/L (Eq. 22) {:.6e}", d.scale);
     println!("damage                  {life:.6e}");
@@ -308,7 +322,7 @@ pub fn parse_bins(spec: &str) -> Result<Vec<f64>, CliError> {
 }
 
 /// `brash fatigue fit`.
-pub fn fit(path: &std::path::Path, column: Option<&str>) -> Result<ExitCode, CliError> {
+pub fn fit(path: &std::path::Path, column: Option<&str>, json: bool) -> Result<ExitCode, CliError> {
     let series = read_csv(path, None)?;
     let k = match column {
         Some(c) => series.names.iter().position(|n| n == c).ok_or_else(|| {
@@ -330,6 +344,34 @@ pub fn fit(path: &std::path::Path, column: Option<&str>) -> Result<ExitCode, Cli
     };
     let w = brash_fatigue::weibull::fit_weibull(data).map_err(bad)?;
     let l = brash_fatigue::weibull::fit_lognormal(data).map_err(bad)?;
+    let better = if w.log_likelihood >= l.log_likelihood {
+        "weibull"
+    } else {
+        "log-normal"
+    };
+    if json {
+        let v = serde_json::json!({
+            "column": series.names[k],
+            "values": data.len(),
+            "weibull": {
+                "shape": w.distribution.shape,
+                "scale": w.distribution.scale,
+                "log_likelihood": w.log_likelihood,
+                "ks_statistic": w.ks_statistic,
+                "ks_p_value": w.ks_p_value,
+            },
+            "lognormal": {
+                "mu": l.distribution.mu,
+                "sigma": l.distribution.sigma,
+                "log_likelihood": l.log_likelihood,
+                "ks_statistic": l.ks_statistic,
+                "ks_p_value": l.ks_p_value,
+            },
+            "better_fit": better,
+        });
+        println!("{v:#}");
+        return Ok(ExitCode::SUCCESS);
+    }
     println!("{} values of '{}'", data.len(), series.names[k]);
     println!(
         "weibull     shape k = {:.4}  scale = {:.4}   log-likelihood {:.2}  KS D = {:.4} (p = {:.3})",
@@ -339,20 +381,13 @@ pub fn fit(path: &std::path::Path, column: Option<&str>) -> Result<ExitCode, Cli
         "log-normal  mu = {:.4}  sigma = {:.4}        log-likelihood {:.2}  KS D = {:.4} (p = {:.3})",
         l.distribution.mu, l.distribution.sigma, l.log_likelihood, l.ks_statistic, l.ks_p_value
     );
-    println!(
-        "better fit by likelihood: {}",
-        if w.log_likelihood >= l.log_likelihood {
-            "weibull"
-        } else {
-            "log-normal"
-        }
-    );
+    println!("better fit by likelihood: {better}");
     Ok(ExitCode::SUCCESS)
 }
 
 /// `brash fatigue total`: the damage of each hot spot summed over the sub-conditions of several
 /// runs (Eq. 23), read from their `damage` channels, and the D < 0.5 criterion.
-pub fn total(recordings: &[PathBuf]) -> Result<ExitCode, CliError> {
+pub fn total(recordings: &[PathBuf], json: bool) -> Result<ExitCode, CliError> {
     use std::collections::BTreeMap;
     let mut per_spot: BTreeMap<u32, Vec<(u32, f64)>> = BTreeMap::new();
     for path in recordings {
@@ -389,6 +424,39 @@ pub fn total(recordings: &[PathBuf]) -> Result<ExitCode, CliError> {
             entries.push((d.sub_condition, d.life_damage));
         }
     }
+    // Table 1's sub-conditions (1–12) present in some hot spot's damage, and those missing.
+    let present: std::collections::BTreeSet<u32> = per_spot
+        .values()
+        .flatten()
+        .map(|e| e.0)
+        .filter(|s| (1..=12).contains(s))
+        .collect();
+    let missing: Vec<u32> = (1..=12).filter(|s| !present.contains(s)).collect();
+    if json {
+        let spots: Vec<serde_json::Value> = per_spot
+            .iter()
+            .map(|(id, entries)| {
+                let damages: Vec<f64> = entries.iter().map(|e| e.1).collect();
+                let (d, margin) = brash_fatigue::damage::total_damage(&damages);
+                serde_json::json!({
+                    "hot_spot_id": id,
+                    "sub_conditions": entries.iter().map(|e| e.0).collect::<Vec<_>>(),
+                    "life_damage": damages,
+                    "total_damage": d,
+                    "margin": margin,
+                    "criterion_met": d < DESIGN_DAMAGE_LIMIT,
+                })
+            })
+            .collect();
+        let v = serde_json::json!({
+            "limit": DESIGN_DAMAGE_LIMIT,
+            "hot_spots": spots,
+            "sub_conditions_present": present,
+            "sub_conditions_missing": missing,
+        });
+        println!("{v:#}");
+        return Ok(ExitCode::SUCCESS);
+    }
     println!(
         "{:<9} {:>15} {:>14} {:>16}",
         "hot spot", "sub-conditions", "total damage", "D < 0.5"
@@ -406,5 +474,20 @@ pub fn total(recordings: &[PathBuf]) -> Result<ExitCode, CliError> {
             }
         );
     }
+    println!(
+        "Table 1 sub-conditions present: {}; missing: {}",
+        join_ids(present.iter().copied()),
+        join_ids(missing.iter().copied())
+    );
     Ok(ExitCode::SUCCESS)
+}
+
+/// "1, 2, 5", or "none".
+fn join_ids(ids: impl Iterator<Item = u32>) -> String {
+    let list: Vec<String> = ids.map(|s| s.to_string()).collect();
+    if list.is_empty() {
+        "none".into()
+    } else {
+        list.join(", ")
+    }
 }

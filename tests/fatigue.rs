@@ -32,6 +32,42 @@ fn the_default_scene_runs_and_replays_bit_exactly_into_the_fatigue_node() {
         assert!(ci > 0.0 && ci < 2.0, "HS{id}: ±{ci}");
     }
 
+    // `fatigue total --json` on the one recording: each hot spot's damage is the run's (one
+    // sub-condition, Eq. 23 a sum of one), the sub-condition present is the scene's (5) and the
+    // other eleven of Table 1 are listed as missing — in the table too.
+    let total = run_brash(
+        dir.path(),
+        &["fatigue", "total", out.to_str().unwrap(), "--json"],
+    );
+    assert_ok(&total);
+    let total: serde_json::Value = serde_json::from_slice(&total.stdout).unwrap();
+    assert_eq!(total["sub_conditions_present"], serde_json::json!([5]));
+    assert_eq!(
+        total["sub_conditions_missing"],
+        serde_json::json!([1, 2, 3, 4, 6, 7, 8, 9, 10, 11, 12])
+    );
+    let spots = total["hot_spots"].as_array().unwrap();
+    assert_eq!(spots.len(), 4);
+    for spot in spots {
+        let id = spot["hot_spot_id"].as_u64().unwrap().to_string();
+        let run_damage = report["hot_spots"][&id]["life_damage"].as_f64().unwrap();
+        assert_eq!(spot["sub_conditions"], serde_json::json!([5]));
+        assert_eq!(spot["total_damage"].as_f64().unwrap(), run_damage, "HS{id}");
+        assert_eq!(
+            spot["criterion_met"].as_bool().unwrap(),
+            run_damage < 0.5,
+            "HS{id}"
+        );
+    }
+    let table = run_brash(dir.path(), &["fatigue", "total", out.to_str().unwrap()]);
+    assert_ok(&table);
+    assert!(
+        String::from_utf8_lossy(&table.stdout)
+            .contains("present: 5; missing: 1, 2, 3, 4, 6, 7, 8, 9, 10, 11, 12"),
+        "{}",
+        String::from_utf8_lossy(&table.stdout)
+    );
+
     let replay = run_brash(
         dir.path(),
         &[
@@ -200,4 +236,65 @@ fn fatigue_command_bad_inputs_are_named() {
         "needs method = \"four-point\"",
     );
     check(&["fatigue", "count", "empty.csv"], "empty.csv");
+}
+
+#[test]
+fn fatigue_damage_and_fit_print_json_that_matches_their_tables() {
+    // The same CSV through the table and through --json: the same figures (the table rounds).
+    let dir = scratch();
+    let mut x = 0x2545_f491_u64;
+    let mut csv = String::from("stress\n");
+    for _ in 0..2000 {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        csv.push_str(&format!(
+            "{}\n",
+            20.0 + ((x >> 40) as f64 / 16777216.0) * 80.0
+        ));
+    }
+    std::fs::write(dir.path().join("s.csv"), &csv).unwrap();
+    let damage = |json: bool| {
+        let mut args = vec!["fatigue", "damage", "s.csv", "--scale", "1000"];
+        if json {
+            args.push("--json");
+        }
+        let out = run_brash(dir.path(), &args);
+        assert_ok(&out);
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    let v: serde_json::Value = serde_json::from_str(&damage(true)).unwrap();
+    let table = damage(false);
+    let row = |name: &str| -> f64 {
+        let line = table.lines().find(|l| l.starts_with(name)).unwrap();
+        line.split_whitespace()
+            .nth_back(0)
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    let life = v["life_damage"].as_f64().unwrap();
+    assert!(life > 0.0);
+    assert!((row("damage ") / life - 1.0).abs() < 1e-5, "{table}\n{v}");
+    assert_eq!(row("cycles"), v["cycles"].as_f64().unwrap());
+    assert_eq!(life, v["window_damage"].as_f64().unwrap() * 1000.0);
+    assert!(
+        v["largest_range_pa"].as_f64().unwrap() > 1.0,
+        "stresses in Pa: {v}"
+    );
+
+    let fit = run_brash(dir.path(), &["fatigue", "fit", "s.csv", "--json"]);
+    assert_ok(&fit);
+    let f: serde_json::Value = serde_json::from_slice(&fit.stdout).unwrap();
+    assert_eq!(f["values"], 2000);
+    assert_eq!(f["column"], "stress");
+    let (lw, ll) = (
+        f["weibull"]["log_likelihood"].as_f64().unwrap(),
+        f["lognormal"]["log_likelihood"].as_f64().unwrap(),
+    );
+    assert_eq!(
+        f["better_fit"],
+        if lw >= ll { "weibull" } else { "log-normal" }
+    );
+    assert!(f["weibull"]["shape"].as_f64().unwrap() > 0.0);
 }
