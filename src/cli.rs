@@ -82,6 +82,11 @@ enum Command {
         /// Write the CSV to this file instead of standard output.
         #[arg(long, requires = "csv")]
         out: Option<PathBuf>,
+        /// Print the summary as JSON: {"recording", "size_bytes", "run" (the run's metadata),
+        /// "time_s" ([first, last], simulated), "channels": [{"topic", "schema", "messages",
+        /// "first_s", "last_s", "record", "decimate"}], "metadata_records"}.
+        #[arg(long, conflicts_with = "csv")]
+        json: bool,
     },
     /// Import a measured time series (CSV) into a recording, to replay it into a node.
     ///
@@ -276,7 +281,8 @@ pub fn run() -> Result<ExitCode, CliError> {
             recording,
             csv,
             out,
-        } => crate::inspect::inspect(&recording, csv.as_deref(), out.as_deref()),
+            json,
+        } => crate::inspect::inspect(&recording, csv.as_deref(), out.as_deref(), json),
         Command::Import {
             csv,
             output,

@@ -9,20 +9,85 @@ use serde_json::Value;
 
 use crate::error::CliError;
 
-/// Prints the summary of `path`, or exports `csv_channel` as CSV.
+/// Prints the summary of `path` (as JSON with `json`), or exports `csv_channel` as CSV.
 pub fn inspect(
     path: &Path,
     csv_channel: Option<&str>,
     out: Option<&Path>,
+    json: bool,
 ) -> Result<ExitCode, CliError> {
     let rec = Recording::open(path)?;
     match csv_channel {
         Some(channel) => export_csv(&rec, channel, out),
+        None if json => {
+            println!("{:#}", summary_json(&rec));
+            Ok(ExitCode::SUCCESS)
+        }
         None => {
             print_summary(&rec);
             Ok(ExitCode::SUCCESS)
         }
     }
+}
+
+/// The summary as JSON: `{"recording", "size_bytes", "run": {…the run's metadata…},
+/// "time_s": [first, last] (simulated), "channels": [{"topic", "schema", "messages", "first_s",
+/// "last_s", "record", "decimate"}], "metadata_records": […]}`.
+fn summary_json(rec: &Recording) -> Value {
+    let size = std::fs::metadata(rec.path()).map(|m| m.len()).unwrap_or(0);
+    let run: serde_json::Map<String, Value> = rec
+        .metadata()
+        .get(RUN_METADATA)
+        .map(|m| {
+            m.iter()
+                .map(|(k, v)| (k.clone(), Value::String(v.clone())))
+                .collect()
+        })
+        .unwrap_or_default();
+    let ranges: Vec<_> = rec
+        .channels()
+        .iter()
+        .filter_map(|c| c.time_range_ns)
+        .collect();
+    let time_s = match (
+        ranges.iter().map(|r| r.0).min(),
+        ranges.iter().map(|r| r.1).max(),
+    ) {
+        (Some(lo), Some(hi)) => serde_json::json!([lo as f64 * 1e-9, hi as f64 * 1e-9]),
+        _ => Value::Null,
+    };
+    let channels: Vec<Value> = rec
+        .channels()
+        .iter()
+        .map(|c| {
+            let (a, b) = c
+                .time_range_ns
+                .map(|(a, b)| (Value::from(a as f64 * 1e-9), Value::from(b as f64 * 1e-9)))
+                .unwrap_or((Value::Null, Value::Null));
+            serde_json::json!({
+                "topic": c.topic,
+                "schema": c.schema_name,
+                "messages": c.message_count,
+                "first_s": a,
+                "last_s": b,
+                "record": c.metadata.get("brash.record"),
+                "decimate": c.metadata.get("brash.decimate").and_then(|d| d.parse::<u64>().ok()),
+            })
+        })
+        .collect();
+    let other: Vec<&String> = rec
+        .metadata()
+        .keys()
+        .filter(|k| k.as_str() != RUN_METADATA)
+        .collect();
+    serde_json::json!({
+        "recording": rec.path().display().to_string(),
+        "size_bytes": size,
+        "run": run,
+        "time_s": time_s,
+        "channels": channels,
+        "metadata_records": other,
+    })
 }
 
 fn print_summary(rec: &Recording) {

@@ -217,6 +217,23 @@ fn an_imported_series_is_replayable_and_exports_back_exactly() {
         info.contains("/hot_spot_stress") && info.contains("brash.HotSpotStress"),
         "{info}"
     );
+    // The same summary as JSON: the channel, its schema, its three messages and their times.
+    let json = run_brash(dir.path(), &["inspect", "m.mcap", "--json"]);
+    assert_ok(&json);
+    let json: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    let channels = json["channels"].as_array().unwrap();
+    let c = channels
+        .iter()
+        .find(|c| c["topic"] == "/hot_spot_stress")
+        .unwrap_or_else(|| panic!("{json}"));
+    assert_eq!(c["schema"], "brash.HotSpotStress");
+    assert_eq!(c["messages"], 3);
+    assert_eq!(
+        (c["first_s"].as_f64(), c["last_s"].as_f64()),
+        (Some(0.0), Some(1.0))
+    );
+    assert_eq!(json["time_s"], serde_json::json!([0.0, 1.0]));
+    assert!(json["size_bytes"].as_u64().unwrap() > 0);
 
     // Fed live into a consumer by the player node, recorded again: the same bytes.
     let scene = format!(
