@@ -209,6 +209,20 @@ enum FatigueCommand {
         #[arg(long)]
         json: bool,
     },
+    /// The simplified, rule-style assessment (for comparison with the chain, as the paper's
+    /// Fig. 12 does): Weibull impact loads, an impact rate per nautical mile, beam-theory
+    /// stress σ = SCF·F·l/(8 Z), one cycle per impact, the Weibull closed form on an S–N
+    /// curve. Not Lloyd's Register's procedure (which is not public); its assumptions are
+    /// printed with the result.
+    Rule {
+        #[command(flatten)]
+        args: crate::fatigue_cli::RuleArgs,
+        /// Print JSON instead: {"inputs", "curve", "stress_range_mpa": {"shape", "scale"},
+        /// "stress_per_kn_mpa", "cycles", "life_damage", "limit", "criterion_met", "margin",
+        /// "assumptions": […]}.
+        #[arg(long)]
+        json: bool,
+    },
     /// Fatigue damage of a column: rainflow, optional Goodman correction, S-N curve, Miner.
     Damage {
         #[command(flatten)]
@@ -323,6 +337,9 @@ pub fn run() -> Result<ExitCode, CliError> {
             column,
             json,
         }) => crate::fatigue_cli::fit(&series, column.as_deref(), json),
+        Command::Fatigue(FatigueCommand::Rule { args, json }) => {
+            crate::fatigue_cli::rule(&args, json)
+        }
         Command::Fatigue(FatigueCommand::Damage { args, damage, json }) => {
             crate::fatigue_cli::damage(&args, &damage, json)
         }

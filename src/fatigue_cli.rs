@@ -306,6 +306,116 @@ pub fn damage(args: &CountArgs, d: &DamageArgs, json: bool) -> Result<ExitCode, 
     Ok(ExitCode::SUCCESS)
 }
 
+/// The inputs of `brash fatigue rule`, in the units engineers quote them in.
+#[derive(Debug, clap::Args)]
+pub struct RuleArgs {
+    /// Weibull shape k of the ice impact load amplitudes (e.g. from `brash fatigue fit` on the
+    /// DEM's ice-load peaks).
+    #[arg(long)]
+    pub load_shape: f64,
+    /// Weibull scale of the ice impact load amplitudes, kN.
+    #[arg(long, value_name = "KN")]
+    pub load_scale_kn: f64,
+    /// Ice impacts per nautical mile sailed in ice.
+    #[arg(long)]
+    pub impacts_per_nmile: f64,
+    /// Distance sailed in ice over the life, nautical miles.
+    #[arg(long, value_name = "NMILE")]
+    pub life_nmile: f64,
+    /// Frame span l, m.
+    #[arg(long, value_name = "M")]
+    pub frame_span_m: f64,
+    /// Section modulus Z of frame with effective plating, cm³.
+    #[arg(long, value_name = "CM3")]
+    pub section_modulus_cm3: f64,
+    /// Structural stress concentration factor at the hot spot.
+    #[arg(long, default_value_t = 1.0)]
+    pub scf: f64,
+    /// S–N curve: D-air, F-seawater-cp, E-free-corrosion, FAT90 …
+    #[arg(long, default_value = "D-air")]
+    pub curve: String,
+    /// Use log a₂ recomputed for continuity at the knee instead of the tabulated one.
+    #[arg(long)]
+    pub continuous_knee: bool,
+}
+
+/// The simplified method's assumptions, as printed with its result.
+const RULE_ASSUMPTIONS: [&str; 5] = [
+    "ice impact load amplitudes are Weibull distributed with the given shape and scale",
+    "impacts over the life = rate per nautical mile × life distance, whatever the ice concentration and the ship-ice relative speed (why the rule method is conservative)",
+    "one impact's hot-spot stress from beam theory: a frame fixed at both ends, loaded at mid-span, sigma = SCF F l / (8 Z)",
+    "each impact is one stress cycle from zero to sigma (R = 0), no mean-stress correction",
+    "damage by the Weibull closed form of Miner's sum on the S-N curve (no rainflow counting)",
+];
+
+/// `brash fatigue rule`: the simplified, rule-style assessment
+/// ([`brash_fatigue::simplified`]), its assumptions printed with it.
+pub fn rule(r: &RuleArgs, json: bool) -> Result<ExitCode, CliError> {
+    use brash_fatigue::simplified::{SimplifiedInputs, simplified_damage, stress_per_newton};
+    let knee = if r.continuous_knee {
+        KneeConvention::Continuous
+    } else {
+        KneeConvention::Tabulated
+    };
+    let curve =
+        SnCurve::by_name(&r.curve, knee).map_err(|e| CliError::Input(format!("--curve: {e}")))?;
+    let inputs = SimplifiedInputs {
+        load_amplitude_n: brash_fatigue::weibull::Weibull {
+            shape: r.load_shape,
+            scale: r.load_scale_kn * 1e3,
+        },
+        impacts_per_nmile: r.impacts_per_nmile,
+        life_distance_nmile: r.life_nmile,
+        frame_span_m: r.frame_span_m,
+        section_modulus_m3: r.section_modulus_cm3 * 1e-6,
+        stress_concentration: r.scf,
+    };
+    let result = simplified_damage(&inputs, &curve).map_err(|e| {
+        // The library names its own keys; say which option that is.
+        CliError::Input(format!(
+            "fatigue rule: {e} (--load-shape, --load-scale-kn, --impacts-per-nmile, --life-nmile, --frame-span-m, --section-modulus-cm3, --scf)"
+        ))
+    })?;
+    let per_kn_mpa = stress_per_newton(&inputs) * 1e3 * 1e-6;
+    let met = result.damage < DESIGN_DAMAGE_LIMIT;
+    let margin = DESIGN_DAMAGE_LIMIT / result.damage;
+    if json {
+        let v = serde_json::json!({
+            "inputs": inputs,
+            "curve": r.curve,
+            "stress_range_mpa": result.stress_range_mpa,
+            "stress_per_kn_mpa": per_kn_mpa,
+            "cycles": result.cycles,
+            "life_damage": result.damage,
+            "limit": DESIGN_DAMAGE_LIMIT,
+            "criterion_met": met,
+            "margin": margin,
+            "assumptions": RULE_ASSUMPTIONS,
+        });
+        println!("{v:#}");
+        return Ok(ExitCode::SUCCESS);
+    }
+    println!(
+        "simplified rule-style assessment (not Lloyd's Register's procedure, which is not public)"
+    );
+    println!("assumptions:");
+    for (k, a) in RULE_ASSUMPTIONS.iter().enumerate() {
+        println!("  {}. {a}", k + 1);
+    }
+    println!("stress per kN of impact    {per_kn_mpa:.6} MPa");
+    println!(
+        "stress ranges (Weibull)    shape {:.4}, scale {:.4} MPa",
+        result.stress_range_mpa.shape, result.stress_range_mpa.scale
+    );
+    println!("cycles over the life       {:.6e}", result.cycles);
+    println!("damage ({})          {:.6e}", r.curve, result.damage);
+    println!(
+        "criterion D < {DESIGN_DAMAGE_LIMIT}: {} (margin {margin:.3}x)",
+        if met { "met" } else { "NOT met" }
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
 /// Parses `lo,hi,n` into bin edges.
 pub fn parse_bins(spec: &str) -> Result<Vec<f64>, CliError> {
     let parts: Vec<&str> = spec.split(',').collect();

@@ -298,3 +298,74 @@ fn fatigue_damage_and_fit_print_json_that_matches_their_tables() {
     );
     assert!(f["weibull"]["shape"].as_f64().unwrap() > 0.0);
 }
+
+#[test]
+fn fatigue_rule_gives_the_simplified_assessment_with_its_assumptions() {
+    // Weibull loads k = 3.636, 98.296 kN; 100 impacts per nmile over 21 130 nmile; a 2.4 m frame
+    // of Z = 1200 cm³ with SCF 1.5: σ per impact = SCF F l / (8 Z), so the stress-range scale is
+    // 98.296e3 × 2.4 / (8 × 1.2e-3) × 1.5 = 36.86 MPa, 2.113e6 cycles, and the damage the
+    // Weibull closed form on D-air.
+    let dir = scratch();
+    let args = [
+        "fatigue",
+        "rule",
+        "--load-shape",
+        "3.636",
+        "--load-scale-kn",
+        "98.296",
+        "--impacts-per-nmile",
+        "100",
+        "--life-nmile",
+        "21130",
+        "--frame-span-m",
+        "2.4",
+        "--section-modulus-cm3",
+        "1200",
+        "--scf",
+        "1.5",
+    ];
+    let mut with_json = args.to_vec();
+    with_json.push("--json");
+    let out = run_brash(dir.path(), &with_json);
+    assert_ok(&out);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let scale = 98.296e3 * 2.4 / (8.0 * 1.2e-3) * 1.5 * 1e-6;
+    assert!((v["stress_range_mpa"]["scale"].as_f64().unwrap() / scale - 1.0).abs() < 1e-12);
+    assert_eq!(v["stress_range_mpa"]["shape"], 3.636);
+    assert_eq!(v["cycles"], 2_113_000.0);
+    let curve = brash_fatigue::sn_curve::SnCurve::by_name(
+        "D-air",
+        brash_fatigue::sn_curve::KneeConvention::Tabulated,
+    )
+    .unwrap();
+    let expected = brash_fatigue::weibull::weibull_damage(
+        brash_fatigue::weibull::Weibull {
+            shape: 3.636,
+            scale,
+        },
+        2_113_000.0,
+        &curve,
+    );
+    let damage = v["life_damage"].as_f64().unwrap();
+    assert!(
+        (damage / expected - 1.0).abs() < 1e-9,
+        "{damage} against {expected}"
+    );
+    assert_eq!(v["assumptions"].as_array().unwrap().len(), 5);
+    // The table says the same, with its assumptions.
+    let table = run_brash(dir.path(), &args);
+    assert_ok(&table);
+    let text = String::from_utf8_lossy(&table.stdout);
+    assert!(
+        text.contains("assumptions:") && text.contains("sigma = SCF F l / (8 Z)"),
+        "{text}"
+    );
+    assert!(text.contains(&format!("{damage:.6e}")), "{text}");
+    // A section modulus of zero is refused, naming it.
+    let mut bad = args.to_vec();
+    bad[13] = "0";
+    let out = run_brash(dir.path(), &bad);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("section_modulus_m3 = 0"), "{err}");
+}
