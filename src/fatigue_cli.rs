@@ -225,17 +225,22 @@ pub struct DamageArgs {
     pub unit: String,
 }
 
-/// `brash fatigue damage`.
-pub fn damage(args: &CountArgs, d: &DamageArgs, json: bool) -> Result<ExitCode, CliError> {
-    let settings = args.settings()?;
-    let (series, k) = args.column()?;
-    let knee = if d.continuous_knee {
+/// The S–N curve `--curve NAME`, with the knee's log a₂ tabulated or (`continuous_knee`)
+/// recomputed for continuity.
+fn sn_curve(name: &str, continuous_knee: bool) -> Result<SnCurve, CliError> {
+    let knee = if continuous_knee {
         KneeConvention::Continuous
     } else {
         KneeConvention::Tabulated
     };
-    let curve =
-        SnCurve::by_name(&d.curve, knee).map_err(|e| CliError::Input(format!("--curve: {e}")))?;
+    SnCurve::by_name(name, knee).map_err(|e| CliError::Input(format!("--curve: {e}")))
+}
+
+/// `brash fatigue damage`.
+pub fn damage(args: &CountArgs, d: &DamageArgs, json: bool) -> Result<ExitCode, CliError> {
+    let settings = args.settings()?;
+    let (series, k) = args.column()?;
+    let curve = sn_curve(&d.curve, d.continuous_knee)?;
     let correction = match d.goodman {
         Some(su) => MeanStressCorrection::Goodman {
             ultimate_pa: su * 1e6,
@@ -352,13 +357,7 @@ const RULE_ASSUMPTIONS: [&str; 5] = [
 /// ([`brash_fatigue::simplified`]), its assumptions printed with it.
 pub fn rule(r: &RuleArgs, json: bool) -> Result<ExitCode, CliError> {
     use brash_fatigue::simplified::{SimplifiedInputs, simplified_damage, stress_per_newton};
-    let knee = if r.continuous_knee {
-        KneeConvention::Continuous
-    } else {
-        KneeConvention::Tabulated
-    };
-    let curve =
-        SnCurve::by_name(&r.curve, knee).map_err(|e| CliError::Input(format!("--curve: {e}")))?;
+    let curve = sn_curve(&r.curve, r.continuous_knee)?;
     let inputs = SimplifiedInputs {
         load_amplitude_n: brash_fatigue::weibull::Weibull {
             shape: r.load_shape,

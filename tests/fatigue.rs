@@ -124,17 +124,7 @@ fn three_point_counting_agrees_with_the_python_rainflow_package() {
     // The `rainflow` package (PyPI) implements ASTM E1049-85 three-point counting with the
     // residue as half cycles: the same cycles, independently implemented.
     let dir = scratch();
-    let mut x = 0x9e37_79b9_u64;
-    let mut csv = String::from("stress\n");
-    for _ in 0..5000 {
-        x ^= x << 13;
-        x ^= x >> 7;
-        x ^= x << 17;
-        csv.push_str(&format!(
-            "{}\n",
-            ((x >> 40) as f64 / 16777216.0 - 0.5) * 200.0
-        ));
-    }
+    let csv = random_stress_csv(0x9e37_79b9, 5000, |u| (u - 0.5) * 200.0);
     std::fs::write(dir.path().join("s.csv"), &csv).unwrap();
     let ours = run_brash(
         dir.path(),
@@ -242,17 +232,7 @@ fn fatigue_command_bad_inputs_are_named() {
 fn fatigue_damage_and_fit_print_json_that_matches_their_tables() {
     // The same CSV through the table and through --json: the same figures (the table rounds).
     let dir = scratch();
-    let mut x = 0x2545_f491_u64;
-    let mut csv = String::from("stress\n");
-    for _ in 0..2000 {
-        x ^= x << 13;
-        x ^= x >> 7;
-        x ^= x << 17;
-        csv.push_str(&format!(
-            "{}\n",
-            20.0 + ((x >> 40) as f64 / 16777216.0) * 80.0
-        ));
-    }
+    let csv = random_stress_csv(0x2545_f491, 2000, |u| 20.0 + u * 80.0);
     std::fs::write(dir.path().join("s.csv"), &csv).unwrap();
     let damage = |json: bool| {
         let mut args = vec!["fatigue", "damage", "s.csv", "--scale", "1000"];
@@ -368,4 +348,18 @@ fn fatigue_rule_gives_the_simplified_assessment_with_its_assumptions() {
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("section_modulus_m3 = 0"), "{err}");
+}
+
+/// A one-column CSV ("stress") of `n` values `value(u)`, u uniform in [0, 1) from a xorshift
+/// generator started at `seed` (the same values every run).
+fn random_stress_csv(seed: u64, n: usize, value: impl Fn(f64) -> f64) -> String {
+    let mut x = seed;
+    let mut csv = String::from("stress\n");
+    for _ in 0..n {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        csv.push_str(&format!("{}\n", value((x >> 40) as f64 / 16777216.0)));
+    }
+    csv
 }

@@ -341,6 +341,34 @@ mod tests {
         }
     }
 
+    /// Checks that the reduced system's static solution is the full one: K_r q = Xᵀ b gives
+    /// X q = K⁻¹ b at every dof, within `tolerance` of the largest displacement (on the chain,
+    /// the loaded dof's).
+    fn assert_holds_static_response(
+        basis: &RitzBasis,
+        reduced: &LinearSystem,
+        factor: &mut Cholesky,
+        load: &SparseVector,
+        tolerance: f64,
+    ) {
+        let mut rf = Cholesky::new(&reduced.pattern, &reduced.stiffness).unwrap();
+        let mut q = basis.project(load, 0);
+        rf.solve_in_place(&mut q);
+        let mut exact = vec![0.0; basis.vector(0).len()];
+        for &(i, v) in load {
+            exact[i] += v;
+        }
+        factor.solve_in_place(&mut exact);
+        let scale = exact.iter().fold(0.0f64, |m, e| m.max(e.abs()));
+        for (d, e) in exact.iter().enumerate() {
+            let u: f64 = (0..basis.len()).map(|k| basis.vector(k)[d] * q[k]).sum();
+            assert!(
+                (u - e).abs() < tolerance * scale,
+                "dof {d}: {u} against {e}"
+            );
+        }
+    }
+
     #[test]
     fn the_basis_is_m_orthonormal_and_holds_the_static_response() {
         let sys = chain(40, 1000.0);
@@ -356,20 +384,8 @@ mod tests {
                 assert!((m - expected).abs() < 1e-12, "M_r[{i}][{j}] = {m}");
             }
         }
-        // The static solution of the reduced system is the full one: K_r q = Xᵀ b, X q = K⁻¹ b.
-        let mut rf = Cholesky::new(&reduced.pattern, &reduced.stiffness).unwrap();
-        let mut q = basis.project(&load, 0);
-        rf.solve_in_place(&mut q);
-        let mut exact = vec![0.0; 40];
-        exact[25] = 1.0;
-        factor.solve_in_place(&mut exact);
-        for (d, e) in exact.iter().enumerate() {
-            let u: f64 = (0..basis.len()).map(|k| basis.vector(k)[d] * q[k]).sum();
-            assert!(
-                (u - e).abs() < 1e-12 * exact[25].abs(),
-                "dof {d}: {u} against {e}"
-            );
-        }
+        // The static solution of the reduced system is the full one.
+        assert_holds_static_response(&basis, &reduced, &mut factor, &load, 1e-12);
         // The same pattern again adds nothing.
         assert_eq!(basis.add_load(&sys, &mut factor, &load, 2), 0);
         assert_eq!(basis.dropped, 1);
@@ -422,18 +438,6 @@ mod tests {
                 w * w
             );
         }
-        let mut rf = Cholesky::new(&reduced.pattern, &reduced.stiffness).unwrap();
-        let mut q = basis.project(&load, 0);
-        rf.solve_in_place(&mut q);
-        let mut exact = vec![0.0; 40];
-        exact[25] = 1.0;
-        factor.solve_in_place(&mut exact);
-        for (d, e) in exact.iter().enumerate() {
-            let u: f64 = (0..m).map(|k| basis.vector(k)[d] * q[k]).sum();
-            assert!(
-                (u - e).abs() < 1e-10 * exact[25].abs(),
-                "dof {d}: {u} against {e}"
-            );
-        }
+        assert_holds_static_response(&basis, &reduced, &mut factor, &load, 1e-10);
     }
 }

@@ -48,6 +48,18 @@ struct RitzState {
     previous: Vec<f64>,
 }
 
+impl RitzState {
+    /// Appends H x_b to each output's row for the basis vectors from `from` on.
+    fn extend_outputs(&mut self, outputs: &OutputMap, from: usize) {
+        for (row, h) in self.outputs.iter_mut().zip(&outputs.rows) {
+            row.extend((from..self.basis.len()).map(|b| {
+                let x = self.basis.vector(b);
+                h.iter().map(|&(i, v)| v * x[i]).sum::<f64>()
+            }));
+        }
+    }
+}
+
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
@@ -204,13 +216,7 @@ impl<'a> StreamingResponse<'a> {
         );
         let count = count.min(modes.shapes.len());
         let added = ritz.basis.add_vectors(self.system, &modes.shapes[..count]);
-        for (k, row) in ritz.outputs.iter_mut().enumerate() {
-            let h = &self.outputs.rows[k];
-            row.extend((0..ritz.basis.len()).map(|b| {
-                let x = ritz.basis.vector(b);
-                h.iter().map(|&(i, v)| v * x[i]).sum::<f64>()
-            }));
-        }
+        ritz.extend_outputs(self.outputs, 0);
         added
     }
 
@@ -315,13 +321,7 @@ impl<'a> StreamingResponse<'a> {
                     let pending = std::mem::take(&mut ritz.pending);
                     ritz.basis
                         .add_loads(self.system, factor, &pending, ritz.blocks);
-                    for (k, row) in ritz.outputs.iter_mut().enumerate() {
-                        let h = &self.outputs.rows[k];
-                        row.extend((before..ritz.basis.len()).map(|b| {
-                            let x = ritz.basis.vector(b);
-                            h.iter().map(|&(i, v)| v * x[i]).sum::<f64>()
-                        }));
-                    }
+                    ritz.extend_outputs(self.outputs, before);
                     for (c, projected) in self.columns.iter().zip(ritz.loads.iter_mut()) {
                         let from = if projected.is_empty() { 0 } else { before };
                         projected.extend(ritz.basis.project(&c.nodal, from));
