@@ -142,6 +142,9 @@ pub struct ForcePass {
     pub stolen_chunks: u64,
     /// Stolen chunks whose spheres a thread other than the owner finished, so far.
     pub handed_chunks: u64,
+    /// In steal-first mode, stolen chunks the others missed and the owner finished last, so
+    /// far (with `handed_chunks`: every stolen chunk, once).
+    pub late_chunks: u64,
     /// Let every thread first steal from another block, then walk its own, and leave the
     /// finishing of its stolen chunks to the others (for the tests: neither may change a bit).
     pub steal_first: bool,
@@ -433,6 +436,7 @@ impl ForcePass {
         let stolen = AtomicUsize::new(0);
         let handed = AtomicUsize::new(0);
         let helped = AtomicUsize::new(0);
+        let late = AtomicUsize::new(0);
         let steal_first = self.steal_first && shared.len() > 1;
         let walks = |member: usize| {
             let steal = |from: usize| {
@@ -473,7 +477,8 @@ impl ForcePass {
                     wait.snooze();
                 }
                 for &k in &own {
-                    shared[k].help_finish(input, motion);
+                    let got = shared[k].help_finish(input, motion);
+                    late.fetch_add(got, Ordering::Relaxed);
                 }
             }
             loop {
@@ -492,6 +497,7 @@ impl ForcePass {
         }
         self.stolen_chunks += stolen.into_inner() as u64;
         self.handed_chunks += handed.into_inner() as u64;
+        self.late_chunks += late.into_inner() as u64;
         drop(shared);
         // The chunks' sums in chunk order, then the deferred pieces' in block order.
         let mut total = PassSums::default();

@@ -559,7 +559,7 @@ fn steps_taken_in_one_call_give_the_states_of_one_call_each() {
 /// made to steal first and leave its stolen chunks' finishing to the other, or left to timing.
 /// (On the stepper's own two threads, not a rayon pool's: Miri finds Stacked-Borrows faults in
 /// crossbeam-epoch, which rayon's pool uses, before it reaches brash's code.)
-fn stealing_run(steps: usize, steal_first: bool) -> (Ice, Energy, usize, u64, u64) {
+fn stealing_run(steps: usize, steal_first: bool) -> (Ice, Energy, usize, u64, [u64; 2]) {
     let (r, settings) = (0.1, falling_lattice_box());
     {
         let mut ice = Ice::from_spheres(falling_lattice(r));
@@ -572,7 +572,7 @@ fn stealing_run(steps: usize, steal_first: bool) -> (Ice, Energy, usize, u64, u6
             stepper.energy,
             stepper.contact_count(),
             stepper.stolen_chunks(),
-            stepper.handed_chunks(),
+            [stepper.handed_chunks(), stepper.late_chunks()],
         )
     }
 }
@@ -586,11 +586,12 @@ fn contacts_computed_by_another_thread_give_the_same_bits() {
     // hands twice) must give the same bits as leaving it to timing: 5 832 spheres falling into
     // a box, 300 steps in one call on 2 threads.
     let (a, ea, contacts_a, _, _) = stealing_run(300, false);
-    let (b, eb, contacts_b, stolen, handed) = stealing_run(300, true);
+    let (b, eb, contacts_b, stolen, [handed, late]) = stealing_run(300, true);
     assert!(contacts_a > 1000 && contacts_b > 1000);
     assert!(stolen > 300, "only {stolen} chunks stolen in 300 steps");
-    // (Nearly all: the owner finishes, last, a chunk whose thief was still claiming it when
-    // the other thread looked.)
+    // Every stolen chunk finished once: nearly all by the other thread, the rest — a chunk
+    // whose thief was still claiming it when the other looked — by its owner, last.
+    assert_eq!(handed + late, stolen, "{handed} handed + {late} late");
     assert!(
         handed * 2 > stolen,
         "{handed} of {stolen} stolen chunks finished by a thread other than the owner"
@@ -610,7 +611,8 @@ fn a_few_parallel_steps_with_stolen_chunks_are_sound_under_miri() {
     // spheres in chunks of 16 (natively 18³ in chunks of 256), so every parallel path runs.
     let steps = if cfg!(miri) { 2 } else { 3 };
     let (a, ..) = stealing_run(steps, false);
-    let (b, _, _, stolen, _) = stealing_run(steps, true);
+    let (b, _, _, stolen, [handed, late]) = stealing_run(steps, true);
     assert!(stolen > 0, "no chunk was stolen");
+    assert_eq!(handed + late, stolen, "each stolen chunk finished once");
     assert!(a == b, "the states differ");
 }

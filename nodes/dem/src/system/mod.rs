@@ -217,6 +217,12 @@ impl Stepper {
         self.force_pass.handed_chunks
     }
 
+    /// In steal-first mode, stolen chunks that the other threads missed (their thief was still
+    /// claiming them when they looked) and their block's owner finished last, so far.
+    pub fn late_chunks(&self) -> u64 {
+        self.force_pass.late_chunks
+    }
+
     /// Makes every thread of the force pass first steal chunks from another block, then walk
     /// its own, and leave the finishing of the chunks stolen from it to the others (for the
     /// tests: which thread computes a contact or finishes a sphere must not change a bit).
