@@ -142,6 +142,7 @@ fn bench_plan(dir: &Path, messages: u64, items: usize, period_us: u64, record: b
         output: record.then(|| dir.join("bench.mcap")),
         run_id: 1,
         scene: None,
+        base_dir: Default::default(),
         nodes,
         channels: vec![ChannelPlan {
             name: "bench".into(),

@@ -150,6 +150,54 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// The assessment over Table 1's sub-conditions: one run per sub-condition, the total damage
+    /// per hot spot (Eq. 23) and the report.
+    ///
+    /// The study file names a base scene (a launch file with a DEM and a fatigue node) and the
+    /// sub-conditions (default: Table 1's twelve: 3, 6, 9, 12 kn x 50, 70, 90 %, 21 130 nmile
+    /// each). brash writes one resolved launch file per sub-condition into the study's directory
+    /// (the speed and concentration into the DEM's scene, the number into the fatigue node's
+    /// sub_condition: they cannot disagree), runs them, each its own `brash run`, up to --jobs
+    /// at once, and writes study.json and report.html / report.md. Resumable: a sub-condition
+    /// whose recording is complete and was made from the same resolved plan is not run again, so
+    /// an interrupted study is resumed by running the same command.
+    ///
+    /// Study file keys: [study] name, base, dir, sub_conditions, duration_s, seed; [fatigue]
+    /// keys set on every run's fatigue node (e.g. user_curve); [rule] the rule-style method's
+    /// inputs for the report (load_shape, load_scale_kn, impacts_per_nmile, curve, hot_spots =
+    /// [{ id, frame_span_m, section_modulus_cm3, scf }]).
+    Study {
+        /// The study file (TOML).
+        study: PathBuf,
+        /// Runs at once (default: half the machine's cores, at least 1).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Only write the resolved launch files and list what is done and what would run.
+        #[arg(long)]
+        dry_run: bool,
+        /// Do not write the report.
+        #[arg(long)]
+        no_report: bool,
+        /// Print study.json's content instead of the table: {"name", "runs": [{"sub_condition",
+        /// "speed_kn", "concentration", "probability", "life_distance_nmile", "launch",
+        /// "recording", "run_id", "wall_s", "reused", "damage": [DamageSummary]}], "missing",
+        /// "totals": [{"hot_spot_id", "total_damage", "margin", "criterion_met", "flags"}],
+        /// "limit", "curve", "wall_s", "jobs"} (damage dimensionless, stresses Pa, times s).
+        #[arg(long)]
+        json: bool,
+    },
+    /// Write a study's report (report.html and report.md with SVG figures) from its directory.
+    ///
+    /// The figures in the paper's order: the ice load history (Fig. 5), the mean ice load against
+    /// speed beside FSICR's R_CH and Dubrovin (Fig. 6), the ice load amplitudes' PDF with Weibull
+    /// and log-normal fits (Fig. 7), hot-spot stress histories (Fig. 9), mean stress against
+    /// speed (Fig. 10), the damage table beside the paper's Table 2, the error rate against HS1
+    /// (Fig. 11), the rule-style method beside the direct one (Fig. 12, when the study gives
+    /// [rule]) and the D < 0.5 criterion; each run's settings and wall time.
+    Report {
+        /// The study's directory (holding study.json).
+        dir: PathBuf,
+    },
     #[command(subcommand)]
     Fatigue(FatigueCommand),
     /// List the channel catalogue: every channel of the pipeline, its type and record policy.
@@ -364,6 +412,20 @@ pub fn run() -> Result<ExitCode, CliError> {
             dir,
             json,
         }),
+        Command::Study {
+            study,
+            jobs,
+            dry_run,
+            no_report,
+            json,
+        } => crate::study::study(&crate::study::StudyRequest {
+            file: study,
+            jobs,
+            dry_run,
+            json,
+            no_report,
+        }),
+        Command::Report { dir } => crate::report::report(&dir),
         Command::Channels => {
             println!(
                 "{:<18} {:<15} {:<10} {:<22} {:<7} what",

@@ -126,34 +126,7 @@ fn derived_launch(
     run.insert("name".into(), toml::Value::String(name.into()));
     run.insert("seed".into(), toml::Value::Integer(seed as i64));
     for (node, key, value) in changes {
-        let params = doc
-            .get_mut("nodes")
-            .and_then(|n| n.as_table_mut())
-            .and_then(|n| n.get_mut(node))
-            .and_then(|n| n.as_table_mut())
-            .ok_or_else(|| input(format!("{file}: no node '{node}' to set {key} on")))?
-            .entry("params")
-            .or_insert_with(|| toml::Value::Table(Default::default()));
-        let mut slot = params;
-        let parts: Vec<&str> = key.split('.').collect();
-        for part in &parts[..parts.len() - 1] {
-            slot = slot
-                .as_table_mut()
-                .ok_or_else(|| {
-                    input(format!(
-                        "{file}: nodes.{node}.params.{key}: {part} is not a table"
-                    ))
-                })?
-                .entry(*part)
-                .or_insert_with(|| toml::Value::Table(Default::default()));
-        }
-        slot.as_table_mut()
-            .ok_or_else(|| {
-                input(format!(
-                    "{file}: nodes.{node}.params.{key} is not under a table"
-                ))
-            })?
-            .insert(parts[parts.len() - 1].into(), value.clone());
+        crate::launch_edit::set_node_param(&mut doc, file, node, key, value.clone())?;
     }
     if drop_tail {
         // The FEM and fatigue run in memory: the ice run needs only the loads.

@@ -227,7 +227,7 @@ pub struct DamageArgs {
 
 /// The S–N curve `--curve NAME`, with the knee's log a₂ tabulated or (`continuous_knee`)
 /// recomputed for continuity.
-fn sn_curve(name: &str, continuous_knee: bool) -> Result<SnCurve, CliError> {
+pub fn sn_curve(name: &str, continuous_knee: bool) -> Result<SnCurve, CliError> {
     let knee = if continuous_knee {
         KneeConvention::Continuous
     } else {

@@ -131,6 +131,7 @@ fn import_plan(req: &ImportRequest, text: &str, hot_spots: usize, end_s: f64) ->
         output: None,
         run_id: 0,
         scene: None,
+        base_dir: Default::default(),
         nodes: vec![NodePlan {
             name: SOURCE_NODE.into(),
             launch: NodeLaunch::Builtin("player".into()),

@@ -4,6 +4,9 @@
 //! does lives here, so that benchmarks and tests can drive it too:
 //!
 //! * [`launcher`] — `brash run`: start, watch and stop the node processes of a plan;
+//! * [`launch_edit`] — a launch file's keys set before it is resolved (derived runs);
+//! * [`study`] — `brash study`: Table 1's sub-conditions of a scene, run and totalled;
+//! * [`report`] — `brash report`: a study's HTML and Markdown report with its figures;
 //! * [`replay`] — `brash replay`: feed a recording into one node and check its outputs;
 //! * [`inspect`] — `brash inspect`: what a recording holds, CSV export;
 //! * [`import`] — `brash import`: a measured series into a recording;
@@ -26,9 +29,12 @@ pub mod error;
 pub mod fatigue_cli;
 pub mod import;
 pub mod inspect;
+pub mod launch_edit;
 pub mod launcher;
 pub mod node;
 pub mod plots;
 pub mod replay;
+pub mod report;
 pub mod scene;
 pub mod series;
+pub mod study;

@@ -1,14 +1,15 @@
 //! The whole chain as processes (issues 5 and 6 joined): DEM + coupler + FEM + fatigue on the
 //! small channel scene; the hot-spot stresses recorded exactly, the damage per hot spot, the FEM
-//! report; and the FEM, coupler and fatigue stages replayed from the recording reproducing their
-//! outputs bit for bit — the coupler's also as a transport-free stage fed in memory.
+//! report; and the coupler and fatigue stages replayed from the recording reproducing their
+//! outputs bit for bit — the coupler's also as a transport-free stage fed in memory (the FEM
+//! stage's replay is checked in tests/study.rs, on a smaller model).
 
 mod common;
 
 use common::*;
 
 #[test]
-fn the_small_chain_runs_to_damage_and_the_fem_stage_replays_bit_exactly() {
+fn the_small_chain_runs_to_damage_and_its_stages_replay_bit_exactly() {
     // chain-small as shipped, its first second (the whole 2 s takes a few minutes here).
     let dir = scratch();
     let text = std::fs::read_to_string(repo().join("launch/chain-small.toml"))
@@ -67,8 +68,9 @@ fn the_small_chain_runs_to_damage_and_the_fem_stage_replays_bit_exactly() {
     assert_eq!(report["flags"], 0, "{report}");
     assert!(report["free_dofs"].as_u64().unwrap() > 10_000, "{report}");
     assert!(report["panels"].as_u64().unwrap() > 0, "{report}");
-    // Replaying the recorded hull mesh and ice load into the FEM node reproduces its stresses.
-    assert_replays_identically(dir.path(), &out, "fem", "2000 messages on 1 channel");
+    // The FEM node replayed from a recording reproduces its stresses bit for bit: checked in
+    // tests/study.rs on a study's smaller model (the same code; here its 35 000 dofs twice took
+    // a minute and a half of CI).
     // The coupler replayed from the recorded hull mesh and panel loads: its ice load and bow
     // panel loads bit for bit (the particle states are recorded only as a 3D view, so it runs
     // without them and without their answer, hydro_forces). The jam check runs too: the ship

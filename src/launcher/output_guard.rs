@@ -54,11 +54,7 @@ pub fn claim(plan: &Plan) -> Result<OutputGuard, CliError> {
         if matches!(&node.launch, NodeLaunch::Builtin(k) if k == "player")
             && let Some(input) = node.params.get("recording").and_then(|v| v.as_str())
         {
-            let input = plan
-                .launch_path
-                .parent()
-                .unwrap_or(Path::new("."))
-                .join(input);
+            let input = plan.base_dir().join(input);
             if same_file(&input, output) {
                 return Err(CliError::Input(format!(
                     "output {shown} is the recording node '{}' plays: give another output",

@@ -66,12 +66,7 @@ fn user_model(
     let Some(file) = &params.model else {
         return Ok(None);
     };
-    let path = ctx
-        .plan()
-        .launch_path
-        .parent()
-        .unwrap_or(std::path::Path::new("."))
-        .join(file);
+    let path = ctx.plan().base_dir().join(file);
     let text = std::fs::read_to_string(&path)
         .map_err(|e| ParamError::new("model", format!("{}: {e}", path.display())))?;
     let (structure, _) = crate::nastran::read(&path.display().to_string(), &text)

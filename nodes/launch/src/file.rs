@@ -32,6 +32,9 @@ pub struct RunSection {
     /// Output recording (relative to the launch file). Default: `recordings/out/<name>.mcap` under
     /// the current directory.
     pub output: Option<String>,
+    /// The directory that relative paths in this file (output, programs, node files) are
+    /// relative to, itself relative to this file. Default: the file's own directory.
+    pub base_dir: Option<String>,
 }
 
 /// `[nodes.NAME]`: one node process.

@@ -34,6 +34,12 @@ pub struct Plan {
     /// node reads it here instead of another node's parameters; it is recorded with the plan.
     #[serde(default)]
     pub scene: Option<brash_hull::ShipScene>,
+    /// The directory relative paths of the launch file are anchored to (absolute): the file's
+    /// own directory, or `run.base_dir` where given (a study's resolved runs live in the study's
+    /// directory but refer to their base scene's files). Empty in plans recorded before it
+    /// existed: then the launch file's directory ([`Plan::base_dir`]).
+    #[serde(default)]
+    pub base_dir: PathBuf,
 }
 
 /// How a node process is started.
@@ -123,6 +129,17 @@ pub struct ChannelPlan {
 }
 
 impl Plan {
+    /// The directory relative paths in the launch file are anchored to.
+    pub fn base_dir(&self) -> &std::path::Path {
+        if self.base_dir.as_os_str().is_empty() {
+            self.launch_path
+                .parent()
+                .unwrap_or(std::path::Path::new("."))
+        } else {
+            &self.base_dir
+        }
+    }
+
     /// The node of that name.
     pub fn node(&self, name: &str) -> Option<&NodePlan> {
         self.nodes.iter().find(|n| n.name == name)

@@ -37,6 +37,23 @@ pub fn resolve_text(path: &Path, text: &str) -> Result<Plan, LaunchError> {
     } else {
         base
     };
+    let base = match &file.run.base_dir {
+        Some(dir) => {
+            let dir = absolute(&base.join(dir));
+            if !dir.is_dir() {
+                return Err(LaunchError::new(
+                    path,
+                    format!(
+                        "run.base_dir = {:?}: {} is not a directory",
+                        dir.display(),
+                        dir.display()
+                    ),
+                ));
+            }
+            dir
+        }
+        None => base,
+    };
     Resolver { path, base: &base }.resolve(file, text)
 }
 
@@ -188,6 +205,7 @@ impl Resolver<'_> {
             nodes,
             channels,
             scene: None,
+            base_dir: absolute(self.base),
         };
         plan.run_id = run_id_of(&plan);
         Ok(plan)
@@ -554,6 +572,42 @@ from = "feed"
             resolve(&GOOD.replace("seed = 3", "seed = 4"))
                 .unwrap()
                 .run_id
+        );
+    }
+
+    #[test]
+    fn relative_paths_follow_base_dir_where_given() {
+        let here = std::env::current_dir().unwrap();
+        // Without base_dir: the launch file's directory.
+        let plan =
+            resolve(&GOOD.replace("duration_s = 1.0", "duration_s = 1.0\noutput = \"o.mcap\""))
+                .unwrap();
+        assert_eq!(plan.base_dir(), here.join("launch").as_path());
+        assert_eq!(plan.output.unwrap(), here.join("launch/o.mcap"));
+        // With it (relative to the file): outputs and node files anchor there.
+        let dir = std::env::temp_dir();
+        let text = GOOD.replace(
+            "duration_s = 1.0",
+            &format!(
+                "duration_s = 1.0\noutput = \"o.mcap\"\nbase_dir = \"{}\"",
+                dir.display()
+            ),
+        );
+        let plan = resolve(&text).unwrap();
+        assert_eq!(plan.base_dir(), dir.as_path());
+        assert_eq!(plan.output.unwrap(), dir.join("o.mcap"));
+        // A plan recorded before base_dir existed reads the launch file's directory.
+        let mut old = resolve(GOOD).unwrap();
+        old.base_dir = PathBuf::new();
+        assert_eq!(old.base_dir(), here.join("launch").as_path());
+        // A base_dir that is not a directory is refused, naming the key.
+        let e = error_of(&GOOD.replace(
+            "duration_s = 1.0",
+            "duration_s = 1.0\nbase_dir = \"/no/such/dir\"",
+        ));
+        assert!(
+            e.contains("run.base_dir") && e.contains("is not a directory"),
+            "{e}"
         );
     }
 

@@ -114,12 +114,7 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), PlayerError> {
             "is out of range (0 = as fast as possible, or > 0)",
         )));
     }
-    let base = ctx
-        .plan()
-        .launch_path
-        .parent()
-        .map(PathBuf::from)
-        .unwrap_or_default();
+    let base = ctx.plan().base_dir().to_path_buf();
     let path = base.join(&params.recording);
     let recording = Recording::open(&path)?;
     let name = path.display().to_string();

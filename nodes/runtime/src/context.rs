@@ -173,20 +173,12 @@ impl NodeContext {
         given: Option<&std::path::Path>,
         extension: &str,
     ) -> Option<std::path::PathBuf> {
-        given
-            .map(|r| {
-                self.plan
-                    .launch_path
-                    .parent()
-                    .unwrap_or(std::path::Path::new("."))
-                    .join(r)
-            })
-            .or_else(|| {
-                self.plan
-                    .output
-                    .as_ref()
-                    .map(|o| o.with_extension(extension))
-            })
+        given.map(|r| self.plan.base_dir().join(r)).or_else(|| {
+            self.plan
+                .output
+                .as_ref()
+                .map(|o| o.with_extension(extension))
+        })
     }
 
     /// Opens the input port of `channel` if the plan routes it to this node (an optional port).

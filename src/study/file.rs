@@ -1,0 +1,420 @@
+//! The study file (TOML) and its resolution into one launch file per sub-condition.
+//!
+//! ```toml
+//! [study]
+//! name = "chain-small-study"
+//! base = "chain-small.toml"          # the scene (a launch file), relative to this file
+//! dir = "../recordings/out/study"     # default: recordings/out/NAME beside the base's outputs
+//! sub_conditions = [1, 2, 3]          # Table 1's numbers; default all twelve
+//! duration_s = 300.0                  # optional: the base's run.duration_s otherwise
+//! seed = 7                            # optional: the base's run.seed otherwise
+//!
+//! [fatigue]                           # optional: set on the fatigue node of every run
+//! user_curve = { name = "low-temperature", slopes = [3.0, 5.0], log_a = [12.3, 15.8], knees_n = [1e7] }
+//!
+//! [rule]                              # optional: the rule-style method beside the direct one
+//! load_shape = 1.1                    # Weibull shape of the impact loads
+//! load_scale_kn = 120.0               # Weibull scale, kN
+//! impacts_per_nmile = 800.0
+//! curve = "D-air"
+//! hot_spots = [{ id = 1, frame_span_m = 2.4, section_modulus_cm3 = 1200.0, scf = 1.5 }]
+//! ```
+//!
+//! Each sub-condition's speed and ice concentration come from Table 1 and are written into the
+//! DEM node's scene, and its number into the fatigue node's `sub_condition` (which gives the
+//! fatigue node the same speed and the life distance S of Eq. 22): the three cannot disagree,
+//! because no launch file of a study states them twice — a base scene whose fatigue or fluid
+//! node sets its own speed or life distance is refused.
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+
+use brash_fatigue::damage::{SubCondition, table1};
+use serde::{Deserialize, Serialize};
+
+use crate::error::CliError;
+use crate::launch_edit::{node_param, set_node_param};
+
+/// A whole study file. Unknown keys are refused.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudyFile {
+    /// `[study]`: what to run.
+    pub study: StudySection,
+    /// `[fatigue]`: keys set on the fatigue node's parameters of every run (e.g. `user_curve`).
+    #[serde(default)]
+    pub fatigue: toml::Table,
+    /// `[rule]`: the rule-style method's inputs, for the report's comparison (Fig. 12).
+    #[serde(default)]
+    pub rule: Option<RuleSection>,
+}
+
+/// `[study]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudySection {
+    /// Name of the study (letters, digits, `-`, `_`): the runs are named `NAME-scNN`.
+    pub name: String,
+    /// The base scene: a launch file with a DEM node (its `scene`) and a fatigue node, relative
+    /// to the study file.
+    pub base: String,
+    /// The study's directory (resolved launch files, recordings, logs, study.json, the report),
+    /// relative to the study file. Default: `recordings/out/NAME` under the current directory.
+    pub dir: Option<String>,
+    /// Table 1's sub-conditions to run (1–12, each once). Default: all twelve.
+    pub sub_conditions: Option<Vec<u32>>,
+    /// Simulated duration of every run, s (default: the base's).
+    pub duration_s: Option<f64>,
+    /// Seed of every run (default: the base's).
+    pub seed: Option<u64>,
+}
+
+/// `[rule]`: inputs of the rule-style method ([`brash_fatigue::simplified`]), per hot spot.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RuleSection {
+    /// Weibull shape of the impact load amplitudes.
+    pub load_shape: f64,
+    /// Weibull scale of the impact load amplitudes, kN.
+    pub load_scale_kn: f64,
+    /// Impacts per nautical mile sailed in ice.
+    pub impacts_per_nmile: f64,
+    /// S–N curve name (default `D-air`).
+    #[serde(default = "default_curve")]
+    pub curve: String,
+    /// The hot spots' beam data.
+    pub hot_spots: Vec<RuleHotSpot>,
+}
+
+fn default_curve() -> String {
+    "D-air".into()
+}
+
+/// One hot spot of `[rule]`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RuleHotSpot {
+    /// Hot-spot number (HS1 = 1).
+    pub id: u32,
+    /// Frame span l, m.
+    pub frame_span_m: f64,
+    /// Section modulus Z of the frame with its effective plating, cm³.
+    pub section_modulus_cm3: f64,
+    /// Structural stress concentration factor.
+    #[serde(default = "one")]
+    pub scf: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// One sub-condition of a study, resolved.
+#[derive(Debug, Clone)]
+pub struct ResolvedRun {
+    /// Table 1's entry.
+    pub condition: SubCondition,
+    /// The run's name, `NAME-scNN`.
+    pub name: String,
+    /// The resolved launch file, in the study's directory.
+    pub launch_path: PathBuf,
+    /// Its text.
+    pub launch_text: String,
+    /// The plan it resolves to (checked like `brash run` checks it).
+    pub plan: brash_launch::Plan,
+    /// The run's recording.
+    pub recording: PathBuf,
+}
+
+/// A study file resolved: every run's launch file, not yet written.
+#[derive(Debug, Clone)]
+pub struct Study {
+    /// The study file.
+    pub path: PathBuf,
+    /// Its contents.
+    pub file: StudyFile,
+    /// The base scene (absolute).
+    pub base: PathBuf,
+    /// The study's directory (absolute).
+    pub dir: PathBuf,
+    /// The runs, in sub-condition order.
+    pub runs: Vec<ResolvedRun>,
+}
+
+fn input(msg: String) -> CliError {
+    CliError::Input(msg)
+}
+
+/// `path` absolute, with `.` and `..` taken out lexically (`launch/../recordings` →
+/// `recordings`), so that the study's files are named plainly.
+pub fn normalized(path: &Path) -> PathBuf {
+    let abs = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
+    let mut out = PathBuf::new();
+    for part in abs.components() {
+        match part {
+            std::path::Component::CurDir => {}
+            std::path::Component::ParentDir => {
+                out.pop();
+            }
+            other => out.push(other),
+        }
+    }
+    out
+}
+
+/// The only node of `kind` in a launch file's table, by name.
+fn only_node(doc: &toml::Table, file: &str, kind: &str) -> Result<String, CliError> {
+    let names: Vec<String> = doc
+        .get("nodes")
+        .and_then(|n| n.as_table())
+        .map(|nodes| {
+            nodes
+                .iter()
+                .filter(|(_, n)| n.get("kind").and_then(|k| k.as_str()) == Some(kind))
+                .map(|(name, _)| name.clone())
+                .collect()
+        })
+        .unwrap_or_default();
+    match names.as_slice() {
+        [one] => Ok(one.clone()),
+        [] => Err(input(format!(
+            "{file}: the base scene has no {kind} node; a study needs one (kind = \"{kind}\")"
+        ))),
+        _ => Err(input(format!(
+            "{file}: the base scene has {} {kind} nodes ({}); a study needs exactly one",
+            names.len(),
+            names.join(", ")
+        ))),
+    }
+}
+
+/// Reads, checks and resolves a study file: nothing is written or started.
+pub fn resolve(path: &Path) -> Result<Study, CliError> {
+    let shown = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| input(format!("{shown}: cannot read the study file: {e}")))?;
+    let file: StudyFile = toml::from_str(&text).map_err(|e| {
+        let at = e
+            .span()
+            .map(|s| {
+                format!(
+                    "line {}: ",
+                    1 + text[..s.start.min(text.len())].matches('\n').count()
+                )
+            })
+            .unwrap_or_default();
+        input(format!("{shown}: {at}{}", e.message().trim()))
+    })?;
+    let s = &file.study;
+    if s.name.is_empty()
+        || !s
+            .name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+    {
+        return Err(input(format!(
+            "{shown}: study.name = {:?} is not allowed (use letters, digits, '-' and '_')",
+            s.name
+        )));
+    }
+    let here = path.parent().unwrap_or(Path::new("."));
+    let base = normalized(&here.join(&s.base));
+    let dir = match &s.dir {
+        Some(d) => here.join(d),
+        None => PathBuf::from("recordings/out").join(&s.name),
+    };
+    let dir = normalized(&dir);
+    if dir.exists() && !dir.is_dir() {
+        return Err(input(format!(
+            "{shown}: study.dir {} exists and is not a directory",
+            dir.display()
+        )));
+    }
+    let numbers = match &s.sub_conditions {
+        Some(list) => {
+            let mut seen = BTreeSet::new();
+            for &n in list {
+                if !(1..=12).contains(&n) {
+                    return Err(input(format!(
+                        "{shown}: study.sub_conditions: {n} is not in Table 1 (allowed 1 ..= 12)"
+                    )));
+                }
+                if !seen.insert(n) {
+                    return Err(input(format!(
+                        "{shown}: study.sub_conditions: {n} is given twice (each sub-condition once)"
+                    )));
+                }
+            }
+            if list.is_empty() {
+                return Err(input(format!(
+                    "{shown}: study.sub_conditions is empty (leave it out for all twelve)"
+                )));
+            }
+            list.clone()
+        }
+        None => (1..=12).collect(),
+    };
+    if let Some(d) = s.duration_s
+        && !(d.is_finite() && d > 0.0)
+    {
+        return Err(input(format!(
+            "{shown}: study.duration_s = {d} must be > 0 s"
+        )));
+    }
+    if let Some(rule) = &file.rule {
+        check_rule(rule).map_err(|m| input(format!("{shown}: rule.{m}")))?;
+    }
+
+    let base_shown = base.display().to_string();
+    let base_text = std::fs::read_to_string(&base).map_err(|e| {
+        input(format!(
+            "{shown}: study.base {base_shown}: cannot read the base scene: {e}"
+        ))
+    })?;
+    // The base must be a valid scene on its own.
+    let base_plan = brash_launch::resolve_text(&base, &base_text)?;
+    crate::check::check_plan(&base_plan, &base_shown)?;
+    let base_doc: toml::Table =
+        toml::from_str(&base_text).map_err(|e| input(format!("{base_shown}: {}", e.message())))?;
+    let dem = only_node(&base_doc, &base_shown, "dem")?;
+    let fatigue = only_node(&base_doc, &base_shown, "fatigue")?;
+    for key in ["speed_kn", "life_distance_nmile"] {
+        if node_param(&base_doc, &fatigue, key).is_some() || file.fatigue.contains_key(key) {
+            return Err(input(format!(
+                "{base_shown}: nodes.{fatigue}.params.{key} is set: in a study each sub-condition's speed and life distance come from Table 1 (through sub_condition), so remove it"
+            )));
+        }
+    }
+    if file.fatigue.contains_key("sub_condition") {
+        return Err(input(format!(
+            "{shown}: fatigue.sub_condition: the study sets each run's sub-condition; remove it"
+        )));
+    }
+    if let Some(nodes) = base_doc.get("nodes").and_then(|n| n.as_table()) {
+        for (name, n) in nodes {
+            if n.get("kind").and_then(|k| k.as_str()) == Some("fluid")
+                && node_param(&base_doc, name, "speed_kn").is_some()
+            {
+                return Err(input(format!(
+                    "{base_shown}: nodes.{name}.params.speed_kn is set: in a study the speed comes from Table 1 through the DEM node's scene; remove it"
+                )));
+            }
+        }
+    }
+    let base_dir = base.parent().unwrap_or(Path::new("/")).to_path_buf();
+
+    let mut runs = Vec::new();
+    for n in numbers {
+        let condition = table1()
+            .into_iter()
+            .find(|c| c.number == n)
+            .expect("checked 1..=12");
+        let name = format!("{}-sc{n:02}", s.name);
+        let launch_path = dir.join(format!("sc{n:02}.toml"));
+        let recording = dir.join(format!("sc{n:02}.mcap"));
+        let mut doc = base_doc.clone();
+        let run = doc
+            .get_mut("run")
+            .and_then(|r| r.as_table_mut())
+            .ok_or_else(|| input(format!("{base_shown}: no [run] table")))?;
+        run.insert("name".into(), toml::Value::String(name.clone()));
+        // Relative paths of the base scene (its player's recording, a Nastran model …) stay
+        // relative to the base scene's directory; the output is absolute, in the study's.
+        run.insert(
+            "base_dir".into(),
+            toml::Value::String(base_dir.display().to_string()),
+        );
+        run.insert(
+            "output".into(),
+            toml::Value::String(recording.display().to_string()),
+        );
+        if let Some(d) = s.duration_s {
+            run.insert("duration_s".into(), toml::Value::Float(d));
+        }
+        if let Some(seed) = s.seed {
+            run.insert("seed".into(), toml::Value::Integer(seed as i64));
+        }
+        set_node_param(
+            &mut doc,
+            &base_shown,
+            &dem,
+            "scene.speed_kn",
+            toml::Value::Float(condition.speed_kn),
+        )?;
+        set_node_param(
+            &mut doc,
+            &base_shown,
+            &dem,
+            "scene.ice.concentration",
+            toml::Value::Float(condition.concentration),
+        )?;
+        set_node_param(
+            &mut doc,
+            &base_shown,
+            &fatigue,
+            "sub_condition",
+            toml::Value::Integer(n as i64),
+        )?;
+        for (key, value) in &file.fatigue {
+            set_node_param(&mut doc, &shown, &fatigue, key, value.clone())?;
+        }
+        let body = toml::to_string(&doc)
+            .map_err(|e| CliError::Failed(format!("cannot write a resolved launch file: {e}")))?;
+        let launch_text = format!(
+            "# Sub-condition {n} of Table 1 ({} kn, {:.0} % ice), resolved by `brash study` from\n# {} and its base scene {}.\n# brash study rewrites this file; edit the study or the base scene instead.\n\n{body}",
+            condition.speed_kn,
+            condition.concentration * 100.0,
+            path.display(),
+            base.display()
+        );
+        let plan = brash_launch::resolve_text(&launch_path, &launch_text)?;
+        let where_ = format!("{shown} (sub-condition {n})");
+        crate::check::check_plan(&plan, &where_)?;
+        runs.push(ResolvedRun {
+            condition,
+            name,
+            launch_path,
+            launch_text,
+            plan,
+            recording,
+        });
+    }
+    Ok(Study {
+        path: normalized(path),
+        file,
+        base,
+        dir,
+        runs,
+    })
+}
+
+fn check_rule(r: &RuleSection) -> Result<(), String> {
+    let positive = |key: &str, v: f64| {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(format!("{key} = {v} must be > 0"))
+        }
+    };
+    positive("load_shape", r.load_shape)?;
+    positive("load_scale_kn", r.load_scale_kn)?;
+    positive("impacts_per_nmile", r.impacts_per_nmile)?;
+    if r.hot_spots.is_empty() {
+        return Err(
+            "hot_spots is empty: give each hot spot's frame_span_m and section_modulus_cm3".into(),
+        );
+    }
+    for h in &r.hot_spots {
+        positive(
+            &format!("hot_spots (id {}) frame_span_m", h.id),
+            h.frame_span_m,
+        )?;
+        positive(
+            &format!("hot_spots (id {}) section_modulus_cm3", h.id),
+            h.section_modulus_cm3,
+        )?;
+        positive(&format!("hot_spots (id {}) scf", h.id), h.scf)?;
+    }
+    crate::fatigue_cli::sn_curve(&r.curve, false).map_err(|e| format!("curve: {e}"))?;
+    Ok(())
+}

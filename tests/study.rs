@@ -1,0 +1,355 @@
+//! `brash study` and `brash report` end to end on the small chain scene (issue 20): the resolved
+//! runs consistent with Table 1 by construction; an interrupted study resumed without running
+//! its finished sub-conditions again, with the same total bit for bit as an uninterrupted one;
+//! the FEM and fatigue stages replayed from a study's recording reproduce its stresses and
+//! damage; the report written with every figure, and rendered (headless Chromium, where
+//! installed) to a page that is not blank.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use common::*;
+
+/// A study file of `sub_conditions` on launch/study-small.toml, its directory `dir`.
+fn study_file(dir: &Path, sub_conditions: &str) -> PathBuf {
+    let base = repo().join("launch/study-small.toml");
+    let text = format!(
+        r#"[study]
+name = "t"
+base = "{}"
+dir = "out"
+sub_conditions = {sub_conditions}
+
+[rule]
+load_shape = 1.2
+load_scale_kn = 20.0
+impacts_per_nmile = 2000.0
+hot_spots = [{{ id = 1, frame_span_m = 1.0, section_modulus_cm3 = 25.0 }}, {{ id = 4, frame_span_m = 1.0, section_modulus_cm3 = 25.0, scf = 1.5 }}]
+"#,
+        base.display()
+    );
+    let path = dir.join("study.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn study_json(dir: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(dir.join("out/study.json")).unwrap()).unwrap()
+}
+
+fn mtime(p: &Path) -> std::time::SystemTime {
+    std::fs::metadata(p).unwrap().modified().unwrap()
+}
+
+#[test]
+fn a_small_study_is_consistent_resumes_after_an_interruption_and_reports() {
+    // --- Uninterrupted: sub-conditions 4 and 7 (6 and 9 kn at 50 %), two at once. ---
+    let a = scratch();
+    let file_a = study_file(a.path(), "[4, 7]");
+    let run = run_brash(
+        a.path(),
+        &["study", file_a.to_str().unwrap(), "--jobs", "2"],
+    );
+    let err = assert_ok(&run);
+    assert!(err.contains("sc04") && err.contains("ETA"), "{err}");
+    let ja = study_json(a.path());
+    // Each resolved run carries Table 1's speed and concentration in the DEM scene and the same
+    // number in the fatigue node; the damage says the same sub-condition.
+    for (n, speed, conc) in [(4u32, 6.0, 0.5), (7, 9.0, 0.5)] {
+        let launch: toml::Table = toml::from_str(
+            &std::fs::read_to_string(a.path().join(format!("out/sc{n:02}.toml"))).unwrap(),
+        )
+        .unwrap();
+        let scene = &launch["nodes"]["dem"]["params"]["scene"];
+        assert_eq!(scene["speed_kn"].as_float(), Some(speed));
+        assert_eq!(scene["ice"]["concentration"].as_float(), Some(conc));
+        assert_eq!(
+            launch["nodes"]["fatigue"]["params"]["sub_condition"].as_integer(),
+            Some(n as i64)
+        );
+        assert!(
+            launch["nodes"]["fatigue"]["params"]
+                .get("speed_kn")
+                .is_none(),
+            "the speed is stated once"
+        );
+    }
+    let runs = ja["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 2);
+    for r in runs {
+        assert_eq!(r["reused"], false);
+        for d in r["damage"].as_array().unwrap() {
+            assert_eq!(d["sub_condition"], r["sub_condition"], "{d}");
+            // Eq. 22's S/L: 21 130 nmile over the distance sailed in the counted window, which
+            // runs from the first stress sample (one 2 ms load step in) to the last: 0.598 s.
+            let sailed_nmile = r["speed_kn"].as_f64().unwrap() * 0.598 / 3600.0;
+            let scale = d["life_scale"].as_f64().unwrap();
+            assert!(
+                (scale - 21_130.0 / sailed_nmile).abs() / scale < 1e-6,
+                "{d}"
+            );
+        }
+    }
+    // Eq. 23: each total is the sum of its sub-conditions' damage, in Table 1's order.
+    for t in ja["totals"].as_array().unwrap() {
+        let id = &t["hot_spot_id"];
+        let sum: f64 = runs
+            .iter()
+            .flat_map(|r| r["damage"].as_array().unwrap().iter())
+            .filter(|d| &d["hot_spot_id"] == id)
+            .map(|d| d["life_damage"].as_f64().unwrap())
+            .sum();
+        assert_eq!(t["total_damage"].as_f64().unwrap(), sum, "{t}");
+        assert!(sum > 0.0, "the ice reaches the bow in both: {t}");
+    }
+    assert_eq!(
+        ja["missing"].as_array().unwrap().len(),
+        10,
+        "{}",
+        ja["missing"]
+    );
+
+    // --- Interrupted after its first sub-condition, then resumed. One run at a time. ---
+    let b = scratch();
+    let file_b = study_file(b.path(), "[4, 7]");
+    let mut child = Command::new(brash())
+        .args(["study", file_b.to_str().unwrap(), "--jobs", "1"])
+        .current_dir(b.path())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let first = b.path().join("out/sc04.run.json");
+    let started = Instant::now();
+    while !first.exists() {
+        assert!(
+            started.elapsed() < Duration::from_secs(300),
+            "sc04 never finished"
+        );
+        assert!(child.try_wait().unwrap().is_none(), "the study ended early");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    // SIGTERM to the study: it passes it on to the running sc07 and says how to resume.
+    unsafe {
+        libc::kill(child.id() as i32, libc::SIGTERM);
+    }
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("interrupted") && err.contains("resume"),
+        "{err}"
+    );
+    assert!(!b.path().join("out/sc07.mcap").exists(), "{err}");
+    assert!(!b.path().join("out/study.json").exists(), "{err}");
+    let sc04_time = mtime(&b.path().join("out/sc04.mcap"));
+    // Resumed: sc04 reused (its recording untouched), only sc07 run.
+    let run = run_brash(
+        b.path(),
+        &["study", file_b.to_str().unwrap(), "--jobs", "1"],
+    );
+    let err = assert_ok(&run);
+    assert!(err.contains("1 of 2 sub-conditions done already"), "{err}");
+    assert!(!err.contains("sc04 (6 kn"), "sc04 ran again: {err}");
+    assert_eq!(mtime(&b.path().join("out/sc04.mcap")), sc04_time);
+    let jb = study_json(b.path());
+    assert_eq!(jb["runs"][0]["reused"], true);
+    assert_eq!(jb["runs"][1]["reused"], false);
+    // The same total, bit for bit, as the uninterrupted study (other directory, other number
+    // of runs at once).
+    assert_eq!(ja["totals"], jb["totals"]);
+    for k in 0..2 {
+        assert_eq!(ja["runs"][k]["damage"], jb["runs"][k]["damage"]);
+    }
+    // Run once more: everything reused, nothing run, the same result.
+    let run = run_brash(b.path(), &["study", file_b.to_str().unwrap(), "--json"]);
+    assert_ok(&run);
+    let again: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    assert_eq!(again["totals"], ja["totals"]);
+    assert!(
+        again["runs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|r| r["reused"] == true)
+    );
+
+    // --- A study's recording replays: the FEM's stresses and the fatigue node's damage. ---
+    let rec = a.path().join("out/sc07.mcap");
+    assert_replays_identically(a.path(), &rec, "fem", "300 messages on 1 channel");
+    assert_replays_identically(a.path(), &rec, "fatigue", "1 messages on 1 channel");
+
+    // --- The report: every figure in the page and on disk; rendered, not blank. ---
+    let dir = a.path().join("out");
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    for fig in [
+        "fig05-ice-load.svg",
+        "fig06-mean-load.svg",
+        "fig07-amplitude-pdf.svg",
+        "fig09-stress.svg",
+        "fig10-mean-stress.svg",
+        "table2-damage.svg",
+        "fig11-error-rate.svg",
+        "fig12-rule.svg",
+    ] {
+        assert!(
+            html.contains(fig) && md.contains(fig),
+            "{fig} not in the report"
+        );
+        let svg = std::fs::read_to_string(dir.join(fig)).unwrap();
+        // Plots have axes with units and a legend.
+        assert!(svg.contains("<svg") && svg.contains(", "), "{fig}");
+        assert!(svg.len() > 2000, "{fig}: {} bytes", svg.len());
+    }
+    for must in [
+        "Table 2",
+        "paper",
+        "D &lt; 0.5",
+        "damage rises with ice concentration",
+        "HS4 &gt; HS3 &gt; HS2 &gt; HS1",
+        "rule-style",
+        "FSICR R_CH",
+        "Weibull",
+    ] {
+        assert!(html.contains(must), "report lacks {must:?}");
+    }
+    // The paper's printed Table 2 beside brash's: HS4 of sub-condition 7 is 1.770e-2 there.
+    assert!(
+        html.contains("1.770e-2"),
+        "the paper's Table 2 is not beside brash's"
+    );
+    // `brash report` writes the same page again from the directory.
+    std::fs::remove_file(dir.join("report.html")).unwrap();
+    assert_ok(&run_brash(a.path(), &["report", dir.to_str().unwrap()]));
+    assert_eq!(
+        std::fs::read_to_string(dir.join("report.html")).unwrap(),
+        html
+    );
+    render_in_chromium(&dir.join("report.html"));
+}
+
+/// Renders the page in headless Chromium and checks the screenshot is a page, not blank.
+fn render_in_chromium(page: &Path) {
+    let Some(chromium) = ["chromium", "chromium-browser", "google-chrome"]
+        .into_iter()
+        .find(|c| {
+            Command::new(c)
+                .arg("--version")
+                .output()
+                .is_ok_and(|o| o.status.success())
+        })
+    else {
+        eprintln!(
+            "skipped: the report's rendering check needs chromium (apt-get install chromium)"
+        );
+        return;
+    };
+    let shot = page.with_file_name("report.png");
+    let out = Command::new(chromium)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--hide-scrollbars",
+            "--window-size=1100,4000",
+        ])
+        .arg(format!("--screenshot={}", shot.display()))
+        .arg(format!("file://{}", page.display()))
+        .output()
+        .unwrap();
+    assert!(shot.is_file(), "{}", String::from_utf8_lossy(&out.stderr));
+    // A rendered page with text, tables and eight plots compresses far worse than a blank one
+    // (a blank 1100 x 4000 PNG is a few kB).
+    let size = std::fs::metadata(&shot).unwrap().len();
+    assert!(size > 200_000, "the screenshot is {size} bytes: blank?");
+}
+
+#[test]
+fn bad_study_files_are_refused_before_anything_runs() {
+    let dir = scratch();
+    let base = repo().join("launch/study-small.toml");
+    let cases = [
+        (
+            "name = \"t\"\nbase = \"BASE\"\nsub_condition = [4]",
+            "unknown field `sub_condition`",
+        ),
+        (
+            "name = \"t\"\nbase = \"BASE\"\nsub_conditions = [13]",
+            "13 is not in Table 1 (allowed 1 ..= 12)",
+        ),
+        (
+            "name = \"t\"\nbase = \"BASE\"\nsub_conditions = [4, 4]",
+            "4 is given twice",
+        ),
+        (
+            "name = \"t\"\nbase = \"BASE\"\nsub_conditions = []",
+            "is empty",
+        ),
+        ("name = \"t t\"\nbase = \"BASE\"", "study.name"),
+        (
+            "name = \"t\"\nbase = \"nowhere.toml\"",
+            "cannot read the base scene",
+        ),
+        (
+            "name = \"t\"\nbase = \"BASE\"\nduration_s = -1.0",
+            "study.duration_s = -1 must be > 0 s",
+        ),
+        (
+            "name = \"t\"\nbase = \"BASE\"\n[fatigue]\nsub_condition = 3",
+            "the study sets each run's sub-condition",
+        ),
+        (
+            "name = \"t\"\nbase = \"BASE\"\n[fatigue]\ncurve = \"no-such-curve\"",
+            "curve",
+        ),
+        (
+            "name = \"t\"\nbase = \"BASE\"\n[rule]\nload_shape = 0.0\nload_scale_kn = 1.0\nimpacts_per_nmile = 1.0\nhot_spots = [{ id = 1, frame_span_m = 1.0, section_modulus_cm3 = 1.0 }]",
+            "rule.load_shape = 0 must be > 0",
+        ),
+    ];
+    for (k, (body, expect)) in cases.iter().enumerate() {
+        let path = dir.path().join(format!("s{k}.toml"));
+        std::fs::write(
+            &path,
+            format!(
+                "[study]\ndir = \"out{k}\"\n{}\n",
+                body.replace("BASE", base.to_str().unwrap())
+            ),
+        )
+        .unwrap();
+        let out = run_brash(dir.path(), &["study", path.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "case {k}: {err}");
+        assert!(
+            err.contains(expect),
+            "case {k}: expected {expect:?} in: {err}"
+        );
+        assert!(
+            !dir.path().join(format!("out{k}")).exists(),
+            "case {k}: something was written"
+        );
+    }
+    // A base scene whose fatigue node states its own speed could contradict Table 1: refused.
+    let text = std::fs::read_to_string(&base)
+        .unwrap()
+        .replace("sub_condition = 5,", "sub_condition = 5, speed_kn = 6.0,");
+    let own = dir.path().join("own-speed.toml");
+    std::fs::write(&own, text.replace("../recordings/out/", "")).unwrap();
+    let path = dir.path().join("s-own.toml");
+    std::fs::write(
+        &path,
+        format!("[study]\nname = \"t\"\nbase = \"{}\"\n", own.display()),
+    )
+    .unwrap();
+    let out = run_brash(dir.path(), &["study", path.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("nodes.fatigue.params.speed_kn is set"),
+        "{err}"
+    );
+}
