@@ -7,8 +7,10 @@ use clap::{Parser, Subcommand};
 
 use crate::error::CliError;
 
-/// The default scene, run by `brash` (and `cargo run --release`) without a subcommand.
-pub const DEFAULT_SCENE: &str = "launch/default.toml";
+/// The default scene, run by `brash` (and `cargo run --release`) without a subcommand: the whole
+/// chain (DEM, coupler, FEM, fatigue) on the small channel scene, a 12 m hull standing for the
+/// paper's ship at a cost of about two minutes on two cores.
+pub const DEFAULT_SCENE: &str = "launch/chain-small.toml";
 
 #[derive(Parser)]
 #[command(
@@ -18,7 +20,7 @@ pub const DEFAULT_SCENE: &str = "launch/default.toml";
     long_about = "brash runs the stages of the method (fluid, DEM ice, coupler, FEM hull, fatigue) as separate \
 processes that stream typed messages over iceoryx2 shared memory. Every recorded channel goes into one MCAP file \
 per run, which Foxglove opens and any stage can be replayed from.\n\n\
-Without a subcommand, brash runs the default scene (launch/default.toml).\n\n\
+Without a subcommand, brash runs the default scene (launch/chain-small.toml): the whole chain, DEM ice -> coupler -> FEM hull -> fatigue, on a 12 m hull in a brash ice channel, about two minutes on two cores.\n\n\
 Exit codes: 0 success; 1 the run or the check failed; 2 bad input (nothing was started or overwritten)."
 )]
 struct Cli {
@@ -178,6 +180,13 @@ enum Command {
         /// Do not write the report.
         #[arg(long)]
         no_report: bool,
+        /// Re-assess from the study's recordings instead of running the ice again: `fem` plays
+        /// each sub-condition's recorded hull mesh and bow panel loads into the base scene's FEM
+        /// and fatigue nodes as they are now (a changed structure or S-N curve), into
+        /// DIR/replay-fem/ (its own study.json and report). Unchanged, it reproduces the
+        /// study's damage bit for bit.
+        #[arg(long, value_name = "STAGE", value_parser = ["fem"])]
+        replay_from: Option<String>,
         /// Print study.json's content instead of the table: {"name", "runs": [{"sub_condition",
         /// "speed_kn", "concentration", "probability", "life_distance_nmile", "launch",
         /// "recording", "run_id", "wall_s", "reused", "damage": [DamageSummary]}], "missing",
@@ -319,6 +328,7 @@ pub fn run() -> Result<ExitCode, CliError> {
             eprintln!("brash: {}", outcome.summary());
             if let Some(rec) = &outcome.recording {
                 crate::inspect::print_damage(rec);
+                crate::inspect::print_reports(rec);
             }
             Ok(ExitCode::SUCCESS)
         }
@@ -417,6 +427,7 @@ pub fn run() -> Result<ExitCode, CliError> {
             jobs,
             dry_run,
             no_report,
+            replay_from,
             json,
         } => crate::study::study(&crate::study::StudyRequest {
             file: study,
@@ -424,6 +435,7 @@ pub fn run() -> Result<ExitCode, CliError> {
             dry_run,
             json,
             no_report,
+            replay_from,
         }),
         Command::Report { dir } => crate::report::report(&dir),
         Command::Channels => {

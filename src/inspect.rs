@@ -252,6 +252,24 @@ fn flatten(v: &Value, path: String, out: &mut Vec<(String, String)>) {
     }
 }
 
+/// Prints where the nodes' reports of a run are (NAME.fatigue.json, NAME.fem.json …, written
+/// beside its recording) and how to look at the recording.
+pub fn print_reports(recording: &Path) {
+    let reports: Vec<String> = ["fatigue.json", "fem.json", "coupler.json"]
+        .iter()
+        .map(|ext| recording.with_extension(ext))
+        .filter(|p| p.is_file())
+        .map(|p| p.display().to_string())
+        .collect();
+    if !reports.is_empty() {
+        println!("reports: {}", reports.join(", "));
+    }
+    println!(
+        "recording: {} (open it in Foxglove; `brash inspect` lists its channels; `brash study` runs Table 1's sub-conditions of a scene with a report)",
+        recording.display()
+    );
+}
+
 /// Prints the damage table of a recording's `damage` channel, if it has one.
 pub fn print_damage(path: &Path) {
     let Ok(rec) = Recording::open(path) else {

@@ -1,4 +1,4 @@
-//! End-to-end tests of the fatigue stage: the default scene, its replay, the `brash fatigue`
+//! End-to-end tests of the fatigue stage: the synthetic-stress scene, its replay, the `brash fatigue`
 //! command against an independent rainflow implementation, and its bad inputs.
 
 mod common;
@@ -8,8 +8,8 @@ use std::process::Command;
 use common::*;
 
 #[test]
-fn the_default_scene_runs_and_replays_bit_exactly_into_the_fatigue_node() {
-    let (dir, out, run) = run_launch("launch/default.toml", "default.mcap");
+fn the_synthetic_stress_scene_runs_and_replays_bit_exactly_into_the_fatigue_node() {
+    let (dir, out, run) = run_launch("launch/synthetic-stress.toml", "default.mcap");
     let table = String::from_utf8_lossy(&run.stdout);
     for hs in ["HS1", "HS2", "HS3", "HS4"] {
         assert!(table.contains(hs), "{table}");

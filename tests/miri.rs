@@ -9,8 +9,9 @@
 //!
 //! And the force pass's own Miri-sized test (`nodes/dem/tests/system.rs`,
 //! `a_few_parallel_steps_with_stolen_chunks_are_sound_under_miri`: 4³ spheres in chunks of 16 on
-//! 2 threads, stolen chunks finished by the other thread) under eight of Miri's schedules
-//! (`-Zmiri-many-seeds=36..44`). Seed 38 is the schedule on which it once failed — no undefined
+//! 2 threads, stolen chunks finished by the other thread) under three of Miri's schedules
+//! (`-Zmiri-many-seeds=37..40`; eight, 36..44, and 0–9 and 54–63 passed when the bug below was
+//! fixed — the range is cut to three to keep CI under its 30 minutes). Seed 38 is the schedule on which it once failed — no undefined
 //! behaviour, but a stolen chunk's finishing lost in the test-only steal-first mode, whose
 //! thieves could look for a chunk still being claimed (`ChunkClaims::finish_claim`); it is kept
 //! in the range as that bug's regression test.
@@ -32,7 +33,7 @@ fn the_dem_threads_and_shared_pointers_are_sound_under_miri() {
     miri_test(&["--lib", "--", "team::", "chunk_claims::"], "");
     miri_test(
         &["--test", "system", "under_miri"],
-        " -Zmiri-many-seeds=36..44",
+        " -Zmiri-many-seeds=37..40",
     );
 }
 

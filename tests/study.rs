@@ -1,8 +1,8 @@
 //! `brash study` and `brash report` end to end on the small chain scene (issue 20): the resolved
 //! runs consistent with Table 1 by construction; an interrupted study resumed without running
 //! its finished sub-conditions again, with the same total bit for bit as an uninterrupted one;
-//! the FEM and fatigue stages replayed from a study's recording reproduce its stresses and
-//! damage; the report written with every figure, and rendered (headless Chromium, where
+//! the study re-assessed from its recorded ice (`--replay-from fem`) reproduces every stress and
+//! damage bit for bit, and with another S-N curve gives another damage without running the ice; the report written with every figure, and rendered (headless Chromium, where
 //! installed) to a page that is not blank.
 
 mod common;
@@ -177,9 +177,86 @@ fn a_small_study_is_consistent_resumes_after_an_interruption_and_reports() {
             .all(|r| r["reused"] == true)
     );
 
-    // --- A study's recording replays: the FEM's stresses and the fatigue node's damage. ---
+    // --- Re-assessed from the recorded ice (--replay-from fem): the FEM and fatigue nodes
+    // fed the recorded loads by a player reproduce every stress and damage bit for bit. ---
+    let ice_time = mtime(&a.path().join("out/sc07.mcap"));
+    let run = run_brash(
+        a.path(),
+        &[
+            "study",
+            file_a.to_str().unwrap(),
+            "--replay-from",
+            "fem",
+            "--jobs",
+            "2",
+        ],
+    );
+    assert_ok(&run);
+    let replayed: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(a.path().join("out/replay-fem/study.json")).unwrap())
+            .unwrap();
+    assert_eq!(replayed["totals"], ja["totals"]);
+    for k in 0..2 {
+        assert_eq!(replayed["runs"][k]["damage"], ja["runs"][k]["damage"]);
+    }
+    for n in ["sc04", "sc07"] {
+        let live = payloads(&a.path().join(format!("out/{n}.mcap")), "/hot_spot_stress");
+        let again = payloads(
+            &a.path().join(format!("out/replay-fem/{n}.mcap")),
+            "/hot_spot_stress",
+        );
+        assert_eq!(live.len(), 300);
+        assert_eq!(again.len(), 300);
+        // The same items at the same step and time (the header's run id is the replay's own).
+        for (x, y) in live.iter().zip(&again) {
+            let x: serde_json::Value = serde_json::from_slice(x).unwrap();
+            let y: serde_json::Value = serde_json::from_slice(y).unwrap();
+            assert_eq!(
+                x["items"], y["items"],
+                "{n}: the replayed FEM's stresses differ"
+            );
+            assert_eq!(x["header"]["sim_time_s"], y["header"]["sim_time_s"]);
+            assert_eq!(x["header"]["step"], y["header"]["step"]);
+        }
+    }
+    // With another S-N curve the same ice gives another damage; the ice is not run again.
+    let text = std::fs::read_to_string(&file_a).unwrap();
+    std::fs::write(
+        &file_a,
+        format!("{text}\n[fatigue]\ncurve = \"F-seawater-cp\"\n"),
+    )
+    .unwrap();
+    let run = run_brash(
+        a.path(),
+        &[
+            "study",
+            file_a.to_str().unwrap(),
+            "--replay-from",
+            "fem",
+            "--jobs",
+            "2",
+        ],
+    );
+    assert_ok(&run);
+    let f_curve: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(a.path().join("out/replay-fem/study.json")).unwrap())
+            .unwrap();
+    assert_eq!(f_curve["curve"], "F-seawater-cp");
+    for (f, d) in f_curve["totals"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(ja["totals"].as_array().unwrap())
+    {
+        // The F curve in seawater is below D in air: more damage from the same stresses.
+        assert!(
+            f["total_damage"].as_f64() > d["total_damage"].as_f64(),
+            "{f} vs {d}"
+        );
+    }
+    assert_eq!(mtime(&a.path().join("out/sc07.mcap")), ice_time);
+    // The fatigue stage replayed from a study's recording: the same damage.
     let rec = a.path().join("out/sc07.mcap");
-    assert_replays_identically(a.path(), &rec, "fem", "300 messages on 1 channel");
     assert_replays_identically(a.path(), &rec, "fatigue", "1 messages on 1 channel");
 
     // --- The report: every figure in the page and on disk; rendered, not blank. ---

@@ -10,7 +10,7 @@
 //! seed = 7                            # optional: the base's run.seed otherwise
 //!
 //! [fatigue]                           # optional: set on the fatigue node of every run
-//! user_curve = { name = "low-temperature", slopes = [3.0, 5.0], log_a = [12.3, 15.8], knees_n = [1e7] }
+//! user_curve = { name = "my-curve", slopes = [3.0, 5.0], log_a = [12.164, 15.606], knees_n = [1e7] }
 //!
 //! [rule]                              # optional: the rule-style method beside the direct one
 //! load_shape = 1.1                    # Weibull shape of the impact loads
@@ -417,4 +417,193 @@ fn check_rule(r: &RuleSection) -> Result<(), String> {
     }
     crate::fatigue_cli::sn_curve(&r.curve, false).map_err(|e| format!("curve: {e}"))?;
     Ok(())
+}
+
+/// The kinds a study replays from its recordings with `--replay-from fem`: everything after
+/// the ice.
+const TAIL_KINDS: [&str; 2] = ["fem", "fatigue"];
+
+/// The study's re-assessment from its recorded ice (`brash study --replay-from fem`): for each
+/// sub-condition a launch file in `DIR/replay-fem/` with a player of the sub-condition's
+/// recording (its hull mesh, bow panel loads and ice load) feeding the base scene's FEM and
+/// fatigue nodes as they are now — so a changed structure or S–N curve is assessed on the same
+/// ice without running it again. The ice part of the plan (every node but the FEM and the
+/// fatigue node, the seed, the duration) must be the one the recording was made with.
+pub fn replay_from_fem(study: &Study) -> Result<Study, CliError> {
+    let mut missing = Vec::new();
+    let mut runs = Vec::new();
+    let dir = study.dir.join("replay-fem");
+    for run in &study.runs {
+        let rec = match brash_recording::Recording::open(&run.recording) {
+            Ok(r) => r,
+            Err(_) => {
+                missing.push(format!("sc{:02}", run.condition.number));
+                continue;
+            }
+        };
+        let recorded = rec.plan()?;
+        let shown = run.recording.display().to_string();
+        // The ice must be the recorded one: the same nodes before the FEM, the same params,
+        // seed and duration.
+        let ice = |p: &brash_launch::Plan| -> Vec<(String, String)> {
+            p.nodes
+                .iter()
+                .filter(|n| {
+                    !matches!(&n.launch, brash_launch::NodeLaunch::Builtin(k) if TAIL_KINDS.contains(&k.as_str()) || k == brash_launch::RECORDER_NODE)
+                })
+                .map(|n| (n.name.clone(), n.params.to_string()))
+                .collect()
+        };
+        if ice(&recorded) != ice(&run.plan)
+            || recorded.seed != run.plan.seed
+            || recorded.duration_s != run.plan.duration_s
+        {
+            return Err(input(format!(
+                "{shown}: the ice of sub-condition {} has changed since it was recorded (a node before the FEM, the seed or the duration): run the study without --replay-from to compute it",
+                run.condition.number
+            )));
+        }
+        let scene = crate::scene::with_scene(&recorded)
+            .map_err(|e| input(format!("{shown}: {e}")))?
+            .scene
+            .clone()
+            .ok_or_else(|| input(format!("{shown}: the recording has no scene (no DEM node)")))?;
+        for ch in ["hull_mesh", "ice_load_panels", "ice_load"] {
+            if !rec.channel(ch).is_some_and(|c| c.is_complete()) {
+                return Err(input(format!(
+                    "{shown}: channel '{ch}' is not recorded exactly and completely: the FEM cannot be replayed from it"
+                )));
+            }
+        }
+        runs.push(replay_run(study, run, &dir, &scene)?);
+    }
+    if !missing.is_empty() {
+        return Err(input(format!(
+            "--replay-from fem: no complete recording of {} in {}: run the study first",
+            missing.join(", "),
+            study.dir.display()
+        )));
+    }
+    Ok(Study {
+        path: study.path.clone(),
+        file: study.file.clone(),
+        base: study.base.clone(),
+        dir,
+        runs,
+    })
+}
+
+/// One sub-condition's replay launch file: player → the run's FEM node → its fatigue node.
+fn replay_run(
+    study: &Study,
+    run: &ResolvedRun,
+    dir: &Path,
+    scene: &brash_hull::ShipScene,
+) -> Result<ResolvedRun, CliError> {
+    let shown = run.launch_path.display().to_string();
+    let doc: toml::Table =
+        toml::from_str(&run.launch_text).map_err(|e| input(format!("{shown}: {}", e.message())))?;
+    let nodes = doc
+        .get("nodes")
+        .and_then(|n| n.as_table())
+        .ok_or_else(|| input(format!("{shown}: no nodes")))?;
+    let fem = only_node(&doc, &shown, "fem")?;
+    let fatigue = only_node(&doc, &shown, "fatigue")?;
+    let player = "ice";
+    let mut out = toml::Table::new();
+    let mut run_table = doc["run"].as_table().cloned().unwrap_or_default();
+    let n = run.condition.number;
+    let recording = dir.join(format!("sc{n:02}.mcap"));
+    run_table.insert(
+        "name".into(),
+        toml::Value::String(format!("{}-fem", run.name)),
+    );
+    run_table.insert(
+        "output".into(),
+        toml::Value::String(recording.display().to_string()),
+    );
+    out.insert("run".into(), toml::Value::Table(run_table));
+    let mut new_nodes = toml::Table::new();
+    let mut player_params = toml::Table::new();
+    player_params.insert(
+        "recording".into(),
+        toml::Value::String(run.recording.display().to_string()),
+    );
+    let mut player_node = toml::Table::new();
+    player_node.insert("kind".into(), toml::Value::String("player".into()));
+    player_node.insert("params".into(), toml::Value::Table(player_params));
+    new_nodes.insert(player.into(), toml::Value::Table(player_node));
+    new_nodes.insert(fem.clone(), nodes[&fem].clone());
+    new_nodes.insert(fatigue.clone(), nodes[&fatigue].clone());
+    out.insert("nodes".into(), toml::Value::Table(new_nodes));
+    // The FEM without the DEM's scene: the recorded hull and load interval, given to it.
+    let hull = toml::Value::try_from(scene.hull)
+        .map_err(|e| CliError::Failed(format!("cannot write the hull: {e}")))?;
+    set_node_param(&mut out, &shown, &fem, "hull_params", hull)?;
+    set_node_param(
+        &mut out,
+        &shown,
+        &fem,
+        "dt_s",
+        toml::Value::Float(scene.load_interval_s),
+    )?;
+    // The channels: the ice's three from the player (as the run declared them), the tail's
+    // as they were.
+    let channels = doc
+        .get("channels")
+        .and_then(|c| c.as_table())
+        .cloned()
+        .unwrap_or_default();
+    let mut new_channels = toml::Table::new();
+    for (name, section) in &channels {
+        let mut section = section
+            .as_table()
+            .cloned()
+            .ok_or_else(|| input(format!("{shown}: channels.{name} is not a table")))?;
+        let from = section.get("from").and_then(|f| f.as_str()).unwrap_or("");
+        match name.as_str() {
+            "hull_mesh" | "ice_load_panels" | "ice_load" => {
+                section.insert("from".into(), toml::Value::String(player.into()));
+                if let Some(to) = section.get("to").and_then(|t| t.as_array()).cloned() {
+                    let to: Vec<toml::Value> = to
+                        .into_iter()
+                        .filter(|t| t.as_str() == Some(fem.as_str()))
+                        .collect();
+                    section.insert("to".into(), toml::Value::Array(to));
+                }
+                // Played channels are recorded exactly, so the replay is replayable in turn.
+                section.remove("record");
+                section.remove("decimate");
+                new_channels.insert(name.clone(), toml::Value::Table(section));
+            }
+            _ if from == fem || from == fatigue => {
+                new_channels.insert(name.clone(), toml::Value::Table(section));
+            }
+            _ => {}
+        }
+    }
+    if !new_channels.contains_key("hull_mesh") || !new_channels.contains_key("ice_load_panels") {
+        return Err(input(format!(
+            "{shown}: the base scene has no hull_mesh or ice_load_panels channel into the FEM"
+        )));
+    }
+    out.insert("channels".into(), toml::Value::Table(new_channels));
+    let body = toml::to_string(&out)
+        .map_err(|e| CliError::Failed(format!("cannot write a replay launch file: {e}")))?;
+    let launch_path = dir.join(format!("sc{n:02}.toml"));
+    let launch_text = format!(
+        "# Sub-condition {n} of Table 1 re-assessed from the recorded ice of {}: the FEM and fatigue\n# nodes of {} as they are now, fed by a player. Written by `brash study --replay-from fem`.\n\n{body}",
+        run.recording.display(),
+        study.base.display()
+    );
+    let plan = brash_launch::resolve_text(&launch_path, &launch_text)?;
+    crate::check::check_plan(&plan, &format!("{shown} (replay from fem)"))?;
+    Ok(ResolvedRun {
+        condition: run.condition,
+        name: format!("{}-fem", run.name),
+        launch_path,
+        launch_text,
+        plan,
+        recording,
+    })
 }

@@ -38,6 +38,8 @@ pub struct StudyRequest {
     pub json: bool,
     /// Do not write the report.
     pub no_report: bool,
+    /// Re-assess from the study's recorded ice: `Some("fem")` ([`file::replay_from_fem`]).
+    pub replay_from: Option<String>,
 }
 
 /// Concurrent runs by default: one per core. A run's time is mostly its FEM node's, on one
@@ -188,7 +190,16 @@ fn curve_name(plan: &brash_launch::Plan) -> String {
 /// `brash study`.
 pub fn study(req: &StudyRequest) -> Result<ExitCode, CliError> {
     let started = std::time::Instant::now();
-    let study = resolve(&req.file)?;
+    let mut study = resolve(&req.file)?;
+    match req.replay_from.as_deref() {
+        None => {}
+        Some("fem") => study = file::replay_from_fem(&study)?,
+        Some(other) => {
+            return Err(CliError::Input(format!(
+                "--replay-from {other}: only \"fem\" (the FEM and fatigue nodes on the recorded ice)"
+            )));
+        }
+    }
     let jobs = req.jobs.unwrap_or_else(default_jobs);
     if jobs == 0 {
         return Err(CliError::Input("--jobs 0: give at least 1".into()));
