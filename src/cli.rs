@@ -187,6 +187,25 @@ enum Command {
         /// study's damage bit for bit.
         #[arg(long, value_name = "STAGE", value_parser = ["fem"])]
         replay_from: Option<String>,
+        /// Submit the sub-conditions not done to Slurm as a job array (one task = one
+        /// sub-condition's `brash run`) and a job depending on it that assembles the total and
+        /// the report (`--collect`). The scripts are written to DIR/slurm/ first.
+        #[arg(long, conflicts_with_all = ["dry_run", "status", "collect"])]
+        slurm: bool,
+        /// CPUs per Slurm task (the DEM's thread pool and the FEM: 2 by default).
+        #[arg(long, default_value_t = 2, requires = "slurm")]
+        slurm_cpus: usize,
+        /// More arguments for sbatch, e.g. "--partition=long --time=04:00:00".
+        #[arg(long, requires = "slurm", allow_hyphen_values = true)]
+        sbatch_args: Option<String>,
+        /// Show each sub-condition's state: done (with its wall time), queued or running in
+        /// Slurm, or not done; and the assembling job's.
+        #[arg(long, conflicts_with_all = ["dry_run", "collect"])]
+        status: bool,
+        /// Only assemble study.json and the report from complete recordings; fail naming the
+        /// sub-conditions not done (what the Slurm array's dependent job runs).
+        #[arg(long, conflicts_with = "dry_run")]
+        collect: bool,
         /// Print study.json's content instead of the table: {"name", "runs": [{"sub_condition",
         /// "speed_kn", "concentration", "probability", "life_distance_nmile", "launch",
         /// "recording", "run_id", "wall_s", "reused", "damage": [DamageSummary]}], "missing",
@@ -428,6 +447,11 @@ pub fn run() -> Result<ExitCode, CliError> {
             dry_run,
             no_report,
             replay_from,
+            slurm,
+            slurm_cpus,
+            sbatch_args,
+            status,
+            collect,
             json,
         } => crate::study::study(&crate::study::StudyRequest {
             file: study,
@@ -436,6 +460,14 @@ pub fn run() -> Result<ExitCode, CliError> {
             json,
             no_report,
             replay_from,
+            slurm: slurm.then(|| crate::study::slurm::SlurmOptions {
+                cpus_per_task: slurm_cpus,
+                sbatch_args: sbatch_args
+                    .map(|a| a.split_whitespace().map(String::from).collect())
+                    .unwrap_or_default(),
+            }),
+            status,
+            collect,
         }),
         Command::Report { dir } => crate::report::report(&dir),
         Command::Channels => {

@@ -430,3 +430,78 @@ fn bad_study_files_are_refused_before_anything_runs() {
         "{err}"
     );
 }
+
+#[test]
+fn a_study_runs_through_slurm_end_to_end() {
+    // A one-machine Slurm (Debian's slurm-wlm and munge) started by the repo's script.
+    let installed = Command::new("slurmctld")
+        .arg("-V")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !installed {
+        eprintln!(
+            "skipped: Slurm is not installed here (apt-get install slurm-wlm munge; .ci/run does)"
+        );
+        return;
+    }
+    let setup = Command::new(repo().join("scripts/slurm-single-node.sh"))
+        .output()
+        .unwrap();
+    if !setup.status.success() {
+        let why = String::from_utf8_lossy(&setup.stderr);
+        if why.contains("run as root") {
+            eprintln!("skipped: starting Slurm needs root: {why}");
+            return;
+        }
+        panic!("scripts/slurm-single-node.sh failed: {why}");
+    }
+    let dir = scratch();
+    let file = study_file(dir.path(), "[4]");
+    let run = run_brash(
+        dir.path(),
+        &[
+            "study",
+            file.to_str().unwrap(),
+            "--slurm",
+            "--slurm-cpus",
+            "1",
+        ],
+    );
+    let err = assert_ok(&run);
+    assert!(err.contains("submitted to Slurm as array job"), "{err}");
+    assert!(dir.path().join("out/slurm/array.sh").is_file());
+    // The dependent job assembles the total once the array's task has succeeded.
+    let json = dir.path().join("out/study.json");
+    let started = Instant::now();
+    while !json.exists() {
+        assert!(
+            started.elapsed() < Duration::from_secs(300),
+            "no study.json after 300 s; status: {}",
+            String::from_utf8_lossy(
+                &run_brash(dir.path(), &["study", file.to_str().unwrap(), "--status"]).stdout
+            )
+        );
+        std::thread::sleep(Duration::from_millis(500));
+    }
+    // study.json is written by a rename: whole once it is there.
+    let j = study_json(dir.path());
+    let r = &j["runs"][0];
+    assert_eq!(r["sub_condition"], 4);
+    assert_eq!(r["reused"], true, "the assembling job ran nothing itself");
+    assert!(
+        r["wall_s"].as_f64().unwrap() > 0.0,
+        "the task's wall time: {r}"
+    );
+    for (t, d) in j["totals"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(r["damage"].as_array().unwrap())
+    {
+        assert_eq!(t["total_damage"], d["life_damage"]);
+    }
+    let status = run_brash(dir.path(), &["study", file.to_str().unwrap(), "--status"]);
+    let text = String::from_utf8_lossy(&status.stdout);
+    assert!(text.contains("sc04") && text.contains("done ("), "{text}");
+    assert!(text.contains("total (job "), "{text}");
+}

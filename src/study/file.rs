@@ -364,7 +364,7 @@ pub fn resolve(path: &Path) -> Result<Study, CliError> {
             "# Sub-condition {n} of Table 1 ({} kn, {:.0} % ice), resolved by `brash study` from\n# {} and its base scene {}.\n# brash study rewrites this file; edit the study or the base scene instead.\n\n{body}",
             condition.speed_kn,
             condition.concentration * 100.0,
-            path.display(),
+            normalized(path).display(),
             base.display()
         );
         let plan = brash_launch::resolve_text(&launch_path, &launch_text)?;

@@ -14,6 +14,7 @@
 
 pub mod file;
 pub mod runner;
+pub mod slurm;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -40,6 +41,13 @@ pub struct StudyRequest {
     pub no_report: bool,
     /// Re-assess from the study's recorded ice: `Some("fem")` ([`file::replay_from_fem`]).
     pub replay_from: Option<String>,
+    /// Submit the runs not done to Slurm instead of running them here ([`slurm::submit`]).
+    pub slurm: Option<slurm::SlurmOptions>,
+    /// Only show each sub-condition's state (and the Slurm jobs').
+    pub status: bool,
+    /// Only assemble the total and the report: every run must be done (the Slurm array's
+    /// dependent job runs this).
+    pub collect: bool,
 }
 
 /// Concurrent runs by default: one per core. A run's time is mostly its FEM node's, on one
@@ -214,6 +222,44 @@ pub fn study(req: &StudyRequest) -> Result<ExitCode, CliError> {
         runner::write_if_changed(&run.launch_path, &run.launch_text)?;
     }
     let state = runner::plan_state(&study);
+    if req.status {
+        slurm::status(&study, &state)?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    let pending: Vec<usize> = (0..state.len()).filter(|&k| state[k].is_none()).collect();
+    if req.collect && !pending.is_empty() {
+        let names: Vec<String> = pending
+            .iter()
+            .map(|&k| format!("sc{:02}", study.runs[k].condition.number))
+            .collect();
+        return Err(CliError::Failed(format!(
+            "--collect: {} not done (no complete recording of the resolved plan): run the study, or see `brash study {} --status`",
+            names.join(", "),
+            req.file.display()
+        )));
+    }
+    if let Some(options) = &req.slurm
+        && !pending.is_empty()
+    {
+        let mut collect_args = Vec::new();
+        if let Some(stage) = &req.replay_from {
+            collect_args.extend(["--replay-from".to_string(), stage.clone()]);
+        }
+        if req.no_report {
+            collect_args.push("--no-report".into());
+        }
+        let s = slurm::submit(&study, &pending, &collect_args, options)?;
+        eprintln!(
+            "brash study: {} sub-condition(s) submitted to Slurm as array job {} ({} of {} done already); job {} assembles the total and the report when every task has succeeded. `brash study {} --status` shows where they are.",
+            pending.len(),
+            s.array_job,
+            study.runs.len() - pending.len(),
+            study.runs.len(),
+            s.total_job,
+            req.file.display()
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
     if req.dry_run {
         for (run, reuse) in study.runs.iter().zip(&state) {
             println!(
