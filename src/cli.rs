@@ -226,6 +226,26 @@ enum Command {
         /// The study's directory (holding study.json).
         dir: PathBuf,
     },
+    /// Salvage a damaged recording: every intact message into a new, complete MCAP file.
+    ///
+    /// Like `mcap recover`: chunks whose CRC does not match (a flipped bit), that do not
+    /// decompress or do not parse are left out and counted; a file cut short or mis-framed is
+    /// read up to where it breaks. A run killed mid-way leaves NAME.mcap.partial or
+    /// NAME.incomplete.mcap: this makes a readable recording of what it had written.
+    Recover {
+        /// The damaged recording.
+        input: PathBuf,
+        /// The salvaged recording to write (must not exist, unless --force).
+        output: PathBuf,
+        /// Replace OUTPUT if it exists.
+        #[arg(long)]
+        force: bool,
+        /// Print what was salvaged as JSON: {"input", "output", "messages_written", "channels",
+        /// "intact_chunks", "damaged_chunks": [{"chunk", "why"}], "metadata_records",
+        /// "data_section_damaged", "stopped"}.
+        #[arg(long)]
+        json: bool,
+    },
     #[command(subcommand)]
     Fatigue(FatigueCommand),
     /// List the channel catalogue: every channel of the pipeline, its type and record policy.
@@ -470,6 +490,12 @@ pub fn run() -> Result<ExitCode, CliError> {
             collect,
         }),
         Command::Report { dir } => crate::report::report(&dir),
+        Command::Recover {
+            input,
+            output,
+            force,
+            json,
+        } => crate::inspect::recover(&input, &output, force, json),
         Command::Channels => {
             println!(
                 "{:<18} {:<15} {:<10} {:<22} {:<7} what",

@@ -344,3 +344,75 @@ pub fn print_damage(path: &Path) {
         );
     }
 }
+
+/// `brash recover IN OUT`: every intact message of a damaged recording into a new one.
+pub fn recover(
+    input: &Path,
+    output: &Path,
+    force: bool,
+    json: bool,
+) -> Result<std::process::ExitCode, CliError> {
+    if !input.is_file() {
+        return Err(CliError::Input(format!(
+            "{}: no such file",
+            input.display()
+        )));
+    }
+    if output.exists() && !force {
+        return Err(CliError::Input(format!(
+            "{} exists: give another output, or --force to replace it",
+            output.display()
+        )));
+    }
+    if std::path::absolute(input).ok() == std::path::absolute(output).ok() {
+        return Err(CliError::Input(
+            "the output is the input: give another output (the damaged file is kept)".into(),
+        ));
+    }
+    // Written beside the output and renamed when complete: a failed recovery leaves nothing.
+    let tmp = output.with_extension("mcap.recovering");
+    let r = brash_recording::recover::recover(input, &tmp).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        CliError::Failed(format!("recover: {e}"))
+    })?;
+    std::fs::rename(&tmp, output)
+        .map_err(|e| CliError::Failed(format!("cannot write {}: {e}", output.display())))?;
+    let s = &r.salvage;
+    if json {
+        let v = serde_json::json!({
+            "input": input,
+            "output": output,
+            "messages_written": r.messages_written,
+            "channels": r.channels,
+            "intact_chunks": s.intact_chunks,
+            "damaged_chunks": s.damaged_chunks.iter().map(|(k, why)| serde_json::json!({"chunk": k, "why": why})).collect::<Vec<_>>(),
+            "metadata_records": s.metadata_records,
+            "data_section_damaged": s.data_section_damaged,
+            "stopped": s.stopped,
+        });
+        println!("{v:#}");
+    } else {
+        println!(
+            "{}: {} messages on {} channels salvaged into {} ({} intact chunks, {} damaged, {} metadata records)",
+            input.display(),
+            r.messages_written,
+            r.channels,
+            output.display(),
+            s.intact_chunks,
+            s.damaged_chunks.len(),
+            s.metadata_records
+        );
+        for (k, why) in &s.damaged_chunks {
+            println!("  chunk {k} left out: {why}");
+        }
+        if let Some(why) = &s.stopped {
+            println!("  read up to where it breaks: {why}");
+        }
+        if s.data_section_damaged {
+            println!(
+                "  the data section's CRC did not match: a metadata record or an index was damaged (the metadata kept may be among it)"
+            );
+        }
+    }
+    Ok(std::process::ExitCode::SUCCESS)
+}

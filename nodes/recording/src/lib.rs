@@ -18,6 +18,7 @@
 #![warn(missing_docs)]
 
 mod reader;
+pub mod recover;
 pub mod views;
 mod writer;
 

@@ -104,6 +104,35 @@ impl Recording {
             path: p.clone(),
             message,
         };
+        // Every chunk bounded, decompressed and checked against its CRC before anything else
+        // reads it (a damaged file is refused with what is wrong, never an abort); the same
+        // walk gives per-channel time ranges.
+        let mut ranges: BTreeMap<u16, (u64, u64)> = BTreeMap::new();
+        let walked = crate::recover::walk(&bytes, |r| {
+            if let mcap::records::Record::Message { header, .. } = r {
+                let t = header.log_time;
+                let e = ranges.entry(header.channel_id).or_insert((t, t));
+                e.0 = e.0.min(t);
+                e.1 = e.1.max(t);
+            }
+        });
+        if let Some((chunk, why)) = walked.damaged_chunks.first() {
+            return Err(malformed(format!(
+                "chunk {chunk} is damaged: {why} ({} of {} chunks damaged; `brash recover` salvages the messages of the intact ones)",
+                walked.damaged_chunks.len(),
+                walked.damaged_chunks.len() as u64 + walked.intact_chunks
+            )));
+        }
+        if let Some(why) = &walked.stopped {
+            return Err(malformed(format!(
+                "cannot be read {why}; `brash recover` salvages the messages before it"
+            )));
+        }
+        if walked.data_section_damaged {
+            return Err(malformed(
+                "is damaged: its data section's CRC does not match (a metadata record or an index changed; every chunk is intact); `brash recover` salvages the messages".into(),
+            ));
+        }
         let summary = mcap::Summary::read(&bytes)
             .map_err(|e| malformed(e.to_string()))?
             .ok_or_else(|| malformed("no summary section".into()))?;
@@ -111,15 +140,9 @@ impl Recording {
             .stats
             .clone()
             .ok_or_else(|| malformed("no statistics record".into()))?;
-        // Walk every message once: validates every chunk and gives per-channel time ranges.
-        let mut ranges: BTreeMap<u16, (u64, u64)> = BTreeMap::new();
+        // The message stream's own checks (schemas and channels defined before use).
         for msg in mcap::MessageStream::new(&bytes).map_err(|e| malformed(e.to_string()))? {
-            let msg = msg.map_err(|e| malformed(e.to_string()))?;
-            let r = ranges
-                .entry(msg.channel.id)
-                .or_insert((msg.log_time, msg.log_time));
-            r.0 = r.0.min(msg.log_time);
-            r.1 = r.1.max(msg.log_time);
+            msg.map_err(|e| malformed(e.to_string()))?;
         }
         let mut channels: Vec<ChannelInfo> = summary
             .channels

@@ -1,0 +1,196 @@
+//! Damaged recordings (issue 18): bit-flipped and cut-short MCAP files are refused with a
+//! message, never a panic or an abort (every length read from the file is bounded before
+//! anything is allocated), by the reader behind `inspect`, `replay`, `fatigue total` and
+//! `study`; `brash recover` salvages every intact message, and the test counts what came back.
+
+mod common;
+
+use std::path::Path;
+
+use brash_recording::Recording;
+use brash_recording::recover::{recover, walk};
+use common::*;
+
+/// The repo's reference recording: 15 000 messages of four hot spots' stresses, several chunks.
+fn reference() -> Vec<u8> {
+    std::fs::read(repo().join("recordings/reference/synthetic-hs-stress.mcap")).unwrap()
+}
+
+/// A small deterministic generator (SplitMix64) for the damage positions.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+}
+
+fn messages_in(bytes: &[u8]) -> u64 {
+    let s = walk(bytes, |_| {});
+    assert!(s.damaged_chunks.is_empty() && s.stopped.is_none(), "{s:?}");
+    s.messages
+}
+
+/// What a reader reports of a recording's channels: topic, schema, count, time range.
+fn channels_of(rec: &Recording) -> Vec<String> {
+    rec.channels()
+        .iter()
+        .map(|c| {
+            format!(
+                "{} {} {} {:?} {:?}",
+                c.topic, c.schema_name, c.message_count, c.time_range_ns, c.metadata
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn bit_flips_are_refused_or_harmless_never_an_abort_and_recover_keeps_the_intact_chunks() {
+    let good = reference();
+    let total = messages_in(&good);
+    assert_eq!(total, 15_000, "its 15 000 samples");
+    let dir = scratch();
+    let path = dir.path().join("flipped.mcap");
+    let out = dir.path().join("recovered.mcap");
+    let mut rng = Rng(18);
+    let (mut refused, mut readable) = (0, 0);
+    let original = dir.path().join("good.mcap");
+    std::fs::write(&original, &good).unwrap();
+    let good_rec = Recording::open(&original).unwrap();
+    let good_channels = channels_of(&good_rec);
+    let good_messages: Vec<Vec<u8>> = good_rec.messages().map(|m| m.data.into_owned()).collect();
+    for _ in 0..300 {
+        let mut bytes = good.clone();
+        let at = (rng.next() % bytes.len() as u64) as usize;
+        bytes[at] ^= 1 << (rng.next() % 8);
+        std::fs::write(&path, &bytes).unwrap();
+        // Refused with a message, or read whole (a flip in padding or an index): never a
+        // panic, never an allocation of what a damaged length says.
+        match Recording::open(&path) {
+            Err(e) => {
+                refused += 1;
+                assert!(!e.to_string().is_empty());
+            }
+            Ok(rec) => {
+                // Read whole only where nothing it reports changed: the same channels and
+                // counts, every message's bytes the same.
+                readable += 1;
+                assert_eq!(channels_of(&rec), good_channels, "flip at {at}");
+                assert!(
+                    rec.metadata() == good_rec.metadata(),
+                    "flip at {at}: the metadata changed"
+                );
+                assert!(
+                    rec.messages()
+                        .map(|m| m.data.into_owned())
+                        .eq(good_messages.iter().cloned()),
+                    "flip at {at}: a message changed and was read as good"
+                );
+            }
+        }
+        // What recover salvages: every message of the chunks that are intact, which is all but
+        // the damaged one's at most.
+        let r = recover(&path, &out).unwrap();
+        let s = &r.salvage;
+        assert!(
+            s.damaged_chunks.len() <= 1,
+            "one flip damages one chunk at most: {s:?}"
+        );
+        if s.stopped.is_none() && s.damaged_chunks.is_empty() {
+            assert_eq!(r.messages_written, total, "flip at {at}: {s:?}");
+        }
+        // The salvaged file is itself a complete, readable recording of what was kept.
+        let back = Recording::open(&out).unwrap();
+        assert_eq!(back.messages().count() as u64, r.messages_written);
+    }
+    eprintln!("300 single-bit flips: {refused} refused with a message, {readable} harmless");
+    // The chunks' CRCs and the data section's cover all but the summary (offsets, statistics).
+    assert!(refused > 250, "flips are caught by the CRCs: {refused} of 300");
+}
+
+#[test]
+fn a_cut_file_is_refused_and_recover_salvages_every_chunk_before_the_cut() {
+    let good = reference();
+    let total = messages_in(&good);
+    let dir = scratch();
+    let path = dir.path().join("cut.mcap");
+    let out = dir.path().join("recovered.mcap");
+    let mut last = 0;
+    let mut cuts: Vec<usize> = (1..60).map(|k| k * good.len() / 60).collect();
+    cuts.extend([9, good.len() - 100, good.len() - 1]);
+    cuts.sort_unstable();
+    for cut in cuts {
+        std::fs::write(&path, &good[..cut]).unwrap();
+        let e = Recording::open(&path)
+            .err()
+            .unwrap_or_else(|| panic!("cut at {cut} read whole"));
+        assert!(!e.to_string().is_empty());
+        let r = recover(&path, &out).unwrap();
+        // Never fewer messages for a longer piece of the same file, and never more than it had.
+        assert!(
+            r.messages_written >= last,
+            "cut {cut}: {} < {last}",
+            r.messages_written
+        );
+        assert!(r.messages_written <= total);
+        last = r.messages_written;
+        assert_eq!(
+            Recording::open(&out).unwrap().messages().count() as u64,
+            r.messages_written
+        );
+    }
+    // Cut 100 bytes short (in the summary): every message is still there.
+    std::fs::write(&path, &good[..good.len() - 100]).unwrap();
+    assert_eq!(recover(&path, &out).unwrap().messages_written, total);
+}
+
+#[test]
+fn the_commands_refuse_a_damaged_recording_with_exit_2_and_recover_writes_a_readable_one() {
+    let good = reference();
+    let dir = scratch();
+    // A flip inside the first chunk's compressed bytes (its CRC catches it).
+    let mut bytes = good.clone();
+    let at = good.len() / 4;
+    bytes[at] ^= 0x10;
+    let damaged = dir.path().join("damaged.mcap");
+    std::fs::write(&damaged, &bytes).unwrap();
+    let d = damaged.to_str().unwrap();
+    for args in [
+        vec!["inspect", d],
+        vec!["fatigue", "total", d],
+        vec!["replay", d, "--into", "fatigue"],
+    ] {
+        let out = run_brash(dir.path(), &args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains("damaged") && err.contains("brash recover"),
+            "{args:?}: {err}"
+        );
+    }
+    let fixed = dir.path().join("fixed.mcap");
+    let out = run_brash(
+        dir.path(),
+        &["recover", d, fixed.to_str().unwrap(), "--json"],
+    );
+    assert_ok(&out);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["damaged_chunks"].as_array().unwrap().len(), 1, "{v}");
+    let kept = v["messages_written"].as_u64().unwrap();
+    assert!(kept > 10_000 && kept < 15_000, "{v}");
+    // The salvaged recording works with the commands, its run metadata kept.
+    assert_ok(&run_brash(
+        dir.path(),
+        &["inspect", fixed.to_str().unwrap()],
+    ));
+    assert!(Recording::open(&fixed).unwrap().plan().is_ok());
+    // An existing output is not replaced without --force; the input is never the output.
+    let again = run_brash(dir.path(), &["recover", d, fixed.to_str().unwrap()]);
+    assert_eq!(again.status.code(), Some(2));
+    let same = run_brash(dir.path(), &["recover", d, d, "--force"]);
+    assert_eq!(same.status.code(), Some(2));
+    assert!(Path::new(d).is_file());
+}
