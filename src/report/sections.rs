@@ -925,11 +925,12 @@ fn trends(doc: &mut Document, r: &StudyResult, ids: &[u32], rule: Vec<(u32, f64,
         holds: met,
         of: r.totals.len(),
         detail: format!(
-            "smallest margin {:.3}x (limit / total)",
-            r.totals
+            "smallest margin {} (limit / total)",
+            sci(r
+                .totals
                 .iter()
                 .map(|t| t.margin)
-                .fold(f64::INFINITY, f64::min)
+                .fold(f64::INFINITY, f64::min))
         ),
     });
     doc.push(Block::Table(
