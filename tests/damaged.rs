@@ -108,7 +108,10 @@ fn bit_flips_are_refused_or_harmless_never_an_abort_and_recover_keeps_the_intact
     }
     eprintln!("300 single-bit flips: {refused} refused with a message, {readable} harmless");
     // The chunks' CRCs and the data section's cover all but the summary (offsets, statistics).
-    assert!(refused > 250, "flips are caught by the CRCs: {refused} of 300");
+    assert!(
+        refused > 250,
+        "flips are caught by the CRCs: {refused} of 300"
+    );
 }
 
 #[test]

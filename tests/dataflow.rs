@@ -3,6 +3,7 @@
 
 mod common;
 
+use std::path::Path;
 use std::io::{BufRead, BufReader};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -147,49 +148,67 @@ fn forge_one_ulp(from: &std::path::Path, to: &std::path::Path, topic: &str, step
     w.finish().unwrap();
 }
 
-#[test]
-fn a_node_killed_mid_run_is_named_within_2_s_and_leaves_a_readable_recording_and_no_shared_memory()
-{
-    let dir = scratch();
+/// A run of the long test scene in `dir` whose node `victim` is killed with SIGKILL 1.5 s into
+/// it: (the run's exit status, how long the launcher took to stop after the kill, its standard
+/// error after the kill, the launcher's pid).
+fn kill_mid_run(dir: &Path, victim: &str) -> (std::process::ExitStatus, Duration, String, u32) {
     // Long enough that the kill lands mid-run.
     let scene = Scene {
         messages: 100_000,
         source_delay_ms: 1,
         ..Default::default()
     }
-    .write(dir.path());
-    let good = dir.path().join("out/run.mcap");
-    std::fs::create_dir_all(good.parent().unwrap()).unwrap();
-    std::fs::write(&good, b"an earlier good result").unwrap();
-
+    .write(dir);
     let mut child = Command::new(brash())
         .args(["run", scene.to_str().unwrap(), "--verbose"])
-        .current_dir(dir.path())
+        .current_dir(dir)
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
     let launcher_pid = child.id();
     let mut stderr = BufReader::new(child.stderr.take().unwrap());
-    let mut relay_pid = None;
+    let mut pid = None;
     let mut line = String::new();
-    while relay_pid.is_none() {
+    let started = format!("brash: node '{victim}' started (pid ");
+    while pid.is_none() {
         line.clear();
         assert!(
             stderr.read_line(&mut line).unwrap() > 0,
-            "brash ended before starting the relay"
+            "brash ended before starting {victim}"
         );
-        if let Some(rest) = line.strip_prefix("brash: node 'relay' started (pid ") {
-            relay_pid = rest.trim_end().trim_end_matches(')').parse::<i32>().ok();
+        if let Some(rest) = line.strip_prefix(&started) {
+            pid = rest.trim_end().trim_end_matches(')').parse::<i32>().ok();
         }
     }
     std::thread::sleep(Duration::from_millis(1500));
     let killed_at = Instant::now();
-    unsafe { libc::kill(relay_pid.unwrap(), libc::SIGKILL) };
+    unsafe { libc::kill(pid.unwrap(), libc::SIGKILL) };
     let status = child.wait().unwrap();
     let took = killed_at.elapsed();
     let mut rest = String::new();
     std::io::Read::read_to_string(&mut stderr, &mut rest).unwrap();
+    (status, took, rest, launcher_pid)
+}
 
+/// Nothing of the launcher's run is left in shared memory (its files carry the run's prefix).
+fn assert_no_shared_memory_left(launcher_pid: u32) {
+    let prefix = format!("brash_b{launcher_pid}x");
+    let left: Vec<_> = std::fs::read_dir("/dev/shm")
+        .unwrap()
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().starts_with(&prefix))
+        .collect();
+    assert!(left.is_empty(), "left in /dev/shm: {left:?}");
+}
+
+#[test]
+fn a_node_killed_mid_run_is_named_within_2_s_and_leaves_a_readable_recording_and_no_shared_memory()
+{
+    let dir = scratch();
+    let good = dir.path().join("out/run.mcap");
+    std::fs::create_dir_all(good.parent().unwrap()).unwrap();
+    std::fs::write(&good, b"an earlier good result").unwrap();
+    let (status, took, rest, launcher_pid) = kill_mid_run(dir.path(), "relay");
     assert!(!status.success());
     assert!(
         took < Duration::from_secs(2),
@@ -199,6 +218,7 @@ fn a_node_killed_mid_run_is_named_within_2_s_and_leaves_a_readable_recording_and
         rest.contains("node 'relay' was killed by signal 9 (SIGKILL)"),
         "{rest}"
     );
+    assert!(rest.contains("the recording so far is in"), "{rest}");
     // The good result is untouched; the crashed run's recording opens and holds what was recorded.
     assert_eq!(std::fs::read(&good).unwrap(), b"an earlier good result");
     let incomplete = dir.path().join("out/run.incomplete.mcap");
@@ -206,14 +226,35 @@ fn a_node_killed_mid_run_is_named_within_2_s_and_leaves_a_readable_recording_and
     assert!(n > 100, "only {n} messages recorded before the crash");
     let relayed = payloads(&incomplete, "/stress_envelope").len();
     assert!(relayed > 0 && relayed <= n);
-    // Nothing of the run is left in shared memory (its files all carry the run's prefix).
-    let prefix = format!("brash_b{launcher_pid}x");
-    let left: Vec<_> = std::fs::read_dir("/dev/shm")
-        .unwrap()
-        .flatten()
-        .filter(|e| e.file_name().to_string_lossy().starts_with(&prefix))
-        .collect();
-    assert!(left.is_empty(), "left in /dev/shm: {left:?}");
+    assert_no_shared_memory_left(launcher_pid);
+}
+
+#[test]
+fn the_recorder_killed_mid_run_leaves_what_it_had_written_salvaged_into_the_incomplete_recording() {
+    // The recorder cannot finish its file: the launcher salvages its unfinished
+    // NAME.mcap.partial (as `brash recover` does) into NAME.incomplete.mcap.
+    let dir = scratch();
+    let good = dir.path().join("out/run.mcap");
+    std::fs::create_dir_all(good.parent().unwrap()).unwrap();
+    std::fs::write(&good, b"an earlier good result").unwrap();
+    let (status, took, rest, launcher_pid) = kill_mid_run(dir.path(), "recorder");
+    assert!(!status.success());
+    assert!(
+        took < Duration::from_secs(3),
+        "brash took {took:?} to stop after the kill"
+    );
+    assert!(
+        rest.contains("node 'recorder' was killed by signal 9 (SIGKILL)"),
+        "{rest}"
+    );
+    assert!(rest.contains("messages salvaged from it into"), "{rest}");
+    assert_eq!(std::fs::read(&good).unwrap(), b"an earlier good result");
+    assert!(!dir.path().join("out/run.mcap.partial").exists());
+    // What the recorder had written in whole chunks (512 KiB each) before the kill is there.
+    let incomplete = dir.path().join("out/run.incomplete.mcap");
+    let n = payloads(&incomplete, "/hot_spot_stress").len();
+    assert!(n > 0, "nothing salvaged: {rest}");
+    assert_no_shared_memory_left(launcher_pid);
 }
 
 #[test]

@@ -143,10 +143,68 @@ pub fn run_plan(plan: &Plan, options: &Options) -> Result<Outcome, CliError> {
     })();
 
     let _ = session.remove_leftovers();
+    // Where what was recorded went: the recorder's own NAME.incomplete.mcap, or — the recorder
+    // killed before it could finish its file — what `brash recover` salvages from NAME.mcap.partial.
+    let result = result.map_err(|e| match e {
+        CliError::Failed(m) => CliError::Failed(insert_recording_note(&m, plan)),
+        other => other,
+    });
     // The run's folder (the plan and each node's log) goes in every case: a failure's message
     // already carries the failing node's last log lines.
     let _ = std::fs::remove_dir_all(&run_dir);
     result
+}
+
+/// The failed run's message with where its recording went, after the first line (before the
+/// failing node's last output).
+fn insert_recording_note(message: &str, plan: &Plan) -> String {
+    let Some(note) = incomplete_recording(plan) else {
+        return message.to_string();
+    };
+    match message.split_once('\n') {
+        Some((first, rest)) => format!("{first}; {note}\n{rest}"),
+        None => format!("{message}; {note}"),
+    }
+}
+
+/// Once every node has stopped: where a failed run's recording is, salvaging the recorder's
+/// unfinished file when the recorder could not finish it itself.
+fn incomplete_recording(plan: &Plan) -> Option<String> {
+    let out = plan.output.as_ref()?;
+    let stem = out.file_stem()?.to_string_lossy().into_owned();
+    let incomplete = out.with_file_name(format!("{stem}.incomplete.mcap"));
+    let partial = std::path::PathBuf::from(format!("{}.partial", out.display()));
+    if partial.is_file() {
+        // The recorder renames its file when it finishes it: a partial one left after every
+        // node has stopped is this run's, unfinished.
+        let tmp = incomplete.with_extension("mcap.recovering");
+        return Some(match brash_recording::recover::recover(&partial, &tmp) {
+            Ok(r) => {
+                let _ = std::fs::rename(&tmp, &incomplete);
+                let _ = std::fs::remove_file(&partial);
+                format!(
+                    "the recorder did not finish its file: {} messages salvaged from it into {}",
+                    r.messages_written,
+                    incomplete.display()
+                )
+            }
+            Err(e) => {
+                let _ = std::fs::remove_file(&tmp);
+                format!(
+                    "the recorder did not finish its file and nothing could be salvaged from {} ({e})",
+                    partial.display()
+                )
+            }
+        });
+    }
+    if incomplete.is_file() {
+        Some(format!(
+            "the recording so far is in {}",
+            incomplete.display()
+        ))
+    } else {
+        Some("nothing was recorded".into())
+    }
 }
 
 fn stop_all(link: &LauncherLink, children: &mut [NodeProcess]) {
@@ -281,9 +339,8 @@ impl Watch<'_> {
                 Some(Ok(())) => {}
                 Some(Err(how)) => {
                     let tail = c.log_tail(5);
-                    let incomplete = self.incomplete_recording_note();
                     return Err(CliError::Failed(format!(
-                        "node '{}' {how}; stopped the other nodes{incomplete}{}",
+                        "node '{}' {how}; stopped the other nodes{}",
                         c.name(),
                         if tail.is_empty() {
                             String::new()
@@ -299,28 +356,8 @@ impl Watch<'_> {
 
     fn check_interrupt(&self) -> Result<(), CliError> {
         if self.interrupted.load(Ordering::Relaxed) {
-            return Err(CliError::Failed(format!(
-                "interrupted; stopped every node{}",
-                self.incomplete_recording_note()
-            )));
+            return Err(CliError::Failed("interrupted; stopped every node".into()));
         }
         Ok(())
-    }
-
-    fn incomplete_recording_note(&self) -> String {
-        match &self.plan.output {
-            Some(out) => {
-                let stem = out
-                    .file_stem()
-                    .map(|s| s.to_string_lossy().into_owned())
-                    .unwrap_or_default();
-                format!(
-                    "; the recording so far goes to {}",
-                    out.with_file_name(format!("{stem}.incomplete.mcap"))
-                        .display()
-                )
-            }
-            None => String::new(),
-        }
     }
 }
