@@ -3,8 +3,8 @@
 
 mod common;
 
-use std::path::Path;
 use std::io::{BufRead, BufReader};
+use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -404,4 +404,78 @@ fn replay_at_a_given_speed_is_paced_by_simulated_time() {
     assert_ok(&out);
     assert!(took >= Duration::from_millis(480), "took {took:?}");
     assert!(String::from_utf8_lossy(&out.stdout).contains("identical: 100 messages"));
+}
+
+#[test]
+fn brash_run_killed_takes_its_nodes_with_it_and_the_next_run_cleans_what_it_left() {
+    // SIGKILL to the launcher: the kernel tells each node (parent-death signal), which stops
+    // as on Ctrl-C — the recorder keeping what it had as NAME.incomplete.mcap.
+    let dir = scratch();
+    let scene = Scene {
+        messages: 100_000,
+        source_delay_ms: 1,
+        ..Default::default()
+    }
+    .write(dir.path());
+    let mut child = Command::new(brash())
+        .args(["run", scene.to_str().unwrap(), "--verbose"])
+        .current_dir(dir.path())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let launcher_pid = child.id();
+    let mut stderr = BufReader::new(child.stderr.take().unwrap());
+    let (mut pids, mut line) = (Vec::new(), String::new());
+    while pids.len() < 4 {
+        line.clear();
+        assert!(
+            stderr.read_line(&mut line).unwrap() > 0,
+            "brash ended early"
+        );
+        if let Some(rest) = line.split_once("started (pid ").map(|x| x.1) {
+            pids.push(
+                rest.trim_end()
+                    .trim_end_matches(')')
+                    .parse::<i32>()
+                    .unwrap(),
+            );
+        }
+    }
+    std::thread::sleep(Duration::from_millis(1500));
+    let killed_at = Instant::now();
+    unsafe { libc::kill(launcher_pid as i32, libc::SIGKILL) };
+    child.wait().unwrap();
+    let alive = |p: i32| Path::new(&format!("/proc/{p}")).exists() && !is_zombie(p);
+    while pids.iter().any(|&p| alive(p)) {
+        assert!(
+            killed_at.elapsed() < Duration::from_secs(2),
+            "nodes outlived their launcher by 2 s: {:?}",
+            pids.iter().filter(|&&p| alive(p)).collect::<Vec<_>>()
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let incomplete = dir.path().join("out/run.incomplete.mcap");
+    let n = payloads(&incomplete, "/hot_spot_stress").len();
+    assert!(n > 100, "only {n} messages kept");
+    // The next run removes what the killed one left in shared memory.
+    let next = dir.path().join("again");
+    std::fs::create_dir_all(&next).unwrap();
+    let again = Scene {
+        messages: 10,
+        ..Default::default()
+    }
+    .write(&next);
+    assert_ok(&run_brash(dir.path(), &["run", again.to_str().unwrap()]));
+    assert_no_shared_memory_left(launcher_pid);
+}
+
+/// A process that has exited but not been reaped by its (new) parent yet.
+fn is_zombie(pid: i32) -> bool {
+    std::fs::read_to_string(format!("/proc/{pid}/stat"))
+        .map(|s| {
+            s.rsplit(')')
+                .next()
+                .is_some_and(|rest| rest.trim_start().starts_with('Z'))
+        })
+        .unwrap_or(true)
 }

@@ -87,6 +87,8 @@ pub fn run_plan(plan: &Plan, options: &Options) -> Result<Outcome, CliError> {
     let plan = &*crate::scene::with_scene(plan).map_err(CliError::Input)?;
     // The output checked and claimed for this run until it ends.
     let _output = output_guard::claim(plan)?;
+    // What killed runs (their launcher gone) left in shared memory goes first.
+    Session::remove_abandoned();
     let session = Session::new_unique();
     let run_dir = std::env::temp_dir()
         .join("brash-runs")

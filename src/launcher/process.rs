@@ -63,6 +63,23 @@ impl NodeProcess {
         let err = out
             .try_clone()
             .map_err(|e| format!("cannot create {}: {e}", log.display()))?;
+        // The node must not outlive the launcher (killed, hung up): the kernel sends it SIGTERM
+        // when the launcher dies, and it stops as on Ctrl-C. A launcher already gone by the
+        // time the child runs is caught by its parent's pid having changed.
+        let launcher = std::process::id() as libc::pid_t;
+        // SAFETY: only async-signal-safe calls (prctl, getppid, _exit) between fork and exec.
+        unsafe {
+            use std::os::unix::process::CommandExt;
+            cmd.pre_exec(move || {
+                if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM) != 0 {
+                    return Err(std::io::Error::last_os_error());
+                }
+                if libc::getppid() != launcher {
+                    libc::_exit(1);
+                }
+                Ok(())
+            });
+        }
         let child = cmd
             .args(args.to_args())
             .stdin(Stdio::null())

@@ -112,6 +112,45 @@ impl Session {
         Ok(())
     }
 
+    /// Removes what runs whose launcher has died left in shared memory (a launcher killed with
+    /// SIGKILL cleans nothing): every `/dev/shm/brash_b<PID>x…` file whose launcher process
+    /// `PID` no longer exists, and those sessions' iceoryx2 directories. Their nodes, told of
+    /// the launcher's death by the kernel, are stopping or gone. Returns the files removed. A
+    /// launcher calls it before it starts a run, so a killed run's leftovers never pile up.
+    pub fn remove_abandoned() -> usize {
+        let Ok(entries) = std::fs::read_dir("/dev/shm") else {
+            return 0;
+        };
+        let mut removed = 0;
+        let mut tokens = std::collections::BTreeSet::new();
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            let Some(token) = name
+                .strip_prefix("brash_")
+                .and_then(|rest| rest.split('_').next())
+            else {
+                continue;
+            };
+            let Some(pid) = token
+                .strip_prefix('b')
+                .and_then(|t| t.split('x').next())
+                .and_then(|p| p.parse::<i32>().ok())
+            else {
+                continue;
+            };
+            // Linux's process table: no /proc/PID, no process.
+            let gone = !std::path::Path::new(&format!("/proc/{pid}")).exists();
+            if gone && std::fs::remove_file(e.path()).is_ok() {
+                removed += 1;
+                tokens.insert(token.to_string());
+            }
+        }
+        for token in tokens {
+            let _ = std::fs::remove_dir_all(std::env::temp_dir().join("brash-iox").join(token));
+        }
+        removed
+    }
+
     /// Paths under /dev/shm that belong to this run (for checks and tests).
     pub fn shared_memory_files(&self) -> Vec<PathBuf> {
         let prefix = self.file_prefix();
