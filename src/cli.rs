@@ -70,9 +70,13 @@ enum Command {
         /// Compare the node's outputs with the recorded ones.
         #[arg(long)]
         check: bool,
-        /// Record the replayed node's outputs here (default: a temporary file, removed).
+        /// Record the replayed node's outputs here (default: a temporary file, removed). An
+        /// existing file is refused unless --force.
         #[arg(long)]
         output: Option<PathBuf>,
+        /// Replace an existing --output.
+        #[arg(long, requires = "output")]
+        force: bool,
     },
     /// Show what a recording holds: channels, types, message counts, time range, metadata.
     Inspect {
@@ -291,6 +295,10 @@ enum FatigueCommand {
         /// damage dimensionless).
         #[arg(long)]
         json: bool,
+        /// Sum runs of different ships or structures anyway (by default they are refused: their
+        /// recorded plans must show one hull and one FEM model).
+        #[arg(long)]
+        allow_mixed: bool,
     },
     /// Fit Weibull and log-normal distributions (maximum likelihood) to a column of amplitudes.
     Fit {
@@ -379,6 +387,7 @@ pub fn run() -> Result<ExitCode, CliError> {
             speed,
             check,
             output,
+            force,
         } => crate::replay::replay(&crate::replay::ReplayRequest {
             recording,
             into,
@@ -387,6 +396,7 @@ pub fn run() -> Result<ExitCode, CliError> {
             speed,
             check,
             output,
+            force,
         }),
         Command::Inspect {
             recording,
@@ -426,9 +436,11 @@ pub fn run() -> Result<ExitCode, CliError> {
                 .transpose()?;
             crate::fatigue_cli::count(&args, json, bins, from_to)
         }
-        Command::Fatigue(FatigueCommand::Total { recordings, json }) => {
-            crate::fatigue_cli::total(&recordings, json)
-        }
+        Command::Fatigue(FatigueCommand::Total {
+            recordings,
+            json,
+            allow_mixed,
+        }) => crate::fatigue_cli::total(&recordings, json, allow_mixed),
         Command::Fatigue(FatigueCommand::Fit {
             series,
             column,

@@ -494,13 +494,68 @@ pub fn fit(path: &std::path::Path, column: Option<&str>, json: bool) -> Result<E
     Ok(ExitCode::SUCCESS)
 }
 
+/// What makes two runs' damages summable (Eq. 23): the same ship (the hull of the run's scene)
+/// and the same structure (the FEM node's model: its structure parameters or Nastran model,
+/// hull and hot spots), as recorded in each run's plan. `None` parts: not recorded (a run
+/// without a scene or an FEM node, e.g. imported stresses).
+#[derive(Debug, Clone, PartialEq)]
+struct ShipAndStructure {
+    hull: Option<String>,
+    structure: Option<String>,
+}
+
+fn ship_and_structure(rec: &brash_recording::Recording) -> ShipAndStructure {
+    let plan = rec.plan().ok();
+    let plan = plan
+        .as_ref()
+        .and_then(|p| crate::scene::with_scene(p).ok().map(|p| p.into_owned()));
+    let hull = plan
+        .as_ref()
+        .and_then(|p| p.scene.as_ref())
+        .map(|s| serde_json::to_string(&s.hull).unwrap_or_default());
+    let structure = plan.as_ref().and_then(|p| {
+        p.nodes
+            .iter()
+            .find(|n| matches!(&n.launch, brash_launch::NodeLaunch::Builtin(k) if k == "fem"))
+            .map(|n| {
+                // What the model is built from; the method, step and damping do not change it.
+                let keys = ["structure", "model", "hull", "hull_params", "hot_spots"];
+                let picked: serde_json::Map<String, serde_json::Value> = keys
+                    .iter()
+                    .filter_map(|k| n.params.get(*k).map(|v| (k.to_string(), v.clone())))
+                    .collect();
+                serde_json::Value::Object(picked).to_string()
+            })
+    });
+    ShipAndStructure { hull, structure }
+}
+
 /// `brash fatigue total`: the damage of each hot spot summed over the sub-conditions of several
-/// runs (Eq. 23), read from their `damage` channels, and the D < 0.5 criterion.
-pub fn total(recordings: &[PathBuf], json: bool) -> Result<ExitCode, CliError> {
+/// runs (Eq. 23), read from their `damage` channels, and the D < 0.5 criterion. The runs must be
+/// of one ship and one structure (their recorded plans say), unless `allow_mixed`.
+pub fn total(recordings: &[PathBuf], json: bool, allow_mixed: bool) -> Result<ExitCode, CliError> {
     use std::collections::BTreeMap;
     let mut per_spot: BTreeMap<u32, Vec<(u32, f64)>> = BTreeMap::new();
+    let mut first: Option<(&PathBuf, ShipAndStructure)> = None;
     for path in recordings {
         let rec = brash_recording::Recording::open(path)?;
+        let this = ship_and_structure(&rec);
+        match &first {
+            None => first = Some((path, this)),
+            Some((first_path, f)) if !allow_mixed && *f != this => {
+                let what = if f.hull != this.hull {
+                    "ship (the hull of the run's scene)"
+                } else {
+                    "structure (the FEM node's model)"
+                };
+                return Err(CliError::Input(format!(
+                    "{} is of another {what} than {}: Eq. 23 sums the sub-conditions of one ship and one structure; give the runs of one, or --allow-mixed to sum them anyway",
+                    path.display(),
+                    first_path.display()
+                )));
+            }
+            Some(_) => {}
+        }
         let info = rec
             .channel("damage")
             .filter(|c| c.is_complete())

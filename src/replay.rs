@@ -30,6 +30,8 @@ pub struct ReplayRequest {
     pub check: bool,
     /// Where to record the replayed outputs.
     pub output: Option<PathBuf>,
+    /// Replace an existing `output`.
+    pub force: bool,
 }
 
 /// Name of the player node that feeds the replayed node.
@@ -101,6 +103,15 @@ pub fn replay(req: &ReplayRequest) -> Result<ExitCode, CliError> {
         }
     }
 
+    if let Some(p) = &req.output
+        && p.exists()
+        && !req.force
+    {
+        return Err(CliError::Input(format!(
+            "--output {} exists: give another file, or --force to replace it (the replay's recording replaces it only once complete)",
+            p.display()
+        )));
+    }
     let (capture, temporary) = match &req.output {
         Some(p) => (std::path::absolute(p).unwrap_or_else(|_| p.clone()), false),
         None => (

@@ -112,6 +112,52 @@ fn a_small_study_is_consistent_resumes_after_an_interruption_and_reports() {
         ja["missing"]
     );
 
+    // `fatigue total` over the study's recordings gives the study's totals; a run of another
+    // ship (the synthetic stresses: no scene, no FEM) is refused from the sum unless told.
+    let recs = [
+        a.path().join("out/sc04.mcap"),
+        a.path().join("out/sc07.mcap"),
+    ];
+    let r: Vec<&str> = recs.iter().map(|p| p.to_str().unwrap()).collect();
+    let total = run_brash(a.path(), &["fatigue", "total", r[0], r[1], "--json"]);
+    assert_ok(&total);
+    let total: serde_json::Value = serde_json::from_slice(&total.stdout).unwrap();
+    for (t, s) in total["hot_spots"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(ja["totals"].as_array().unwrap())
+    {
+        assert_eq!(t["total_damage"], s["total_damage"]);
+    }
+    let other = a.path().join("synthetic.mcap");
+    let scene = repo().join("launch/synthetic-stress.toml");
+    assert_ok(&run_brash(
+        a.path(),
+        &["run", scene.to_str().unwrap(), "--output", other.to_str().unwrap()],
+    ));
+    let mixed = run_brash(
+        a.path(),
+        &["fatigue", "total", r[0], other.to_str().unwrap()],
+    );
+    let err = String::from_utf8_lossy(&mixed.stderr);
+    assert_eq!(mixed.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("another ship") && err.contains("--allow-mixed"),
+        "{err}"
+    );
+    let allowed = run_brash(
+        a.path(),
+        &[
+            "fatigue",
+            "total",
+            r[0],
+            other.to_str().unwrap(),
+            "--allow-mixed",
+        ],
+    );
+    assert_ok(&allowed);
+
     // --- Interrupted after its first sub-condition, then resumed. One run at a time. ---
     let b = scratch();
     let file_b = study_file(b.path(), "[4, 7]");
@@ -258,6 +304,23 @@ fn a_small_study_is_consistent_resumes_after_an_interruption_and_reports() {
     // The fatigue stage replayed from a study's recording: the same damage.
     let rec = a.path().join("out/sc07.mcap");
     assert_replays_identically(a.path(), &rec, "fatigue", "1 messages on 1 channel");
+    // A replay's --output is not replaced without --force.
+    let out = a.path().join("fatigue-again.mcap");
+    let args = [
+        "replay",
+        rec.to_str().unwrap(),
+        "--into",
+        "fatigue",
+        "--output",
+        out.to_str().unwrap(),
+    ];
+    assert_ok(&run_brash(a.path(), &args));
+    let again = run_brash(a.path(), &args);
+    let err = String::from_utf8_lossy(&again.stderr);
+    assert_eq!(again.status.code(), Some(2), "{err}");
+    assert!(err.contains("exists") && err.contains("--force"), "{err}");
+    let forced: Vec<&str> = args.iter().copied().chain(["--force"]).collect();
+    assert_ok(&run_brash(a.path(), &forced));
 
     // --- The report: every figure in the page and on disk; rendered, not blank. ---
     let dir = a.path().join("out");
