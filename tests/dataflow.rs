@@ -148,10 +148,14 @@ fn forge_one_ulp(from: &std::path::Path, to: &std::path::Path, topic: &str, step
     w.finish().unwrap();
 }
 
-/// A run of the long test scene in `dir` whose node `victim` is killed with SIGKILL 1.5 s into
-/// it: (the run's exit status, how long the launcher took to stop after the kill, its standard
-/// error after the kill, the launcher's pid).
-fn kill_mid_run(dir: &Path, victim: &str) -> (std::process::ExitStatus, Duration, String, u32) {
+/// A run of the long test scene in `dir` whose node `victim` is sent `signal` 1.5 s into it:
+/// (the run's exit status, how long the launcher took to stop after the signal, its standard
+/// error after it, the launcher's pid).
+fn signal_mid_run(
+    dir: &Path,
+    victim: &str,
+    signal: i32,
+) -> (std::process::ExitStatus, Duration, String, u32) {
     // Long enough that the kill lands mid-run.
     let scene = Scene {
         messages: 100_000,
@@ -182,7 +186,7 @@ fn kill_mid_run(dir: &Path, victim: &str) -> (std::process::ExitStatus, Duration
     }
     std::thread::sleep(Duration::from_millis(1500));
     let killed_at = Instant::now();
-    unsafe { libc::kill(pid.unwrap(), libc::SIGKILL) };
+    unsafe { libc::kill(pid.unwrap(), signal) };
     let status = child.wait().unwrap();
     let took = killed_at.elapsed();
     let mut rest = String::new();
@@ -208,7 +212,7 @@ fn a_node_killed_mid_run_is_named_within_2_s_and_leaves_a_readable_recording_and
     let good = dir.path().join("out/run.mcap");
     std::fs::create_dir_all(good.parent().unwrap()).unwrap();
     std::fs::write(&good, b"an earlier good result").unwrap();
-    let (status, took, rest, launcher_pid) = kill_mid_run(dir.path(), "relay");
+    let (status, took, rest, launcher_pid) = signal_mid_run(dir.path(), "relay", libc::SIGKILL);
     assert!(!status.success());
     assert!(
         took < Duration::from_secs(2),
@@ -237,7 +241,7 @@ fn the_recorder_killed_mid_run_leaves_what_it_had_written_salvaged_into_the_inco
     let good = dir.path().join("out/run.mcap");
     std::fs::create_dir_all(good.parent().unwrap()).unwrap();
     std::fs::write(&good, b"an earlier good result").unwrap();
-    let (status, took, rest, launcher_pid) = kill_mid_run(dir.path(), "recorder");
+    let (status, took, rest, launcher_pid) = signal_mid_run(dir.path(), "recorder", libc::SIGKILL);
     assert!(!status.success());
     assert!(
         took < Duration::from_secs(3),
@@ -404,6 +408,29 @@ fn replay_at_a_given_speed_is_paced_by_simulated_time() {
     assert_ok(&out);
     assert!(took >= Duration::from_millis(480), "took {took:?}");
     assert!(String::from_utf8_lossy(&out.stdout).contains("identical: 100 messages"));
+}
+
+#[test]
+fn a_stopped_node_is_named_and_the_run_stopped_within_2_s() {
+    // SIGSTOP on a node mid-run (a hung node): the launcher sees it stopped, names it, stops
+    // the run (waking it so that it can stop too) and keeps the recording.
+    let dir = scratch();
+    let (status, took, rest, launcher_pid) = signal_mid_run(dir.path(), "relay", libc::SIGSTOP);
+    assert!(!status.success());
+    assert!(
+        took < Duration::from_secs(2),
+        "brash took {took:?} to stop after SIGSTOP: {rest}"
+    );
+    assert!(
+        rest.contains("node 'relay'") && rest.contains("is stopped"),
+        "{rest}"
+    );
+    let incomplete = dir.path().join("out/run.incomplete.mcap");
+    assert!(
+        payloads(&incomplete, "/hot_spot_stress").len() > 100,
+        "{rest}"
+    );
+    assert_no_shared_memory_left(launcher_pid);
 }
 
 #[test]

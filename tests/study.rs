@@ -134,7 +134,12 @@ fn a_small_study_is_consistent_resumes_after_an_interruption_and_reports() {
     let scene = repo().join("launch/synthetic-stress.toml");
     assert_ok(&run_brash(
         a.path(),
-        &["run", scene.to_str().unwrap(), "--output", other.to_str().unwrap()],
+        &[
+            "run",
+            scene.to_str().unwrap(),
+            "--output",
+            other.to_str().unwrap(),
+        ],
     ));
     let mixed = run_brash(
         a.path(),

@@ -27,6 +27,9 @@ const READY_TIMEOUT: Duration = Duration::from_secs(60);
 const STOP_GRACE: Duration = Duration::from_millis(1500);
 /// How often the launcher looks at its children.
 const POLL: Duration = Duration::from_millis(25);
+/// How long a node may stay stopped (SIGSTOP) before the run is stopped, naming it: a stopped
+/// node holds up every node it feeds and every node feeding it.
+const STOPPED_LIMIT: Duration = Duration::from_millis(500);
 
 /// Options of a launch.
 #[derive(Debug, Clone, Default)]
@@ -135,6 +138,7 @@ pub fn run_plan(plan: &Plan, options: &Options) -> Result<Outcome, CliError> {
             plan,
             link: &link,
             interrupted: &interrupted,
+            stopped_since: std::cell::RefCell::new(vec![None; plan.nodes.len()]),
         };
         let outcome = watch.run(&mut children, options);
         if outcome.is_err() {
@@ -229,6 +233,8 @@ struct Watch<'a> {
     plan: &'a Plan,
     link: &'a LauncherLink,
     interrupted: &'a AtomicBool,
+    /// Since when each node has been seen stopped (the watchdog), by index.
+    stopped_since: std::cell::RefCell<Vec<Option<Instant>>>,
 }
 
 impl Watch<'_> {
@@ -332,12 +338,30 @@ impl Watch<'_> {
         Ok(())
     }
 
-    /// True when every child has exited successfully; an error naming the first that failed.
+    /// True when every child has exited successfully; an error naming the first that failed,
+    /// or the first that has been stopped (SIGSTOP) for longer than [`STOPPED_LIMIT`].
     fn check_children(&self, children: &mut [NodeProcess]) -> Result<bool, CliError> {
         let mut all = true;
-        for c in children.iter_mut() {
+        let mut stopped_since = self.stopped_since.borrow_mut();
+        for (k, c) in children.iter_mut().enumerate() {
             match c.poll() {
-                None => all = false,
+                None => {
+                    all = false;
+                    let since = &mut stopped_since[k];
+                    if c.is_stopped() {
+                        let t = *since.get_or_insert_with(Instant::now);
+                        if t.elapsed() > STOPPED_LIMIT {
+                            return Err(CliError::Failed(format!(
+                                "node '{}' (pid {}) is stopped (SIGSTOP) and has not run for {:.1} s: it holds up the nodes it feeds and is fed by; stopped the run",
+                                c.name(),
+                                c.pid(),
+                                t.elapsed().as_secs_f64()
+                            )));
+                        }
+                    } else {
+                        *since = None;
+                    }
+                }
                 Some(Ok(())) => {}
                 Some(Err(how)) => {
                     let tail = c.log_tail(5);

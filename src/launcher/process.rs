@@ -136,14 +136,28 @@ impl NodeProcess {
         self.exit.clone()
     }
 
-    /// Asks it to stop (SIGTERM).
+    /// Asks it to stop (SIGTERM; SIGCONT first, so that a stopped process can act on it).
     pub fn terminate(&mut self) {
         if self.poll().is_none() {
-            // SAFETY: kill(2) with a pid we own and a valid signal number.
+            // SAFETY: kill(2) with a pid we own and valid signal numbers.
             unsafe {
+                libc::kill(self.child.id() as i32, libc::SIGCONT);
                 libc::kill(self.child.id() as i32, libc::SIGTERM);
             }
         }
+    }
+
+    /// True while the process is stopped by a signal (SIGSTOP, SIGTSTP): its state in
+    /// /proc/PID/stat is `T`. A debugger's stop (`t`, tracing) is not counted, so that a node
+    /// can be debugged under its launcher.
+    pub fn is_stopped(&self) -> bool {
+        std::fs::read_to_string(format!("/proc/{}/stat", self.child.id()))
+            .ok()
+            .and_then(|s| {
+                s.rsplit_once(')')
+                    .and_then(|(_, rest)| rest.trim_start().chars().next())
+            })
+            .is_some_and(|state| state == 'T')
     }
 
     /// Kills it (SIGKILL) and reaps it.
