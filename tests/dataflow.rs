@@ -341,44 +341,60 @@ fn python_hex(x: f64) -> String {
 }
 
 #[test]
-fn ctrl_c_stops_every_node_keeps_the_recording_and_cleans_up() {
-    let dir = scratch();
-    let scene = Scene {
-        messages: 100_000,
-        source_delay_ms: 1,
-        ..Default::default()
+fn ctrl_c_sigterm_and_a_hang_up_stop_every_node_keep_the_recording_and_clean_up() {
+    // SIGINT (Ctrl-C), SIGTERM and SIGHUP to brash run, and SIGHUP to its whole process group
+    // (a closed terminal: every node gets it too).
+    for (signal, group) in [
+        (libc::SIGINT, false),
+        (libc::SIGTERM, false),
+        (libc::SIGHUP, false),
+        (libc::SIGHUP, true),
+    ] {
+        let dir = scratch();
+        let scene = Scene {
+            messages: 100_000,
+            source_delay_ms: 1,
+            ..Default::default()
+        }
+        .write(dir.path());
+        use std::os::unix::process::CommandExt;
+        let child = Command::new(brash())
+            .args(["run", scene.to_str().unwrap()])
+            .current_dir(dir.path())
+            .stderr(Stdio::piped())
+            .process_group(0)
+            .spawn()
+            .unwrap();
+        let launcher_pid = child.id();
+        std::thread::sleep(Duration::from_millis(1500));
+        let t0 = Instant::now();
+        let target = if group {
+            -(launcher_pid as i32)
+        } else {
+            launcher_pid as i32
+        };
+        unsafe { libc::kill(target, signal) };
+        let out = child.wait_with_output().unwrap();
+        let took = t0.elapsed();
+        let err = String::from_utf8_lossy(&out.stderr);
+        let case = format!(
+            "signal {signal}{}",
+            if group { " to the group" } else { "" }
+        );
+        assert_eq!(out.status.code(), Some(1), "{case}: {err}");
+        assert!(
+            err.contains("interrupted; stopped every node"),
+            "{case}: {err}"
+        );
+        assert!(took < Duration::from_secs(3), "{case}: took {took:?}");
+        let n = payloads(
+            &dir.path().join("out/run.incomplete.mcap"),
+            "/hot_spot_stress",
+        )
+        .len();
+        assert!(n > 100, "{case}: {n}");
+        assert_no_shared_memory_left(launcher_pid);
     }
-    .write(dir.path());
-    let child = Command::new(brash())
-        .args(["run", scene.to_str().unwrap()])
-        .current_dir(dir.path())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let launcher_pid = child.id();
-    std::thread::sleep(Duration::from_millis(2000));
-    let t0 = Instant::now();
-    unsafe { libc::kill(launcher_pid as i32, libc::SIGINT) };
-    let out = child.wait_with_output().unwrap();
-    let took = t0.elapsed();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{err}");
-    assert!(err.contains("interrupted; stopped every node"), "{err}");
-    assert!(took < Duration::from_secs(3), "took {took:?}");
-    let n = payloads(
-        &dir.path().join("out/run.incomplete.mcap"),
-        "/hot_spot_stress",
-    )
-    .len();
-    assert!(n > 100, "{n}");
-    let prefix = format!("brash_b{launcher_pid}x");
-    assert!(
-        !std::fs::read_dir("/dev/shm")
-            .unwrap()
-            .flatten()
-            .any(|e| e.file_name().to_string_lossy().starts_with(&prefix)),
-        "shared memory left behind"
-    );
 }
 
 #[test]

@@ -110,7 +110,11 @@ pub fn run_plan(plan: &Plan, options: &Options) -> Result<Outcome, CliError> {
     .map_err(|e| CliError::Failed(format!("cannot write {}: {e}", plan_path.display())))?;
 
     let interrupted = Arc::new(AtomicBool::new(false));
-    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+    for sig in [
+        signal_hook::consts::SIGINT,
+        signal_hook::consts::SIGTERM,
+        signal_hook::consts::SIGHUP,
+    ] {
         let _ = signal_hook::flag::register(sig, Arc::clone(&interrupted));
     }
 

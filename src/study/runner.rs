@@ -123,7 +123,11 @@ pub fn run_all(
     jobs: usize,
 ) -> Result<Vec<RunOutcome>, CliError> {
     let stop = Arc::new(AtomicBool::new(false));
-    for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+    for signal in [
+        signal_hook::consts::SIGINT,
+        signal_hook::consts::SIGTERM,
+        signal_hook::consts::SIGHUP,
+    ] {
         signal_hook::flag::register(signal, Arc::clone(&stop))
             .map_err(|e| CliError::Failed(format!("cannot install the signal handler: {e}")))?;
     }

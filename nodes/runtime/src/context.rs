@@ -55,7 +55,8 @@ pub struct NodeContext {
 
 impl NodeContext {
     /// Opens the node named in `args`: reads the plan, registers the stop signals (SIGINT,
-    /// SIGTERM), opens the wake-up event and run control.
+    /// SIGTERM, SIGHUP: a closed terminal stops the node as Ctrl-C does), opens the wake-up
+    /// event and run control.
     pub fn open(args: &NodeArgs) -> Result<NodeContext, RuntimeError> {
         let text = std::fs::read_to_string(&args.plan).map_err(|e| RuntimeError::Plan {
             path: args.plan.display().to_string(),
@@ -80,7 +81,11 @@ impl NodeContext {
             message: format!("no such node in the plan (nodes: {})", node_names(&plan)),
         })?;
         let stop = Arc::new(AtomicBool::new(false));
-        for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        for sig in [
+            signal_hook::consts::SIGINT,
+            signal_hook::consts::SIGTERM,
+            signal_hook::consts::SIGHUP,
+        ] {
             signal_hook::flag::register(sig, Arc::clone(&stop)).map_err(|e| {
                 RuntimeError::Transport(format!("cannot register signal handler: {e}"))
             })?;

@@ -36,7 +36,7 @@
 //! * **Isolation**: every run has its own session token, used both as the service-name prefix and
 //!   as the iceoryx2 file prefix and root directory, so two runs on one machine never cross-talk and
 //!   a run's shared memory can be found and removed ([`Session::remove_leftovers`]).
-//! * **Clean shutdown** on SIGINT/SIGTERM and on the launcher's stop command: [`NodeContext::wait`]
+//! * **Clean shutdown** on SIGINT/SIGTERM/SIGHUP and on the launcher's stop command: [`NodeContext::wait`]
 //!   returns [`Wake::Stop`] and a producer blocked on a full consumer gives up.
 
 #![warn(missing_docs)]
