@@ -162,3 +162,47 @@ fn walk(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
     }
     out
 }
+
+#[test]
+fn a_full_disk_stops_the_run_naming_the_recorder_and_the_cause_and_keeps_what_was_there() {
+    // A 300 kB tmpfs as the output's disk (mounting needs root: else the test says it is
+    // skipped). The synthetic-stress scene records about 800 kB.
+    let dir = scratch();
+    let disk = dir.path().join("disk");
+    std::fs::create_dir_all(&disk).unwrap();
+    let mounted = std::process::Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=300k", "tmpfs"])
+        .arg(&disk)
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !mounted {
+        eprintln!("skipped: mounting a small tmpfs for the full disk needs root");
+        return;
+    }
+    struct Unmount(std::path::PathBuf);
+    impl Drop for Unmount {
+        fn drop(&mut self) {
+            let _ = std::process::Command::new("umount").arg(&self.0).status();
+        }
+    }
+    let _unmount = Unmount(disk.clone());
+    let earlier = disk.join("earlier.mcap");
+    std::fs::write(&earlier, b"an earlier good result").unwrap();
+    let scene = repo().join("launch/synthetic-stress.toml");
+    let out = disk.join("x.mcap");
+    let started = std::time::Instant::now();
+    let run = run_brash(
+        dir.path(),
+        &["run", scene.to_str().unwrap(), "--output", out.to_str().unwrap()],
+    );
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{err}");
+    assert!(started.elapsed() < std::time::Duration::from_secs(20), "{err}");
+    assert!(err.contains("node 'recorder'"), "{err}");
+    assert!(err.contains("No space left on device"), "{err}");
+    // Nothing lost: the earlier file as it was, the unfinished recording kept for `recover`.
+    assert_eq!(std::fs::read(&earlier).unwrap(), b"an earlier good result");
+    assert!(!out.exists());
+    assert!(disk.join("x.mcap.partial").is_file(), "{err}");
+    assert!(err.contains("brash recover"), "{err}");
+}

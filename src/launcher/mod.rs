@@ -201,7 +201,7 @@ fn incomplete_recording(plan: &Plan) -> Option<String> {
             Err(e) => {
                 let _ = std::fs::remove_file(&tmp);
                 format!(
-                    "the recorder did not finish its file and nothing could be salvaged from {} ({e})",
+                    "the recorder did not finish its file, which is kept as {}; salvaging it failed here ({e}): `brash recover` it to another disk",
                     partial.display()
                 )
             }

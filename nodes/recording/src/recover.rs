@@ -172,7 +172,7 @@ pub fn recover(input: &Path, output: &Path) -> Result<Recovered, String> {
         .profile("")
         .library(format!("brash {} (recover)", env!("CARGO_PKG_VERSION")))
         .create(std::io::BufWriter::new(file))
-        .map_err(|e| format!("{}: {e}", output.display()))?;
+        .map_err(|e| format!("{}: {}", output.display(), crate::writer::mcap_cause(&e)))?;
     let mut schemas: BTreeMap<u16, u16> = BTreeMap::new();
     let mut channels: BTreeMap<u16, u16> = BTreeMap::new();
     let mut written = 0u64;
@@ -217,7 +217,11 @@ pub fn recover(input: &Path, output: &Path) -> Result<Recovered, String> {
             _ => Ok(()),
         };
         if let Err(e) = result {
-            failure = Some(format!("{}: {e}", output.display()));
+            failure = Some(format!(
+                "{}: {}",
+                output.display(),
+                crate::writer::mcap_cause(&e)
+            ));
         }
     });
     if let Some(f) = failure {
@@ -225,7 +229,7 @@ pub fn recover(input: &Path, output: &Path) -> Result<Recovered, String> {
     }
     writer
         .finish()
-        .map_err(|e| format!("{}: {e}", output.display()))?;
+        .map_err(|e| format!("{}: {}", output.display(), crate::writer::mcap_cause(&e)))?;
     Ok(Recovered {
         salvage,
         channels: channels.len(),

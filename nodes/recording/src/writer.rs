@@ -21,8 +21,9 @@ pub enum WriterError {
         #[source]
         source: std::io::Error,
     },
-    /// The MCAP writer failed.
-    #[error("{path}: MCAP: {source}")]
+    /// The MCAP writer failed (an I/O failure named as the system names it: "No space left
+    /// on device" …).
+    #[error("{path}: MCAP: {}", mcap_cause(source))]
     Mcap {
         /// The file.
         path: String,
@@ -30,6 +31,14 @@ pub enum WriterError {
         #[source]
         source: mcap::McapError,
     },
+}
+
+/// An MCAP error with its I/O cause spelled out (mcap's own message for I/O does not say which).
+pub(crate) fn mcap_cause(e: &mcap::McapError) -> String {
+    match e {
+        mcap::McapError::Io(io) => format!("{e}: {io}"),
+        other => other.to_string(),
+    }
 }
 
 /// How a recording ended.
