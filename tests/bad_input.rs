@@ -418,3 +418,37 @@ fn values_too_large_to_be_stresses_are_refused_not_counted_to_infinity() {
         "is beyond any stress",
     );
 }
+
+#[test]
+fn a_launch_file_of_megabytes_is_refused_before_it_is_read() {
+    // A valid scene padded with 50 MB of comment: refused by its size (once, 2.4–3 GB of
+    // memory across the processes and a copy in the recording).
+    let dir = scratch();
+    let mut text = std::fs::read_to_string(repo().join("launch/synthetic-stress.toml")).unwrap();
+    let line = format!("# {}\n", "x".repeat(1000));
+    text.push_str(&line.repeat(50_000));
+    let scene = dir.path().join("huge.toml");
+    std::fs::write(&scene, &text).unwrap();
+    let started = std::time::Instant::now();
+    refuses(
+        dir.path(),
+        &["run", scene.to_str().unwrap()],
+        "the launch file is 47.8 MiB; launch files are limited to 1 MiB",
+    );
+    assert!(started.elapsed() < std::time::Duration::from_secs(5));
+    // A study file likewise.
+    let study = dir.path().join("huge.study.toml");
+    std::fs::write(
+        &study,
+        format!(
+            "[study]\nname = \"t\"\nbase = \"x.toml\"\n{}",
+            line.repeat(2000)
+        ),
+    )
+    .unwrap();
+    refuses(
+        dir.path(),
+        &["study", study.to_str().unwrap()],
+        "limited to 1 MiB",
+    );
+}

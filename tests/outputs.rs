@@ -193,11 +193,19 @@ fn a_full_disk_stops_the_run_naming_the_recorder_and_the_cause_and_keeps_what_wa
     let started = std::time::Instant::now();
     let run = run_brash(
         dir.path(),
-        &["run", scene.to_str().unwrap(), "--output", out.to_str().unwrap()],
+        &[
+            "run",
+            scene.to_str().unwrap(),
+            "--output",
+            out.to_str().unwrap(),
+        ],
     );
     let err = String::from_utf8_lossy(&run.stderr);
     assert_eq!(run.status.code(), Some(1), "{err}");
-    assert!(started.elapsed() < std::time::Duration::from_secs(20), "{err}");
+    assert!(
+        started.elapsed() < std::time::Duration::from_secs(20),
+        "{err}"
+    );
     assert!(err.contains("node 'recorder'"), "{err}");
     assert!(err.contains("No space left on device"), "{err}");
     // Nothing lost: the earlier file as it was, the unfinished recording kept for `recover`.

@@ -191,6 +191,15 @@ fn only_node(doc: &toml::Table, file: &str, kind: &str) -> Result<String, CliErr
 /// Reads, checks and resolves a study file: nothing is written or started.
 pub fn resolve(path: &Path) -> Result<Study, CliError> {
     let shown = path.display().to_string();
+    if let Ok(meta) = std::fs::metadata(path)
+        && meta.len() > brash_launch::MAX_LAUNCH_FILE_BYTES
+    {
+        return Err(input(format!(
+            "{shown}: the study file is {} bytes; study files, like launch files, are limited to {} MiB",
+            meta.len(),
+            brash_launch::MAX_LAUNCH_FILE_BYTES >> 20
+        )));
+    }
     let text = std::fs::read_to_string(path)
         .map_err(|e| input(format!("{shown}: cannot read the study file: {e}")))?;
     let file: StudyFile = toml::from_str(&text).map_err(|e| {

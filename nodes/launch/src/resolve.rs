@@ -10,8 +10,18 @@ use crate::file::{ChannelSection, LaunchFile, NodeSection};
 use crate::kinds::{BUILTIN_KINDS, KindPorts, builtin_kind};
 use crate::plan::*;
 
+/// The largest launch file brash reads, bytes. A scene is a few kB; its text travels to every
+/// node and into the recording, so a file of megabytes is a mistake (the wrong file, or data
+/// pasted in) — refused before it is read.
+pub const MAX_LAUNCH_FILE_BYTES: u64 = 1 << 20;
+
 /// Reads, validates and resolves a launch file. Nothing is started.
 pub fn load(path: &Path) -> Result<Plan, LaunchError> {
+    if let Ok(meta) = std::fs::metadata(path)
+        && meta.len() > MAX_LAUNCH_FILE_BYTES
+    {
+        return Err(too_large(path, meta.len()));
+    }
     let text = std::fs::read_to_string(path)
         .map_err(|e| LaunchError::new(path, format!("cannot read launch file: {e}")))?;
     resolve_text(path, &text)
@@ -20,6 +30,9 @@ pub fn load(path: &Path) -> Result<Plan, LaunchError> {
 /// Validates and resolves launch file text; `path` names the file in errors and anchors relative
 /// paths.
 pub fn resolve_text(path: &Path, text: &str) -> Result<Plan, LaunchError> {
+    if text.len() as u64 > MAX_LAUNCH_FILE_BYTES {
+        return Err(too_large(path, text.len() as u64));
+    }
     let file: LaunchFile = toml::from_str(text).map_err(|e| {
         let msg = e.message().trim().to_string();
         let at = e
@@ -55,6 +68,17 @@ pub fn resolve_text(path: &Path, text: &str) -> Result<Plan, LaunchError> {
         None => base,
     };
     Resolver { path, base: &base }.resolve(file, text)
+}
+
+fn too_large(path: &Path, bytes: u64) -> LaunchError {
+    LaunchError::new(
+        path,
+        format!(
+            "the launch file is {:.1} MiB; launch files are limited to {} MiB (a scene is a few kB: is this the right file?)",
+            bytes as f64 / (1 << 20) as f64,
+            MAX_LAUNCH_FILE_BYTES >> 20
+        ),
+    )
 }
 
 struct Resolver<'a> {
