@@ -197,3 +197,38 @@ fn the_commands_refuse_a_damaged_recording_with_exit_2_and_recover_writes_a_read
     assert_eq!(same.status.code(), Some(2));
     assert!(Path::new(d).is_file());
 }
+
+#[test]
+fn fuzz_recording_oom_chunk_compression_length() {
+    // The `recording` fuzz target's find (fuzz/regressions/): a chunk header whose compression
+    // string declares 2 928 048 611 bytes made mcap's parser reserve them (out of memory).
+    // Now the record's layout is checked first: refused, nothing allocated.
+    let path = repo().join("fuzz/regressions/recording-oom-chunk-compression-length.mcap");
+    let bytes = std::fs::read(&path).unwrap();
+    let e = Recording::from_bytes(&path, bytes.clone())
+        .err()
+        .expect("refused");
+    assert!(e.to_string().contains("declares"), "{e}");
+    let s = walk(&bytes, |_| {});
+    assert!(s.stopped.is_some() || !s.damaged_chunks.is_empty(), "{s:?}");
+}
+
+#[test]
+fn every_fuzz_seed_and_regression_reads_or_is_refused_natively() {
+    // The fuzz targets' inputs run through the same code in CI (the fuzzing itself needs the
+    // nightly toolchain and takes minutes: BENCHMARKS.md, "Fuzzing").
+    for dir in ["fuzz/seeds/recording", "fuzz/regressions"] {
+        for e in std::fs::read_dir(repo().join(dir)).unwrap().flatten() {
+            let bytes = std::fs::read(e.path()).unwrap();
+            let _ = Recording::from_bytes(&e.path(), bytes.clone()).map(|r| r.messages().count());
+            walk(&bytes, |_| {});
+        }
+    }
+    for e in std::fs::read_dir(repo().join("fuzz/seeds/launch_file"))
+        .unwrap()
+        .flatten()
+    {
+        let text = std::fs::read_to_string(e.path()).unwrap();
+        let _ = brash_launch::resolve_text(&e.path(), &text);
+    }
+}

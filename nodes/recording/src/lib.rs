@@ -17,6 +17,7 @@
 
 #![warn(missing_docs)]
 
+mod layout;
 mod reader;
 pub mod recover;
 pub mod views;

@@ -95,26 +95,51 @@ pub struct Recording {
 impl Recording {
     /// Opens and checks a recording: it must be a complete MCAP file with a summary.
     pub fn open(path: &Path) -> Result<Recording, RecordingError> {
-        let p = path.display().to_string();
         let bytes = std::fs::read(path).map_err(|source| RecordingError::Io {
-            path: p.clone(),
+            path: path.display().to_string(),
             source,
         })?;
+        Recording::from_bytes(path, bytes)
+    }
+
+    /// Checks and reads a recording held in memory; `path` names it in errors. What
+    /// [`Recording::open`] does after reading the file (and what the fuzz target feeds).
+    pub fn from_bytes(path: &Path, bytes: Vec<u8>) -> Result<Recording, RecordingError> {
+        let p = path.display().to_string();
         let malformed = |message: String| RecordingError::Malformed {
             path: p.clone(),
             message,
         };
-        // Every chunk bounded, decompressed and checked against its CRC before anything else
-        // reads it (a damaged file is refused with what is wrong, never an abort); the same
-        // walk gives per-channel time ranges.
+        // Every record framed and its layout checked, every chunk bounded, decompressed and
+        // checked against its CRC, before anything else reads it (a damaged file is refused
+        // with what is wrong, never an abort). The same walk gives the channels, their counts
+        // and time ranges, and the metadata: the summary section (whose offsets could point
+        // anywhere in a damaged file) is not needed to read the file.
         let mut ranges: BTreeMap<u16, (u64, u64)> = BTreeMap::new();
-        let walked = crate::recover::walk(&bytes, |r| {
-            if let mcap::records::Record::Message { header, .. } = r {
+        let mut counts: BTreeMap<u16, u64> = BTreeMap::new();
+        let mut schemas: BTreeMap<u16, String> = BTreeMap::new();
+        let mut found: BTreeMap<u16, mcap::records::Channel> = BTreeMap::new();
+        let mut metadata = BTreeMap::new();
+        let walked = crate::recover::walk(&bytes, |r| match r {
+            mcap::records::Record::Message { header, .. } => {
                 let t = header.log_time;
                 let e = ranges.entry(header.channel_id).or_insert((t, t));
                 e.0 = e.0.min(t);
                 e.1 = e.1.max(t);
+                *counts.entry(header.channel_id).or_default() += 1;
             }
+            mcap::records::Record::Schema { header, .. } => {
+                schemas
+                    .entry(header.id)
+                    .or_insert_with(|| header.name.clone());
+            }
+            mcap::records::Record::Channel(c) => {
+                found.entry(c.id).or_insert_with(|| c.clone());
+            }
+            mcap::records::Record::Metadata(m) => {
+                metadata.insert(m.name.clone(), m.metadata.clone());
+            }
+            _ => {}
         });
         if let Some((chunk, why)) = walked.damaged_chunks.first() {
             return Err(malformed(format!(
@@ -128,49 +153,38 @@ impl Recording {
                 "cannot be read {why}; `brash recover` salvages the messages before it"
             )));
         }
+        if let Some(why) = &walked.summary_damaged {
+            return Err(malformed(format!(
+                "its summary section is damaged ({why}); `brash recover` salvages the messages"
+            )));
+        }
         if walked.data_section_damaged {
             return Err(malformed(
                 "is damaged: its data section's CRC does not match (a metadata record or an index changed; every chunk is intact); `brash recover` salvages the messages".into(),
             ));
         }
-        let summary = mcap::Summary::read(&bytes)
-            .map_err(|e| malformed(e.to_string()))?
-            .ok_or_else(|| malformed("no summary section".into()))?;
-        let stats = summary
-            .stats
-            .clone()
-            .ok_or_else(|| malformed("no statistics record".into()))?;
+        if !bytes.ends_with(b"\x89MCAP0\r\n") || walked.summary_damaged.is_some() {
+            return Err(malformed(
+                "does not end with a summary and the MCAP magic: not a finished recording (`brash recover` makes one of what it holds)".into(),
+            ));
+        }
         // The message stream's own checks (schemas and channels defined before use).
         for msg in mcap::MessageStream::new(&bytes).map_err(|e| malformed(e.to_string()))? {
             msg.map_err(|e| malformed(e.to_string()))?;
         }
-        let mut channels: Vec<ChannelInfo> = summary
-            .channels
-            .values()
+        let mut channels: Vec<ChannelInfo> = found
+            .into_values()
             .map(|c| ChannelInfo {
                 id: c.id,
-                topic: c.topic.clone(),
-                schema_name: c
-                    .schema
-                    .as_ref()
-                    .map(|s| s.name.clone())
-                    .unwrap_or_default(),
-                message_encoding: c.message_encoding.clone(),
-                metadata: c.metadata.clone(),
-                message_count: stats
-                    .channel_message_counts
-                    .get(&c.id)
-                    .copied()
-                    .unwrap_or(0),
+                schema_name: schemas.get(&c.schema_id).cloned().unwrap_or_default(),
+                message_count: counts.get(&c.id).copied().unwrap_or(0),
                 time_range_ns: ranges.get(&c.id).copied(),
+                topic: c.topic,
+                message_encoding: c.message_encoding,
+                metadata: c.metadata,
             })
             .collect();
         channels.sort_by(|a, b| a.topic.cmp(&b.topic));
-        let mut metadata = BTreeMap::new();
-        for index in &summary.metadata_indexes {
-            let m = mcap::read::metadata(&bytes, index).map_err(|e| malformed(e.to_string()))?;
-            metadata.insert(m.name, m.metadata);
-        }
         Ok(Recording {
             path: path.to_path_buf(),
             bytes,

@@ -34,6 +34,21 @@ pub struct Salvage {
     /// The data section's CRC does not match: something outside the chunks (a metadata record,
     /// a message index) is damaged.
     pub data_section_damaged: bool,
+    /// Why the summary section (after the data section: indexes, statistics, the footer) cannot
+    /// be read, if it cannot: every record's lengths are checked as the data section's are.
+    pub summary_damaged: Option<String>,
+}
+
+/// The summary section from `pos` to the footer: every record framed and its layout checked.
+fn check_summary(bytes: &[u8], mut pos: usize) -> Result<(), String> {
+    loop {
+        let (opcode, body) = frame(bytes, pos)?;
+        crate::layout::check(opcode, body).map_err(|e| format!("at byte {pos}: {e}"))?;
+        pos += 9 + body.len();
+        if opcode == 0x02 {
+            return Ok(());
+        }
+    }
 }
 
 /// One intact chunk's records, decompressed and checked against its CRC.
@@ -65,9 +80,44 @@ fn chunk_records(
     if header.uncompressed_crc != 0 && crc32fast::hash(&bytes) != header.uncompressed_crc {
         return Err("its CRC does not match its contents".into());
     }
-    mcap::read::LinearReader::sans_magic(&bytes)
-        .map(|r| r.map(|r| r.into_owned()).map_err(|e| e.to_string()))
-        .collect()
+    let mut records = Vec::new();
+    let mut pos = 0;
+    while pos < bytes.len() {
+        let (opcode, body) = frame(&bytes, pos).map_err(|e| format!("inside it, {e}"))?;
+        pos += 9 + body.len();
+        if let Some(r) = parse(opcode, body).map_err(|e| format!("inside it, {e}"))? {
+            records.push(r.into_owned());
+        }
+    }
+    Ok(records)
+}
+
+/// The record at `pos`: its opcode and body, its length checked against what `bytes` has left.
+fn frame(bytes: &[u8], pos: usize) -> Result<(u8, &[u8]), String> {
+    if bytes.len() - pos < 9 {
+        return Err(format!("at byte {pos}: cut short"));
+    }
+    let opcode = bytes[pos];
+    let len = u64::from_le_bytes(bytes[pos + 1..pos + 9].try_into().expect("8 bytes"));
+    let left = (bytes.len() - pos - 9) as u64;
+    if len > left {
+        return Err(format!(
+            "at byte {pos}: a record declares {len} bytes, {left} are left (cut short, or a damaged length)"
+        ));
+    }
+    Ok((opcode, &bytes[pos + 9..pos + 9 + len as usize]))
+}
+
+/// A record parsed once its layout is checked ([`crate::layout`]); `None` for opcodes brash
+/// does not read (left unparsed).
+fn parse(opcode: u8, body: &[u8]) -> Result<Option<Record<'_>>, String> {
+    if !matches!(opcode, 0x03 | 0x04 | 0x05 | 0x06 | 0x0C | 0x0F) {
+        return Ok(None);
+    }
+    crate::layout::check(opcode, body).map_err(|e| format!("a record is damaged: {e}"))?;
+    mcap::read::parse_record(opcode, body)
+        .map(Some)
+        .map_err(|e| format!("a record does not parse: {e}"))
 }
 
 /// The MCAP magic at both ends of a file.
@@ -85,26 +135,21 @@ pub fn walk(bytes: &[u8], mut each: impl FnMut(&Record<'_>)) -> Salvage {
     }
     let (mut pos, mut chunks) = (MAGIC.len(), 0u64);
     loop {
-        if bytes.len() - pos < 9 {
-            salvage.stopped = Some(format!(
-                "at byte {pos}: the file ends before its data section does (cut short)"
-            ));
-            return salvage;
-        }
-        let opcode = bytes[pos];
-        let len = u64::from_le_bytes(bytes[pos + 1..pos + 9].try_into().expect("8 bytes"));
-        let left = (bytes.len() - pos - 9) as u64;
-        if len > left {
-            salvage.stopped = Some(format!(
-                "at byte {pos}: a record declares {len} bytes, the file has {left} left (cut short, or a damaged length)"
-            ));
-            return salvage;
-        }
-        let body = &bytes[pos + 9..pos + 9 + len as usize];
-        let record = match mcap::read::parse_record(opcode, body) {
-            Ok(r) => r,
+        let (opcode, body) = match frame(bytes, pos) {
+            Ok(f) => f,
             Err(e) => {
-                salvage.stopped = Some(format!("at byte {pos}: a record does not parse: {e}"));
+                salvage.stopped = Some(format!("{e}; the data section does not end properly"));
+                return salvage;
+            }
+        };
+        let record = match parse(opcode, body) {
+            Ok(Some(r)) => r,
+            Ok(None) => {
+                pos += 9 + body.len();
+                continue;
+            }
+            Err(e) => {
+                salvage.stopped = Some(format!("at byte {pos}: {e}"));
                 return salvage;
             }
         };
@@ -142,11 +187,12 @@ pub fn walk(bytes: &[u8], mut each: impl FnMut(&Record<'_>)) -> Salvage {
                 {
                     salvage.data_section_damaged = true;
                 }
+                salvage.summary_damaged = check_summary(bytes, pos + 9 + body.len()).err();
                 return salvage;
             }
             _ => {}
         }
-        pos += 9 + len as usize;
+        pos += 9 + body.len();
     }
 }
 
