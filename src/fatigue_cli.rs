@@ -556,26 +556,7 @@ pub fn total(recordings: &[PathBuf], json: bool, allow_mixed: bool) -> Result<Ex
             }
             Some(_) => {}
         }
-        let info = rec
-            .channel("damage")
-            .filter(|c| c.is_complete())
-            .ok_or_else(|| {
-                CliError::Input(format!(
-                    "{}: no exactly recorded 'damage' channel (a run with a fatigue node has one)",
-                    path.display()
-                ))
-            })?;
-        let last = rec
-            .messages()
-            .filter(|m| m.channel_id == info.id)
-            .last()
-            .ok_or_else(|| {
-                CliError::Input(format!("{}: the 'damage' channel is empty", path.display()))
-            })?;
-        let msg =
-            brash_schemas::envelope::decode::<brash_schemas::messages::DamageSummary>(&last.data)
-                .map_err(|e| CliError::Input(format!("{}: {e}", path.display())))?;
-        for d in msg.items {
+        for d in crate::inspect::final_damage(&rec)? {
             let entries = per_spot.entry(d.hot_spot_id).or_default();
             if d.sub_condition != 0 && entries.iter().any(|(s, _)| *s == d.sub_condition) {
                 return Err(CliError::Input(format!(

@@ -270,20 +270,36 @@ pub fn print_reports(recording: &Path) {
     );
 }
 
+/// A run's final damage per hot spot: the last message of its recording's `damage` channel
+/// (what `fatigue total`, `study` and the run's table read).
+pub fn final_damage(
+    rec: &Recording,
+) -> Result<Vec<brash_schemas::messages::DamageSummary>, CliError> {
+    let path = rec.path().display();
+    let info = rec
+        .channel("damage")
+        .filter(|c| c.is_complete())
+        .ok_or_else(|| {
+            CliError::Input(format!(
+                "{path}: no exactly recorded 'damage' channel (a run with a fatigue node has one)"
+            ))
+        })?;
+    let last = rec
+        .messages()
+        .filter(|m| m.channel_id == info.id)
+        .last()
+        .ok_or_else(|| CliError::Input(format!("{path}: the 'damage' channel is empty")))?;
+    let msg = brash_schemas::envelope::decode::<brash_schemas::messages::DamageSummary>(&last.data)
+        .map_err(|e| CliError::Input(format!("{path}: {e}")))?;
+    Ok(msg.items)
+}
+
 /// Prints the damage table of a recording's `damage` channel, if it has one.
 pub fn print_damage(path: &Path) {
     let Ok(rec) = Recording::open(path) else {
         return;
     };
-    let Some(info) = rec.channel("damage") else {
-        return;
-    };
-    let Some(last) = rec.messages().filter(|m| m.channel_id == info.id).last() else {
-        return;
-    };
-    let Ok(msg) =
-        brash_schemas::envelope::decode::<brash_schemas::messages::DamageSummary>(&last.data)
-    else {
+    let Ok(items) = final_damage(&rec) else {
         return;
     };
     println!(
@@ -298,7 +314,7 @@ pub fn print_damage(path: &Path) {
         "D < 0.5"
     );
     let mut invalid = Vec::new();
-    for d in &msg.items {
+    for d in &items {
         let verdict = if d.flags != 0 {
             invalid.push(format!(
                 "HS{}: {}",

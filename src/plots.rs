@@ -7,8 +7,8 @@ use plotters::prelude::*;
 
 use crate::converge::Study;
 
-/// Colours of hot spots HS1, HS2 … (cycled).
-const COLOURS: [RGBColor; 6] = [
+/// Colours of hot spots HS1, HS2 … (cycled); the report's series use them too.
+pub const COLOURS: [RGBColor; 6] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),

@@ -214,21 +214,46 @@ fn fuzz_recording_oom_chunk_compression_length() {
 }
 
 #[test]
-fn every_fuzz_seed_and_regression_reads_or_is_refused_natively() {
+fn every_fuzz_seed_reads_and_every_regression_is_refused_natively() {
     // The fuzz targets' inputs run through the same code in CI (the fuzzing itself needs the
-    // nightly toolchain and takes minutes: BENCHMARKS.md, "Fuzzing").
-    for dir in ["fuzz/seeds/recording", "fuzz/regressions"] {
-        for e in std::fs::read_dir(repo().join(dir)).unwrap().flatten() {
-            let bytes = std::fs::read(e.path()).unwrap();
-            let _ = Recording::from_bytes(&e.path(), bytes.clone()).map(|r| r.messages().count());
-            walk(&bytes, |_| {});
-        }
+    // nightly toolchain and takes minutes: BENCHMARKS.md, "Fuzzing"). The seeds are valid files:
+    // they must read; the regressions are the fuzzer's finds: they must be refused.
+    for e in std::fs::read_dir(repo().join("fuzz/seeds/recording"))
+        .unwrap()
+        .flatten()
+    {
+        let bytes = std::fs::read(e.path()).unwrap();
+        let rec = Recording::from_bytes(&e.path(), bytes.clone()).unwrap();
+        assert_eq!(
+            rec.messages().count() as u64,
+            messages_in(&bytes),
+            "{:?}",
+            e.path()
+        );
+    }
+    for e in std::fs::read_dir(repo().join("fuzz/regressions"))
+        .unwrap()
+        .flatten()
+    {
+        let bytes = std::fs::read(e.path()).unwrap();
+        assert!(
+            Recording::from_bytes(&e.path(), bytes).is_err(),
+            "{:?}",
+            e.path()
+        );
     }
     for e in std::fs::read_dir(repo().join("fuzz/seeds/launch_file"))
         .unwrap()
         .flatten()
     {
         let text = std::fs::read_to_string(e.path()).unwrap();
-        let _ = brash_launch::resolve_text(&e.path(), &text);
+        let resolved = brash_launch::resolve_text(&e.path(), &text);
+        // Study files are seeds too (their text is TOML the parser must survive); they are not
+        // launch files and are refused with a message.
+        if e.path().to_string_lossy().ends_with(".study.toml") {
+            assert!(!resolved.unwrap_err().to_string().is_empty());
+        } else {
+            resolved.unwrap_or_else(|err| panic!("{:?}: {err}", e.path()));
+        }
     }
 }

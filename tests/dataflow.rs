@@ -148,15 +148,17 @@ fn forge_one_ulp(from: &std::path::Path, to: &std::path::Path, topic: &str, step
     w.finish().unwrap();
 }
 
-/// A run of the long test scene in `dir` whose node `victim` is sent `signal` 1.5 s into it:
-/// (the run's exit status, how long the launcher took to stop after the signal, its standard
-/// error after it, the launcher's pid).
-fn signal_mid_run(
+/// Starts `brash run --verbose` of the long test scene (100 000 messages at 1 kHz) in `dir` and
+/// reads the nodes' "started (pid …)" lines until `enough` says so: the run, its standard error
+/// from there, and (node, pid) of those read.
+fn start_long_run(
     dir: &Path,
-    victim: &str,
-    signal: i32,
-) -> (std::process::ExitStatus, Duration, String, u32) {
-    // Long enough that the kill lands mid-run.
+    enough: impl Fn(&[(String, i32)]) -> bool,
+) -> (
+    std::process::Child,
+    BufReader<std::process::ChildStderr>,
+    Vec<(String, i32)>,
+) {
     let scene = Scene {
         messages: 100_000,
         source_delay_ms: 1,
@@ -169,21 +171,39 @@ fn signal_mid_run(
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let launcher_pid = child.id();
     let mut stderr = BufReader::new(child.stderr.take().unwrap());
-    let mut pid = None;
-    let mut line = String::new();
-    let started = format!("brash: node '{victim}' started (pid ");
-    while pid.is_none() {
+    let (mut pids, mut line) = (Vec::new(), String::new());
+    while !enough(&pids) {
         line.clear();
         assert!(
             stderr.read_line(&mut line).unwrap() > 0,
-            "brash ended before starting {victim}"
+            "brash ended early"
         );
-        if let Some(rest) = line.strip_prefix(&started) {
-            pid = rest.trim_end().trim_end_matches(')').parse::<i32>().ok();
+        if let Some((name, pid)) = line
+            .strip_prefix("brash: node '")
+            .and_then(|rest| rest.split_once("' started (pid "))
+        {
+            pids.push((
+                name.to_string(),
+                pid.trim_end().trim_end_matches(')').parse().unwrap(),
+            ));
         }
     }
+    (child, stderr, pids)
+}
+
+/// A run of the long test scene in `dir` whose node `victim` is sent `signal` 1.5 s into it:
+/// (the run's exit status, how long the launcher took to stop after the signal, its standard
+/// error after it, the launcher's pid).
+fn signal_mid_run(
+    dir: &Path,
+    victim: &str,
+    signal: i32,
+) -> (std::process::ExitStatus, Duration, String, u32) {
+    let (mut child, mut stderr, pids) =
+        start_long_run(dir, |pids| pids.iter().any(|(name, _)| name == victim));
+    let launcher_pid = child.id();
+    let pid = pids.iter().find(|(name, _)| name == victim).map(|p| p.1);
     std::thread::sleep(Duration::from_millis(1500));
     let killed_at = Instant::now();
     unsafe { libc::kill(pid.unwrap(), signal) };
@@ -454,36 +474,9 @@ fn brash_run_killed_takes_its_nodes_with_it_and_the_next_run_cleans_what_it_left
     // SIGKILL to the launcher: the kernel tells each node (parent-death signal), which stops
     // as on Ctrl-C — the recorder keeping what it had as NAME.incomplete.mcap.
     let dir = scratch();
-    let scene = Scene {
-        messages: 100_000,
-        source_delay_ms: 1,
-        ..Default::default()
-    }
-    .write(dir.path());
-    let mut child = Command::new(brash())
-        .args(["run", scene.to_str().unwrap(), "--verbose"])
-        .current_dir(dir.path())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let (mut child, _stderr, pids) = start_long_run(dir.path(), |pids| pids.len() == 4);
     let launcher_pid = child.id();
-    let mut stderr = BufReader::new(child.stderr.take().unwrap());
-    let (mut pids, mut line) = (Vec::new(), String::new());
-    while pids.len() < 4 {
-        line.clear();
-        assert!(
-            stderr.read_line(&mut line).unwrap() > 0,
-            "brash ended early"
-        );
-        if let Some(rest) = line.split_once("started (pid ").map(|x| x.1) {
-            pids.push(
-                rest.trim_end()
-                    .trim_end_matches(')')
-                    .parse::<i32>()
-                    .unwrap(),
-            );
-        }
-    }
+    let pids: Vec<i32> = pids.into_iter().map(|p| p.1).collect();
     std::thread::sleep(Duration::from_millis(1500));
     let killed_at = Instant::now();
     unsafe { libc::kill(launcher_pid as i32, libc::SIGKILL) };

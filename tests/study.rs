@@ -40,6 +40,23 @@ fn study_json(dir: &Path) -> serde_json::Value {
     serde_json::from_slice(&std::fs::read(dir.join("out/study.json")).unwrap()).unwrap()
 }
 
+/// `brash study FILE --replay-from fem --jobs 2` in `dir`, and the replay's study.json.
+fn replay_from_fem(dir: &Path, file: &Path) -> serde_json::Value {
+    let run = run_brash(
+        dir,
+        &[
+            "study",
+            file.to_str().unwrap(),
+            "--replay-from",
+            "fem",
+            "--jobs",
+            "2",
+        ],
+    );
+    assert_ok(&run);
+    serde_json::from_slice(&std::fs::read(dir.join("out/replay-fem/study.json")).unwrap()).unwrap()
+}
+
 fn mtime(p: &Path) -> std::time::SystemTime {
     std::fs::metadata(p).unwrap().modified().unwrap()
 }
@@ -231,21 +248,7 @@ fn a_small_study_is_consistent_resumes_after_an_interruption_and_reports() {
     // --- Re-assessed from the recorded ice (--replay-from fem): the FEM and fatigue nodes
     // fed the recorded loads by a player reproduce every stress and damage bit for bit. ---
     let ice_time = mtime(&a.path().join("out/sc07.mcap"));
-    let run = run_brash(
-        a.path(),
-        &[
-            "study",
-            file_a.to_str().unwrap(),
-            "--replay-from",
-            "fem",
-            "--jobs",
-            "2",
-        ],
-    );
-    assert_ok(&run);
-    let replayed: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(a.path().join("out/replay-fem/study.json")).unwrap())
-            .unwrap();
+    let replayed = replay_from_fem(a.path(), &file_a);
     assert_eq!(replayed["totals"], ja["totals"]);
     for k in 0..2 {
         assert_eq!(replayed["runs"][k]["damage"], ja["runs"][k]["damage"]);
@@ -277,21 +280,7 @@ fn a_small_study_is_consistent_resumes_after_an_interruption_and_reports() {
         format!("{text}\n[fatigue]\ncurve = \"F-seawater-cp\"\n"),
     )
     .unwrap();
-    let run = run_brash(
-        a.path(),
-        &[
-            "study",
-            file_a.to_str().unwrap(),
-            "--replay-from",
-            "fem",
-            "--jobs",
-            "2",
-        ],
-    );
-    assert_ok(&run);
-    let f_curve: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(a.path().join("out/replay-fem/study.json")).unwrap())
-            .unwrap();
+    let f_curve = replay_from_fem(a.path(), &file_a);
     assert_eq!(f_curve["curve"], "F-seawater-cp");
     for (f, d) in f_curve["totals"]
         .as_array()
@@ -347,7 +336,21 @@ fn a_small_study_is_consistent_resumes_after_an_interruption_and_reports() {
         );
         let svg = std::fs::read_to_string(dir.join(fig)).unwrap();
         // Plots have axes with units and a legend.
-        assert!(svg.contains("<svg") && svg.contains(", "), "{fig}");
+        assert!(svg.contains("<svg"), "{fig}");
+        // Axis labels end in their unit ("simulated time, s", "hot-spot stress, MPa" …): the
+        // y axis always, the x axis unless it is a category (sub-condition, hot spot).
+        let units = [", s", ", kN", ", MPa", ", kn", ", %", ", -", ", 1/kN"];
+        let labelled = svg
+            .lines()
+            .filter(|l| units.iter().any(|u| l.trim_end().ends_with(u)))
+            .count();
+        let categories =
+            fig.starts_with("fig11") || fig.starts_with("fig12") || fig.starts_with("table2");
+        let want = if categories { 1 } else { 2 };
+        assert!(
+            labelled >= want,
+            "{fig}: {labelled} axis labels with a unit"
+        );
         assert!(svg.len() > 2000, "{fig}: {} bytes", svg.len());
     }
     for must in [

@@ -5,15 +5,8 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-/// Colours of series 1, 2 … (cycled; the same as `brash converge`'s plot).
-pub const COLOURS: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-];
+/// Colours of series 1, 2 … (cycled): `brash converge`'s.
+pub use crate::plots::COLOURS;
 
 /// How a series is drawn.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -136,6 +129,30 @@ where
     Ok(())
 }
 
+/// Every series of a chart, then its legend at `at`.
+fn series_and_legend<'a, DB: DrawingBackend + 'a, X, Y>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+    series: &[Series],
+    log_y: bool,
+    at: SeriesLabelPosition,
+) -> Result<(), String>
+where
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+{
+    for s in series {
+        draw_series(chart, s, log_y)?;
+    }
+    chart
+        .configure_series_labels()
+        .position(at)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(err)?;
+    Ok(())
+}
+
 /// Lines and points against x, with a legend, written as SVG to `path`.
 pub fn xy_chart(path: &Path, chart: &Chart, series: &[Series]) -> Result<(), String> {
     let (x0, x1, y0, y1) = bounds(
@@ -161,15 +178,7 @@ pub fn xy_chart(path: &Path, chart: &Chart, series: &[Series]) -> Result<(), Str
             .y_label_formatter(&|v| format!("{v:.0e}"))
             .draw()
             .map_err(err)?;
-        for s in series {
-            draw_series(&mut c, s, true)?;
-        }
-        c.configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
-            .map_err(err)?;
+        series_and_legend(&mut c, series, true, SeriesLabelPosition::UpperLeft)?;
     } else {
         let mut c = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(err)?;
         c.configure_mesh()
@@ -177,15 +186,7 @@ pub fn xy_chart(path: &Path, chart: &Chart, series: &[Series]) -> Result<(), Str
             .y_desc(chart.y_label)
             .draw()
             .map_err(err)?;
-        for s in series {
-            draw_series(&mut c, s, false)?;
-        }
-        c.configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
-            .map_err(err)?;
+        series_and_legend(&mut c, series, false, SeriesLabelPosition::UpperLeft)?;
     }
     root.present().map_err(err)?;
     Ok(())
@@ -244,15 +245,7 @@ pub fn histogram_chart(
     .map_err(err)?
     .label(format!("amplitudes ({} peaks)", values.len()))
     .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], grey.filled()));
-    for s in curves {
-        draw_series(&mut c, s, false)?;
-    }
-    c.configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()
-        .map_err(err)?;
+    series_and_legend(&mut c, curves, false, SeriesLabelPosition::UpperRight)?;
     root.present().map_err(err)?;
     Ok(())
 }

@@ -40,6 +40,24 @@ fn figure(doc: &mut Document, dir: &Path, file: &str, caption: String, drawn: Re
     }
 }
 
+/// Draws a line chart into figure file `file` and adds it to the report ([`figure`]).
+fn xy_figure(
+    doc: &mut Document,
+    dir: &Path,
+    file: &str,
+    chart: &Chart,
+    series: &[Series],
+    caption: String,
+) {
+    let drawn = xy_chart(&dir.join(file), chart, series);
+    figure(doc, dir, file, caption, drawn);
+}
+
+/// A run's ice concentration in whole per cent (what runs are grouped by).
+fn concentration_percent(run: &RunResult) -> u32 {
+    (run.concentration * 100.0).round() as u32
+}
+
 /// The study's scene: hull, ice thickness, density (t/m³) and friction, from the first run's
 /// recorded plan.
 struct SceneFacts {
@@ -190,8 +208,10 @@ fn fig5(doc: &mut Document, dir: &Path, r: &StudyResult, runs: &[RunData]) {
         run.speed_kn,
         run.concentration * 100.0
     );
-    let drawn = xy_chart(
-        &dir.join(super::FIGURES[0]),
+    xy_figure(
+        doc,
+        dir,
+        super::FIGURES[0],
         &Chart {
             title: &title,
             x_label: "simulated time, s",
@@ -199,13 +219,7 @@ fn fig5(doc: &mut Document, dir: &Path, r: &StudyResult, runs: &[RunData]) {
             log_y: false,
         },
         &series,
-    );
-    figure(
-        doc,
-        dir,
-        super::FIGURES[0],
         format!("Fig. 5: {title}: x, y, z and the resultant (the paper's synthesized load)."),
-        drawn,
     );
     doc.push(Block::Text(format!(
         "Mean resultant {:.1} kN over {} samples; {} load peaks above the mean.",
@@ -217,11 +231,7 @@ fn fig5(doc: &mut Document, dir: &Path, r: &StudyResult, runs: &[RunData]) {
 
 /// Concentrations present, ascending, as per-cent integers (for grouping).
 fn concentrations(r: &StudyResult) -> Vec<u32> {
-    let mut c: Vec<u32> = r
-        .runs
-        .iter()
-        .map(|x| (x.concentration * 100.0).round() as u32)
-        .collect();
+    let mut c: Vec<u32> = r.runs.iter().map(concentration_percent).collect();
     c.sort_unstable();
     c.dedup();
     c
@@ -244,7 +254,7 @@ fn fig6(doc: &mut Document, dir: &Path, r: &StudyResult, runs: &[RunData]) {
                 .runs
                 .iter()
                 .zip(runs)
-                .filter(|(x, _)| (x.concentration * 100.0).round() as u32 == c)
+                .filter(|(x, _)| concentration_percent(x) == c)
                 .map(|(x, d)| (x.speed_kn, d.mean_bow_load_n * 1e-3))
                 .collect(),
             colour: k,
@@ -283,8 +293,10 @@ fn fig6(doc: &mut Document, dir: &Path, r: &StudyResult, runs: &[RunData]) {
             ]);
         }
     }
-    let drawn = xy_chart(
-        &dir.join(super::FIGURES[1]),
+    xy_figure(
+        doc,
+        dir,
+        super::FIGURES[1],
         &Chart {
             title: "Mean ice load on the bow against ship speed",
             x_label: "ship speed, kn",
@@ -292,13 +304,7 @@ fn fig6(doc: &mut Document, dir: &Path, r: &StudyResult, runs: &[RunData]) {
             log_y: false,
         },
         &series,
-    );
-    figure(
-        doc,
-        dir,
-        super::FIGURES[1],
         "Fig. 6: the mean of the bow's resultant ice load per sub-condition, one line per ice concentration, beside the Finnish-Swedish rules' brash-channel resistance R_CH (independent of speed).".into(),
-        drawn,
     );
     if !rows.is_empty() {
         doc.push(Block::Table(
@@ -425,7 +431,7 @@ fn fig9(doc: &mut Document, dir: &Path, r: &StudyResult, runs: &[RunData], hs: u
         .runs
         .iter()
         .zip(runs)
-        .filter(|(x, _)| (x.concentration * 100.0).round() as u32 == c)
+        .filter(|(x, _)| concentration_percent(x) == c)
         .enumerate()
         .filter_map(|(k, (x, d))| {
             Some(Series {
@@ -440,8 +446,10 @@ fn fig9(doc: &mut Document, dir: &Path, r: &StudyResult, runs: &[RunData], hs: u
         })
         .collect();
     let title = format!("Stress at HS{hs}, {c} % ice, each speed");
-    let drawn = xy_chart(
-        &dir.join(super::FIGURES[3]),
+    xy_figure(
+        doc,
+        dir,
+        super::FIGURES[3],
         &Chart {
             title: &title,
             x_label: "simulated time, s",
@@ -449,30 +457,18 @@ fn fig9(doc: &mut Document, dir: &Path, r: &StudyResult, runs: &[RunData], hs: u
             log_y: false,
         },
         &series,
-    );
-    figure(
-        doc,
-        dir,
-        super::FIGURES[3],
         format!(
             "Fig. 9: {title} (HS{hs}: the hot spot with the largest total damage; the paper shows HS4 at 50 %)."
         ),
-        drawn,
     );
 }
 
-fn mean(x: &[(f64, f64)]) -> f64 {
+/// The mean of `f` of a series' values (NaN for none).
+fn mean_by(x: &[(f64, f64)], f: impl Fn(f64) -> f64) -> f64 {
     if x.is_empty() {
         return f64::NAN;
     }
-    x.iter().map(|p| p.1).sum::<f64>() / x.len() as f64
-}
-
-fn mean_abs(x: &[(f64, f64)]) -> f64 {
-    if x.is_empty() {
-        return f64::NAN;
-    }
-    x.iter().map(|p| p.1.abs()).sum::<f64>() / x.len() as f64
+    x.iter().map(|p| f(p.1)).sum::<f64>() / x.len() as f64
 }
 
 fn fig10(doc: &mut Document, dir: &Path, r: &StudyResult, runs: &[RunData], ids: &[u32], hs: u32) {
@@ -489,16 +485,20 @@ fn fig10(doc: &mut Document, dir: &Path, r: &StudyResult, runs: &[RunData], ids:
                 .runs
                 .iter()
                 .zip(runs)
-                .filter(|(x, _)| (x.concentration * 100.0).round() as u32 == c)
-                .filter_map(|(x, d)| Some((x.speed_kn, mean_abs(d.stress.get(&hs)?) * 1e-6)))
+                .filter(|(x, _)| concentration_percent(x) == c)
+                .filter_map(|(x, d)| {
+                    Some((x.speed_kn, mean_by(d.stress.get(&hs)?, f64::abs) * 1e-6))
+                })
                 .collect(),
             colour: k,
             mark: Mark::LinePoints,
         })
         .collect();
     let title = format!("Mean absolute stress of HS{hs} against ship speed");
-    let drawn = xy_chart(
-        &dir.join(super::FIGURES[4]),
+    xy_figure(
+        doc,
+        dir,
+        super::FIGURES[4],
         &Chart {
             title: &title,
             x_label: "ship speed, kn",
@@ -506,15 +506,9 @@ fn fig10(doc: &mut Document, dir: &Path, r: &StudyResult, runs: &[RunData], ids:
             log_y: false,
         },
         &series,
-    );
-    figure(
-        doc,
-        dir,
-        super::FIGURES[4],
         format!(
             "Fig. 10: {title}, one line per ice concentration. The time mean of the stress itself is near zero where the hull rings about its static state (the table gives both); the mean of its magnitude is what grows with the load."
         ),
-        drawn,
     );
     let mut header = vec!["sub-condition".to_string()];
     header.extend(
@@ -537,8 +531,8 @@ fn fig10(doc: &mut Document, dir: &Path, r: &StudyResult, runs: &[RunData], ids:
                     let peak = s.iter().map(|p| p.1.abs()).fold(0.0, f64::max);
                     format!(
                         "{:.2} / {:.2} / {:.2}",
-                        mean(s) * 1e-6,
-                        mean_abs(s) * 1e-6,
+                        mean_by(s, |v| v) * 1e-6,
+                        mean_by(s, f64::abs) * 1e-6,
                         peak * 1e-6
                     )
                 }));
@@ -630,8 +624,10 @@ fn table2(doc: &mut Document, dir: &Path, r: &StudyResult, ids: &[u32]) {
             });
         }
     }
-    let drawn = xy_chart(
-        &dir.join(super::FIGURES[5]),
+    xy_figure(
+        doc,
+        dir,
+        super::FIGURES[5],
         &Chart {
             title: "Life damage per sub-condition: brash (solid) and the paper's Table 2 (dashed)",
             x_label: "sub-condition (Table 1)",
@@ -639,13 +635,7 @@ fn table2(doc: &mut Document, dir: &Path, r: &StudyResult, ids: &[u32]) {
             log_y: true,
         },
         &series,
-    );
-    figure(
-        doc,
-        dir,
-        super::FIGURES[5],
         "Table 2 as a figure: brash's damage per sub-condition beside the paper's.".into(),
-        drawn,
     );
 }
 
@@ -675,8 +665,10 @@ fn fig11(doc: &mut Document, dir: &Path, r: &StudyResult, ids: &[u32]) {
             mark: Mark::LinePoints,
         })
         .collect();
-    let drawn = xy_chart(
-        &dir.join(super::FIGURES[6]),
+    xy_figure(
+        doc,
+        dir,
+        super::FIGURES[6],
         &Chart {
             title: "Damage error rate e_i = (d_i - d_1) / d_1 of each hot spot against HS1",
             x_label: "sub-condition (Table 1)",
@@ -684,13 +676,7 @@ fn fig11(doc: &mut Document, dir: &Path, r: &StudyResult, ids: &[u32]) {
             log_y: false,
         },
         &series,
-    );
-    figure(
-        doc,
-        dir,
-        super::FIGURES[6],
         "Fig. 11: the damage error rate against HS1 per sub-condition.".into(),
-        drawn,
     );
     let total_of = |id: u32| {
         r.totals
@@ -768,8 +754,10 @@ fn fig12(
             mark: Mark::LinePoints,
         },
     ];
-    let drawn = xy_chart(
-        &dir.join(super::FIGURES[7]),
+    xy_figure(
+        doc,
+        dir,
+        super::FIGURES[7],
         &Chart {
             title: "Total damage per hot spot: the rule-style method and the direct one",
             x_label: "hot spot",
@@ -777,16 +765,10 @@ fn fig12(
             log_y: true,
         },
         &series,
-    );
-    figure(
-        doc,
-        dir,
-        super::FIGURES[7],
         format!(
             "Fig. 12: the rule-style method ({} nmile in ice, {} impacts per nmile, Weibull loads k = {}, scale {} kN) beside the chain's totals.",
             life_nmile, rule.impacts_per_nmile, rule.load_shape, rule.load_scale_kn
         ),
-        drawn,
     );
     doc.push(Block::Table(
         vec![
@@ -837,21 +819,12 @@ fn trends(doc: &mut Document, r: &StudyResult, ids: &[u32], rule: Vec<(u32, f64,
     for (statement, key) in [
         (
             "damage rises with ice concentration at each speed",
-            (|x: &RunResult| {
-                (
-                    (x.speed_kn * 10.0) as u32,
-                    (x.concentration * 100.0).round() as u32,
-                )
-            }) as fn(&RunResult) -> (u32, u32),
+            (|x: &RunResult| ((x.speed_kn * 10.0) as u32, concentration_percent(x)))
+                as fn(&RunResult) -> (u32, u32),
         ),
         (
             "damage rises with speed at each ice concentration",
-            |x: &RunResult| {
-                (
-                    (x.concentration * 100.0).round() as u32,
-                    (x.speed_kn * 10.0) as u32,
-                )
-            },
+            |x: &RunResult| (concentration_percent(x), (x.speed_kn * 10.0) as u32),
         ),
     ] {
         let (mut holds, mut of, mut worst) = (0, 0, f64::INFINITY);

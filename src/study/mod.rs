@@ -16,7 +16,7 @@ pub mod file;
 pub mod runner;
 pub mod slurm;
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use brash_fatigue::damage::{DESIGN_DAMAGE_LIMIT, total_damage};
@@ -125,30 +125,6 @@ pub struct StudyResult {
     pub wall_s: f64,
     /// Concurrent runs.
     pub jobs: usize,
-}
-
-/// The last `damage` message of a recording: the run's final damage per hot spot.
-pub fn final_damage(path: &Path) -> Result<Vec<DamageSummary>, CliError> {
-    let rec = brash_recording::Recording::open(path)?;
-    let info = rec
-        .channel("damage")
-        .filter(|c| c.is_complete())
-        .ok_or_else(|| {
-            CliError::Input(format!(
-                "{}: no exactly recorded 'damage' channel",
-                path.display()
-            ))
-        })?;
-    let last = rec
-        .messages()
-        .filter(|m| m.channel_id == info.id)
-        .last()
-        .ok_or_else(|| {
-            CliError::Input(format!("{}: the 'damage' channel is empty", path.display()))
-        })?;
-    let msg = brash_schemas::envelope::decode::<DamageSummary>(&last.data)
-        .map_err(|e| CliError::Input(format!("{}: {e}", path.display())))?;
-    Ok(msg.items)
 }
 
 /// The totals of each hot spot over `runs` (Eq. 23), in sub-condition order.
@@ -280,7 +256,8 @@ pub fn study(req: &StudyRequest) -> Result<ExitCode, CliError> {
     let outcomes = runner::run_all(&study, &state, jobs)?;
     let mut runs = Vec::new();
     for (run, outcome) in study.runs.iter().zip(outcomes) {
-        let damage = final_damage(&run.recording)?;
+        let damage =
+            crate::inspect::final_damage(&brash_recording::Recording::open(&run.recording)?)?;
         // The sub-condition is set by construction; a recording that says otherwise is not
         // this study's.
         if let Some(d) = damage

@@ -63,7 +63,7 @@ fn reusable(run: &ResolvedRun) -> Option<RunRecord> {
     if recorded.run_id != run.plan.run_id {
         return None;
     }
-    super::final_damage(&run.recording).ok()?;
+    crate::inspect::final_damage(&rec).ok()?;
     let record: Option<RunRecord> = std::fs::read_to_string(record_path(run))
         .ok()
         .and_then(|t| serde_json::from_str(&t).ok());
