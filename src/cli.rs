@@ -77,14 +77,27 @@ enum Command {
         /// Replace an existing --output.
         #[arg(long, requires = "output")]
         force: bool,
+        /// Set one of the replayed node's parameters, as under [nodes.NAME.params] in a launch
+        /// file: KEY=VALUE, the key dotted (mean_stress.rule), the value TOML (5, 2.5e8,
+        /// "D-air") or a bare word (curve=D-air). Repeatable; checked before anything starts.
+        #[arg(long, value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// A TOML file of the replayed node's parameters (applied before --set).
+        #[arg(long, value_name = "FILE")]
+        params: Option<PathBuf>,
     },
     /// Show what a recording holds: channels, types, message counts, time range, metadata.
     Inspect {
         /// The recording (MCAP).
         recording: PathBuf,
-        /// Export this channel as CSV (one row per item; header fields first).
+        /// Export this channel as CSV: one row per message, `time [s]` then one column per
+        /// item and field, named LABEL.field [unit] (`HS1.stress [Pa]`, `panel3.force.x [N]`),
+        /// which `brash import` and `brash fatigue` read back unchanged.
         #[arg(long, value_name = "CHANNEL")]
         csv: Option<String>,
+        /// With --csv: one row per item instead (sim_time_s, step, item, then the wire fields).
+        #[arg(long, requires = "csv")]
+        long: bool,
         /// Write the CSV to this file instead of standard output.
         #[arg(long, requires = "csv")]
         out: Option<PathBuf>,
@@ -96,23 +109,33 @@ enum Command {
     },
     /// Import a measured time series (CSV) into a recording, to replay it into a node.
     ///
-    /// The CSV has a header row; one column is time (s), the others are one hot spot each
-    /// (hot spots numbered 1, 2, … in column order). Each row becomes one message on the channel.
+    /// The CSV has a header row; one column is time, the others are one hot spot each (hot
+    /// spots numbered 1, 2, … in column order, or by their names HS1.stress, HS2.flags … as
+    /// `brash inspect --csv hot_spot_stress` writes them, which reads back unchanged). Units in
+    /// the header (`HS1 [MPa]`, `time [ms]`) or in a units row below it; `#` comments; quoted
+    /// fields; `,`, `;` (with decimal commas) or tab. Each row becomes one message.
     Import {
-        /// The CSV file.
+        /// The CSV file (at most 512 MiB).
         csv: PathBuf,
-        /// The recording to write.
+        /// The recording to write (an existing file is refused unless --force).
         #[arg(long)]
         output: PathBuf,
+        /// Replace an existing --output.
+        #[arg(long)]
+        force: bool,
         /// The channel to write (a HotSpotStress channel).
         #[arg(long, default_value = "hot_spot_stress")]
         channel: String,
-        /// Name of the time column, seconds.
+        /// Name of the time column (without its unit; s unless the file says ms or min).
         #[arg(long, default_value = "time")]
         time_column: String,
-        /// Unit of the value columns.
-        #[arg(long, default_value = "MPa", value_parser = ["Pa", "kPa", "MPa"])]
-        unit: String,
+        /// Unit of the value columns that state none (default MPa); a column's own unit wins, a
+        /// different --unit is refused.
+        #[arg(long, value_parser = ["Pa", "kPa", "MPa"])]
+        unit: Option<String>,
+        /// The CSV delimiter: one character, or `tab` (default: detected from the header line).
+        #[arg(long, value_parser = brash_series::parse_delimiter)]
+        delimiter: Option<u8>,
     },
     /// The fatigue stage on a CSV series: rainflow cycles, or damage.
     /// How the damage depends on the load interval (= the FEM step) and one other knob: the ice
@@ -388,6 +411,8 @@ pub fn run() -> Result<ExitCode, CliError> {
             check,
             output,
             force,
+            set,
+            params,
         } => crate::replay::replay(&crate::replay::ReplayRequest {
             recording,
             into,
@@ -397,25 +422,42 @@ pub fn run() -> Result<ExitCode, CliError> {
             check,
             output,
             force,
+            set,
+            params_file: params,
         }),
         Command::Inspect {
             recording,
             csv,
+            long,
             out,
             json,
-        } => crate::inspect::inspect(&recording, csv.as_deref(), out.as_deref(), json),
+        } => crate::inspect::inspect(
+            &recording,
+            csv.as_deref(),
+            out.as_deref(),
+            if long {
+                crate::inspect::CsvLayout::Long
+            } else {
+                crate::inspect::CsvLayout::Wide
+            },
+            json,
+        ),
         Command::Import {
             csv,
             output,
+            force,
             channel,
             time_column,
             unit,
+            delimiter,
         } => crate::import::import(&crate::import::ImportRequest {
             csv,
             output,
             channel,
             time_column,
             unit,
+            delimiter,
+            force,
         }),
         Command::Fatigue(FatigueCommand::Count {
             args,

@@ -34,3 +34,9 @@ impl From<brash_recording::RecordingError> for CliError {
         CliError::Input(e.to_string())
     }
 }
+
+impl From<brash_series::SeriesError> for CliError {
+    fn from(e: brash_series::SeriesError) -> Self {
+        CliError::Input(e.0)
+    }
+}

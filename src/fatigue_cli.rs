@@ -14,19 +14,23 @@ use brash_fatigue::rainflow::{CountSettings, Cycle, Method, RainflowCounter, Res
 use brash_fatigue::sn_curve::{KneeConvention, SnCurve};
 
 use crate::error::CliError;
-use crate::series::{Series, read_csv};
+use brash_series::{CsvOptions, Series, read_csv};
 
 /// Which column, counted how.
 #[derive(Debug, Clone, clap::Args)]
 pub struct CountArgs {
-    /// The CSV file (header row; one column of time if --time-column is given).
+    /// The CSV file: a header row (units in brackets allowed, `HS1 [MPa]`), an optional units
+    /// row, `#` comments; `,`, `;` or tab detected.
     pub series: PathBuf,
-    /// The value column (default: the first that is not time).
+    /// The value column, by name without its unit (default: the first that is not time).
     #[arg(long)]
     pub column: Option<String>,
-    /// Name of the time column (optional).
+    /// Name of the time column (optional; its unit s, ms or min).
     #[arg(long)]
     pub time_column: Option<String>,
+    /// The CSV delimiter: one character, or `tab` (default: detected from the header line).
+    #[arg(long, value_parser = brash_series::parse_delimiter)]
+    pub delimiter: Option<u8>,
     /// Counting method.
     #[arg(long, default_value = "four-point", value_parser = ["four-point", "three-point"])]
     pub method: String,
@@ -67,7 +71,13 @@ impl CountArgs {
     }
 
     fn column(&self) -> Result<(Series, usize), CliError> {
-        let series = read_csv(&self.series, self.time_column.as_deref())?;
+        let series = read_csv(
+            &self.series,
+            &CsvOptions {
+                time_column: self.time_column.as_deref(),
+                delimiter: self.delimiter,
+            },
+        )?;
         let k = match &self.column {
             Some(c) => series.names.iter().position(|n| n == c).ok_or_else(|| {
                 CliError::Input(format!(
@@ -220,9 +230,10 @@ pub struct DamageArgs {
     /// Plate thickness, mm (thickness correction above 25 mm).
     #[arg(long, default_value_t = 25.0)]
     pub thickness_mm: f64,
-    /// Unit of the series.
-    #[arg(long, default_value = "MPa", value_parser = ["Pa", "kPa", "MPa"])]
-    pub unit: String,
+    /// Unit of the series (default: the column's unit in the file's header or units row, else
+    /// MPa).
+    #[arg(long, value_parser = ["Pa", "kPa", "MPa"])]
+    pub unit: Option<String>,
 }
 
 /// The S–N curve `--curve NAME`, with the knee's log a₂ tabulated or (`continuous_knee`)
@@ -260,13 +271,10 @@ pub fn damage(args: &CountArgs, d: &DamageArgs, json: bool) -> Result<ExitCode, 
             CompressiveMean::Zero
         },
     };
-    let unit = match d.unit.as_str() {
-        "Pa" => 1.0,
-        "kPa" => 1e3,
-        _ => 1e6,
-    };
+    let (unit, unit_name) =
+        brash_series::column_stress_scale(&args.series, &series, k, d.unit.as_deref())?;
     let file = args.series.display().to_string();
-    crate::import::check_stress_magnitudes(&args.series, &series, unit, &d.unit)?;
+    crate::import::check_stress_magnitudes(&args.series, &series, unit, &unit_name)?;
     let mut a = HotSpotAssessment::new(settings, model, &MatrixSettings::default())
         .map_err(|e| CliError::Input(e.to_string()))?;
     for (&t, &x) in series.time.iter().zip(&series.columns[k]) {
@@ -432,7 +440,7 @@ pub fn parse_bins(spec: &str) -> Result<Vec<f64>, CliError> {
 
 /// `brash fatigue fit`.
 pub fn fit(path: &std::path::Path, column: Option<&str>, json: bool) -> Result<ExitCode, CliError> {
-    let series = read_csv(path, None)?;
+    let series = read_csv(path, &CsvOptions::default())?;
     let k = match column {
         Some(c) => series.names.iter().position(|n| n == c).ok_or_else(|| {
             CliError::Input(format!(

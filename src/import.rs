@@ -21,8 +21,12 @@ pub struct ImportRequest {
     pub channel: String,
     /// The time column.
     pub time_column: String,
-    /// Unit of the values: Pa, kPa or MPa.
-    pub unit: String,
+    /// Unit of the value columns without a unit of their own: Pa, kPa or MPa (default MPa).
+    pub unit: Option<String>,
+    /// The CSV delimiter (`None`: detected).
+    pub delimiter: Option<u8>,
+    /// Replace an existing output.
+    pub force: bool,
 }
 
 /// Name of the node that stands for the measurement in the recording's plan.
@@ -40,37 +44,55 @@ pub fn import(req: &ImportRequest) -> Result<ExitCode, CliError> {
             req.channel, c.message
         )));
     }
-    let scale = match req.unit.as_str() {
-        "Pa" => 1.0,
-        "kPa" => 1e3,
-        "MPa" => 1e6,
-        other => return Err(bad(format!("--unit {other}: allowed Pa, kPa, MPa"))),
-    };
-    let series = crate::series::read_csv(&req.csv, Some(&req.time_column))?;
-    check_stress_magnitudes(&req.csv, &series, scale, &req.unit)?;
+    if let Some(u) = &req.unit
+        && brash_series::stress_scale(u).is_none()
+    {
+        return Err(bad(format!("--unit {u}: allowed Pa, kPa, MPa")));
+    }
+    if req.output.exists() && !req.force {
+        return Err(CliError::Input(format!(
+            "--output {} exists: give another file, or --force to replace it",
+            req.output.display()
+        )));
+    }
+    let series = brash_series::read_csv(
+        &req.csv,
+        &brash_series::CsvOptions {
+            time_column: Some(&req.time_column),
+            delimiter: req.delimiter,
+        },
+    )?;
+    let columns = hot_spot_columns(&req.csv, &series)?;
+    let mut scales = Vec::with_capacity(columns.len());
+    for c in &columns {
+        let (scale, unit) =
+            brash_series::column_stress_scale(&req.csv, &series, c.stress, req.unit.as_deref())?;
+        check_column_magnitudes(&req.csv, &series, c.stress, scale, &unit)?;
+        scales.push(scale);
+    }
     let rows: Vec<(f64, Vec<HotSpotStress>)> = series
         .time
         .iter()
         .enumerate()
         .map(|(r, &t)| {
-            let items = (0..series.columns.len())
-                .map(|k| HotSpotStress {
-                    hot_spot_id: k as u32 + 1,
-                    flags: 0,
-                    stress_pa: series.columns[k][r] * scale,
+            let items = columns
+                .iter()
+                .zip(&scales)
+                .map(|(c, &scale)| HotSpotStress {
+                    hot_spot_id: c.id,
+                    flags: c.flags.map(|f| series.columns[f][r] as u32).unwrap_or(0),
+                    stress_pa: series.columns[c.stress][r] * scale,
                 })
                 .collect();
             (t, items)
         })
         .collect();
     let text = std::fs::read_to_string(&req.csv).map_err(|e| bad(e.to_string()))?;
-    let value_cols: Vec<usize> = (0..series.columns.len()).collect();
-    let names = &series.names;
 
     let plan = import_plan(
         req,
         &text,
-        value_cols.len(),
+        columns.len(),
         rows.last().map(|r| r.0).unwrap_or(0.0),
     );
     let out = std::path::absolute(&req.output).unwrap_or_else(|_| req.output.clone());
@@ -85,14 +107,30 @@ pub fn import(req: &ImportRequest) -> Result<ExitCode, CliError> {
     meta.insert("imported_from".into(), file.clone());
     meta.insert(
         "columns".into(),
-        value_cols
+        columns
             .iter()
-            .enumerate()
-            .map(|(k, &c)| format!("HS{} = {}", k + 1, names[c]))
+            .map(|c| format!("HS{} = {}", c.id, series.names[c.stress]))
             .collect::<Vec<_>>()
             .join(", "),
     );
-    meta.insert("unit".into(), format!("{} (stored in Pa)", req.unit));
+    meta.insert(
+        "unit".into(),
+        format!(
+            "{} (stored in Pa)",
+            columns
+                .iter()
+                .map(|c| brash_series::column_stress_scale(
+                    &req.csv,
+                    &series,
+                    c.stress,
+                    req.unit.as_deref()
+                )
+                .map(|u| u.1)
+                .unwrap_or_default())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    );
     meta.insert("git_revision".into(), env!("BRASH_GIT_REVISION").into());
     writer.write_metadata(RUN_METADATA, meta).map_err(fail)?;
     let id = writer
@@ -112,7 +150,7 @@ pub fn import(req: &ImportRequest) -> Result<ExitCode, CliError> {
     eprintln!(
         "brash: imported {} rows x {} hot spots ({} .. {} s) into {} on channel '{}'",
         rows.len(),
-        value_cols.len(),
+        columns.len(),
         rows[0].0,
         rows.last().unwrap().0,
         path.display(),
@@ -164,27 +202,108 @@ fn import_plan(req: &ImportRequest, text: &str, hot_spots: usize, end_s: f64) ->
 /// strength. Beyond it the value is not a stress (and ranges of such values overflow).
 pub const MAX_STRESS_PA: f64 = 1e12;
 
-/// Refuses a value whose magnitude in Pa (`value × scale`) passes [`MAX_STRESS_PA`], naming its
-/// row (the header is row 1) and column.
+/// Refuses a value of any column whose magnitude in Pa (`value × scale`) passes
+/// [`MAX_STRESS_PA`], naming its row (the file's line) and column.
 pub fn check_stress_magnitudes(
     file: &std::path::Path,
-    series: &crate::series::Series,
+    series: &brash_series::Series,
     scale: f64,
     unit: &str,
 ) -> Result<(), CliError> {
-    for (k, column) in series.columns.iter().enumerate() {
-        if let Some(r) = column.iter().position(|v| {
-            (v * scale).abs().partial_cmp(&MAX_STRESS_PA) != Some(std::cmp::Ordering::Less)
-        }) {
+    (0..series.columns.len())
+        .try_for_each(|k| check_column_magnitudes(file, series, k, scale, unit))
+}
+
+/// [`check_stress_magnitudes`] for column `k`.
+pub fn check_column_magnitudes(
+    file: &std::path::Path,
+    series: &brash_series::Series,
+    k: usize,
+    scale: f64,
+    unit: &str,
+) -> Result<(), CliError> {
+    let column = &series.columns[k];
+    if let Some(r) = column.iter().position(|v| {
+        (v * scale).abs().partial_cmp(&MAX_STRESS_PA) != Some(std::cmp::Ordering::Less)
+    }) {
+        return Err(CliError::Input(format!(
+            "{}: row {}, column '{}': {:e} {unit} is beyond any stress (|value| < {:e} Pa allowed)",
+            file.display(),
+            series.lines[r],
+            series.names[k],
+            column[r],
+            MAX_STRESS_PA
+        )));
+    }
+    Ok(())
+}
+
+/// One hot spot of an imported series: its id, its stress column, its flags column if any.
+struct HotSpotColumn {
+    id: u32,
+    stress: usize,
+    flags: Option<usize>,
+}
+
+/// The hot spots of a series. Columns named as `brash inspect --csv` writes them
+/// (`HS3.stress`, `HS3.flags`) keep their hot spot's id and flags; otherwise each column is
+/// one hot spot, numbered 1, 2 … in column order.
+fn hot_spot_columns(
+    file: &std::path::Path,
+    series: &brash_series::Series,
+) -> Result<Vec<HotSpotColumn>, CliError> {
+    let labelled = |name: &str, field: &str| -> Option<u32> {
+        name.strip_prefix("HS")?.strip_suffix(field)?.parse().ok()
+    };
+    let wide: Vec<Option<u32>> = series
+        .names
+        .iter()
+        .map(|n| labelled(n, ".stress"))
+        .collect();
+    if wide.iter().all(Option::is_none) {
+        return Ok((0..series.names.len())
+            .map(|k| HotSpotColumn {
+                id: k as u32 + 1,
+                stress: k,
+                flags: None,
+            })
+            .collect());
+    }
+    let mut columns: Vec<HotSpotColumn> = Vec::new();
+    for (k, name) in series.names.iter().enumerate() {
+        if let Some(id) = wide[k] {
+            columns.push(HotSpotColumn {
+                id,
+                stress: k,
+                flags: None,
+            });
+        } else if labelled(name, ".flags").is_none() {
             return Err(CliError::Input(format!(
-                "{}: row {}, column '{}': {:e} {unit} is beyond any stress (|value| < {:e} Pa allowed)",
-                file.display(),
-                r + 2,
-                series.names[k],
-                column[r],
-                MAX_STRESS_PA
+                "{}: column '{name}' is neither HSn.stress nor HSn.flags, as the other columns are",
+                file.display()
             )));
         }
     }
-    Ok(())
+    for (k, name) in series.names.iter().enumerate() {
+        if let Some(id) = labelled(name, ".flags") {
+            let c = columns.iter_mut().find(|c| c.id == id).ok_or_else(|| {
+                CliError::Input(format!(
+                    "{}: column '{name}': no HS{id}.stress column",
+                    file.display()
+                ))
+            })?;
+            if series.columns[k]
+                .iter()
+                .any(|&f| f < 0.0 || f.fract() != 0.0 || f > u32::MAX as f64)
+            {
+                return Err(CliError::Input(format!(
+                    "{}: column '{name}': flags are whole numbers from 0 to {}",
+                    file.display(),
+                    u32::MAX
+                )));
+            }
+            c.flags = Some(k);
+        }
+    }
+    Ok(columns)
 }

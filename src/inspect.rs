@@ -14,11 +14,12 @@ pub fn inspect(
     path: &Path,
     csv_channel: Option<&str>,
     out: Option<&Path>,
+    layout: CsvLayout,
     json: bool,
 ) -> Result<ExitCode, CliError> {
     let rec = Recording::open(path)?;
     match csv_channel {
-        Some(channel) => export_csv(&rec, channel, out),
+        Some(channel) => export_csv(&rec, channel, out, layout),
         None if json => {
             println!("{:#}", summary_json(&rec));
             Ok(ExitCode::SUCCESS)
@@ -164,7 +165,12 @@ fn print_summary(rec: &Recording) {
     }
 }
 
-fn export_csv(rec: &Recording, channel: &str, out: Option<&Path>) -> Result<ExitCode, CliError> {
+fn export_csv(
+    rec: &Recording,
+    channel: &str,
+    out: Option<&Path>,
+    layout: CsvLayout,
+) -> Result<ExitCode, CliError> {
     let info = rec.channel(channel).ok_or_else(|| {
         let names: Vec<_> = rec
             .channels()
@@ -192,7 +198,7 @@ fn export_csv(rec: &Recording, channel: &str, out: Option<&Path>) -> Result<Exit
         None => Box::new(std::io::BufWriter::new(std::io::stdout().lock())),
     };
     let io = |e: std::io::Error| CliError::Failed(format!("writing CSV: {e}"));
-    match write_rows(rec, info.id, &mut sink) {
+    match write_rows(rec, info.id, layout, &mut sink) {
         // A closed pipe (`brash inspect … --csv X | head`) is the reader's choice, not an error.
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(ExitCode::SUCCESS),
         Err(e) => Err(io(e)),
@@ -200,8 +206,31 @@ fn export_csv(rec: &Recording, channel: &str, out: Option<&Path>) -> Result<Exit
     }
 }
 
-fn write_rows(rec: &Recording, channel_id: u16, sink: &mut dyn Write) -> std::io::Result<()> {
-    let io = |e: std::io::Error| e;
+fn write_rows(
+    rec: &Recording,
+    channel_id: u16,
+    layout: CsvLayout,
+    sink: &mut dyn Write,
+) -> std::io::Result<()> {
+    match layout {
+        CsvLayout::Long => write_long(rec, channel_id, sink),
+        CsvLayout::Wide => write_wide(rec, channel_id, sink),
+    }
+}
+
+/// How `inspect --csv` lays a channel out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CsvLayout {
+    /// One row per message: `time [s]`, then every item's fields as columns named
+    /// `LABEL.field [unit]` (LABEL from the item's id: `HS3`, `panel12`, `piece7`, or none when
+    /// a message has one item), padding (`reserved`) left out and `flags` only where some item
+    /// has one set. What `brash import` and `brash fatigue` read back.
+    Wide,
+    /// One row per item: `sim_time_s, step, item`, then the item's fields by their wire names.
+    Long,
+}
+
+fn write_long(rec: &Recording, channel_id: u16, sink: &mut dyn Write) -> std::io::Result<()> {
     let mut columns: Option<Vec<String>> = None;
     for m in rec.messages().filter(|m| m.channel_id == channel_id) {
         let v: Value = serde_json::from_slice(&m.data).map_err(std::io::Error::other)?;
@@ -211,7 +240,7 @@ fn write_rows(rec: &Recording, channel_id: u16, sink: &mut dyn Write) -> std::io
             flatten(item, String::new(), &mut fields);
             if columns.is_none() {
                 let names: Vec<String> = fields.iter().map(|(k, _)| k.clone()).collect();
-                writeln!(sink, "sim_time_s,step,item,{}", names.join(",")).map_err(io)?;
+                writeln!(sink, "sim_time_s,step,item,{}", names.join(","))?;
                 columns = Some(names);
             }
             let values: Vec<&str> = fields.iter().map(|(_, v)| v.as_str()).collect();
@@ -221,9 +250,174 @@ fn write_rows(rec: &Recording, channel_id: u16, sink: &mut dyn Write) -> std::io
                 header["sim_time_s"],
                 header["step"],
                 values.join(",")
-            )
-            .map_err(io)?;
+            )?;
         }
+    }
+    sink.flush()
+}
+
+/// The label of an item in the wide layout, from its id field (whose key is returned too), or
+/// its index.
+fn item_label(
+    item: &serde_json::Map<String, Value>,
+    index: usize,
+    items: usize,
+) -> (String, Option<&'static str>) {
+    for (key, prefix) in [
+        ("hot_spot_id", "HS"),
+        ("panel_id", "panel"),
+        ("particle_id", "piece"),
+    ] {
+        if let Some(id) = item.get(key).and_then(Value::as_u64) {
+            return (format!("{prefix}{id}"), Some(key));
+        }
+    }
+    if items == 1 {
+        (String::new(), None)
+    } else {
+        (format!("item{index}"), None)
+    }
+}
+
+/// A wire field name's quantity and SI unit: `stress_pa` → (`stress`, `Pa`).
+fn field_unit(field: &str) -> (&str, Option<&'static str>) {
+    const SUFFIXES: [(&str, &str); 12] = [
+        ("_rad_s", "rad/s"),
+        ("_m_s", "m/s"),
+        ("_nm", "N·m"),
+        ("_pa", "Pa"),
+        ("_kg", "kg"),
+        ("_m2", "m²"),
+        ("_m3", "m³"),
+        ("_j", "J"),
+        ("_n", "N"),
+        ("_m", "m"),
+        ("_s", "s"),
+        ("_deg", "deg"),
+    ];
+    SUFFIXES
+        .iter()
+        .find_map(|(suffix, unit)| field.strip_suffix(suffix).map(|q| (q, Some(*unit))))
+        .unwrap_or((field, None))
+}
+
+/// An item's fields as (column name without unit, unit, value), wire names made readable:
+/// arrays of three as `.x .y .z`, `*_wxyz` as `.w .x .y .z`.
+fn wide_fields(
+    item: &serde_json::Map<String, Value>,
+    (label, id_key): &(String, Option<&'static str>),
+) -> Vec<(String, Option<&'static str>, Value)> {
+    let mut out = Vec::new();
+    for (key, value) in item {
+        if key == "reserved" || Some(key.as_str()) == *id_key {
+            continue;
+        }
+        let (quantity, unit) = field_unit(key);
+        let base = if label.is_empty() {
+            quantity.to_string()
+        } else {
+            format!("{label}.{quantity}")
+        };
+        match value {
+            Value::Array(a) => {
+                let scalars = a.iter().all(|x| !x.is_array() && !x.is_object());
+                let (base, axes): (String, &[&str]) = match (a.len(), base.strip_suffix("_wxyz")) {
+                    (4, Some(b)) if scalars => (b.to_string(), &["w", "x", "y", "z"]),
+                    (3, _) if scalars => (base.clone(), &["x", "y", "z"]),
+                    _ => (base.clone(), &[]),
+                };
+                for (i, x) in a.iter().enumerate() {
+                    let name = match axes.get(i) {
+                        Some(axis) => format!("{base}.{axis}"),
+                        None => format!("{base}[{i}]"),
+                    };
+                    let mut inner = Vec::new();
+                    flatten(x, name, &mut inner);
+                    for (n, v) in inner {
+                        out.push((n, unit, serde_json::from_str(&v).unwrap_or(Value::Null)));
+                    }
+                }
+            }
+            v => out.push((base, unit, v.clone())),
+        }
+    }
+    out
+}
+
+fn write_wide(rec: &Recording, channel_id: u16, sink: &mut dyn Write) -> std::io::Result<()> {
+    // Gather first: the columns are the union over the messages (items come and go), and a
+    // flags column is written only where a flag is set somewhere.
+    let mut columns: Vec<(String, Option<&'static str>)> = Vec::new();
+    let mut index: std::collections::HashMap<String, usize> = Default::default();
+    let mut rows: Vec<(String, Vec<(usize, Value)>)> = Vec::new();
+    let mut flags_set: std::collections::HashSet<usize> = Default::default();
+    for m in rec.messages().filter(|m| m.channel_id == channel_id) {
+        let v: Value = serde_json::from_slice(&m.data).map_err(std::io::Error::other)?;
+        let items = v["items"].as_array().cloned().unwrap_or_default();
+        let mut cells = Vec::new();
+        let mut labels: Vec<_> = items
+            .iter()
+            .enumerate()
+            .filter_map(|(i, item)| Some(item_label(item.as_object()?, i, items.len())))
+            .collect();
+        // Ids that repeat within a message (the triangles of one hull panel) label nothing:
+        // such items are numbered instead, their id kept as a field.
+        let unique: std::collections::HashSet<&String> = labels.iter().map(|l| &l.0).collect();
+        if unique.len() < labels.len() {
+            labels = (0..labels.len())
+                .map(|i| (format!("item{i}"), None))
+                .collect();
+        }
+        for (item, label) in items.iter().filter_map(Value::as_object).zip(&labels) {
+            for (name, unit, value) in wide_fields(item, label) {
+                let col = *index.entry(name.clone()).or_insert_with(|| {
+                    columns.push((name.clone(), unit));
+                    columns.len() - 1
+                });
+                if (name == "flags" || name.ends_with(".flags")) && value.as_u64() != Some(0) {
+                    flags_set.insert(col);
+                }
+                cells.push((col, value));
+            }
+        }
+        rows.push((v["header"]["sim_time_s"].to_string(), cells));
+    }
+    let keep: Vec<usize> = (0..columns.len())
+        .filter(|&c| {
+            let (name, _) = &columns[c];
+            !(name == "flags" || name.ends_with(".flags")) || flags_set.contains(&c)
+        })
+        .collect();
+    let quote = |s: &str| {
+        if s.contains([',', '"', '\n']) {
+            format!("\"{}\"", s.replace('"', "\"\""))
+        } else {
+            s.to_string()
+        }
+    };
+    let mut header = vec!["time [s]".to_string()];
+    for &c in &keep {
+        let (name, unit) = &columns[c];
+        header.push(quote(&match unit {
+            Some(u) => format!("{name} [{u}]"),
+            None => name.clone(),
+        }));
+    }
+    writeln!(sink, "{}", header.join(","))?;
+    let mut line = vec![String::new(); columns.len()];
+    for (time, cells) in rows {
+        line.iter_mut().for_each(String::clear);
+        for (c, v) in cells {
+            line[c] = match v {
+                Value::String(s) => quote(&s),
+                v => v.to_string(),
+            };
+        }
+        write!(sink, "{time}")?;
+        for &c in &keep {
+            write!(sink, ",{}", line[c])?;
+        }
+        writeln!(sink)?;
     }
     sink.flush()
 }

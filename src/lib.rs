@@ -36,5 +36,4 @@ pub mod plots;
 pub mod replay;
 pub mod report;
 pub mod scene;
-pub mod series;
 pub mod study;

@@ -13,6 +13,7 @@ use crate::error::CliError;
 use crate::launcher;
 
 mod compare;
+pub mod params;
 
 /// What to replay.
 pub struct ReplayRequest {
@@ -32,6 +33,10 @@ pub struct ReplayRequest {
     pub output: Option<PathBuf>,
     /// Replace an existing `output`.
     pub force: bool,
+    /// `KEY=VALUE` settings of the replayed node's parameters.
+    pub set: Vec<String>,
+    /// A TOML file of the replayed node's parameters (applied before `set`).
+    pub params_file: Option<PathBuf>,
 }
 
 /// Name of the player node that feeds the replayed node.
@@ -68,7 +73,9 @@ pub fn replay(req: &ReplayRequest) -> Result<ExitCode, CliError> {
             ))
         })?
         .clone();
-    let node = &without_unrecorded_answers(node, &recording);
+    let mut node = without_unrecorded_answers(node, &recording);
+    params::apply(&mut node.params, req.params_file.as_deref(), &req.set)?;
+    let node = &node;
     for (flag, v) in [("--from", req.from), ("--to", req.to)] {
         if v.is_some_and(|v| !v.is_finite() || v < 0.0) {
             return Err(CliError::Input(format!(
@@ -149,6 +156,9 @@ pub fn replay(req: &ReplayRequest) -> Result<ExitCode, CliError> {
         req.check || !temporary,
         &capture,
     );
+    if !req.set.is_empty() || req.params_file.is_some() {
+        crate::check::check_plan(&plan, &format!("{file}: replay into '{}'", node.name))?;
+    }
     let outcome = launcher::run_plan(
         &plan,
         &launcher::Options {

@@ -176,6 +176,32 @@ fn import_refuses_bad_series_naming_the_row() {
         ("time,HS1\n", "no data rows"),
         ("", "empty file"),
         ("t,HS1\n0,1\n", "no time column 'time'"),
+        // Line numbers count comments and the units row: the file's own lines.
+        (
+            "# gauge 3\ntime,HS1\ns,MPa\n0,1\n1,\"2\"x\n",
+            "row 5, column 'HS1': '2x' is not a number",
+        ),
+        (
+            "time [h],HS1\n0,1\n",
+            "time column 'time': unit 'h' is not a time unit",
+        ),
+        (
+            "time,HS1 [ksi]\n0,1\n",
+            "column 'HS1' is in ksi (its header says so), but --unit MPa",
+        ),
+        ("time,HS1\n0,1,2\n", "row 2: 3 cells, the header has 2"),
+        (
+            "time,HS1 [kPa]\n0,1\n",
+            "column 'HS1' is in kPa (its header says so), but --unit MPa was given",
+        ),
+        (
+            "time,HS1.stress,HS1.flags\n0,1,0.5\n",
+            "column 'HS1.flags': flags are whole numbers",
+        ),
+        (
+            "time,HS1.stress,HS3.flags\n0,1,0\n",
+            "column 'HS3.flags': no HS3.stress column",
+        ),
     ];
     for (i, (csv, expected)) in cases.iter().enumerate() {
         let file = format!("s{i}.csv");
@@ -208,6 +234,15 @@ fn an_imported_series_is_replayable_and_exports_back_exactly() {
     assert_ok(&out);
     let csv = String::from_utf8_lossy(&out.stdout);
     let lines: Vec<_> = csv.lines().collect();
+    assert_eq!(lines[0], "time [s],HS1.stress [Pa],HS2.stress [Pa]");
+    assert_eq!(lines[1], "0.0,1500000.0,-2250000.0");
+    assert_eq!(lines[3], "1.0,-4000000.0,7000000.0");
+    let long = run_brash(
+        dir.path(),
+        &["inspect", "m.mcap", "--csv", "hot_spot_stress", "--long"],
+    );
+    let long = String::from_utf8_lossy(&long.stdout);
+    let lines: Vec<_> = long.lines().collect();
     assert_eq!(lines[0], "sim_time_s,step,item,flags,hot_spot_id,stress_pa");
     assert_eq!(lines[1], "0.0,0,0,0,1,1500000.0");
     assert_eq!(lines[6], "1.0,2,1,0,2,7000000.0");
@@ -450,5 +485,178 @@ fn a_launch_file_of_megabytes_is_refused_before_it_is_read() {
         dir.path(),
         &["study", study.to_str().unwrap()],
         "limited to 1 MiB",
+    );
+}
+
+/// Issue 19: `inspect --csv` writes the wide table (time × series, units in the header) that
+/// `import` and `fatigue` read back unchanged; CSV from spreadsheets reads too (quoted fields,
+/// `;` with decimal commas, a units row, comments).
+#[test]
+fn the_wide_csv_export_reads_back_unchanged_into_import_and_fatigue() {
+    let dir = scratch();
+    let path = |f: &str| dir.path().join(f);
+    // A gauge file as a spreadsheet writes it: ';', decimal commas, a units row, a comment, a
+    // quoted name; and one flag set (its own column, as the export names it).
+    std::fs::write(
+        path("gauge.csv"),
+        "# strain gauges, bow, 2026-03-02\n\"time\";\"HS1.stress\";HS1.flags;HS2.stress\ns;MPa;;kPa\n0;1,5;0;-2250\n0,5;3;4;100\n1;-4,25;0;7000\n1,5;2;0;-10\n",
+    )
+    .unwrap();
+    assert_ok(&run_brash(
+        dir.path(),
+        &["import", "gauge.csv", "--output", "a.mcap"],
+    ));
+    let wide = run_brash(
+        dir.path(),
+        &["inspect", "a.mcap", "--csv", "hot_spot_stress"],
+    );
+    assert_ok(&wide);
+    let wide = String::from_utf8_lossy(&wide.stdout).into_owned();
+    assert_eq!(
+        wide.lines().next(),
+        Some("time [s],HS1.flags,HS1.stress [Pa],HS2.stress [Pa]"),
+        "{wide}"
+    );
+    std::fs::write(path("wide.csv"), &wide).unwrap();
+    assert_ok(&run_brash(
+        dir.path(),
+        &["import", "wide.csv", "--output", "b.mcap"],
+    ));
+    // The same messages: times, ids, flags and stresses to the bit.
+    let long = |f: &str| {
+        let out = run_brash(
+            dir.path(),
+            &["inspect", f, "--csv", "hot_spot_stress", "--long"],
+        );
+        assert_ok(&out);
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    let (a, b) = (long("a.mcap"), long("b.mcap"));
+    assert_eq!(a, b);
+    assert!(a.contains("0.5,1,0,4,1,3000000.0"), "{a}");
+    assert!(a.contains("1.0,2,1,0,2,7000000.0"), "{a}");
+    // fatigue reads the wide file's Pa from its header: the same damage as from the MPa file.
+    let damage = |file: &str, column: &str| {
+        let out = run_brash(
+            dir.path(),
+            &[
+                "fatigue",
+                "damage",
+                file,
+                "--time-column",
+                "time",
+                "--column",
+                column,
+                "--json",
+            ],
+        );
+        assert_ok(&out);
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()["window_damage"]
+            .as_f64()
+            .unwrap()
+    };
+    std::fs::write(
+        path("mpa.csv"),
+        "time,HS2\n0,-2.25\n0.5,0.1\n1,7\n1.5,-0.01\n",
+    )
+    .unwrap();
+    let d = damage("mpa.csv", "HS2");
+    assert!(d > 0.0);
+    assert_eq!(damage("wide.csv", "HS2.stress"), d);
+    // An existing output is kept unless --force.
+    let before = std::fs::read(path("b.mcap")).unwrap();
+    refuses(
+        dir.path(),
+        &["import", "gauge.csv", "--output", "b.mcap"],
+        "--output b.mcap exists: give another file, or --force",
+    );
+    assert_eq!(std::fs::read(path("b.mcap")).unwrap(), before);
+    assert_ok(&run_brash(
+        dir.path(),
+        &["import", "gauge.csv", "--output", "b.mcap", "--force"],
+    ));
+    // A tab-separated file, and a unit the reader does not know.
+    std::fs::write(path("tab.csv"), "time\tHS1 [ksi]\n0\t1\n").unwrap();
+    refuses(
+        dir.path(),
+        &["import", "tab.csv", "--output", "t.mcap"],
+        "column 'HS1': unit 'ksi' is not a stress unit (allowed: Pa, kPa, MPa",
+    );
+}
+
+/// Issue 19: `replay --into NODE --set KEY=VALUE` (and `--params FILE`) runs the node with
+/// those parameters, checked first like a launch file's; the replay's plan records them.
+#[test]
+fn replay_sets_the_nodes_parameters_checked_before_it_starts() {
+    let dir = scratch();
+    std::fs::write(
+        dir.path().join("gauge.csv"),
+        "time,HS1\n0,10\n0.5,-20\n1,30\n1.5,-5\n",
+    )
+    .unwrap();
+    assert_ok(&run_brash(
+        dir.path(),
+        &["import", "gauge.csv", "--output", "m.mcap"],
+    ));
+    for (set, expected) in [
+        (
+            "sub_condition=13",
+            "sub_condition = 13 is not in Table 1 (allowed 1 ..= 12)",
+        ),
+        (
+            "curv=D-air",
+            "unknown field `curv`, expected one of `curve`",
+        ),
+        ("sub_condition", "--set sub_condition: give KEY=VALUE"),
+    ] {
+        refuses(
+            dir.path(),
+            &[
+                "replay", "m.mcap", "--into", "fatigue", "--set", set, "--output", "f.mcap",
+            ],
+            expected,
+        );
+        assert!(!dir.path().join("f.mcap").exists());
+    }
+    std::fs::write(dir.path().join("p.toml"), "curve = \"F-seawater-cp\"\n").unwrap();
+    assert_ok(&run_brash(
+        dir.path(),
+        &[
+            "replay",
+            "m.mcap",
+            "--into",
+            "fatigue",
+            "--params",
+            "p.toml",
+            "--set",
+            "sub_condition=5",
+            "--output",
+            "f.mcap",
+        ],
+    ));
+    let rec = brash_recording::Recording::open(&dir.path().join("f.mcap")).unwrap();
+    let plan = rec.plan().unwrap();
+    let params = &plan.node("fatigue").unwrap().params;
+    assert_eq!(params["sub_condition"], 5);
+    assert_eq!(params["curve"], "F-seawater-cp");
+    let damage = String::from_utf8_lossy(
+        &run_brash(
+            dir.path(),
+            &["inspect", "f.mcap", "--csv", "damage", "--long"],
+        )
+        .stdout,
+    )
+    .into_owned();
+    // Sub-condition 5 of Table 1 (6 kn, 21 130 nmi of the life): S/L = 21 130 nmi / (6 kn · 1.5 s)
+    // (Eq. 22).
+    let row: Vec<&str> = damage.lines().nth(1).unwrap().split(',').collect();
+    let header: Vec<&str> = damage.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    assert_eq!(row[col("sub_condition")], "5");
+    let scale: f64 = row[col("life_scale")].parse().unwrap();
+    let expected = 21_130.0 * 1852.0 / (6.0 * 1852.0 / 3600.0 * 1.5);
+    assert!(
+        (scale / expected - 1.0).abs() < 1e-9,
+        "{scale} vs {expected}"
     );
 }

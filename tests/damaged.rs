@@ -234,6 +234,7 @@ fn every_fuzz_seed_reads_and_every_regression_is_refused_natively() {
     for e in std::fs::read_dir(repo().join("fuzz/regressions"))
         .unwrap()
         .flatten()
+        .filter(|e| e.path().extension().is_some_and(|x| x == "mcap"))
     {
         let bytes = std::fs::read(e.path()).unwrap();
         assert!(
@@ -256,4 +257,48 @@ fn every_fuzz_seed_reads_and_every_regression_is_refused_natively() {
             resolved.unwrap_or_else(|err| panic!("{:?}: {err}", e.path()));
         }
     }
+    for e in std::fs::read_dir(repo().join("fuzz/seeds/csv_series"))
+        .unwrap()
+        .flatten()
+    {
+        let s = brash_series::read_csv(&e.path(), &brash_series::CsvOptions::default())
+            .unwrap_or_else(|err| panic!("{:?}: {err}", e.path()));
+        assert!(!s.time.is_empty());
+    }
+    for e in std::fs::read_dir(repo().join("fuzz/seeds/nastran"))
+        .unwrap()
+        .flatten()
+    {
+        let text = std::fs::read_to_string(e.path()).unwrap();
+        let (s, _) = brash_fem::nastran::read(&e.path().to_string_lossy(), &text)
+            .unwrap_or_else(|err| panic!("{:?}: {err}", e.path()));
+        assert!(!s.shells.is_empty());
+    }
+}
+
+#[test]
+fn fuzz_nastran_oom_spc1_thru_range() {
+    // The `nastran` fuzz target's find (fuzz/regressions/): `SPC1 … 1 THRU 31234563123456` was
+    // expanded id by id (250 TB asked for). A range now names the grids defined in it.
+    let path = repo().join("fuzz/regressions/nastran-oom-spc1-thru-range.bdf");
+    let text = String::from_utf8_lossy(&std::fs::read(&path).unwrap()).into_owned();
+    let e = brash_fem::nastran::read("crash.bdf", &text).unwrap_err();
+    assert!(e.to_string().contains("no GRID cards"), "{e}");
+    // The same range in a valid deck fixes the grids it spans, and only those.
+    let deck = std::fs::read_to_string(repo().join("fuzz/seeds/nastran/free-field.bdf"))
+        .unwrap()
+        .replace(
+            "SPC1,1,123456,1,THRU,2",
+            "SPC1,1,123456,2,THRU,31234563123456",
+        );
+    let (s, _) = brash_fem::nastran::read("range.bdf", &deck).unwrap();
+    let fixed_nodes: std::collections::BTreeSet<usize> = s.fixed.iter().map(|f| f.0).collect();
+    assert_eq!(fixed_nodes.len(), 3, "{:?}", s.fixed);
+    assert_eq!(s.fixed.iter().filter(|f| f.0 == 0).count(), 0);
+    let backwards = deck.replace("2,THRU,31234563123456", "3,THRU,2");
+    let e = brash_fem::nastran::read("back.bdf", &backwards).unwrap_err();
+    assert!(
+        e.to_string().contains("range 3 THRU 2 runs backwards"),
+        "{e}"
+    );
 }

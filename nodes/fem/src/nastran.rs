@@ -32,6 +32,13 @@ pub struct NastranSummary {
     pub skipped: BTreeMap<String, usize>,
 }
 
+/// The grids an SPC names: one id, or the defined grids of a `THRU` range.
+#[derive(Debug, Clone, Copy)]
+enum GridSet {
+    One(u64),
+    Range(u64, u64),
+}
+
 /// One card: its name, its fields, the line it starts on.
 struct Card {
     name: String,
@@ -134,7 +141,7 @@ pub fn read(file: &str, text: &str) -> Result<(Structure, NastranSummary), Nastr
     let mut pshell: BTreeMap<u64, (u64, f64, usize)> = BTreeMap::new();
     let mut pbar: BTreeMap<u64, (u64, [f64; 4], usize)> = BTreeMap::new();
     let mut elems: Vec<(String, u64, u64, Vec<u64>, Card)> = Vec::new();
-    let mut spcs: Vec<(String, Vec<u64>, usize)> = Vec::new();
+    let mut spcs: Vec<(String, Vec<GridSet>, usize)> = Vec::new();
     let mut summary = NastranSummary::default();
     for card in cards(text) {
         let f = &card.fields;
@@ -249,11 +256,19 @@ pub fn read(file: &str, text: &str) -> Result<(Structure, NastranSummary), Nastr
                         continue;
                     }
                     if field(i + 1).eq_ignore_ascii_case("THRU") {
+                        // A range names the grids defined in it (never expanded id by id: a
+                        // deck's range may span billions of ids).
                         let (a, b) = (int(i, "G")?, int(i + 2, "G")?);
-                        ids.extend(a..=b);
+                        if a > b {
+                            return Err(err(
+                                card.line,
+                                format!("SPC1: range {a} THRU {b} runs backwards"),
+                            ));
+                        }
+                        ids.push(GridSet::Range(a, b));
                         i += 3;
                     } else {
-                        ids.push(int(i, "G")?);
+                        ids.push(GridSet::One(int(i, "G")?));
                         i += 1;
                     }
                 }
@@ -272,7 +287,7 @@ pub fn read(file: &str, text: &str) -> Result<(Structure, NastranSummary), Nastr
                             ),
                         ));
                     }
-                    spcs.push((field(i + 1).to_string(), vec![g], card.line));
+                    spcs.push((field(i + 1).to_string(), vec![GridSet::One(g)], card.line));
                     i += 3;
                 }
             }
@@ -394,11 +409,20 @@ pub fn read(file: &str, text: &str) -> Result<(Structure, NastranSummary), Nastr
         }
     }
     s.element_labels = shell_labels.into_iter().chain(beam_labels).collect();
-    for (comps, ids, line) in spcs {
-        for g in ids {
-            let node = *index
-                .get(&g)
-                .ok_or_else(|| err(line, format!("SPC: GRID {g} is not defined")))?;
+    for (comps, sets, line) in spcs {
+        let mut nodes: Vec<(u64, usize)> = Vec::new();
+        for set in sets {
+            match set {
+                GridSet::One(g) => nodes.push((
+                    g,
+                    *index
+                        .get(&g)
+                        .ok_or_else(|| err(line, format!("SPC: GRID {g} is not defined")))?,
+                )),
+                GridSet::Range(a, b) => nodes.extend(index.range(a..=b).map(|(&g, &n)| (g, n))),
+            }
+        }
+        for (g, node) in nodes {
             for c in comps.chars() {
                 let d = c
                     .to_digit(10)
