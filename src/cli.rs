@@ -273,10 +273,29 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// The fatigue stage on your own series (CSV): rainflow counting, distribution fits, damage,
+    /// the total over sub-conditions, and the rule-style method.
     #[command(subcommand)]
     Fatigue(FatigueCommand),
     /// List the channel catalogue: every channel of the pipeline, its type and record policy.
-    Channels,
+    Channels {
+        /// Print JSON instead: [{"name", "type", "producer", "consumers", "record", "doc"}].
+        #[arg(long)]
+        json: bool,
+    },
+    /// Print a shell completion script: `brash completions bash > ~/.local/share/bash-completion/completions/brash`
+    /// (zsh: into a directory of $fpath as _brash; fish: ~/.config/fish/completions/brash.fish).
+    Completions {
+        /// The shell.
+        shell: clap_complete::Shell,
+    },
+    /// Print the manual page (roff) of brash, or write one page per command into a directory:
+    /// `brash man --dir ~/.local/share/man/man1`, then `man brash-study`.
+    Man {
+        /// Write brash.1 and brash-COMMAND.1 … here instead of printing brash.1.
+        #[arg(long, value_name = "DIR")]
+        dir: Option<PathBuf>,
+    },
     /// Run a built-in node process (used by `brash run`; not for direct use).
     #[command(hide = true)]
     Node {
@@ -364,6 +383,106 @@ enum FatigueCommand {
     },
 }
 
+/// `brash man`: the page of brash to standard output, or every command's page into `dir`.
+fn man(dir: Option<&std::path::Path>) -> Result<ExitCode, CliError> {
+    let cmd = <Cli as clap::CommandFactory>::command();
+    match dir {
+        None => {
+            clap_mangen::Man::new(cmd)
+                .render(&mut std::io::stdout())
+                .map_err(|e| CliError::Failed(format!("writing the manual page: {e}")))?;
+        }
+        Some(dir) => {
+            if !dir.is_dir() {
+                return Err(CliError::Input(format!(
+                    "--dir {}: not a directory (create it first)",
+                    dir.display()
+                )));
+            }
+            clap_mangen::generate_to(cmd, dir)
+                .map_err(|e| CliError::Failed(format!("{}: {e}", dir.display())))?;
+            eprintln!("brash: manual pages written to {}", dir.display());
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The default scene's text, built into the binary: `brash` run where `launch/chain-small.toml`
+/// is not (an installed binary, another directory) runs this copy.
+const DEFAULT_SCENE_TEXT: &str = include_str!("../launch/chain-small.toml");
+
+/// The plan of `launch`; the built-in copy of the default scene when `launch` is the default
+/// and no such file is here (its recording then goes to ./recordings/out/).
+fn load_scene(launch: &std::path::Path) -> Result<brash_launch::Plan, CliError> {
+    let here = std::env::current_dir()
+        .map_err(|e| CliError::Input(format!("the current directory: {e}")))?;
+    load_scene_in(launch, &here)
+}
+
+/// [`load_scene`] with `here` as the current directory.
+fn load_scene_in(
+    launch: &std::path::Path,
+    here: &std::path::Path,
+) -> Result<brash_launch::Plan, CliError> {
+    if launch == std::path::Path::new(DEFAULT_SCENE) && !here.join(launch).exists() {
+        eprintln!(
+            "brash: no {DEFAULT_SCENE} here: running the built-in copy of the default scene (recording into {})",
+            here.join("recordings/out").display()
+        );
+        return Ok(brash_launch::resolve_text(
+            &here.join(DEFAULT_SCENE),
+            DEFAULT_SCENE_TEXT,
+        )?);
+    }
+    Ok(brash_launch::load(&here.join(launch))?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_scene_is_found_from_any_directory() {
+        let empty = tempfile::tempdir().unwrap();
+        let plan = load_scene_in(std::path::Path::new(DEFAULT_SCENE), empty.path()).unwrap();
+        assert_eq!(plan.name, "chain-small");
+        assert_eq!(
+            plan.output.as_deref(),
+            Some(
+                empty
+                    .path()
+                    .join("recordings/out/chain-small.mcap")
+                    .as_path()
+            )
+        );
+        // In the repository it is the file itself, which the built-in copy is.
+        let repo = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let file = load_scene_in(std::path::Path::new(DEFAULT_SCENE), repo).unwrap();
+        assert_eq!(file.launch_text, plan.launch_text);
+        assert_eq!(file.run_id, plan.run_id);
+    }
+
+    #[test]
+    fn completions_and_man_pages_are_generated() {
+        let mut cmd = <Cli as clap::CommandFactory>::command();
+        let mut bash = Vec::new();
+        clap_complete::generate(clap_complete::Shell::Bash, &mut cmd, "brash", &mut bash);
+        let bash = String::from_utf8(bash).unwrap();
+        assert!(
+            bash.contains("complete -F _brash") && bash.contains("--replay-from"),
+            "{bash}"
+        );
+        let dir = tempfile::tempdir().unwrap();
+        man(Some(dir.path())).unwrap();
+        let study = std::fs::read_to_string(dir.path().join("brash-study.1")).unwrap();
+        assert!(
+            study.contains(".TH brash-study") && study.contains("Resumable"),
+            "{study}"
+        );
+        assert!(dir.path().join("brash-fatigue-rule.1").is_file());
+    }
+}
+
 /// Parses the command line and runs it.
 pub fn run() -> Result<ExitCode, CliError> {
     let cli = Cli::parse();
@@ -377,7 +496,7 @@ pub fn run() -> Result<ExitCode, CliError> {
             output,
             verbose,
         } => {
-            let mut plan = brash_launch::load(&launch)?;
+            let mut plan = load_scene(&launch)?;
             crate::check::check_plan(&plan, &launch.display().to_string())?;
             if let Some(out) = output {
                 if plan.output.is_none() {
@@ -550,7 +669,30 @@ pub fn run() -> Result<ExitCode, CliError> {
             force,
             json,
         } => crate::inspect::recover(&input, &output, force, json),
-        Command::Channels => {
+        Command::Channels { json: true } => {
+            let list: Vec<serde_json::Value> = brash_schemas::CATALOGUE
+                .iter()
+                .map(|c| {
+                    serde_json::json!({
+                        "name": c.name,
+                        "type": c.message.name(),
+                        "producer": c.producer,
+                        "consumers": c.consumers,
+                        "record": format!("{:?}", c.record).to_lowercase(),
+                        "doc": c.doc,
+                    })
+                })
+                .collect();
+            println!("{:#}", serde_json::Value::Array(list));
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Completions { shell } => {
+            let mut cmd = <Cli as clap::CommandFactory>::command();
+            clap_complete::generate(shell, &mut cmd, "brash", &mut std::io::stdout());
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Man { dir } => man(dir.as_deref()),
+        Command::Channels { json: false } => {
             println!(
                 "{:<18} {:<15} {:<10} {:<22} {:<7} what",
                 "channel", "type", "producer", "consumers", "record"
