@@ -437,51 +437,6 @@ fn load_scene_in(
     Ok(brash_launch::load(&here.join(launch))?)
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_default_scene_is_found_from_any_directory() {
-        let empty = tempfile::tempdir().unwrap();
-        let plan = load_scene_in(std::path::Path::new(DEFAULT_SCENE), empty.path()).unwrap();
-        assert_eq!(plan.name, "chain-small");
-        assert_eq!(
-            plan.output.as_deref(),
-            Some(
-                empty
-                    .path()
-                    .join("recordings/out/chain-small.mcap")
-                    .as_path()
-            )
-        );
-        // In the repository it is the file itself, which the built-in copy is.
-        let repo = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-        let file = load_scene_in(std::path::Path::new(DEFAULT_SCENE), repo).unwrap();
-        assert_eq!(file.launch_text, plan.launch_text);
-        assert_eq!(file.run_id, plan.run_id);
-    }
-
-    #[test]
-    fn completions_and_man_pages_are_generated() {
-        let mut cmd = <Cli as clap::CommandFactory>::command();
-        let mut bash = Vec::new();
-        clap_complete::generate(clap_complete::Shell::Bash, &mut cmd, "brash", &mut bash);
-        let bash = String::from_utf8(bash).unwrap();
-        assert!(
-            bash.contains("complete -F _brash") && bash.contains("--replay-from"),
-            "{bash}"
-        );
-        let dir = tempfile::tempdir().unwrap();
-        man(Some(dir.path())).unwrap();
-        let study = std::fs::read_to_string(dir.path().join("brash-study.1")).unwrap();
-        assert!(
-            study.contains(".TH brash-study") && study.contains("Resumable"),
-            "{study}"
-        );
-        assert!(dir.path().join("brash-fatigue-rule.1").is_file());
-    }
-}
 
 /// Parses the command line and runs it.
 pub fn run() -> Result<ExitCode, CliError> {
@@ -711,5 +666,51 @@ pub fn run() -> Result<ExitCode, CliError> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Node { kind, args } => Ok(crate::node::run(&kind, args)),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_scene_is_found_from_any_directory() {
+        let empty = tempfile::tempdir().unwrap();
+        let plan = load_scene_in(std::path::Path::new(DEFAULT_SCENE), empty.path()).unwrap();
+        assert_eq!(plan.name, "chain-small");
+        assert_eq!(
+            plan.output.as_deref(),
+            Some(
+                empty
+                    .path()
+                    .join("recordings/out/chain-small.mcap")
+                    .as_path()
+            )
+        );
+        // In the repository it is the file itself, which the built-in copy is.
+        let repo = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let file = load_scene_in(std::path::Path::new(DEFAULT_SCENE), repo).unwrap();
+        assert_eq!(file.launch_text, plan.launch_text);
+        assert_eq!(file.run_id, plan.run_id);
+    }
+
+    #[test]
+    fn completions_and_man_pages_are_generated() {
+        let mut cmd = <Cli as clap::CommandFactory>::command();
+        let mut bash = Vec::new();
+        clap_complete::generate(clap_complete::Shell::Bash, &mut cmd, "brash", &mut bash);
+        let bash = String::from_utf8(bash).unwrap();
+        assert!(
+            bash.contains("complete -F _brash") && bash.contains("--replay-from"),
+            "{bash}"
+        );
+        let dir = tempfile::tempdir().unwrap();
+        man(Some(dir.path())).unwrap();
+        let study = std::fs::read_to_string(dir.path().join("brash-study.1")).unwrap();
+        assert!(
+            study.contains(".TH brash-study") && study.contains("Resumable"),
+            "{study}"
+        );
+        assert!(dir.path().join("brash-fatigue-rule.1").is_file());
     }
 }
