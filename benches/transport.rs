@@ -156,6 +156,7 @@ fn bench_plan(dir: &Path, messages: u64, items: usize, period_us: u64, record: b
                 mode,
                 decimate: 1,
                 view_max_objects: 1,
+                view_decimate: 1,
             },
             max_items: items as u32,
         }],

@@ -437,7 +437,6 @@ fn load_scene_in(
     Ok(brash_launch::load(&here.join(launch))?)
 }
 
-
 /// Parses the command line and runs it.
 pub fn run() -> Result<ExitCode, CliError> {
     let cli = Cli::parse();

@@ -189,6 +189,7 @@ fn import_plan(req: &ImportRequest, text: &str, hot_spots: usize, end_s: f64) ->
                 mode: RecordMode::Exact,
                 decimate: 1,
                 view_max_objects: 1,
+                view_decimate: 1,
             },
             max_items: hot_spots as u32,
         }],

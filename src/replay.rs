@@ -297,6 +297,7 @@ fn replay_plan(
         mode: RecordMode::Exact,
         decimate: 1,
         view_max_objects: 1,
+        view_decimate: 1,
     };
     let off = RecordPlan {
         mode: RecordMode::Off,

@@ -85,6 +85,170 @@ fn the_small_chain_runs_to_damage_and_its_stages_replay_bit_exactly() {
     // The fatigue stage from the recorded stresses: the same damage.
     assert_replays_identically(dir.path(), &out, "fatigue", "1 messages on 1 channel");
     coupler_stage_fed_in_memory_reproduces_the_recording(&out);
+    foxglove_views_show_the_chain(&out);
+}
+
+/// Issue 19: the recording shows the hull, the ice (plates as boxes), the bow panels' loads
+/// (arrows, panels coloured by pressure) and the hot spots (markers coloured by stress) in
+/// Foxglove's 3D view: every view message valid against Foxglove's own published JSON Schema,
+/// which is the schema the channel is recorded with.
+fn foxglove_views_show_the_chain(path: &std::path::Path) {
+    let bytes = std::fs::read(path).unwrap();
+    let mut per_topic: std::collections::BTreeMap<String, usize> = Default::default();
+    let mut validators: std::collections::BTreeMap<String, jsonschema::Validator> =
+        Default::default();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let schema = m.channel.schema.as_ref().unwrap();
+        if !schema.name.starts_with("foxglove.") {
+            continue;
+        }
+        let official = match schema.name.as_str() {
+            "foxglove.SceneUpdate" => brash_recording::views::SCENE_UPDATE_SCHEMA,
+            "foxglove.FrameTransform" => brash_recording::views::FRAME_TRANSFORM_SCHEMA,
+            other => panic!("unexpected view schema {other}"),
+        };
+        assert_eq!(schema.data.as_ref(), official.as_bytes(), "{}", schema.name);
+        let validator = validators.entry(schema.name.clone()).or_insert_with(|| {
+            jsonschema::validator_for(&serde_json::from_str(official).unwrap()).unwrap()
+        });
+        let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+        let errors: Vec<String> = validator.iter_errors(&v).map(|e| e.to_string()).collect();
+        assert!(errors.is_empty(), "{}: {errors:?}", m.channel.topic);
+        *per_topic.entry(m.channel.topic.clone()).or_default() += 1;
+    }
+    for topic in [
+        "/view/hull_mesh",
+        "/view/ice",
+        "/view/ice_load_panels",
+        "/view/hot_spot_stress",
+        "/tf",
+    ] {
+        assert!(
+            per_topic.get(topic).is_some_and(|&n| n > 0),
+            "{topic}: {per_topic:?}"
+        );
+    }
+    let count = |topic: &str, field: &str| -> usize {
+        payloads(path, topic)
+            .iter()
+            .map(|d| {
+                let v: serde_json::Value = serde_json::from_slice(d).unwrap();
+                v["entities"][0][field].as_array().map_or(0, |a| a.len())
+            })
+            .sum()
+    };
+    assert!(count("/view/hull_mesh", "triangles") == 1);
+    assert!(count("/view/ice", "cubes") > 100, "plates drawn as boxes");
+    assert!(count("/view/ice_load_panels", "arrows") > 0, "load arrows");
+    assert!(
+        count("/view/ice_load_panels", "triangles") > 0,
+        "loaded panels coloured"
+    );
+    // Four markers and four labels in every hot-spot view.
+    let hs = payloads(path, "/view/hot_spot_stress");
+    assert_eq!(count("/view/hot_spot_stress", "spheres"), 4 * hs.len());
+    assert_eq!(count("/view/hot_spot_stress", "texts"), 4 * hs.len());
+    // The hot spots' sites are recorded too: where each weld toe is, in the hull frame.
+    let sites = payloads(path, "/hot_spots");
+    let v: serde_json::Value = serde_json::from_slice(&sites[0]).unwrap();
+    assert_eq!(v["items"].as_array().unwrap().len(), 4);
+    the_shipped_layout_opens_all_of_it(path, &per_topic);
+}
+
+/// The shipped Foxglove layout against this recording and the panels' documented settings
+/// (3D: `topics`, `followTf`; Plot: `paths[].value` message paths; Table: `topicPath`): every
+/// panel placed is configured, every topic it names is recorded, every message path resolves
+/// to a number in a recorded message.
+fn the_shipped_layout_opens_all_of_it(
+    path: &std::path::Path,
+    views: &std::collections::BTreeMap<String, usize>,
+) {
+    let layout: serde_json::Value = serde_json::from_slice(
+        &std::fs::read(repo().join("recordings/brash.foxglove-layout.json")).unwrap(),
+    )
+    .unwrap();
+    let configs = layout["configById"].as_object().unwrap();
+    fn placed(node: &serde_json::Value, out: &mut Vec<String>) {
+        match node {
+            serde_json::Value::String(id) => out.push(id.clone()),
+            serde_json::Value::Object(o) => {
+                placed(&o["first"], out);
+                placed(&o["second"], out);
+            }
+            other => panic!("layout node {other}"),
+        }
+    }
+    let mut panels = Vec::new();
+    placed(&layout["layout"], &mut panels);
+    assert_eq!(panels.len(), configs.len(), "{panels:?}");
+    let first = |topic: &str| -> serde_json::Value {
+        let data = payloads(path, topic);
+        assert!(
+            !data.is_empty(),
+            "the layout names {topic}, which is not recorded"
+        );
+        serde_json::from_slice(&data[data.len() / 2]).unwrap()
+    };
+    // A Foxglove message path of the forms the layout uses: /topic.items[K].field[I] and
+    // /topic.items[:]{key==N}.field.
+    let resolve = |message_path: &str| -> serde_json::Value {
+        let (topic, rest) = message_path[1..].split_once('.').unwrap();
+        let mut v = first(&format!("/{topic}"));
+        for part in rest.split('.') {
+            let (name, tail) = part.split_once('[').map_or((part, ""), |(n, t)| (n, t));
+            v = v[name].clone();
+            if let Some(filter) = tail.strip_prefix(":]{") {
+                let (key, value) = filter.trim_end_matches('}').split_once("==").unwrap();
+                let value: u64 = value.parse().unwrap();
+                v = v
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .find(|i| i[key] == value)
+                    .cloned()
+                    .unwrap_or_else(|| panic!("{message_path}: no item {key} == {value}"));
+            } else if !tail.is_empty() {
+                let index: usize = tail.trim_end_matches(']').parse().unwrap();
+                v = v[index].clone();
+            }
+        }
+        v
+    };
+    for id in &panels {
+        let config = &configs[id];
+        match id.split('!').next().unwrap() {
+            "3D" => {
+                for topic in config["topics"].as_object().unwrap().keys() {
+                    assert!(
+                        views.contains_key(topic),
+                        "3D panel: {topic} is not a recorded view"
+                    );
+                }
+                let tf: serde_json::Value =
+                    serde_json::from_slice(&payloads(path, "/tf")[0]).unwrap();
+                assert_eq!(config["followTf"], tf["child_frame_id"]);
+            }
+            "Plot" => {
+                for p in config["paths"].as_array().unwrap() {
+                    let value = p["value"].as_str().unwrap();
+                    assert!(
+                        resolve(value).is_number(),
+                        "Plot path {value} is not a number"
+                    );
+                }
+            }
+            "Table" => {
+                let value = config["topicPath"].as_str().unwrap();
+                let items = resolve(value);
+                assert!(
+                    items.as_array().is_some_and(|a| a.len() == 4),
+                    "Table {value}: {items}"
+                );
+            }
+            other => panic!("panel type {other} is not one the layout is checked for"),
+        }
+    }
 }
 
 /// The coupler's transport-free stage fed the recording's hull mesh and panel loads in memory,

@@ -107,6 +107,10 @@ macro_rules! with_message_type {
                 type $T = m::HotSpotStress;
                 $body
             }
+            $crate::MessageType::HotSpotSite => {
+                type $T = m::HotSpotSite;
+                $body
+            }
             $crate::MessageType::DamageSummary => {
                 type $T = m::DamageSummary;
                 $body
@@ -154,6 +158,8 @@ message_types! {
     PanelIceLoad = PanelIceLoad, "brash.PanelIceLoad", 2;
     /// Stress at one structural hot spot.
     HotSpotStress = HotSpotStress, "brash.HotSpotStress", 2;
+    /// Where a structural hot spot is.
+    HotSpotSite = HotSpotSite, "brash.HotSpotSite", 1;
     /// Fatigue damage of one hot spot in one sub-condition.
     DamageSummary = DamageSummary, "brash.DamageSummary", 2;
     /// Pose of the hull in the world frame.

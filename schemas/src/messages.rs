@@ -177,6 +177,27 @@ pub struct HotSpotStress {
     pub stress_pa: f64,
 }
 
+/// Where a structural hot spot is (§5.2, Fig. 8): FEM output, once, for the 3D view of its
+/// stress and for a reader who wants to know which weld each stress is at.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[cfg_attr(
+    feature = "zero-copy",
+    derive(ZeroCopySend),
+    type_name("brash.HotSpotSite.v1")
+)]
+#[serde(deny_unknown_fields)]
+pub struct HotSpotSite {
+    /// Hot-spot index (HS1 = 1 …), as in `hot_spot_stress`.
+    pub hot_spot_id: u32,
+    /// Reserved, zero.
+    pub reserved: u32,
+    /// The weld toe, in the hull frame, m.
+    pub position_m: [f64; 3],
+    /// The direction across the weld along which the stress is read (unit), hull frame.
+    pub direction: [f64; 3],
+}
+
 /// Fatigue damage of one hot spot in one sub-condition (§6, Eq. 20–23).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
@@ -390,4 +411,20 @@ impl NodeStatus {
     pub const RUNNING: u32 = 3;
     /// Done: every output closed with an end-of-stream marker.
     pub const FINISHED: u32 = 4;
+}
+
+/// Shape id of a free sphere in `particle_states` (its radius is the equivalent radius).
+pub const SPHERE_SHAPE: u32 = 0;
+
+/// Shape id of a plate of `nx × ny` spheres (of the ice's half thickness, one radius apart):
+/// `nx << 16 | ny`. Self-describing, so that a consumer that knows the ice thickness rebuilds
+/// the plate (the coupler's buoyancy, the recorder's 3D view).
+pub fn plate_shape_id(nx: u32, ny: u32) -> u32 {
+    (nx << 16) | ny
+}
+
+/// (nx, ny) of a plate shape id (None for [`SPHERE_SHAPE`]).
+pub fn plate_counts(shape_id: u32) -> Option<(u32, u32)> {
+    let (nx, ny) = (shape_id >> 16, shape_id & 0xffff);
+    (nx > 0 && ny > 0).then_some((nx, ny))
 }

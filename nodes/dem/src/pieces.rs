@@ -128,21 +128,7 @@ pub fn plate_mass_properties(nx: u32, ny: u32, r: f64, tolerance: f64) -> (MassP
     }
 }
 
-/// Shape id of a free sphere in `particle_states` (its radius is the equivalent radius).
-pub const SPHERE_SHAPE: u32 = 0;
-
-/// Shape id of an `nx × ny` plate: `nx << 16 | ny`. Self-describing, so that a consumer that
-/// knows the ice thickness rebuilds the plate's spheres with [`plate_spheres`] (in the shape
-/// frame that `particle_states` orientations refer to).
-pub fn plate_shape_id(nx: u32, ny: u32) -> u32 {
-    (nx << 16) | ny
-}
-
-/// (nx, ny) of a plate shape id (None for [`SPHERE_SHAPE`]).
-pub fn plate_counts(shape_id: u32) -> Option<(u32, u32)> {
-    let (nx, ny) = (shape_id >> 16, shape_id & 0xffff);
-    (nx > 0 && ny > 0).then_some((nx, ny))
-}
+pub use brash_schemas::messages::{SPHERE_SHAPE, plate_counts, plate_shape_id};
 
 /// A library of plate shapes for one ice thickness, each computed once.
 #[derive(Debug, Clone, Default)]

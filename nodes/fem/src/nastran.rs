@@ -1,11 +1,18 @@
-//! A user's structural model in Nastran bulk data: GRID, CQUAD4, CTRIA3, CBAR, PSHELL, PBAR,
-//! MAT1, SPC1 and SPC, in small-field (8 characters), free-field (commas) or large-field
-//! (`*`, 16 characters) format, so a real ship model can be assessed.
+//! A user's structural model in Nastran bulk data: GRID (in the basic system or a CORD2R,
+//! CORD2C or CORD2S system, chained through RID), CQUAD4, CTRIA3, CBAR, CBEAM, PSHELL, PBAR,
+//! PBEAM (one constant section), MAT1, CONM2 (a point mass), SPC1 and SPC, in small-field
+//! (8 characters), free-field (commas) or large-field (`*`, 16 characters) format, so a real
+//! ship model can be assessed.
 //!
-//! Units are the deck's; brash expects SI (m, N, Pa, kg/m³). Cards it does not use are skipped
-//! and counted; a card it uses but cannot read is an error naming the line and the field. GRID
-//! coordinate systems other than the basic one (CP, CD) are refused, as are CBAR offsets given
-//! per end (only equal offsets at both ends, the beam model here) and PBAR beyond A, I1, I2, J.
+//! Units are the deck's; brash expects SI (m, N, Pa, kg/m³). Cards that do not change the
+//! structure (loads, parameters, output requests) are skipped and counted; a structural card
+//! brash does not model (RBE2/RBE3 and other rigid elements, MPCs, PCOMP and anisotropic
+//! materials, solids, springs, other elements) is refused naming the card and its line — the
+//! model would be wrong without it — as is a card it uses but cannot read (the line and the
+//! field). Also refused: CBAR/CBEAM offsets given per end (only equal offsets at both ends, the
+//! beam model here), pin flags, tapered PBEAMs, I12, CONM2 offsets and rotary inertias, and
+//! constraints on a grid with a displacement system CD (CD elsewhere only names an output
+//! system, and brash's outputs are hot-spot stresses).
 
 use std::collections::BTreeMap;
 
@@ -30,6 +37,113 @@ pub struct NastranError {
 pub struct NastranSummary {
     /// Cards skipped (not used by brash), by name.
     pub skipped: BTreeMap<String, usize>,
+}
+
+/// The kind of a CORD2 coordinate system.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum SystemKind {
+    /// (x, y, z).
+    Rectangular,
+    /// (r, θ in degrees, z).
+    Cylindrical,
+    /// (r, θ from the z axis, φ about it; degrees).
+    Spherical,
+}
+
+/// The CORD2 systems of a deck by id: kind, reference system RID, points A, B, C, line.
+type Systems = BTreeMap<u64, (SystemKind, u64, [[f64; 3]; 3], usize)>;
+
+/// A coordinate system resolved to the basic one: origin, axes (rows), kind.
+#[derive(Debug, Clone, Copy)]
+struct Frame {
+    origin: [f64; 3],
+    axes: [[f64; 3]; 3],
+    kind: SystemKind,
+}
+
+impl Frame {
+    /// A point given in this system, in the basic system.
+    fn to_basic(self, p: [f64; 3]) -> [f64; 3] {
+        let local = match self.kind {
+            SystemKind::Rectangular => p,
+            SystemKind::Cylindrical => {
+                let t = p[1].to_radians();
+                [p[0] * t.cos(), p[0] * t.sin(), p[2]]
+            }
+            SystemKind::Spherical => {
+                let (t, f) = (p[1].to_radians(), p[2].to_radians());
+                [
+                    p[0] * t.sin() * f.cos(),
+                    p[0] * t.sin() * f.sin(),
+                    p[0] * t.cos(),
+                ]
+            }
+        };
+        let mut x = self.origin;
+        for (k, axis) in self.axes.iter().enumerate() {
+            for j in 0..3 {
+                x[j] += local[k] * axis[j];
+            }
+        }
+        x
+    }
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+fn unit(a: [f64; 3]) -> Option<[f64; 3]> {
+    let n = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+    (n > 0.0 && n.is_finite()).then(|| [a[0] / n, a[1] / n, a[2] / n])
+}
+
+/// System `cid` resolved to the basic one (CORD2: A the origin, B on the z axis, C in the x–z
+/// plane, all three in the reference system RID), memoised in `frames`; `path` catches cycles.
+fn frame_of(
+    cid: u64,
+    systems: &Systems,
+    frames: &mut BTreeMap<u64, Frame>,
+    path: &mut Vec<u64>,
+) -> Result<Frame, String> {
+    if let Some(f) = frames.get(&cid) {
+        return Ok(*f);
+    }
+    let &(kind, rid, [a, b, c], line) = systems.get(&cid).ok_or_else(|| {
+        format!("coordinate system {cid} is not defined (CORD2R, CORD2C, CORD2S)")
+    })?;
+    if path.contains(&cid) {
+        return Err(format!(
+            "coordinate systems refer to each other in a cycle ({path:?})"
+        ));
+    }
+    path.push(cid);
+    let (a, b, c) = if rid == 0 {
+        (a, b, c)
+    } else {
+        let r = frame_of(rid, systems, frames, path)?;
+        (r.to_basic(a), r.to_basic(b), r.to_basic(c))
+    };
+    let bad =
+        || format!("coordinate system {cid} (line {line}): A, B and C must not lie on one line");
+    let ez = unit(sub(b, a)).ok_or_else(bad)?;
+    let ey = unit(cross(ez, sub(c, a))).ok_or_else(bad)?;
+    let ex = cross(ey, ez);
+    let frame = Frame {
+        origin: a,
+        axes: [ex, ey, ez],
+        kind,
+    };
+    frames.insert(cid, frame);
+    Ok(frame)
 }
 
 /// The grids an SPC names: one id, or the defined grids of a `THRU` range.
@@ -68,7 +182,12 @@ fn cards(text: &str) -> Vec<Card> {
             continue;
         }
         let fields: Vec<String> = if line.contains(',') {
-            line.split(',').map(|f| f.trim().to_string()).collect()
+            let mut f: Vec<String> = line.split(',').map(|f| f.trim().to_string()).collect();
+            // Field 10 of a free-field line is its continuation marker (empty or `+…`).
+            if f.len() >= 10 && (f[9].is_empty() || f[9].starts_with('+')) {
+                f.remove(9);
+            }
+            f
         } else {
             // Fixed fields: the name in 1–8, then 8 fields of 8 (small) or 4 of 16 (large, `*`);
             // the continuation marker in field 10 is dropped.
@@ -137,6 +256,10 @@ pub fn read(file: &str, text: &str) -> Result<(Structure, NastranSummary), Nastr
         message,
     };
     let mut grids: BTreeMap<u64, ([f64; 3], usize)> = BTreeMap::new();
+    let mut grid_cp: BTreeMap<u64, u64> = BTreeMap::new();
+    let mut grid_cd: BTreeMap<u64, (u64, usize)> = BTreeMap::new();
+    let mut systems: Systems = BTreeMap::new();
+    let mut masses: Vec<(u64, u64, f64, usize)> = Vec::new();
     let mut mats: BTreeMap<u64, (f64, f64, f64, usize)> = BTreeMap::new();
     let mut pshell: BTreeMap<u64, (u64, f64, usize)> = BTreeMap::new();
     let mut pbar: BTreeMap<u64, (u64, [f64; 4], usize)> = BTreeMap::new();
@@ -177,24 +300,15 @@ pub fn read(file: &str, text: &str) -> Result<(Structure, NastranSummary), Nastr
         match card.name.as_str() {
             "GRID" => {
                 let id = int(0, "ID")?;
-                if !field(1).is_empty() && field(1) != "0" {
-                    return Err(err(
-                        card.line,
-                        format!(
-                            "GRID {id}: coordinate system CP = {} is not supported (give basic coordinates)",
-                            field(1)
-                        ),
-                    ));
-                }
-                if !field(5).is_empty() && field(5) != "0" {
-                    return Err(err(
-                        card.line,
-                        format!(
-                            "GRID {id}: output system CD = {} is not supported",
-                            field(5)
-                        ),
-                    ));
-                }
+                let system = |i: usize, what: &str| -> Result<u64, NastranError> {
+                    if field(i).is_empty() {
+                        Ok(0)
+                    } else {
+                        int(i, what)
+                    }
+                };
+                let cp = system(1, "CP")?;
+                let cd = system(5, "CD")?;
                 let x = [
                     num(2, "X1", Some(0.0))?,
                     num(3, "X2", Some(0.0))?,
@@ -206,6 +320,141 @@ pub fn read(file: &str, text: &str) -> Result<(Structure, NastranSummary), Nastr
                         format!("GRID {id} is defined twice (also on line {first})"),
                     ));
                 }
+                if cp != 0 {
+                    grid_cp.insert(id, cp);
+                }
+                if cd != 0 {
+                    grid_cd.insert(id, (cd, card.line));
+                }
+                // PS: the grid's permanent single-point constraints.
+                if !field(6).is_empty() && field(6) != "0" {
+                    spcs.push((field(6).to_string(), vec![GridSet::One(id)], card.line));
+                }
+            }
+            "CORD2R" | "CORD2C" | "CORD2S" => {
+                let cid = int(0, "CID")?;
+                let rid = if field(1).is_empty() {
+                    0
+                } else {
+                    int(1, "RID")?
+                };
+                let mut abc = [[0.0; 3]; 3];
+                for (k, point) in abc.iter_mut().enumerate() {
+                    for (j, c) in point.iter_mut().enumerate() {
+                        *c = num(
+                            2 + 3 * k + j,
+                            ["A1", "A2", "A3", "B1", "B2", "B3", "C1", "C2", "C3"][3 * k + j],
+                            None,
+                        )?;
+                    }
+                }
+                let kind = match card.name.as_str() {
+                    "CORD2R" => SystemKind::Rectangular,
+                    "CORD2C" => SystemKind::Cylindrical,
+                    _ => SystemKind::Spherical,
+                };
+                if cid == 0 {
+                    return Err(err(
+                        card.line,
+                        format!("{}: CID 0 is the basic system", card.name),
+                    ));
+                }
+                if let Some(first) = systems.insert(cid, (kind, rid, abc, card.line)) {
+                    return Err(err(
+                        card.line,
+                        format!(
+                            "coordinate system {cid} is defined twice (also on line {})",
+                            first.3
+                        ),
+                    ));
+                }
+            }
+            "CONM2" => {
+                let eid = int(0, "EID")?;
+                let g = int(1, "G")?;
+                if !field(2).is_empty() && field(2) != "0" {
+                    return Err(err(
+                        card.line,
+                        format!(
+                            "CONM2 {eid}: CID = {} is not supported (give the offsets in the basic system, or none)",
+                            field(2)
+                        ),
+                    ));
+                }
+                let m = num(3, "M", None)?;
+                let rest: Vec<f64> = (4..13).map(|i| real(field(i)).unwrap_or(0.0)).collect();
+                if rest.iter().any(|&v| v != 0.0) {
+                    return Err(err(
+                        card.line,
+                        format!(
+                            "CONM2 {eid}: offsets X1–X3 and rotary inertias I11–I33 are not modelled (a point mass at GRID {g} only: give them as 0, or model the item with elements)"
+                        ),
+                    ));
+                }
+                if !(m.is_finite() && m >= 0.0) {
+                    return Err(err(
+                        card.line,
+                        format!("CONM2 {eid}: mass {m} must be >= 0"),
+                    ));
+                }
+                masses.push((eid, g, m, card.line));
+            }
+            "PBEAM" => {
+                let id = int(0, "PID")?;
+                let a = num(2, "A(A)", None)?;
+                let i1 = num(3, "I1(A)", Some(0.0))?;
+                let i2 = num(4, "I2(A)", Some(0.0))?;
+                let i12 = num(5, "I12(A)", Some(0.0))?;
+                let j = num(6, "J(A)", Some(0.0))?;
+                if i12 != 0.0 {
+                    return Err(err(
+                        card.line,
+                        format!(
+                            "PBEAM {id}: I12 = {i12}: unsymmetric sections are not modelled (principal axes only)"
+                        ),
+                    ));
+                }
+                // Stress-recovery points (C, D, E, F: fields 9–16) do not change the stiffness;
+                // a tapered beam (a second station, SO in field 17 on) is not modelled.
+                if f.len() > 16 && f[16..].iter().any(|x| !x.trim().is_empty()) {
+                    return Err(err(
+                        card.line,
+                        format!(
+                            "PBEAM {id}: tapered or multi-station sections are not modelled (give one constant section)"
+                        ),
+                    ));
+                }
+                pbar.insert(id, (int(1, "MID")?, [a, i1, i2, j], card.line));
+            }
+            "RBE2" | "RBE3" | "RBAR" | "RROD" | "MPC" | "MPCADD" => {
+                return Err(err(
+                    card.line,
+                    format!(
+                        "{}: rigid elements and multipoint constraints are not modelled: connect the parts with shells or beams (a stiff beam stands for a rigid link)",
+                        card.name
+                    ),
+                ));
+            }
+            "PCOMP" | "PCOMPG" | "MAT2" | "MAT8" | "MAT9" => {
+                return Err(err(
+                    card.line,
+                    format!(
+                        "{}: layered or anisotropic material is not modelled (isotropic MAT1 shells only: a steel hull)",
+                        card.name
+                    ),
+                ));
+            }
+            "CQUAD8" | "CTRIA6" | "CQUADR" | "CTRIAR" | "CSHEAR" | "CROD" | "CONROD" | "CTUBE"
+            | "CELAS1" | "CELAS2" | "CELAS3" | "CELAS4" | "CBUSH" | "CGAP" | "CHEXA" | "CPENTA"
+            | "CTETRA" | "CONM1" | "CMASS1" | "CMASS2" | "CMASS3" | "CMASS4" | "CORD1R"
+            | "CORD1C" | "CORD1S" => {
+                return Err(err(
+                    card.line,
+                    format!(
+                        "{}: this card is not supported (elements: CQUAD4, CTRIA3, CBAR, CBEAM; masses: CONM2; coordinate systems: CORD2R, CORD2C, CORD2S); the model would be wrong without it",
+                        card.name
+                    ),
+                ));
             }
             "MAT1" => {
                 let id = int(0, "MID")?;
@@ -232,7 +481,7 @@ pub fn read(file: &str, text: &str) -> Result<(Structure, NastranSummary), Nastr
                 let j = num(5, "J", Some(0.0))?;
                 pbar.insert(id, (int(1, "MID")?, [a, i1, i2, j], card.line));
             }
-            "CQUAD4" | "CTRIA3" | "CBAR" => {
+            "CQUAD4" | "CTRIA3" | "CBAR" | "CBEAM" => {
                 let eid = int(0, "EID")?;
                 let pid = int(1, "PID")?;
                 let count = match card.name.as_str() {
@@ -240,6 +489,15 @@ pub fn read(file: &str, text: &str) -> Result<(Structure, NastranSummary), Nastr
                     "CTRIA3" => 3,
                     _ => 2,
                 };
+                if card.name == "CBEAM"
+                    && f.len() > 16
+                    && f[16..].iter().any(|x| !x.trim().is_empty())
+                {
+                    return Err(err(
+                        card.line,
+                        format!("CBEAM {}: warping grids SA, SB are not modelled", field(0)),
+                    ));
+                }
                 let nodes = (0..count)
                     .map(|k| int(2 + k, "grid"))
                     .collect::<Result<Vec<_>, _>>()?;
@@ -294,6 +552,14 @@ pub fn read(file: &str, text: &str) -> Result<(Structure, NastranSummary), Nastr
             other => *summary.skipped.entry(other.to_string()).or_default() += 1,
         }
     }
+    // GRID positions given in a coordinate system (CP), into the basic system.
+    let mut frames: BTreeMap<u64, Frame> = BTreeMap::new();
+    for (&id, &cp) in &grid_cp {
+        let frame = frame_of(cp, &systems, &mut frames, &mut Vec::new())
+            .map_err(|m| err(grids[&id].1, format!("GRID {id}: CP {cp}: {m}")))?;
+        let g = grids.get_mut(&id).expect("a grid of the deck");
+        g.0 = frame.to_basic(g.0);
+    }
     if grids.is_empty() {
         return Err(err(
             0,
@@ -323,10 +589,14 @@ pub fn read(file: &str, text: &str) -> Result<(Structure, NastranSummary), Nastr
                 .ok_or_else(|| err(card.line, format!("{name} {eid}: GRID {g} is not defined")))
         };
         let n: Vec<usize> = nodes.iter().map(|&g| node(g)).collect::<Result<_, _>>()?;
-        if name == "CBAR" {
-            let &(mid, [a, i1, i2, j], pline) = pbar
-                .get(pid)
-                .ok_or_else(|| err(card.line, format!("CBAR {eid}: PBAR {pid} is not defined")))?;
+        if name == "CBAR" || name == "CBEAM" {
+            let property = if name == "CBAR" { "PBAR" } else { "PBEAM" };
+            let &(mid, [a, i1, i2, j], pline) = pbar.get(pid).ok_or_else(|| {
+                err(
+                    card.line,
+                    format!("{name} {eid}: {property} {pid} is not defined"),
+                )
+            })?;
             let (e, nu, rho) = material(mid, pline, &format!("PBAR {pid}"))?;
             let section = *beam_section_of.entry(*pid).or_insert_with(|| {
                 s.beam_sections.push(BeamSection {
@@ -342,30 +612,50 @@ pub fn read(file: &str, text: &str) -> Result<(Structure, NastranSummary), Nastr
                 });
                 s.beam_sections.len() - 1
             });
-            // Orientation vector X1–X3 (fields 6–8), or G0 (a grid in field 6 alone).
+            // Orientation vector X1–X3 (fields 6–8: `fields[4..7]`, the name being field 1 and
+            // EID field 2), or G0 (a grid in field 6 alone).
             let f = &card.fields;
             let g = |i: usize| f.get(i).map(String::as_str).unwrap_or("");
-            let up = if !g(5).is_empty() && g(6).is_empty() && g(7).is_empty() {
+            let up = if !g(4).is_empty() && g(5).is_empty() && g(6).is_empty() {
                 let g0 = node(
-                    g(5).parse()
-                        .map_err(|_| err(card.line, format!("CBAR {eid}: G0 {:?}", g(5))))?,
+                    g(4).parse()
+                        .map_err(|_| err(card.line, format!("{name} {eid}: G0 {:?}", g(4))))?,
                 )?;
                 let (p0, pa) = (s.nodes[g0], s.nodes[n[0]]);
                 [p0[0] - pa[0], p0[1] - pa[1], p0[2] - pa[2]]
             } else {
                 [
+                    real(g(4)).unwrap_or(0.0),
                     real(g(5)).unwrap_or(0.0),
                     real(g(6)).unwrap_or(0.0),
-                    real(g(7)).unwrap_or(0.0),
                 ]
             };
-            // Offsets WA (fields 10–12) and WB (13–15): equal at both ends only.
-            let w: Vec<f64> = (9..15).map(|i| real(g(i)).unwrap_or(0.0)).collect();
+            if up.iter().all(|&c| c == 0.0) {
+                return Err(err(
+                    card.line,
+                    format!(
+                        "{name} {eid}: no orientation: give X1–X3 (fields 6–8) or G0 (field 6)"
+                    ),
+                ));
+            }
+            // Pin flags PA, PB (continuation fields 2–3): released ends are not modelled.
+            if !(g(8).is_empty() || g(8) == "0") || !(g(9).is_empty() || g(9) == "0") {
+                return Err(err(
+                    card.line,
+                    format!(
+                        "{name} {eid}: pin flags PA = {:?}, PB = {:?}: released ends are not modelled",
+                        g(8),
+                        g(9)
+                    ),
+                ));
+            }
+            // Offsets WA (continuation fields 4–6) and WB (7–9): equal at both ends only.
+            let w: Vec<f64> = (10..16).map(|i| real(g(i)).unwrap_or(0.0)).collect();
             if (0..3).any(|k| (w[k] - w[k + 3]).abs() > 1e-12) {
                 return Err(err(
                     card.line,
                     format!(
-                        "CBAR {eid}: offsets WA {:?} and WB {:?} differ: only equal offsets at both ends are supported",
+                        "{name} {eid}: offsets WA {:?} and WB {:?} differ: only equal offsets at both ends are supported",
                         &w[0..3],
                         &w[3..6]
                     ),
@@ -423,6 +713,14 @@ pub fn read(file: &str, text: &str) -> Result<(Structure, NastranSummary), Nastr
             }
         }
         for (g, node) in nodes {
+            if let Some(&(cd, cd_line)) = grid_cd.get(&g) {
+                return Err(err(
+                    line,
+                    format!(
+                        "SPC on GRID {g}, whose displacement system is CD = {cd} (line {cd_line}): constraints in a local system are not supported; give constrained grids CD = 0"
+                    ),
+                ));
+            }
             for c in comps.chars() {
                 let d = c
                     .to_digit(10)
@@ -439,6 +737,15 @@ pub fn read(file: &str, text: &str) -> Result<(Structure, NastranSummary), Nastr
     }
     s.fixed.sort_unstable();
     s.fixed.dedup();
+    for (eid, g, m, line) in masses {
+        let node = *index
+            .get(&g)
+            .ok_or_else(|| err(line, format!("CONM2 {eid}: GRID {g} is not defined")))?;
+        s.point_masses.push(crate::structure::PointMass {
+            node,
+            mass_kg: [[m, 0.0, 0.0], [0.0, m, 0.0], [0.0, 0.0, m]],
+        });
+    }
     Ok((s, summary))
 }
 

@@ -8,6 +8,7 @@
 //! | in `hull_mesh` | `HullTriangle` | once: the hull panels (where each panel's load acts) |
 //! | in `ice_load_panels` | `PanelIceLoad` | every bow panel's force and moment, every load step |
 //! | out `hot_spot_stress` | `HotSpotStress` | every hot spot's stress (HS1 = 1 …), one message per load step |
+//! | out `hot_spots` (optional) | `HotSpotSite` | once, after the set-up: where each hot spot is (hull frame) |
 //!
 //! Parameters: [`crate::params`]. The model is built, assembled and its modes found after the
 //! start (the launcher waits a limited time for every node to be ready, while the coupler simply
@@ -16,7 +17,7 @@
 
 use brash_hull::HullParams;
 use brash_runtime::{CloseOutput, Input, NodeContext, RuntimeError, Wake, close_all};
-use brash_schemas::messages::{HotSpotStress, HullTriangle, PanelIceLoad};
+use brash_schemas::messages::{HotSpotSite, HotSpotStress, HullTriangle, PanelIceLoad};
 
 use crate::params::{FemParams, ParamError};
 use crate::ship::ShipStructure;
@@ -77,6 +78,25 @@ fn user_model(
     }))
 }
 
+/// Where each hot spot is: its weld toe and the unit direction its stress is read along.
+fn hot_spot_sites(setup: &FemModel) -> Vec<HotSpotSite> {
+    setup
+        .hot_spots
+        .iter()
+        .enumerate()
+        .map(|(k, (hs, _))| {
+            let d = hs.direction;
+            let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            HotSpotSite {
+                hot_spot_id: k as u32 + 1,
+                reserved: 0,
+                position_m: hs.toe_m,
+                direction: [d[0] / n, d[1] / n, d[2] / n],
+            }
+        })
+        .collect()
+}
+
 /// Runs the FEM node.
 pub fn run(ctx: &mut NodeContext) -> Result<(), FemNodeError> {
     let params: FemParams = ctx.params()?;
@@ -92,10 +112,15 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), FemNodeError> {
     let mut mesh: Input<HullTriangle> = ctx.input("hull_mesh")?;
     let mut loads: Input<PanelIceLoad> = ctx.input("ice_load_panels")?;
     let mut out = ctx.output::<HotSpotStress>("hot_spot_stress")?;
+    let mut sites_out = ctx.output_if_wired::<HotSpotSite>("hot_spots")?;
     if ctx.start()? == Wake::Stop {
         return Ok(());
     }
     let mut setup = FemModel::new(settings, &hull, ship)?;
+    if let Some(sites) = sites_out.as_mut() {
+        sites.send(0, 0.0, &hot_spot_sites(&setup))?;
+        sites.end_of_stream()?;
+    }
     eprintln!(
         "fem: {} free dofs, {} hot spots, method {:?}{}; set up in {:.2} s",
         setup.model.free_dofs,

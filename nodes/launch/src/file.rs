@@ -74,10 +74,12 @@ pub struct ChannelSection {
     pub history: Option<i64>,
     /// `"block"` (lossless backpressure, default) or `"discard"`.
     pub overflow: Option<String>,
-    /// `"exact"`, `"view"` or `"off"`; default from the catalogue.
+    /// `"exact"`, `"view"`, `"exact+view"` or `"off"`; default from the catalogue.
     pub record: Option<String>,
     /// Record every N-th message.
     pub decimate: Option<i64>,
+    /// With `record = "exact+view"`: every N-th message also as a 3D view.
+    pub view_decimate: Option<i64>,
     /// For `record = "view"`: at most this many 3D objects per recorded message.
     pub view_max_objects: Option<i64>,
     /// Expected largest number of items per message (memory is reserved for it; grows if needed).

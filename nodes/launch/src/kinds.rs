@@ -119,8 +119,11 @@ pub const BUILTIN_KINDS: &[KindSpec] = &[
                 ("hull_mesh", MessageType::HullTriangle),
                 ("ice_load_panels", MessageType::PanelIceLoad),
             ],
-            outputs: &[("hot_spot_stress", MessageType::HotSpotStress)],
-            optional: &[],
+            outputs: &[
+                ("hot_spot_stress", MessageType::HotSpotStress),
+                ("hot_spots", MessageType::HotSpotSite),
+            ],
+            optional: &["hot_spots"],
             answers: &[],
         },
         doc: "the ship structure (shells, offset stiffeners and frames) under the bow panels' ice load: hot-spot stresses by quasi-static, modal or direct response (params: see brash-fem params.rs)",

@@ -82,6 +82,8 @@ pub enum RecordMode {
     Exact,
     /// A Foxglove 3D view of it (SceneUpdate / FrameTransform).
     View,
+    /// Every kept message exactly and, besides, as a Foxglove 3D view.
+    ExactAndView,
     /// Nothing.
     Off,
 }
@@ -95,12 +97,34 @@ pub struct RecordPlan {
     pub decimate: u32,
     /// For views: at most this many objects per message.
     pub view_max_objects: u32,
+    /// With [`RecordMode::ExactAndView`]: keep every N-th message as a view (`decimate` is the
+    /// exact record's). 1 in plans recorded before it existed.
+    #[serde(default = "one")]
+    pub view_decimate: u32,
+}
+
+fn one() -> u32 {
+    1
 }
 
 impl RecordPlan {
     /// True when every message is kept exactly, so a replay can use this channel.
     pub fn is_complete(&self) -> bool {
-        self.mode == RecordMode::Exact && self.decimate == 1
+        self.keeps_exact() && self.decimate == 1
+    }
+
+    /// True when messages are recorded exactly (every `decimate`-th).
+    pub fn keeps_exact(&self) -> bool {
+        matches!(self.mode, RecordMode::Exact | RecordMode::ExactAndView)
+    }
+
+    /// Every how many messages one is recorded as a 3D view, if any is.
+    pub fn view_every(&self) -> Option<u32> {
+        match self.mode {
+            RecordMode::View => Some(self.decimate),
+            RecordMode::ExactAndView => Some(self.view_decimate),
+            RecordMode::Exact | RecordMode::Off => None,
+        }
     }
 }
 

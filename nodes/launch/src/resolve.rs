@@ -403,27 +403,38 @@ impl Resolver<'_> {
                 ))),
             };
         let default_record = catalogue.map(|c| c.record).unwrap_or(DefaultRecord::Exact);
+        let has_view = matches!(
+            message,
+            MessageType::ParticleState
+                | MessageType::HullPose
+                | MessageType::HullTriangle
+                | MessageType::PanelIceLoad
+                | MessageType::HotSpotStress
+        );
         let mode = match s.record.as_deref() {
             None => match default_record {
                 DefaultRecord::Exact => RecordMode::Exact,
                 DefaultRecord::View => RecordMode::View,
+                DefaultRecord::ExactAndView => RecordMode::ExactAndView,
                 DefaultRecord::Off => RecordMode::Off,
             },
             Some("exact") => RecordMode::Exact,
             Some("view") => RecordMode::View,
+            Some("exact+view") => RecordMode::ExactAndView,
             Some("off") => RecordMode::Off,
             Some(other) => {
-                return Err(self.err(format!("{key}.record = {other:?} is not allowed (allowed: \"exact\", \"view\", \"off\")")));
+                return Err(self.err(format!("{key}.record = {other:?} is not allowed (allowed: \"exact\", \"view\", \"exact+view\", \"off\")")));
             }
         };
-        if mode == RecordMode::View
-            && !matches!(
-                message,
-                MessageType::ParticleState | MessageType::HullPose | MessageType::HullTriangle
-            )
-        {
+        if matches!(mode, RecordMode::View | RecordMode::ExactAndView) && !has_view {
             return Err(self.err(format!(
-                "{key}.record = \"view\": there is no 3D view of {message} (views exist for ParticleState, HullPose, HullTriangle)"
+                "{key}.record = \"{}\": there is no 3D view of {message} (views exist for ParticleState, HullPose, HullTriangle, PanelIceLoad, HotSpotStress)",
+                s.record.as_deref().unwrap_or("view")
+            )));
+        }
+        if s.view_decimate.is_some() && mode != RecordMode::ExactAndView {
+            return Err(self.err(format!(
+                "{key}.view_decimate applies to record = \"exact+view\" only (with \"view\", decimate is the view's)"
             )));
         }
         let default_decimate = if mode == RecordMode::View && message == MessageType::ParticleState
@@ -431,6 +442,12 @@ impl Resolver<'_> {
             10
         } else {
             1
+        };
+        // Views of per-load-step channels: one in 20 (every 10 ms at a 0.5 ms load interval).
+        let default_view_decimate = match message {
+            MessageType::PanelIceLoad | MessageType::HotSpotStress => 20,
+            MessageType::ParticleState => 10,
+            _ => 1,
         };
         let record = RecordPlan {
             mode,
@@ -445,6 +462,13 @@ impl Resolver<'_> {
                 &format!("{key}.view_max_objects"),
                 s.view_max_objects,
                 5000,
+                1,
+                1_000_000,
+            )?,
+            view_decimate: self.range(
+                &format!("{key}.view_decimate"),
+                s.view_decimate,
+                default_view_decimate,
                 1,
                 1_000_000,
             )?,

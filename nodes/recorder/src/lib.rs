@@ -14,6 +14,7 @@ mod taps;
 use std::collections::BTreeMap;
 
 use brash_launch::{Plan, RecordMode};
+use brash_recording::views::ViewMemory;
 use brash_recording::{Completion, RUN_METADATA, RecordingWriter};
 use brash_runtime::{NodeContext, RuntimeError, Wake};
 
@@ -69,6 +70,12 @@ pub fn run(ctx: &mut NodeContext, provenance: &Provenance) -> Result<(), Recorde
     if taps.is_empty() {
         return Err(RecorderError::NothingToRecord);
     }
+    // The hull and the hot spots' sites first: the views of loads and stresses draw on them.
+    taps.sort_by_key(|t| !t.feeds_views());
+    let mut memory = ViewMemory::new(
+        plan.scene.as_ref().map(|s| s.ice_thickness_m),
+        plan.scene.as_ref().map(|s| s.hull.length_m),
+    );
 
     let mut completion = Completion::Complete;
     if ctx.start()? == Wake::Stop {
@@ -78,7 +85,7 @@ pub fn run(ctx: &mut NodeContext, provenance: &Provenance) -> Result<(), Recorde
             let wake = ctx.wait()?;
             let mut newest = (0u64, 0.0f64);
             for tap in taps.iter_mut() {
-                if let Some(at) = tap.drain(&mut writer)? {
+                if let Some(at) = tap.drain(&mut writer, &mut memory)? {
                     newest = newest.max_by_time(at);
                 }
             }
@@ -89,7 +96,7 @@ pub fn run(ctx: &mut NodeContext, provenance: &Provenance) -> Result<(), Recorde
             if wake == Wake::Stop {
                 // Take what is already in the buffers, then close the file.
                 for tap in taps.iter_mut() {
-                    tap.drain(&mut writer)?;
+                    tap.drain(&mut writer, &mut memory)?;
                 }
                 completion = Completion::Incomplete;
                 break;
