@@ -303,10 +303,12 @@ fn every_recorded_channel_is_decoded_by_an_independent_reader_as_its_declared_sc
     );
     assert_eq!(v["counts"]["/tf"], 60);
     assert_eq!(v["counts"]["/view/hull_mesh"], 1);
+    // The hull mesh exactly too (its catalogue default: exact and a view).
+    assert_eq!(v["counts"]["/hull_mesh"], 1);
     assert_eq!(v["schemas"]["/hot_spot_stress"], "brash.HotSpotStress");
     assert_eq!(v["schemas"]["/view/ice"], "foxglove.SceneUpdate");
     assert_eq!(v["schemas"]["/tf"], "foxglove.FrameTransform");
-    assert_eq!(v["statistics_message_count"], 60 + 60 + 12 + 60 + 1);
+    assert_eq!(v["statistics_message_count"], 60 + 60 + 12 + 60 + 1 + 1);
     assert_eq!(v["chunk_compression"], serde_json::json!(["zstd"]));
     for key in [
         "plan",
