@@ -46,6 +46,13 @@ enum Command {
         /// Print each node's process id as it starts.
         #[arg(long)]
         verbose: bool,
+        /// Print the result as JSON on standard output (progress stays on standard error):
+        /// {"scene", "recording", "sim_time_s", "wall_s", "nodes": [{"name", "cpu_s",
+        /// "wall_s"}], "damage": [{"hot_spot_id", "sub_condition", "cycle_count",
+        /// "max_range_pa", "window_damage", "life_scale", "life_damage", "ci95_relative",
+        /// "flags", "valid", "validity", "criterion_met"}] (empty without a fatigue node)}.
+        #[arg(long)]
+        json: bool,
     },
     /// Replay a recording into one node: the unchanged node is fed its recorded inputs.
     ///
@@ -85,6 +92,11 @@ enum Command {
         /// A TOML file of the replayed node's parameters (applied before --set).
         #[arg(long, value_name = "FILE")]
         params: Option<PathBuf>,
+        /// Print the result as JSON: {"node", "sim_time_s", "wall_s", "output" (or null),
+        /// "check": null or {"result": "identical" | "diverged" | "nothing to compare",
+        /// "channels", "messages", "divergence"}}.
+        #[arg(long)]
+        json: bool,
     },
     /// Show what a recording holds: channels, types, message counts, time range, metadata.
     Inspect {
@@ -444,11 +456,13 @@ pub fn run() -> Result<ExitCode, CliError> {
         launch: DEFAULT_SCENE.into(),
         output: None,
         verbose: false,
+        json: false,
     }) {
         Command::Run {
             launch,
             output,
             verbose,
+            json,
         } => {
             let mut plan = load_scene(&launch)?;
             crate::check::check_plan(&plan, &launch.display().to_string())?;
@@ -469,7 +483,9 @@ pub fn run() -> Result<ExitCode, CliError> {
                 },
             )?;
             eprintln!("brash: {}", outcome.summary());
-            if let Some(rec) = &outcome.recording {
+            if json {
+                println!("{:#}", crate::inspect::run_json(&outcome));
+            } else if let Some(rec) = &outcome.recording {
                 crate::inspect::print_damage(rec);
                 crate::inspect::print_reports(rec);
             }
@@ -486,6 +502,7 @@ pub fn run() -> Result<ExitCode, CliError> {
             force,
             set,
             params,
+            json,
         } => crate::replay::replay(&crate::replay::ReplayRequest {
             recording,
             into,
@@ -497,6 +514,7 @@ pub fn run() -> Result<ExitCode, CliError> {
             force,
             set,
             params_file: params,
+            json,
         }),
         Command::Inspect {
             recording,

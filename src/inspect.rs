@@ -488,6 +488,45 @@ pub fn final_damage(
     Ok(msg.items)
 }
 
+/// `brash run --json`: the run's outcome and its final damage per hot spot.
+pub fn run_json(outcome: &crate::launcher::Outcome) -> Value {
+    let damage: Vec<Value> = outcome
+        .recording
+        .as_deref()
+        .and_then(|p| Recording::open(p).ok())
+        .and_then(|rec| final_damage(&rec).ok())
+        .unwrap_or_default()
+        .iter()
+        .map(|d| {
+            serde_json::json!({
+                "hot_spot_id": d.hot_spot_id,
+                "sub_condition": d.sub_condition,
+                "cycle_count": d.cycle_count,
+                "max_range_pa": d.max_range_pa,
+                "window_damage": d.window_damage,
+                "life_scale": d.life_scale,
+                "life_damage": d.life_damage,
+                "ci95_relative": d.ci95_relative,
+                "flags": d.flags,
+                "valid": d.flags == 0,
+                "validity": brash_schemas::validity::describe(d.flags),
+                "criterion_met": d.flags == 0
+                    && d.life_damage < brash_fatigue::damage::DESIGN_DAMAGE_LIMIT,
+            })
+        })
+        .collect();
+    serde_json::json!({
+        "scene": outcome.scene,
+        "recording": outcome.recording,
+        "sim_time_s": outcome.sim_time_s,
+        "wall_s": outcome.wall_s,
+        "nodes": outcome.nodes.iter().map(|(name, cpu, wall)| serde_json::json!({
+            "name": name, "cpu_s": cpu, "wall_s": wall,
+        })).collect::<Vec<_>>(),
+        "damage": damage,
+    })
+}
+
 /// Prints the damage table of a recording's `damage` channel, if it has one.
 pub fn print_damage(path: &Path) {
     let Ok(rec) = Recording::open(path) else {

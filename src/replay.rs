@@ -37,6 +37,8 @@ pub struct ReplayRequest {
     pub set: Vec<String>,
     /// A TOML file of the replayed node's parameters (applied before `set`).
     pub params_file: Option<PathBuf>,
+    /// Print the result as JSON.
+    pub json: bool,
 }
 
 /// Name of the player node that feeds the replayed node.
@@ -178,37 +180,64 @@ pub fn replay(req: &ReplayRequest) -> Result<ExitCode, CliError> {
         }
     );
 
-    if req.check {
+    let check = if req.check {
         let fresh = Recording::open(&capture).map_err(|e| CliError::Failed(e.to_string()))?;
         let window = req.from.is_some() || req.to.is_some();
-        let report = compare::compare(&recording, &fresh, &node.outputs, window)?;
-        match report {
+        Some((compare::compare(&recording, &fresh, &node.outputs, window)?, window))
+    } else {
+        None
+    };
+    let code = match &check {
+        Some((compare::Report::Diverged(_), _)) => ExitCode::from(1),
+        _ => ExitCode::SUCCESS,
+    };
+    if req.json {
+        let check = check.map(|(report, _)| match report {
             compare::Report::Identical { channels: 0, .. } => {
-                println!(
-                    "replay check: nothing to compare: the recording holds none of the outputs of '{}'",
-                    node.name
-                );
-                Ok(ExitCode::SUCCESS)
+                serde_json::json!({ "result": "nothing to compare", "channels": 0, "messages": 0, "divergence": null })
             }
             compare::Report::Identical { channels, messages } => {
-                println!(
-                    "replay check: identical: {messages} messages on {channels} channels compared bit for bit"
-                );
-                Ok(ExitCode::SUCCESS)
+                serde_json::json!({ "result": "identical", "channels": channels, "messages": messages, "divergence": null })
             }
             compare::Report::Diverged(d) => {
-                println!("replay check: DIVERGED: {d}");
-                if window {
-                    println!(
-                        "  (with --from/--to the node starts fresh inside the window: a node with state diverges there by design)"
-                    );
-                }
-                Ok(ExitCode::from(1))
+                serde_json::json!({ "result": "diverged", "channels": null, "messages": null, "divergence": d })
+            }
+        });
+        println!(
+            "{:#}",
+            serde_json::json!({
+                "node": node.name,
+                "sim_time_s": outcome.sim_time_s,
+                "wall_s": outcome.wall_s,
+                "output": (!temporary).then(|| capture.display().to_string()),
+                "check": check,
+            })
+        );
+        return Ok(code);
+    }
+    match check {
+        Some((compare::Report::Identical { channels: 0, .. }, _)) => {
+            println!(
+                "replay check: nothing to compare: the recording holds none of the outputs of '{}'",
+                node.name
+            );
+        }
+        Some((compare::Report::Identical { channels, messages }, _)) => {
+            println!(
+                "replay check: identical: {messages} messages on {channels} channels compared bit for bit"
+            );
+        }
+        Some((compare::Report::Diverged(d), window)) => {
+            println!("replay check: DIVERGED: {d}");
+            if window {
+                println!(
+                    "  (with --from/--to the node starts fresh inside the window: a node with state diverges there by design)"
+                );
             }
         }
-    } else {
-        Ok(ExitCode::SUCCESS)
+        None => {}
     }
+    Ok(code)
 }
 
 /// `node` without the inputs that the recording holds only as a view (or not at all) and whose

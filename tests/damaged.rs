@@ -274,6 +274,29 @@ fn every_fuzz_seed_reads_and_every_regression_is_refused_natively() {
             .unwrap_or_else(|err| panic!("{:?}: {err}", e.path()));
         assert!(!s.shells.is_empty());
     }
+    for e in std::fs::read_dir(repo().join("fuzz/seeds/gmsh"))
+        .unwrap()
+        .flatten()
+    {
+        // The fuzz target's roles: "plate" a shell group, "clamped" fixed.
+        let roles = brash_fem::gmsh::GroupRoles {
+            sections: [(
+                "plate".to_string(),
+                brash_fem::gmsh::GroupSection {
+                    thickness_m: 0.3,
+                    young_pa: 7e7,
+                    poisson: 0.3,
+                    density_kg_m3: 0.0,
+                },
+            )]
+            .into(),
+            fixed: vec!["clamped".into()],
+        };
+        let text = std::fs::read_to_string(e.path()).unwrap();
+        let s = brash_fem::gmsh::read(&e.path().to_string_lossy(), &text, &roles)
+            .unwrap_or_else(|err| panic!("{:?}: {err}", e.path()));
+        assert_eq!(s.shells.len(), 25);
+    }
 }
 
 #[test]

@@ -35,6 +35,7 @@ pub mod beam;
 pub mod dynamics;
 #[cfg(any(test, feature = "verification"))]
 pub mod frame;
+pub mod gmsh;
 pub mod hotspot;
 pub mod mapping;
 pub mod nastran;

@@ -59,7 +59,8 @@ fn hull_of(ctx: &NodeContext, params: &FemParams) -> Result<HullParams, FemNodeE
     }
 }
 
-/// A user's model (Nastran bulk data, relative to the launch file) with its hot spots.
+/// A user's model (Nastran bulk data or a Gmsh mesh, relative to the launch file) with its hot
+/// spots.
 fn user_model(
     ctx: &NodeContext,
     params: &FemParams,
@@ -70,8 +71,19 @@ fn user_model(
     let path = ctx.plan().base_dir().join(file);
     let text = std::fs::read_to_string(&path)
         .map_err(|e| ParamError::new("model", format!("{}: {e}", path.display())))?;
-    let (structure, _) = crate::nastran::read(&path.display().to_string(), &text)
-        .map_err(|e| ParamError::new("model", e.to_string()))?;
+    let shown = path.display().to_string();
+    let structure = if path.extension().is_some_and(|e| e == "msh") {
+        let roles = crate::gmsh::GroupRoles {
+            sections: params.gmsh_sections.clone().unwrap_or_default(),
+            fixed: params.gmsh_fixed.clone().unwrap_or_default(),
+        };
+        crate::gmsh::read(&shown, &text, &roles)
+            .map_err(|e| ParamError::new("model", e.to_string()))?
+    } else {
+        crate::nastran::read(&shown, &text)
+            .map_err(|e| ParamError::new("model", e.to_string()))?
+            .0
+    };
     Ok(Some(ShipStructure {
         structure,
         hot_spots: params.hot_spots.clone().unwrap_or_default(),

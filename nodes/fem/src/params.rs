@@ -5,8 +5,10 @@
 //! |---|---|---|
 //! | `hull`, `hull_params` | preset name or full hull parameters (must match the run's scene's) | the run's scene (the DEM node's hull) |
 //! | `structure` | keys of [`ShipStructureParams`] to change (e.g. `added_mass = { model = "none" }`) | its defaults scaled to the hull ([`ShipStructureParams::for_hull`]) |
-//! | `model` | a user's model instead: Nastran bulk data (GRID, CQUAD4, CTRIA3, CBAR, PSHELL, PBAR, MAT1, SPC1; see [`crate::nastran`]) in the hull frame, SI units | — |
+//! | `model` | a user's model instead: Nastran bulk data (see [`crate::nastran`]), or a Gmsh mesh (`.msh`, [`crate::gmsh`]), in the hull frame, SI units | — |
 //! | `hot_spots` | with `model`: `[{ name, toe_m, direction, surface = "top" \| "bottom" }, …]` | — |
+//! | `gmsh_sections` | with a Gmsh `model` (`.msh`, 4.1 ASCII; see [`crate::gmsh`]): each physical group's shell section, `{ "NAME" = { thickness_m, young_pa = 206e9, poisson = 0.3, density_kg_m3 = 7850 } }` | — |
+//! | `gmsh_fixed` | with a Gmsh `model`: the physical groups whose nodes are clamped | `[]` |
 //! | `method` | `"quasi_static"`, `"modal"`, `"ritz"` (load-dependent Ritz vectors, [`crate::dynamics::ritz`]) or `"direct"` | `"modal"` |
 //! | `ritz_blocks` | Krylov blocks per load pattern of the Ritz method (1: each pattern's static response only) | 2 |
 //! | `ritz_modes` | the lowest eigenmodes put into the Ritz basis before the load patterns' blocks (at most `modes`) | 0 |
@@ -46,6 +48,10 @@ pub struct FemParams {
     pub model: Option<std::path::PathBuf>,
     /// The hot spots of a user's model (required with `model`).
     pub hot_spots: Option<Vec<HotSpot>>,
+    /// With a Gmsh model: the shell section of each physical group.
+    pub gmsh_sections: Option<std::collections::BTreeMap<String, crate::gmsh::GroupSection>>,
+    /// With a Gmsh model: the physical groups whose nodes are clamped.
+    pub gmsh_fixed: Option<Vec<String>>,
     /// The method.
     pub method: Method,
     /// The direct integrator.
@@ -86,6 +92,8 @@ impl Default for FemParams {
             structure: None,
             model: None,
             hot_spots: None,
+            gmsh_sections: None,
+            gmsh_fixed: None,
             method: Method::Modal,
             integrator: Integrator::AverageAcceleration,
             load_mapping: LoadMapping::Traction,
@@ -215,6 +223,40 @@ impl FemParams {
                 "max_panel_distance_m",
                 format!("{max_panel_distance_m} must be > 0"),
             ));
+        }
+        let gmsh_model = self
+            .model
+            .as_ref()
+            .is_some_and(|m| m.extension().is_some_and(|e| e == "msh"));
+        if (self.gmsh_sections.is_some() || self.gmsh_fixed.is_some()) && !gmsh_model {
+            return Err(bad(
+                "gmsh_sections",
+                "gmsh_sections and gmsh_fixed go with a Gmsh model (model = \"NAME.msh\")".into(),
+            ));
+        }
+        if gmsh_model && self.gmsh_sections.as_ref().is_none_or(|s| s.is_empty()) {
+            return Err(bad(
+                "gmsh_sections",
+                "a Gmsh model is given: give each shell physical group's section, e.g. { \"shell\" = { thickness_m = 0.012 } }".into(),
+            ));
+        }
+        for (name, g) in self.gmsh_sections.iter().flatten() {
+            let ok = g.thickness_m > 0.0
+                && g.thickness_m.is_finite()
+                && g.young_pa > 0.0
+                && g.young_pa.is_finite()
+                && g.poisson > -1.0
+                && g.poisson < 0.5
+                && g.density_kg_m3 >= 0.0
+                && g.density_kg_m3.is_finite();
+            if !ok {
+                return Err(bad(
+                    "gmsh_sections",
+                    format!(
+                        "{name:?}: thickness_m > 0, young_pa > 0, -1 < poisson < 0.5, density_kg_m3 >= 0 (finite)"
+                    ),
+                ));
+            }
         }
         if self.model.is_some() && self.hot_spots.as_ref().is_none_or(|h| h.is_empty()) {
             return Err(bad(
