@@ -183,7 +183,10 @@ pub fn replay(req: &ReplayRequest) -> Result<ExitCode, CliError> {
     let check = if req.check {
         let fresh = Recording::open(&capture).map_err(|e| CliError::Failed(e.to_string()))?;
         let window = req.from.is_some() || req.to.is_some();
-        Some((compare::compare(&recording, &fresh, &node.outputs, window)?, window))
+        Some((
+            compare::compare(&recording, &fresh, &node.outputs, window)?,
+            window,
+        ))
     } else {
         None
     };

@@ -214,3 +214,45 @@ fn a_full_disk_stops_the_run_naming_the_recorder_and_the_cause_and_keeps_what_wa
     assert!(disk.join("x.mcap.partial").is_file(), "{err}");
     assert!(err.contains("brash recover"), "{err}");
 }
+
+#[test]
+fn an_unwritable_output_folder_is_refused_before_anything_starts() {
+    // A read-only tmpfs as the output's folder (mounting needs root: else the test says it is
+    // skipped; root writes through permission bits, so a read-only mount stands for them).
+    let dir = scratch();
+    let disk = dir.path().join("ro");
+    std::fs::create_dir_all(&disk).unwrap();
+    let mounted = std::process::Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "ro,size=64k", "tmpfs"])
+        .arg(&disk)
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !mounted {
+        eprintln!("skipped: mounting a read-only tmpfs needs root");
+        return;
+    }
+    struct Unmount(std::path::PathBuf);
+    impl Drop for Unmount {
+        fn drop(&mut self) {
+            let _ = std::process::Command::new("umount").arg(&self.0).status();
+        }
+    }
+    let _unmount = Unmount(disk.clone());
+    let scene = repo().join("launch/synthetic-stress.toml");
+    let out = disk.join("x.mcap");
+    let started = std::time::Instant::now();
+    let run = run_brash(
+        dir.path(),
+        &[
+            "run",
+            scene.to_str().unwrap(),
+            "--output",
+            out.to_str().unwrap(),
+        ],
+    );
+    refused(&run, "its folder is not writable");
+    refused(&run, "Read-only file system");
+    // Refused before any node started: well under a run's start-up, and no node named.
+    assert!(started.elapsed() < std::time::Duration::from_secs(2));
+    assert!(!String::from_utf8_lossy(&run.stderr).contains("node '"));
+}

@@ -1,5 +1,5 @@
 //! The run's output claimed before any process starts: an output that cannot be a recording (a
-//! directory, the player's own input) is refused, and a second run writing the same output while
+//! directory, the player's own input, a folder that cannot be written) is refused, and a second run writing the same output while
 //! the first is still running is refused instead of corrupting the first's recording.
 //!
 //! The claim is a lock file `OUTPUT.lock` created exclusively, holding the launcher's pid; it is
@@ -96,6 +96,16 @@ pub fn claim(plan: &Plan) -> Result<OutputGuard, CliError> {
                         let _ = std::fs::remove_file(&lock);
                     }
                 }
+            }
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    std::io::ErrorKind::PermissionDenied | std::io::ErrorKind::ReadOnlyFilesystem
+                ) =>
+            {
+                return Err(CliError::Input(format!(
+                    "output {shown}: its folder is not writable ({e}): give an --output where you can write"
+                )));
             }
             Err(e) => {
                 return Err(CliError::Input(format!(
