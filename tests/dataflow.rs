@@ -159,8 +159,21 @@ fn start_long_run(
     BufReader<std::process::ChildStderr>,
     Vec<(String, i32)>,
 ) {
+    start_run(dir, 100_000, enough)
+}
+
+/// [`start_long_run`] with `messages` messages (at 1 kHz).
+fn start_run(
+    dir: &Path,
+    messages: u64,
+    enough: impl Fn(&[(String, i32)]) -> bool,
+) -> (
+    std::process::Child,
+    BufReader<std::process::ChildStderr>,
+    Vec<(String, i32)>,
+) {
     let scene = Scene {
-        messages: 100_000,
+        messages,
         source_delay_ms: 1,
         ..Default::default()
     }
@@ -251,6 +264,78 @@ fn a_node_killed_mid_run_is_named_within_2_s_and_leaves_a_readable_recording_and
     let relayed = payloads(&incomplete, "/stress_envelope").len();
     assert!(relayed > 0 && relayed <= n);
     assert_no_shared_memory_left(launcher_pid);
+}
+
+/// Issue 18: `kill -9` of each process at seeded moments of the start-up and handshake (right
+/// after it is started), the run, and the finish (around the last message): the run ends
+/// within 2 s of the kill — with exit 1 naming the node, or 0 where the node had already done
+/// its part —, whatever was recorded opens, nothing is left in shared memory, and the next run
+/// starts cleanly.
+#[test]
+fn kills_at_seeded_moments_of_every_phase_end_the_run_cleanly() {
+    // 1 500 messages at 1 kHz: the run takes about 1.5 s after the handshake.
+    let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut next = |below: u64| {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 33) % below
+    };
+    let mut outcomes = Vec::new();
+    for victim in ["source", "relay", "recorder"] {
+        for (phase, from_ms, span_ms) in [
+            ("start-up", 0, 40),
+            ("run", 300, 900),
+            ("finish", 1400, 250),
+        ] {
+            let delay_ms = from_ms + next(span_ms);
+            let dir = scratch();
+            let (mut child, mut stderr, pids) = start_run(dir.path(), 1500, |pids| {
+                pids.iter().any(|(n, _)| n == victim)
+            });
+            let launcher_pid = child.id();
+            let pid = pids.iter().find(|(n, _)| n == victim).unwrap().1;
+            std::thread::sleep(Duration::from_millis(delay_ms));
+            let killed_at = Instant::now();
+            unsafe { libc::kill(pid, libc::SIGKILL) };
+            let status = child.wait().unwrap();
+            let took = killed_at.elapsed();
+            let mut rest = String::new();
+            std::io::Read::read_to_string(&mut stderr, &mut rest).unwrap();
+            let case = format!("{victim} killed {delay_ms} ms after its start ({phase})");
+            assert!(
+                took < Duration::from_secs(2),
+                "{case}: stopped after {took:?}\n{rest}"
+            );
+            match status.code() {
+                Some(0) => {
+                    // It had done its part: the recording is whole.
+                    let n = payloads(&dir.path().join("out/run.mcap"), "/hot_spot_stress").len();
+                    assert_eq!(n, 1500, "{case}");
+                }
+                _ => {
+                    assert!(rest.contains(&format!("node '{victim}'")), "{case}: {rest}");
+                    let incomplete = dir.path().join("out/run.incomplete.mcap");
+                    if incomplete.exists() {
+                        // Whatever was recorded reads (payloads panics on a damaged file).
+                        let _ = payloads(&incomplete, "/hot_spot_stress");
+                    }
+                    assert!(!dir.path().join("out/run.mcap").exists(), "{case}");
+                }
+            }
+            assert_no_shared_memory_left(launcher_pid);
+            outcomes.push(format!("{case}: exit {:?} after {took:?}", status.code()));
+        }
+    }
+    eprintln!("{}", outcomes.join("\n"));
+    // The next run starts cleanly and is whole.
+    let dir = scratch();
+    let scene = Scene {
+        messages: 50,
+        ..Default::default()
+    }
+    .write(dir.path());
+    assert_ok(&run_brash(dir.path(), &["run", scene.to_str().unwrap()]));
 }
 
 #[test]
