@@ -265,6 +265,19 @@ enum Command {
         /// The study's directory (holding study.json).
         dir: PathBuf,
     },
+    /// Draw one instant of a recording as the Foxglove layout's 3D panel shows it: the hull, the
+    /// ice pieces, the bow panels' load arrows and the hot spots coloured by stress, in plan and
+    /// profile (SVG), from the recording's 3D views — for where Foxglove is not at hand.
+    Frame {
+        /// The recording (MCAP).
+        recording: PathBuf,
+        /// The instant, simulated seconds (default: the end).
+        #[arg(long)]
+        at: Option<f64>,
+        /// The SVG to write.
+        #[arg(long, default_value = "frame.svg")]
+        out: PathBuf,
+    },
     /// Salvage a damaged recording: every intact message into a new, complete MCAP file.
     ///
     /// Like `mcap recover`: chunks whose CRC does not match (a flipped bit), that do not
@@ -635,6 +648,7 @@ pub fn run() -> Result<ExitCode, CliError> {
             collect,
         }),
         Command::Report { dir } => crate::report::report(&dir),
+        Command::Frame { recording, at, out } => crate::frame::frame(&recording, at, &out),
         Command::Recover {
             input,
             output,

@@ -27,6 +27,7 @@ pub mod cli;
 pub mod converge;
 pub mod error;
 pub mod fatigue_cli;
+pub mod frame;
 pub mod import;
 pub mod inspect;
 pub mod launch_edit;

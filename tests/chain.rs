@@ -154,6 +154,30 @@ fn foxglove_views_show_the_chain(path: &std::path::Path) {
     let v: serde_json::Value = serde_json::from_slice(&sites[0]).unwrap();
     assert_eq!(v["items"].as_array().unwrap().len(), 4);
     the_shipped_layout_opens_all_of_it(path, &per_topic);
+    // The same views drawn by the project (`brash frame`), for where Foxglove is not at hand.
+    let dir = path.parent().unwrap();
+    let out = run_brash(
+        dir,
+        &[
+            "frame",
+            path.to_str().unwrap(),
+            "--at",
+            "0.9",
+            "--out",
+            "frame.svg",
+        ],
+    );
+    assert_ok(&out);
+    let svg = std::fs::read_to_string(dir.join("frame.svg")).unwrap();
+    assert!(
+        svg.contains("Plan")
+            && svg.contains("Profile")
+            && svg.contains("x (m)")
+            && svg.contains("z (m)")
+    );
+    assert!(svg.contains("HS4"), "hot spots labelled");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("4 hot spots"), "{err}");
 }
 
 /// The shipped Foxglove layout against this recording and the panels' documented settings
