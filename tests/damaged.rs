@@ -325,3 +325,25 @@ fn fuzz_nastran_oom_spc1_thru_range() {
         "{e}"
     );
 }
+
+#[test]
+fn fuzz_gmsh_entity_physical_count_overflow() {
+    // The `gmsh` fuzz target's find after 1.65 million runs (fuzz/regressions/): an entity line
+    // whose count of physical tags was so large that adding it to its position overflowed, and
+    // the bounds check with it (a panic slicing the line). Now refused, naming the line.
+    let path = repo().join("fuzz/regressions/gmsh-entity-physical-count-overflow.msh");
+    let text = String::from_utf8_lossy(&std::fs::read(&path).unwrap()).into_owned();
+    let roles = brash_fem::gmsh::GroupRoles::default();
+    let e = brash_fem::gmsh::read("crash.msh", &text, &roles).unwrap_err();
+    assert!(!e.to_string().is_empty());
+    // The same with a count of 1e300 on the plate seed's curve: refused naming the line.
+    let seed = std::fs::read_to_string(repo().join("fuzz/seeds/gmsh/plate.msh")).unwrap();
+    let bad = seed.replace("1 0 0 0 0 10 0 1 1 0", "1 0 0 0 0 10 0 1e300 1 0");
+    let e = brash_fem::gmsh::read("big.msh", &bad, &roles)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("big.msh:11: an entity's physical tags run past its line"),
+        "{e}"
+    );
+}

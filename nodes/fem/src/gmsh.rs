@@ -193,12 +193,13 @@ pub fn read(file: &str, text: &str, roles: &GroupRoles) -> Result<Structure, Gms
                         // Points: tag x y z nphys phys…; others: tag 6 bounds nphys phys… nbound ….
                         let at = if dim == 0 { 4 } else { 7 };
                         let np = count(&v, at);
-                        if v.len() < at + 1 + np {
+                        // `np` is the file's: never trusted to add without overflow.
+                        let Some(end) = (at + 1).checked_add(np).filter(|&e| e <= v.len()) else {
                             return Err(
                                 lines.err(ln, "an entity's physical tags run past its line".into())
                             );
-                        }
-                        let tags = v[at + 1..at + 1 + np].iter().map(|&t| t as i64).collect();
+                        };
+                        let tags = v[at + 1..end].iter().map(|&t| t as i64).collect();
                         entity_groups.insert((dim as u32, v[0] as i64), tags);
                     }
                 }
