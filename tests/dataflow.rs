@@ -338,6 +338,90 @@ fn kills_at_seeded_moments_of_every_phase_end_the_run_cleanly() {
     assert_ok(&run_brash(dir.path(), &["run", scene.to_str().unwrap()]));
 }
 
+/// The chain's own player and fatigue nodes (a measured series played at real time into the
+/// fatigue node) killed at seeded moments of start-up and run: the same outcome as the test
+/// scene's processes.
+#[test]
+fn the_player_and_the_fatigue_node_killed_at_seeded_moments_end_the_run_cleanly() {
+    let mut state: u64 = 0x2545_f491_4f6c_dd1d;
+    let mut next = |below: u64| {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 33) % below
+    };
+    let series: String = std::iter::once("time,HS1,HS2\n".to_string())
+        .chain((0..2000).map(|i| {
+            let t = i as f64 * 1e-3;
+            format!(
+                "{t},{},{}\n",
+                40.0 * (37.0 * t).sin(),
+                25.0 * (53.0 * t).cos()
+            )
+        }))
+        .collect();
+    for victim in ["feed", "fatigue"] {
+        for (phase, from_ms, span_ms) in [("start-up", 0, 40), ("run", 300, 1200)] {
+            let delay_ms = from_ms + next(span_ms);
+            let dir = scratch();
+            std::fs::write(dir.path().join("g.csv"), &series).unwrap();
+            assert_ok(&run_brash(
+                dir.path(),
+                &["import", "g.csv", "--output", "m.mcap"],
+            ));
+            std::fs::write(
+                dir.path().join("assess.toml"),
+                "[run]\nname = \"assess\"\nduration_s = 2.0\noutput = \"out/run.mcap\"\n\n\
+                 [nodes.feed]\nkind = \"player\"\nparams = { recording = \"m.mcap\", speed = 1.0 }\n\n\
+                 [nodes.fatigue]\nkind = \"fatigue\"\nparams = { sub_condition = 5 }\n\n\
+                 [channels.hot_spot_stress]\nfrom = \"feed\"\nto = [\"fatigue\"]\n\n\
+                 [channels.damage]\nfrom = \"fatigue\"\n",
+            )
+            .unwrap();
+            let mut child = Command::new(brash())
+                .args(["run", "assess.toml", "--verbose"])
+                .current_dir(dir.path())
+                .stderr(Stdio::piped())
+                .spawn()
+                .unwrap();
+            let mut stderr = BufReader::new(child.stderr.take().unwrap());
+            let mut line = String::new();
+            let pid = loop {
+                line.clear();
+                assert!(
+                    stderr.read_line(&mut line).unwrap() > 0,
+                    "brash ended early"
+                );
+                if let Some(pid) = line
+                    .strip_prefix(&format!("brash: node '{victim}' started (pid "))
+                    .map(|p| p.trim_end().trim_end_matches(')').parse::<i32>().unwrap())
+                {
+                    break pid;
+                }
+            };
+            let launcher_pid = child.id();
+            std::thread::sleep(Duration::from_millis(delay_ms));
+            let killed_at = Instant::now();
+            unsafe { libc::kill(pid, libc::SIGKILL) };
+            let status = child.wait().unwrap();
+            let took = killed_at.elapsed();
+            let mut rest = String::new();
+            std::io::Read::read_to_string(&mut stderr, &mut rest).unwrap();
+            let case = format!("{victim} killed {delay_ms} ms after its start ({phase})");
+            assert!(took < Duration::from_secs(2), "{case}: {took:?}\n{rest}");
+            assert_eq!(status.code(), Some(1), "{case}: {rest}");
+            assert!(rest.contains(&format!("node '{victim}'")), "{case}: {rest}");
+            let incomplete = dir.path().join("out/run.incomplete.mcap");
+            if incomplete.exists() {
+                let _ = payloads(&incomplete, "/hot_spot_stress");
+            }
+            assert!(!dir.path().join("out/run.mcap").exists(), "{case}");
+            assert_no_shared_memory_left(launcher_pid);
+            eprintln!("{case}: exit 1 after {took:?}");
+        }
+    }
+}
+
 #[test]
 fn the_recorder_killed_mid_run_leaves_what_it_had_written_salvaged_into_the_incomplete_recording() {
     // The recorder cannot finish its file: the launcher salvages its unfinished
