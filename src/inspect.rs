@@ -344,49 +344,58 @@ fn wide_fields(
     out
 }
 
+/// One message's cells in the wide layout: (column name, unit, value), items labelled.
+fn wide_cells(
+    data: &[u8],
+) -> std::io::Result<(String, Vec<(String, Option<&'static str>, Value)>)> {
+    let v: Value = serde_json::from_slice(data).map_err(std::io::Error::other)?;
+    let items = v["items"].as_array().cloned().unwrap_or_default();
+    let mut labels: Vec<_> = items
+        .iter()
+        .enumerate()
+        .filter_map(|(i, item)| Some(item_label(item.as_object()?, i, items.len())))
+        .collect();
+    // Ids that repeat within a message (the triangles of one hull panel) label nothing: such
+    // items are numbered instead, their id kept as a field.
+    let unique: std::collections::HashSet<&String> = labels.iter().map(|l| &l.0).collect();
+    if unique.len() < labels.len() {
+        labels = (0..labels.len())
+            .map(|i| (format!("item{i}"), None))
+            .collect();
+    }
+    let cells = items
+        .iter()
+        .filter_map(Value::as_object)
+        .zip(&labels)
+        .flat_map(|(item, label)| wide_fields(item, label))
+        .collect();
+    Ok((v["header"]["sim_time_s"].to_string(), cells))
+}
+
+fn is_flags(name: &str) -> bool {
+    name == "flags" || name.ends_with(".flags")
+}
+
 fn write_wide(rec: &Recording, channel_id: u16, sink: &mut dyn Write) -> std::io::Result<()> {
-    // Gather first: the columns are the union over the messages (items come and go), and a
-    // flags column is written only where a flag is set somewhere.
+    // Two passes over the recording (which is in memory), so that no table is held: the first
+    // finds the columns — the union over the messages, items come and go — and which flags
+    // columns have a flag set somewhere (only those are written); the second writes the rows.
     let mut columns: Vec<(String, Option<&'static str>)> = Vec::new();
     let mut index: std::collections::HashMap<String, usize> = Default::default();
-    let mut rows: Vec<(String, Vec<(usize, Value)>)> = Vec::new();
     let mut flags_set: std::collections::HashSet<usize> = Default::default();
     for m in rec.messages().filter(|m| m.channel_id == channel_id) {
-        let v: Value = serde_json::from_slice(&m.data).map_err(std::io::Error::other)?;
-        let items = v["items"].as_array().cloned().unwrap_or_default();
-        let mut cells = Vec::new();
-        let mut labels: Vec<_> = items
-            .iter()
-            .enumerate()
-            .filter_map(|(i, item)| Some(item_label(item.as_object()?, i, items.len())))
-            .collect();
-        // Ids that repeat within a message (the triangles of one hull panel) label nothing:
-        // such items are numbered instead, their id kept as a field.
-        let unique: std::collections::HashSet<&String> = labels.iter().map(|l| &l.0).collect();
-        if unique.len() < labels.len() {
-            labels = (0..labels.len())
-                .map(|i| (format!("item{i}"), None))
-                .collect();
-        }
-        for (item, label) in items.iter().filter_map(Value::as_object).zip(&labels) {
-            for (name, unit, value) in wide_fields(item, label) {
-                let col = *index.entry(name.clone()).or_insert_with(|| {
-                    columns.push((name.clone(), unit));
-                    columns.len() - 1
-                });
-                if (name == "flags" || name.ends_with(".flags")) && value.as_u64() != Some(0) {
-                    flags_set.insert(col);
-                }
-                cells.push((col, value));
+        for (name, unit, value) in wide_cells(&m.data)?.1 {
+            let col = *index.entry(name.clone()).or_insert_with(|| {
+                columns.push((name.clone(), unit));
+                columns.len() - 1
+            });
+            if is_flags(&name) && value.as_u64() != Some(0) {
+                flags_set.insert(col);
             }
         }
-        rows.push((v["header"]["sim_time_s"].to_string(), cells));
     }
     let keep: Vec<usize> = (0..columns.len())
-        .filter(|&c| {
-            let (name, _) = &columns[c];
-            !(name == "flags" || name.ends_with(".flags")) || flags_set.contains(&c)
-        })
+        .filter(|&c| !is_flags(&columns[c].0) || flags_set.contains(&c))
         .collect();
     let quote = |s: &str| {
         if s.contains([',', '"', '\n']) {
@@ -405,10 +414,11 @@ fn write_wide(rec: &Recording, channel_id: u16, sink: &mut dyn Write) -> std::io
     }
     writeln!(sink, "{}", header.join(","))?;
     let mut line = vec![String::new(); columns.len()];
-    for (time, cells) in rows {
+    for m in rec.messages().filter(|m| m.channel_id == channel_id) {
+        let (time, cells) = wide_cells(&m.data)?;
         line.iter_mut().for_each(String::clear);
-        for (c, v) in cells {
-            line[c] = match v {
+        for (name, _, v) in cells {
+            line[index[&name]] = match v {
                 Value::String(s) => quote(&s),
                 v => v.to_string(),
             };
