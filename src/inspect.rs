@@ -306,7 +306,7 @@ fn field_unit(field: &str) -> (&str, Option<&'static str>) {
 fn wide_fields(
     item: &serde_json::Map<String, Value>,
     (label, id_key): &(String, Option<&'static str>),
-) -> Vec<(String, Option<&'static str>, Value)> {
+) -> Vec<WideCell> {
     let mut out = Vec::new();
     for (key, value) in item {
         if key == "reserved" || Some(key.as_str()) == *id_key {
