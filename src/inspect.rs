@@ -344,10 +344,11 @@ fn wide_fields(
     out
 }
 
-/// One message's cells in the wide layout: (column name, unit, value), items labelled.
-fn wide_cells(
-    data: &[u8],
-) -> std::io::Result<(String, Vec<(String, Option<&'static str>, Value)>)> {
+/// One cell of the wide layout: column name (without unit), unit, value.
+type WideCell = (String, Option<&'static str>, Value);
+
+/// One message's time and cells in the wide layout, items labelled.
+fn wide_cells(data: &[u8]) -> std::io::Result<(String, Vec<WideCell>)> {
     let v: Value = serde_json::from_slice(data).map_err(std::io::Error::other)?;
     let items = v["items"].as_array().cloned().unwrap_or_default();
     let mut labels: Vec<_> = items
