@@ -82,8 +82,8 @@ fn the_dry_channel_scene_records_hull_loads_and_reruns_bit_exactly() {
     );
     assert_ok(&rerun);
     assert!(
-        // Particle states (a view only) are not compared; the panel loads, the pose… and the
-        // hull mesh, recorded exactly too now (the catalogue's exact+view).
+        // The panel loads and the energy, and the hull mesh (recorded exactly too now, the
+        // catalogue's exact+view); the particle states and the pose are views only.
         String::from_utf8_lossy(&rerun.stdout).contains("identical: 601 messages on 3 channels"),
         "{}",
         String::from_utf8_lossy(&rerun.stdout)
