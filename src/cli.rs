@@ -408,6 +408,16 @@ enum FatigueCommand {
     },
 }
 
+/// A catalogue record policy as launch files spell it.
+fn record_name(r: brash_schemas::DefaultRecord) -> &'static str {
+    match r {
+        brash_schemas::DefaultRecord::Exact => "exact",
+        brash_schemas::DefaultRecord::View => "view",
+        brash_schemas::DefaultRecord::ExactAndView => "exact+view",
+        brash_schemas::DefaultRecord::Off => "off",
+    }
+}
+
 /// `brash man`: the page of brash to standard output, or every command's page into `dir`.
 fn man(dir: Option<&std::path::Path>) -> Result<ExitCode, CliError> {
     let cmd = <Cli as clap::CommandFactory>::command();
@@ -664,7 +674,7 @@ pub fn run() -> Result<ExitCode, CliError> {
                         "type": c.message.name(),
                         "producer": c.producer,
                         "consumers": c.consumers,
-                        "record": format!("{:?}", c.record).to_lowercase(),
+                        "record": record_name(c.record),
                         "doc": c.doc,
                     })
                 })
@@ -680,17 +690,17 @@ pub fn run() -> Result<ExitCode, CliError> {
         Command::Man { dir } => man(dir.as_deref()),
         Command::Channels { json: false } => {
             println!(
-                "{:<18} {:<15} {:<10} {:<22} {:<7} what",
+                "{:<18} {:<15} {:<10} {:<22} {:<10} what",
                 "channel", "type", "producer", "consumers", "record"
             );
             for c in brash_schemas::CATALOGUE {
                 println!(
-                    "{:<18} {:<15} {:<10} {:<22} {:<7} {}",
+                    "{:<18} {:<15} {:<10} {:<22} {:<10} {}",
                     c.name,
                     c.message.name(),
                     c.producer,
                     c.consumers.join(","),
-                    format!("{:?}", c.record).to_lowercase(),
+                    record_name(c.record),
                     c.doc
                 );
             }

@@ -3,7 +3,9 @@
 //! Its own process, so that a crashing physics node cannot corrupt the log. It subscribes to every
 //! channel the plan marks for recording and writes them into one MCAP file
 //! ([`brash_recording::RecordingWriter`]): `exact` channels message by message (every N-th with
-//! `decimate`), `view` channels as decimated Foxglove 3D views. It ends when every recorded stream
+//! `decimate`), `view` channels as decimated Foxglove 3D views, `exact+view` channels both (two
+//! MCAP channels). Views of loads and stresses draw on the hull and the hot spots' sites, which
+//! the recorder remembers from their channels ([`brash_recording::views::ViewMemory`]). It ends when every recorded stream
 //! has ended (the file becomes `NAME.mcap`) or when the run is stopped (`NAME.incomplete.mcap`,
 //! complete and readable up to the stop).
 
