@@ -9,6 +9,15 @@ import sys
 from collections import defaultdict
 
 rows = list(csv.DictReader(open(sys.argv[1])))
+# Samples taken after every node had ended (only the launcher left, printing the run's summary)
+# are not part of the streaming: left out, and reported.
+per_time = defaultdict(int)
+for r in rows:
+    per_time[r["time_s"]] += 1
+after = [r for r in rows if per_time[r["time_s"]] == 1]
+rows = [r for r in rows if per_time[r["time_s"]] > 1]
+for r in after:
+    print(f"after the nodes ended, at {r['time_s']} s: {r['process']} {int(r['rss_kb']) / 1024:.1f} MB, {r['fds']} fds (left out of the plot)")
 series = defaultdict(list)  # process -> [(t, rss_kb, fds)]
 seen_at = defaultdict(int)
 for r in rows:
