@@ -56,6 +56,31 @@ fn add(a: P3, b: P3) -> P3 {
     [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
 
+/// The eight corners of a box of `size` centred on `centre`, rotated by `q` (null: not
+/// rotated); corner k's x, y and z half-sizes are signed by bits 0, 1 and 2 of k.
+fn box_corners(centre: P3, q: &Value, size: P3) -> [P3; 8] {
+    std::array::from_fn(|k| {
+        let half = |bit: usize, a: f64| if k & bit == 0 { -0.5 * a } else { 0.5 * a };
+        add(
+            centre,
+            rotate(q, [half(1, size[0]), half(2, size[1]), half(4, size[2])]),
+        )
+    })
+}
+
+/// A triangle list's triangles (a Foxglove `TriangleListPrimitive`), in the world.
+fn triangles(t: &Value, to_world: impl Fn(P3) -> P3) -> Vec<[P3; 3]> {
+    let p: Vec<P3> = t["points"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .map(v3)
+        .collect();
+    p.chunks_exact(3)
+        .map(|c| [to_world(c[0]), to_world(c[1]), to_world(c[2])])
+        .collect()
+}
+
 /// The latest message of `topic` at or before `t_ns`, as JSON.
 fn latest(rec: &Recording, topic: &str, t_ns: u64) -> Option<Value> {
     let id = rec.channels().iter().find(|c| c.topic == topic)?.id;
@@ -98,51 +123,25 @@ fn scene_at(rec: &Recording, t_ns: u64) -> Result<Scene, CliError> {
     };
     for e in entities(&latest(rec, "/view/hull_mesh", t_ns)) {
         for t in e["triangles"].as_array().into_iter().flatten() {
-            let p: Vec<P3> = t["points"]
-                .as_array()
-                .into_iter()
-                .flatten()
-                .map(v3)
-                .collect();
-            s.hull.extend(
-                p.chunks_exact(3)
-                    .map(|c| [to_world(c[0]), to_world(c[1]), to_world(c[2])]),
-            );
+            s.hull.extend(triangles(t, to_world));
         }
     }
     for e in entities(&latest(rec, "/view/ice", t_ns)) {
         for c in e["cubes"].as_array().into_iter().flatten() {
-            let (centre, q, size) = (
+            s.ice.push(box_corners(
                 v3(&c["pose"]["position"]),
                 &c["pose"]["orientation"],
                 v3(&c["size"]),
-            );
-            let mut corners = [[0.0; 3]; 8];
-            for (k, corner) in corners.iter_mut().enumerate() {
-                let local = [
-                    if k & 1 == 0 { -0.5 } else { 0.5 } * size[0],
-                    if k & 2 == 0 { -0.5 } else { 0.5 } * size[1],
-                    if k & 4 == 0 { -0.5 } else { 0.5 } * size[2],
-                ];
-                *corner = add(centre, rotate(q, local));
-            }
-            s.ice.push(corners);
+            ));
         }
         for sp in e["spheres"].as_array().into_iter().flatten() {
-            let (centre, r) = (
+            // A sphere by its bounding cube.
+            let d = sp["size"]["x"].as_f64().unwrap_or(0.0);
+            s.ice.push(box_corners(
                 v3(&sp["pose"]["position"]),
-                0.5 * sp["size"]["x"].as_f64().unwrap_or(0.0),
-            );
-            let mut corners = [[0.0; 3]; 8];
-            for (k, corner) in corners.iter_mut().enumerate() {
-                let d = [
-                    if k & 1 == 0 { -r } else { r },
-                    if k & 2 == 0 { -r } else { r },
-                    if k & 4 == 0 { -r } else { r },
-                ];
-                *corner = add(centre, d);
-            }
-            s.ice.push(corners);
+                &Value::Null,
+                [d, d, d],
+            ));
         }
     }
     for e in entities(&latest(rec, "/view/ice_load_panels", t_ns)) {
@@ -154,17 +153,9 @@ fn scene_at(rec: &Recording, t_ns: u64) -> Result<Scene, CliError> {
             s.arrows.push((to_world(tail), to_world(add(tail, dir))));
         }
         for t in e["triangles"].as_array().into_iter().flatten() {
-            let p: Vec<P3> = t["points"]
-                .as_array()
-                .into_iter()
-                .flatten()
-                .map(v3)
-                .collect();
             let c = colour(&t["color"]);
-            s.loaded.extend(
-                p.chunks_exact(3)
-                    .map(|q| ([to_world(q[0]), to_world(q[1]), to_world(q[2])], c)),
-            );
+            s.loaded
+                .extend(triangles(t, to_world).into_iter().map(|q| (q, c)));
         }
     }
     for e in entities(&latest(rec, "/view/hot_spot_stress", t_ns)) {

@@ -64,11 +64,13 @@ pub fn import(req: &ImportRequest) -> Result<ExitCode, CliError> {
     )?;
     let columns = hot_spot_columns(&req.csv, &series)?;
     let mut scales = Vec::with_capacity(columns.len());
+    let mut units = Vec::with_capacity(columns.len());
     for c in &columns {
         let (scale, unit) =
             brash_series::column_stress_scale(&req.csv, &series, c.stress, req.unit.as_deref())?;
         check_column_magnitudes(&req.csv, &series, c.stress, scale, &unit)?;
         scales.push(scale);
+        units.push(unit);
     }
     let rows: Vec<(f64, Vec<HotSpotStress>)> = series
         .time
@@ -115,21 +117,7 @@ pub fn import(req: &ImportRequest) -> Result<ExitCode, CliError> {
     );
     meta.insert(
         "unit".into(),
-        format!(
-            "{} (stored in Pa)",
-            columns
-                .iter()
-                .map(|c| brash_series::column_stress_scale(
-                    &req.csv,
-                    &series,
-                    c.stress,
-                    req.unit.as_deref()
-                )
-                .map(|u| u.1)
-                .unwrap_or_default())
-                .collect::<Vec<_>>()
-                .join(", ")
-        ),
+        format!("{} (stored in Pa)", units.join(", ")),
     );
     meta.insert("git_revision".into(), env!("BRASH_GIT_REVISION").into());
     writer.write_metadata(RUN_METADATA, meta).map_err(fail)?;

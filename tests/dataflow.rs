@@ -178,6 +178,20 @@ fn start_run(
         ..Default::default()
     }
     .write(dir);
+    start_scene(dir, &scene, enough)
+}
+
+/// `brash run --verbose LAUNCH` in `dir`, its nodes' "started (pid …)" lines read until
+/// `enough` says so: the run, its standard error from there, and (node, pid) of those read.
+fn start_scene(
+    dir: &Path,
+    scene: &Path,
+    enough: impl Fn(&[(String, i32)]) -> bool,
+) -> (
+    std::process::Child,
+    BufReader<std::process::ChildStderr>,
+    Vec<(String, i32)>,
+) {
     let mut child = Command::new(brash())
         .args(["run", scene.to_str().unwrap(), "--verbose"])
         .current_dir(dir)
@@ -378,27 +392,11 @@ fn the_player_and_the_fatigue_node_killed_at_seeded_moments_end_the_run_cleanly(
                  [channels.damage]\nfrom = \"fatigue\"\n",
             )
             .unwrap();
-            let mut child = Command::new(brash())
-                .args(["run", "assess.toml", "--verbose"])
-                .current_dir(dir.path())
-                .stderr(Stdio::piped())
-                .spawn()
-                .unwrap();
-            let mut stderr = BufReader::new(child.stderr.take().unwrap());
-            let mut line = String::new();
-            let pid = loop {
-                line.clear();
-                assert!(
-                    stderr.read_line(&mut line).unwrap() > 0,
-                    "brash ended early"
-                );
-                if let Some(pid) = line
-                    .strip_prefix(&format!("brash: node '{victim}' started (pid "))
-                    .map(|p| p.trim_end().trim_end_matches(')').parse::<i32>().unwrap())
-                {
-                    break pid;
-                }
-            };
+            let (mut child, mut stderr, pids) =
+                start_scene(dir.path(), &dir.path().join("assess.toml"), |pids| {
+                    pids.iter().any(|(n, _)| n == victim)
+                });
+            let pid = pids.iter().find(|(n, _)| n == victim).unwrap().1;
             let launcher_pid = child.id();
             std::thread::sleep(Duration::from_millis(delay_ms));
             let killed_at = Instant::now();

@@ -163,29 +163,37 @@ fn walk(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
     out
 }
 
+/// Unmounts its folder when dropped.
+struct Unmount(std::path::PathBuf);
+
+impl Drop for Unmount {
+    fn drop(&mut self) {
+        let _ = std::process::Command::new("umount").arg(&self.0).status();
+    }
+}
+
+/// A tmpfs mounted with `options` on `dir` (created), or `None` where mounting is not allowed
+/// (it needs root).
+fn mount_tmpfs(dir: &std::path::Path, options: &str) -> Option<Unmount> {
+    std::fs::create_dir_all(dir).unwrap();
+    std::process::Command::new("mount")
+        .args(["-t", "tmpfs", "-o", options, "tmpfs"])
+        .arg(dir)
+        .output()
+        .is_ok_and(|o| o.status.success())
+        .then(|| Unmount(dir.to_path_buf()))
+}
+
 #[test]
 fn a_full_disk_stops_the_run_naming_the_recorder_and_the_cause_and_keeps_what_was_there() {
     // A 300 kB tmpfs as the output's disk (mounting needs root: else the test says it is
     // skipped). The synthetic-stress scene records about 800 kB.
     let dir = scratch();
     let disk = dir.path().join("disk");
-    std::fs::create_dir_all(&disk).unwrap();
-    let mounted = std::process::Command::new("mount")
-        .args(["-t", "tmpfs", "-o", "size=300k", "tmpfs"])
-        .arg(&disk)
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !mounted {
+    let Some(_unmount) = mount_tmpfs(&disk, "size=300k") else {
         eprintln!("skipped: mounting a small tmpfs for the full disk needs root");
         return;
-    }
-    struct Unmount(std::path::PathBuf);
-    impl Drop for Unmount {
-        fn drop(&mut self) {
-            let _ = std::process::Command::new("umount").arg(&self.0).status();
-        }
-    }
-    let _unmount = Unmount(disk.clone());
+    };
     let earlier = disk.join("earlier.mcap");
     std::fs::write(&earlier, b"an earlier good result").unwrap();
     let scene = repo().join("launch/synthetic-stress.toml");
@@ -221,23 +229,10 @@ fn an_unwritable_output_folder_is_refused_before_anything_starts() {
     // skipped; root writes through permission bits, so a read-only mount stands for them).
     let dir = scratch();
     let disk = dir.path().join("ro");
-    std::fs::create_dir_all(&disk).unwrap();
-    let mounted = std::process::Command::new("mount")
-        .args(["-t", "tmpfs", "-o", "ro,size=64k", "tmpfs"])
-        .arg(&disk)
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !mounted {
+    let Some(_unmount) = mount_tmpfs(&disk, "ro,size=64k") else {
         eprintln!("skipped: mounting a read-only tmpfs needs root");
         return;
-    }
-    struct Unmount(std::path::PathBuf);
-    impl Drop for Unmount {
-        fn drop(&mut self) {
-            let _ = std::process::Command::new("umount").arg(&self.0).status();
-        }
-    }
-    let _unmount = Unmount(disk.clone());
+    };
     let scene = repo().join("launch/synthetic-stress.toml");
     let out = disk.join("x.mcap");
     let started = std::time::Instant::now();
