@@ -19,11 +19,33 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use brash::assess::RecordedLoads;
+use brash::plots::SpeedError;
+use brash_fatigue::params::FatigueParams;
+use brash_fatigue::stage::FatigueStage;
 use brash_fem::params::FemParams;
 use brash_fem::stage::{FemModel, FemStage};
 
 /// Per hot spot, the stress series, Pa.
 type Series = Vec<Vec<f64>>;
+
+/// Per hot spot, the life damage of the series by the scene's fatigue node (samples `dt` apart).
+fn damage(fatigue: &FatigueParams, series: &Series, dt: f64) -> Vec<f64> {
+    let mut stage = FatigueStage::new(fatigue, 0).expect("fatigue parameters");
+    let samples = series.first().map_or(0, Vec::len);
+    for n in 0..samples {
+        for (k, s) in series.iter().enumerate() {
+            stage
+                .push(k as u32 + 1, n as f64 * dt, s[n], 0, 0)
+                .expect("stress sample");
+        }
+    }
+    stage
+        .finish()
+        .expect("assessment")
+        .iter()
+        .map(|r| r.life_damage)
+        .collect()
+}
 
 fn run(setup: &FemModel, loads: &RecordedLoads) -> (Series, f64) {
     let clock = Instant::now();
@@ -35,6 +57,18 @@ fn run(setup: &FemModel, loads: &RecordedLoads) -> (Series, f64) {
         for (k, s) in out.iter().enumerate() {
             series[k].push(s.stress_pa);
         }
+    }
+    if let Some(k) = stage.report().kernel {
+        eprintln!(
+            "kernel: {} lags ({:.2} s), tail {:.1e} ({}), {} modes split off, {} patterns, made in {:.1} s",
+            k.lags,
+            k.length_s,
+            k.tail_ratio,
+            if k.converged { "met" } else { "NOT met: cut at impulse_max_s" },
+            k.modes,
+            k.patterns,
+            k.seconds
+        );
     }
     (series, clock.elapsed().as_secs_f64())
 }
@@ -71,6 +105,10 @@ fn main() {
         }
     }
     let mut loads = RecordedLoads::read(&recording).expect("recording");
+    // The recording's loads as means over `BRASH_COARSEN` samples (e.g. 1 ms → 2 ms).
+    if let Ok(factor) = std::env::var("BRASH_COARSEN") {
+        loads = loads.coarsened(factor.parse().expect("BRASH_COARSEN: a whole number"));
+    }
     if std::env::var_os("BRASH_ALL_PANELS_FIRST").is_some() {
         // Every panel that ever carries load named in the first sample (with zero load), so
         // that the Ritz basis is built once, up front, instead of growing as panels appear.
@@ -91,6 +129,8 @@ fn main() {
         loads.samples[0].1.extend(extra);
     }
     let dt = loads.interval_s();
+    let fatigue: FatigueParams =
+        serde_json::from_value(of_kind("fatigue").params.clone()).expect("fatigue params");
     let settings_of = |changes: &serde_json::Value| {
         let mut json = fem_json.clone();
         for (k, v) in changes.as_object().expect("a JSON object") {
@@ -126,11 +166,17 @@ fn main() {
         }
     };
     let peak = |s: &[f64]| s.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let reference_damage = damage(&fatigue, &reference, dt);
     println!(
-        "direct: {direct_s:.1} s; peaks {}",
+        "direct: {direct_s:.1} s; peaks {}; life damage {}",
         reference
             .iter()
             .map(|s| format!("{:.3} MPa", peak(s) / 1e6))
+            .collect::<Vec<_>>()
+            .join(", "),
+        reference_damage
+            .iter()
+            .map(|d| format!("{d:.3e}"))
             .collect::<Vec<_>>()
             .join(", ")
     );
@@ -141,19 +187,24 @@ fn main() {
         setup.settings.ritz_blocks = s.ritz_blocks;
         setup.settings.ritz_modes = s.ritz_modes;
         setup.settings.integrator = s.integrator;
+        setup.settings.impulse_tolerance = s.impulse_tolerance;
+        setup.settings.impulse_max_s = s.impulse_max_s;
         let (series, wall_s) = run(&setup, &loads);
+        let variant_damage = damage(&fatigue, &series, dt);
         let cells: Vec<String> = series
             .iter()
             .zip(&reference)
-            .map(|(s, r)| {
+            .zip(variant_damage.iter().zip(&reference_damage))
+            .map(|((s, r), (d, dr))| {
                 let worst = s
                     .iter()
                     .zip(r)
                     .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
                 format!(
-                    "err {:5.1} %, peak {:+5.1} %",
+                    "err {:7.3} %, peak {:+7.3} %, damage {:+7.3} %",
                     100.0 * worst / peak(r),
-                    100.0 * (peak(s) / peak(r) - 1.0)
+                    100.0 * (peak(s) / peak(r) - 1.0),
+                    100.0 * (d / dr - 1.0)
                 )
             })
             .collect();
@@ -164,5 +215,62 @@ fn main() {
             serde_json::to_vec(&(series, wall_s)).expect("json"),
         )
         .expect("write");
+    }
+    // Every variant run into DIR so far (this call's and earlier ones'), on one plot.
+    let fraction = |a: f64, b: f64| if b > 0.0 { (a / b - 1.0).abs() } else { 0.0 };
+    let mut points = Vec::new();
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .expect("DIR")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.extension().is_some_and(|e| e == "json")
+                && p.file_name().is_some_and(|n| n != "direct.json")
+        })
+        .collect();
+    files.sort();
+    for file in files {
+        let Ok((series, wall_s)) = serde_json::from_slice::<(Series, f64)>(
+            &std::fs::read(&file).expect("variant file"),
+        ) else {
+            continue;
+        };
+        let d = damage(&fatigue, &series, dt);
+        let label = file
+            .file_stem()
+            .and_then(|n| n.to_str())
+            .unwrap_or("?")
+            .split('_')
+            .filter(|w| !w.is_empty() && *w != "method")
+            .collect::<Vec<_>>()
+            .join(" ");
+        points.push(SpeedError {
+            label,
+            wall_s,
+            damage_error: d
+                .iter()
+                .zip(&reference_damage)
+                .map(|(d, r)| fraction(*d, *r))
+                .collect(),
+            peak_error: series
+                .iter()
+                .zip(&reference)
+                .map(|(s, r)| fraction(peak(s), peak(r)))
+                .collect(),
+        });
+    }
+    if !points.is_empty() {
+        let svg = dir.join("speed-error.svg");
+        brash::plots::speed_against_error(
+            &points,
+            direct_s,
+            &format!(
+                "FEM methods beside direct Newmark: {} samples at {} ms",
+                loads.samples.len(),
+                dt * 1e3
+            ),
+            &svg,
+        )
+        .expect("plot");
+        eprintln!("plot: {}", svg.display());
     }
 }

@@ -111,3 +111,95 @@ pub fn damage_against_interval(study: &Study, path: &Path) -> Result<(), String>
     root.present().map_err(|x| e(&x))?;
     Ok(())
 }
+
+/// One method's point on a speed-against-error plot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpeedError {
+    /// The method and its settings, as the legend shows them.
+    pub label: String,
+    /// Wall time, s.
+    pub wall_s: f64,
+    /// Per hot spot: |damage − reference damage| / reference, and |peak − reference peak| /
+    /// reference peak (fractions).
+    pub damage_error: Vec<f64>,
+    /// See `damage_error`.
+    pub peak_error: Vec<f64>,
+}
+
+/// Wall time against the error in damage (filled) and peak stress (open) at each hot spot,
+/// log–log, one colour per method; errors below `floor` are drawn at it; the reference's wall
+/// time as a dashed vertical line.
+pub fn speed_against_error(
+    points: &[SpeedError],
+    reference_wall_s: f64,
+    title: &str,
+    path: &Path,
+) -> Result<(), String> {
+    let e = |e: &dyn std::fmt::Display| e.to_string();
+    let floor = 1e-6;
+    let all_errors = points
+        .iter()
+        .flat_map(|p| p.damage_error.iter().chain(&p.peak_error))
+        .map(|v| v.max(floor));
+    let y1 = all_errors.fold(floor * 10.0, f64::max) * 3.0;
+    let walls = points.iter().map(|p| p.wall_s).chain([reference_wall_s]);
+    let (x0, x1) = walls.fold((f64::MAX, f64::MIN), |(a, b), w| (a.min(w), b.max(w)));
+    let root = SVGBackend::new(path, (900, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(|x| e(&x))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 18))
+        .margin(15)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d(
+            (x0 / 2.0..x1 * 2.0).log_scale(),
+            (floor / 2.0..y1).log_scale(),
+        )
+        .map_err(|x| e(&x))?;
+    chart
+        .configure_mesh()
+        .x_desc("wall time of the FEM stage, s (one core)")
+        .y_desc("error against the reference (fraction; filled: damage, open: peak stress)")
+        .draw()
+        .map_err(|x| e(&x))?;
+    chart
+        .draw_series(DashedLineSeries::new(
+            [(reference_wall_s, floor / 2.0), (reference_wall_s, y1)],
+            6,
+            4,
+            BLACK.mix(0.6).into(),
+        ))
+        .map_err(|x| e(&x))?
+        .label(format!("reference (direct Newmark), {reference_wall_s:.0} s"))
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.6)));
+    for (k, p) in points.iter().enumerate() {
+        let colour = COLOURS[k % COLOURS.len()];
+        let damage: Vec<(f64, f64)> = p
+            .damage_error
+            .iter()
+            .map(|v| (p.wall_s, v.max(floor)))
+            .collect();
+        let peak: Vec<(f64, f64)> = p
+            .peak_error
+            .iter()
+            .map(|v| (p.wall_s, v.max(floor)))
+            .collect();
+        chart
+            .draw_series(damage.iter().map(|&q| Circle::new(q, 5, colour.filled())))
+            .map_err(|x| e(&x))?
+            .label(p.label.clone())
+            .legend(move |(x, y)| Circle::new((x + 10, y), 5, colour.filled()));
+        chart
+            .draw_series(peak.iter().map(|&q| Circle::new(q, 7, colour.stroke_width(2))))
+            .map_err(|x| e(&x))?;
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|x| e(&x))?;
+    root.present().map_err(|x| e(&x))?;
+    Ok(())
+}

@@ -119,7 +119,11 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), FemNodeError> {
     let scene_dt = ctx.plan().scene.as_ref().map(|s| s.load_interval_s);
     let known_dt = params.dt_s.or(scene_dt);
     // Checked now with a stand-in step where it is still unknown.
-    let settings = params.settings(&hull, known_dt.unwrap_or(1.0))?;
+    let mut settings = params.settings(&hull, known_dt.unwrap_or(1.0))?;
+    // A relative kernel cache is the launch file's, like the model.
+    settings.kernel_cache_dir = settings
+        .kernel_cache_dir
+        .map(|d| ctx.plan().base_dir().join(d));
     let ship = user_model(ctx, &params)?;
     let mut mesh: Input<HullTriangle> = ctx.input("hull_mesh")?;
     let mut loads: Input<PanelIceLoad> = ctx.input("ice_load_panels")?;

@@ -9,7 +9,10 @@
 //! | `hot_spots` | with `model`: `[{ name, toe_m, direction, surface = "top" \| "bottom" }, …]` | — |
 //! | `gmsh_sections` | with a Gmsh `model` (`.msh`, 4.1 ASCII; see [`crate::gmsh`]): each physical group's shell section, `{ "NAME" = { thickness_m, young_pa = 206e9, poisson = 0.3, density_kg_m3 = 7850 } }` | — |
 //! | `gmsh_fixed` | with a Gmsh `model`: the physical groups whose nodes are clamped | `[]` |
-//! | `method` | `"quasi_static"`, `"modal"`, `"ritz"` (load-dependent Ritz vectors, [`crate::dynamics::ritz`]) or `"direct"` | `"modal"` |
+//! | `method` | `"quasi_static"`, `"modal"`, `"ritz"` (load-dependent Ritz vectors, [`crate::dynamics::ritz`]), `"impulse"` (direct Newmark as a convolution with its own impulse response: the `modes` by the scheme, the rest by a kernel, [`crate::dynamics::impulse`]) or `"direct"` | `"modal"` |
+//! | `impulse_tolerance` | the impulse method's kernel ends where every significant entry has fallen below this fraction of its peak | 1e-3 |
+//! | `kernel_cache` | where the impulse method keeps its kernels between runs (a directory, relative to the launch file), `true` for the user's cache (`$BRASH_CACHE_DIR`, else `$XDG_CACHE_HOME/brash`, else `~/.cache/brash`, then `fem-kernels/`), `false` to compute every time | `true` |
+//! | `impulse_max_s` | the impulse method's kernel is at most this long, s (the report says whether the tolerance was met) | 10 |
 //! | `ritz_blocks` | Krylov blocks per load pattern of the Ritz method (1: each pattern's static response only) | 2 |
 //! | `ritz_modes` | the lowest eigenmodes put into the Ritz basis before the load patterns' blocks (at most `modes`) | 0 |
 //! | `integrator` | `{ scheme = "average_acceleration" }` or `{ scheme = "generalized_alpha", spectral_radius = ρ∞ }` | average acceleration |
@@ -64,6 +67,12 @@ pub struct FemParams {
     pub ritz_blocks: usize,
     /// Eigenmodes put into the Ritz basis first.
     pub ritz_modes: usize,
+    /// The impulse method's kernel tail.
+    pub impulse_tolerance: f64,
+    /// The impulse method's longest kernel, s.
+    pub impulse_max_s: f64,
+    /// Where the impulse method keeps its kernels.
+    pub kernel_cache: KernelCache,
     /// Rayleigh damping ratio.
     pub damping_ratio: f64,
     /// The two frequencies of the damping ratio, Hz (default: the first and last kept mode).
@@ -100,6 +109,9 @@ impl Default for FemParams {
             modes: 100,
             ritz_blocks: 2,
             ritz_modes: 0,
+            impulse_tolerance: 1e-3,
+            impulse_max_s: 10.0,
+            kernel_cache: KernelCache::Default(true),
             damping_ratio: 0.02,
             damping_band_hz: None,
             lumped_mass: true,
@@ -111,6 +123,37 @@ impl Default for FemParams {
             report: None,
         }
     }
+}
+
+/// Where the impulse method keeps its kernels: `true` (the user's cache), `false` (nowhere),
+/// or a directory.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum KernelCache {
+    /// `true`: the user's cache directory; `false`: none.
+    Default(bool),
+    /// A directory (relative to the launch file).
+    Dir(std::path::PathBuf),
+}
+
+impl KernelCache {
+    /// The directory, if any (the user's cache resolved from the environment).
+    pub fn dir(&self) -> Option<std::path::PathBuf> {
+        match self {
+            KernelCache::Default(false) => None,
+            KernelCache::Default(true) => user_cache_dir().map(|d| d.join("fem-kernels")),
+            KernelCache::Dir(d) => Some(d.clone()),
+        }
+    }
+}
+
+/// `$BRASH_CACHE_DIR`, else `$XDG_CACHE_HOME/brash`, else `$HOME/.cache/brash`.
+fn user_cache_dir() -> Option<std::path::PathBuf> {
+    let var = |k: &str| std::env::var_os(k).filter(|v| !v.is_empty());
+    var("BRASH_CACHE_DIR")
+        .map(Into::into)
+        .or_else(|| var("XDG_CACHE_HOME").map(|d| std::path::PathBuf::from(d).join("brash")))
+        .or_else(|| var("HOME").map(|d| std::path::PathBuf::from(d).join(".cache/brash")))
 }
 
 pub use brash_schemas::ParamError;
@@ -206,6 +249,27 @@ impl FemParams {
         if !(dt_s > 0.0 && dt_s.is_finite()) {
             return Err(bad("dt_s", format!("{dt_s} must be > 0")));
         }
+        if !(self.impulse_tolerance > 0.0 && self.impulse_tolerance < 1.0) {
+            return Err(bad(
+                "impulse_tolerance",
+                format!(
+                    "{} must lie in (0, 1) (a fraction of each kernel entry's peak)",
+                    self.impulse_tolerance
+                ),
+            ));
+        }
+        // The kernel is held as lags × patterns × outputs numbers: 10⁶ lags is 40 minutes at
+        // 2 ms, and about 2 GB for 84 patterns and 4 hot spots.
+        let max_lags = self.impulse_max_s / dt_s;
+        if !(self.impulse_max_s.is_finite() && max_lags >= 1.0 && max_lags <= 1e6) {
+            return Err(bad(
+                "impulse_max_s",
+                format!(
+                    "{} s must be at least one load step ({dt_s} s) and at most 10⁶ of them",
+                    self.impulse_max_s
+                ),
+            ));
+        }
         for (key, v) in [
             ("validation_s", self.validation_s),
             ("validation_budget", self.validation_budget),
@@ -272,6 +336,9 @@ impl FemParams {
             modes: self.modes,
             ritz_blocks: self.ritz_blocks,
             ritz_modes: self.ritz_modes,
+            impulse_tolerance: self.impulse_tolerance,
+            impulse_max_s: self.impulse_max_s,
+            kernel_cache_dir: self.kernel_cache.dir(),
             damping_ratio: self.damping_ratio,
             damping_band_hz: self.damping_band_hz,
             lumped_mass: self.lumped_mass,
@@ -281,5 +348,36 @@ impl FemParams {
             max_panel_distance_m,
             yield_pa: self.yield_pa,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn settings_of(json: serde_json::Value) -> Result<FemSettings, ParamError> {
+        let params: FemParams = serde_json::from_value(json).expect("params");
+        params.settings(&HullParams::ice_class_cargo_120m(), 2e-3)
+    }
+
+    #[test]
+    fn the_impulse_methods_settings_are_checked() {
+        let refused = |json: serde_json::Value, key: &str| {
+            let e = settings_of(json).expect_err("refused");
+            assert!(e.to_string().contains(key), "{e}");
+        };
+        refused(serde_json::json!({"impulse_tolerance": 0.0}), "impulse_tolerance");
+        refused(serde_json::json!({"impulse_tolerance": 1.5}), "impulse_tolerance");
+        refused(serde_json::json!({"impulse_max_s": 1e-3}), "impulse_max_s");
+        refused(serde_json::json!({"impulse_max_s": 1e4}), "impulse_max_s");
+        let s = settings_of(serde_json::json!({"method": "impulse", "kernel_cache": false})).unwrap();
+        assert_eq!(s.method, Method::Impulse);
+        assert_eq!(s.kernel_cache_dir, None);
+        let s = settings_of(serde_json::json!({"kernel_cache": "cache/kernels"})).unwrap();
+        assert_eq!(s.kernel_cache_dir, Some("cache/kernels".into()));
+        assert!(
+            serde_json::from_value::<FemParams>(serde_json::json!({"kernel_cache": 3})).is_err(),
+            "a number is neither a switch nor a directory"
+        );
     }
 }

@@ -47,6 +47,11 @@ impl Pattern {
         self.n
     }
 
+    /// The compressed columns: column pointers and row indices.
+    pub fn raw(&self) -> (&[usize], &[usize]) {
+        (&self.col_ptr, &self.row_idx)
+    }
+
     /// Number of stored entries (both triangles).
     pub fn nnz(&self) -> usize {
         self.row_idx.len()
@@ -72,6 +77,26 @@ impl Pattern {
             }
             for k in self.col_ptr[col]..self.col_ptr[col + 1] {
                 y[self.row_idx[k]] += a[k] * xc;
+            }
+        }
+    }
+
+    /// Y += A X for `columns` vectors at once (X and Y column by column, each of length n):
+    /// one pass over the matrix for all of them.
+    pub fn mul_columns_add(&self, a: &[f64], x: &[f64], y: &mut [f64], columns: usize) {
+        let n = self.n;
+        debug_assert!(x.len() == n * columns && y.len() == n * columns);
+        for col in 0..n {
+            let (from, to) = (self.col_ptr[col], self.col_ptr[col + 1]);
+            for j in 0..columns {
+                let xc = x[j * n + col];
+                if xc == 0.0 {
+                    continue;
+                }
+                let yj = &mut y[j * n..(j + 1) * n];
+                for k in from..to {
+                    yj[self.row_idx[k]] += a[k] * xc;
+                }
             }
         }
     }
@@ -108,6 +133,8 @@ pub struct Cholesky {
     symbolic: SymbolicCholesky<usize>,
     factor: Vec<f64>,
     scratch: MemBuffer,
+    /// Right-hand sides the scratch holds room for.
+    scratch_columns: usize,
     rhs: Vec<f64>,
 }
 
@@ -138,6 +165,7 @@ impl Cholesky {
             factor: vec![0.0; symbolic.len_val()],
             symbolic,
             scratch,
+            scratch_columns: 1,
             rhs: vec![0.0; pattern.dim()],
         };
         this.refactor(pattern, a)?;
@@ -175,6 +203,27 @@ impl Cholesky {
         let rhs = MatMut::from_column_major_slice_mut(&mut self.rhs, n, 1);
         llt.solve_in_place_with_conj(Conj::No, rhs, Par::Seq, MemStack::new(&mut self.scratch));
         x.copy_from_slice(&self.rhs);
+    }
+
+    /// Solves A X = B in place for `columns` right-hand sides at once (`x` holds B column by
+    /// column on entry, each of length n): one pass over the factor for all of them, which
+    /// costs little more than a single solve when the factor is large.
+    pub fn solve_columns_in_place(&mut self, x: &mut [f64], columns: usize) {
+        let n = self.rhs.len();
+        assert_eq!(x.len(), n * columns, "{columns} columns of {n}");
+        if columns > self.scratch_columns {
+            let factor_req = self
+                .symbolic
+                .factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default());
+            let solve_req = self
+                .symbolic
+                .solve_in_place_scratch::<f64>(columns, Par::Seq);
+            self.scratch = MemBuffer::new(factor_req.or(solve_req));
+            self.scratch_columns = columns;
+        }
+        let llt = LltRef::<'_, usize, f64>::new(&self.symbolic, &self.factor);
+        let rhs = MatMut::from_column_major_slice_mut(x, n, columns);
+        llt.solve_in_place_with_conj(Conj::No, rhs, Par::Seq, MemStack::new(&mut self.scratch));
     }
 
     /// Entries of the factor (a measure of fill-in).
@@ -228,6 +277,31 @@ mod tests {
             .map(|(a, b)| (2.0 * a - b).abs())
             .fold(0.0, f64::max);
         assert!(err < 1e-12, "{err}");
+    }
+
+    #[test]
+    fn several_columns_solve_as_each_alone() {
+        let (p, a) = laplacian(300);
+        let mut chol = Cholesky::new(&p, &a).unwrap();
+        let columns = 5;
+        let b: Vec<f64> = (0..300 * columns).map(|i| ((i * 7 % 13) as f64).cos()).collect();
+        let mut together = b.clone();
+        chol.solve_columns_in_place(&mut together, columns);
+        for c in 0..columns {
+            let mut alone = b[c * 300..(c + 1) * 300].to_vec();
+            chol.solve_in_place(&mut alone);
+            let err = alone
+                .iter()
+                .zip(&together[c * 300..(c + 1) * 300])
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max);
+            assert!(err < 1e-12, "column {c}: {err}");
+        }
+        // The factor still refactors and solves with the larger scratch.
+        chol.refactor(&p, &a).unwrap();
+        let mut x = b[..300].to_vec();
+        chol.solve_in_place(&mut x);
+        assert!((x[0] - together[0]).abs() < 1e-12);
     }
 
     #[test]

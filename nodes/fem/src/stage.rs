@@ -12,6 +12,7 @@ use brash_schemas::validity;
 use serde::{Deserialize, Serialize};
 
 use crate::dynamics::direct::NewmarkParams;
+use crate::dynamics::impulse::{KernelLength, KernelSummary};
 use crate::dynamics::lanczos::{Modes, ModesError, lowest_modes};
 use crate::dynamics::stream::{Method, StreamingResponse};
 use crate::dynamics::{LinearSystem, OutputMap, Rayleigh, SparseVector};
@@ -81,6 +82,16 @@ pub struct FemSettings {
     /// `modes`; 0: none).
     #[serde(default)]
     pub ritz_modes: usize,
+    /// The impulse method's kernel ends where every significant entry has fallen below this
+    /// fraction of its peak.
+    #[serde(default = "default_impulse_tolerance")]
+    pub impulse_tolerance: f64,
+    /// The impulse method's longest kernel, s.
+    #[serde(default = "default_impulse_max_s")]
+    pub impulse_max_s: f64,
+    /// Where the impulse method keeps its kernels between runs (none: computed every run).
+    #[serde(default)]
+    pub kernel_cache_dir: Option<std::path::PathBuf>,
     /// Rayleigh damping ratio at the first and the last kept mode (or at `damping_band_hz`).
     pub damping_ratio: f64,
     /// The two frequencies of the damping ratio, Hz; `None`: the first and the last kept mode
@@ -105,6 +116,14 @@ pub struct FemSettings {
 
 fn default_ritz_blocks() -> usize {
     2
+}
+
+fn default_impulse_tolerance() -> f64 {
+    1e-3
+}
+
+fn default_impulse_max_s() -> f64 {
+    10.0
 }
 
 /// Errors of the FEM stage.
@@ -294,6 +313,8 @@ pub struct FemReport {
     pub first_above_yield: Option<Exceedance>,
     /// The reduced method's worst error over its budget, if it was.
     pub reduced_model_over_budget: Option<Exceedance>,
+    /// The impulse method's kernel: its length, tail, cost.
+    pub kernel: Option<KernelSummary>,
 }
 
 impl FemReport {
@@ -343,6 +364,15 @@ impl<'m> FemStage<'m> {
         )
         .map_err(|e| setup.model.singular(e.row))?;
         let mut response = response;
+        if s.method == Method::Impulse {
+            response
+                .set_kernel_length(KernelLength {
+                    tolerance: s.impulse_tolerance,
+                    max_lags: (s.impulse_max_s / s.dt_s).round().max(1.0) as usize,
+                })
+                .map_err(|e| setup.model.singular(e.row))?;
+            response.set_kernel_cache(s.kernel_cache_dir.clone());
+        }
         if s.method == Method::Ritz
             && s.ritz_modes > 0
             && let Some(modes) = setup.modes.as_ref()
@@ -618,6 +648,7 @@ impl<'m> FemStage<'m> {
             flags,
             first_above_yield: self.first_above_yield,
             reduced_model_over_budget: over_budget,
+            kernel: self.response.kernel_summary(),
         }
     }
 }

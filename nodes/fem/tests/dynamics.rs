@@ -4,6 +4,7 @@
 //! slow limit.
 
 use brash_fem::dynamics::history::{DirectResponse, ModalResponse, QuasiStatic, RitzResponse};
+use brash_fem::dynamics::impulse::{KernelLength, KernelSummary};
 use brash_fem::dynamics::lanczos::lowest_modes;
 use brash_fem::dynamics::stream::{Method, StreamingResponse};
 use brash_fem::dynamics::{LoadBasis, LoadHistory, OutputMap, Rayleigh, direct};
@@ -419,4 +420,215 @@ fn added_mass_of_a_wetted_plate_panel_matches_the_potential_flow_value() {
         "{} vs {expected}",
         w_wet / w_dry
     );
+}
+
+/// The impulse-response method's outputs for `history`, and its kernel's summary.
+fn impulse_history(
+    sys: &brash_fem::dynamics::LinearSystem,
+    modes: Option<&brash_fem::dynamics::lanczos::Modes>,
+    loads: &LoadBasis,
+    history: &LoadHistory,
+    outputs: &OutputMap,
+    scheme: direct::NewmarkParams,
+    length: KernelLength,
+) -> (Vec<Vec<f64>>, KernelSummary) {
+    impulse_history_cached(sys, modes, loads, history, outputs, scheme, length, None)
+}
+
+/// [`impulse_history`] with its kernel kept in `cache`.
+#[allow(clippy::too_many_arguments)]
+fn impulse_history_cached(
+    sys: &brash_fem::dynamics::LinearSystem,
+    modes: Option<&brash_fem::dynamics::lanczos::Modes>,
+    loads: &LoadBasis,
+    history: &LoadHistory,
+    outputs: &OutputMap,
+    scheme: direct::NewmarkParams,
+    length: KernelLength,
+    cache: Option<std::path::PathBuf>,
+) -> (Vec<Vec<f64>>, KernelSummary) {
+    let mut r =
+        StreamingResponse::new(sys, outputs, Method::Impulse, history.dt_s, modes, false, scheme)
+            .unwrap();
+    r.set_kernel_length(length).unwrap();
+    r.set_kernel_cache(cache);
+    for c in &loads.columns {
+        r.add_load(c.clone());
+    }
+    let ys = history
+        .values
+        .iter()
+        .map(|f| r.step(f).unwrap().to_vec())
+        .collect();
+    (ys, r.kernel_summary().expect("made at the first step"))
+}
+
+/// Direct Newmark (or generalized-α) on the whole history.
+fn direct_history(
+    sys: &brash_fem::dynamics::LinearSystem,
+    loads: &LoadBasis,
+    history: &LoadHistory,
+    outputs: &OutputMap,
+    scheme: direct::NewmarkParams,
+) -> Vec<Vec<f64>> {
+    let mut r =
+        StreamingResponse::new(sys, outputs, Method::Direct, history.dt_s, None, false, scheme)
+            .unwrap();
+    for c in &loads.columns {
+        r.add_load(c.clone());
+    }
+    history
+        .values
+        .iter()
+        .map(|f| r.step(f).unwrap().to_vec())
+        .collect()
+}
+
+#[test]
+fn the_impulse_response_method_is_direct_newmark_as_a_convolution() {
+    // Direct integration with a fixed step is linear and time-invariant, so its outputs are the
+    // load history convolved with the scheme's impulse response. With a kernel as long as the
+    // run nothing is truncated: the method must give direct Newmark's numbers to rounding —
+    // with no modes split off, with 10 or 30 (integrated by the same scheme) and the rest
+    // through the kernel found by reciprocity, for both schemes.
+    let n = 12;
+    let model = plate(n);
+    let mut sys = model.linear_system(false, Rayleigh::NONE);
+    let probe = lowest_modes(&sys, 30, 0.0, 1e-12).unwrap();
+    sys.damping = Rayleigh::from_two_frequencies(0.02, probe.omega_rad_s[0], probe.omega_rad_s[9]);
+    let (loads, history) = impacts(&model);
+    let outputs = stress_outputs(&model, n);
+    let whole = KernelLength {
+        tolerance: 0.0,
+        max_lags: history.values.len(),
+    };
+    let ten = lowest_modes(&sys, 10, 0.0, 1e-12).unwrap();
+    for scheme in [
+        direct::NewmarkParams::AVERAGE_ACCELERATION,
+        direct::NewmarkParams::generalized_alpha(0.8),
+    ] {
+        let reference = direct_history(&sys, &loads, &history, &outputs, scheme);
+        for (name, modes) in [("no modes", None), ("10 modes", Some(&ten)), ("30 modes", Some(&probe))] {
+            let (ys, summary) =
+                impulse_history(&sys, modes, &loads, &history, &outputs, scheme, whole);
+            let err = worst_relative(&ys, &reference);
+            println!("{scheme:?}, {name}: {} lags, worst error {err:.2e} of the peak", summary.lags);
+            assert_eq!(summary.lags, history.values.len());
+            // Rounding, and the modes' residual (Lanczos to 1e-12) leaking into the kernel.
+            assert!(err < 1e-7, "{name}: {err}");
+        }
+    }
+}
+
+#[test]
+fn the_impulse_kernel_is_truncated_where_its_tail_has_died_and_the_modes_shorten_it() {
+    // A kernel cut at a 10⁻³ tail: shorter than the run, and its outputs within a fraction of
+    // a percent of direct Newmark's. Splitting off the lowest modes (which ring longest) makes
+    // the residual kernel die sooner: fewer lags for the same tail.
+    let n = 12;
+    let model = plate(n);
+    let mut sys = model.linear_system(false, Rayleigh::NONE);
+    let probe = lowest_modes(&sys, 10, 0.0, 1e-12).unwrap();
+    sys.damping = Rayleigh::from_two_frequencies(0.02, probe.omega_rad_s[0], probe.omega_rad_s[9]);
+    let (loads, history) = impacts(&model);
+    let outputs = stress_outputs(&model, n);
+    let scheme = direct::NewmarkParams::AVERAGE_ACCELERATION;
+    let reference = direct_history(&sys, &loads, &history, &outputs, scheme);
+    let cut = KernelLength {
+        tolerance: 1e-3,
+        max_lags: 4 * history.values.len(),
+    };
+    let (plain, plain_summary) =
+        impulse_history(&sys, None, &loads, &history, &outputs, scheme, cut);
+    let (split, split_summary) =
+        impulse_history(&sys, Some(&probe), &loads, &history, &outputs, scheme, cut);
+    let (e_plain, e_split) = (
+        worst_relative(&plain, &reference),
+        worst_relative(&split, &reference),
+    );
+    println!(
+        "tail 1e-3: no modes {} lags (tail {:.1e}), error {:.3} %; 10 modes {} lags (tail {:.1e}), error {:.3} %",
+        plain_summary.lags,
+        plain_summary.tail_ratio,
+        100.0 * e_plain,
+        split_summary.lags,
+        split_summary.tail_ratio,
+        100.0 * e_split
+    );
+    for s in [plain_summary, split_summary] {
+        assert!(s.converged && s.tail_ratio <= 1e-3, "{s:?}");
+    }
+    assert!(split_summary.lags < history.values.len(), "{split_summary:?}");
+    assert!(split_summary.lags < plain_summary.lags / 2, "{split_summary:?} vs {plain_summary:?}");
+    assert!(e_plain < 0.01 && e_split < 0.01, "{e_plain} {e_split}");
+    // A kernel cut far too early is visibly wrong: the error is there to be caught by the
+    // validation against direct Newmark.
+    let (short, _) = impulse_history(
+        &sys,
+        None,
+        &loads,
+        &history,
+        &outputs,
+        scheme,
+        KernelLength {
+            tolerance: 0.0,
+            max_lags: 10,
+        },
+    );
+    assert!(worst_relative(&short, &reference) > 0.1);
+}
+
+#[test]
+fn a_cached_kernel_gives_the_same_bits_and_a_damaged_one_is_computed_again() {
+    let n = 8;
+    let model = plate(n);
+    let mut sys = model.linear_system(false, Rayleigh::NONE);
+    let modes = lowest_modes(&sys, 6, 0.0, 1e-12).unwrap();
+    sys.damping = Rayleigh::from_two_frequencies(0.02, modes.omega_rad_s[0], modes.omega_rad_s[5]);
+    let (loads, history) = impacts(&model);
+    let outputs = stress_outputs(&model, n);
+    let scheme = direct::NewmarkParams::AVERAGE_ACCELERATION;
+    let length = KernelLength {
+        tolerance: 1e-3,
+        max_lags: 4000,
+    };
+    let dir = std::env::temp_dir().join(format!("brash-kernel-cache-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let run = |length| {
+        impulse_history_cached(
+            &sys,
+            Some(&modes),
+            &loads,
+            &history,
+            &outputs,
+            scheme,
+            length,
+            Some(dir.clone()),
+        )
+    };
+    let (first, s1) = run(length);
+    assert!(!s1.from_cache, "an empty cache computes");
+    let files: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).collect();
+    assert_eq!(files.len(), 1, "one kernel file, no temporary left: {files:?}");
+    let (second, s2) = run(length);
+    assert!(s2.from_cache, "the same inputs read the cache");
+    assert_eq!(first, second, "the cached kernel gives the same bits");
+    assert_eq!((s1.lags, s1.tail_ratio), (s2.lags, s2.tail_ratio));
+    // One flipped byte in the middle of the kernel: refused, computed again, the same bits.
+    let mut bytes = std::fs::read(&files[0]).unwrap();
+    let middle = bytes.len() / 2;
+    bytes[middle] ^= 0x10;
+    std::fs::write(&files[0], &bytes).unwrap();
+    let (third, s3) = run(length);
+    assert!(!s3.from_cache, "a damaged file is not used");
+    assert_eq!(first, third);
+    assert!(run(length).1.from_cache, "and it was replaced by a good one");
+    // Another tolerance is another kernel: not read from this one's file.
+    let (_, s4) = run(KernelLength {
+        tolerance: 1e-2,
+        ..length
+    });
+    assert!(!s4.from_cache);
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 2);
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -294,3 +294,93 @@ fn a_damping_band_in_hz_keeps_the_damping_when_the_modes_kept_change() {
     .unwrap_err();
     assert!(err.to_string().contains("damping_band_hz"), "{err}");
 }
+
+/// The stresses of `samples` samples of [`step_load`]'s load, and the stage's report.
+fn step_load_history(
+    model: &FemModel,
+    mesh: &[HullTriangle],
+    samples: usize,
+) -> (Vec<f64>, brash_fem::stage::FemReport) {
+    let mut stage = FemStage::new(model).unwrap();
+    stage.set_hull_mesh(mesh);
+    let stresses = (0..samples)
+        .map(|k| {
+            let f = if k >= 5 { 1e3 } else { 0.0 };
+            let load = PanelIceLoad {
+                panel_id: 7,
+                force_n: [0.0, 0.0, -f],
+                ..Default::default()
+            };
+            stage.on_loads(k as f64 * 1e-3, &[load]).unwrap()[0].stress_pa
+        })
+        .collect();
+    (stresses, stage.report())
+}
+
+/// The impulse method on the strip: its kernel at most `max_s` long, no cache.
+fn impulse_settings(max_s: f64, budget: f64) -> brash_fem::stage::FemSettings {
+    let hull = brash_hull::HullParams::ice_class_cargo_120m();
+    FemParams {
+        method: Method::Impulse,
+        modes: 3,
+        validation_s: 0.05,
+        validation_budget: budget,
+        impulse_max_s: max_s,
+        kernel_cache: brash_fem::params::KernelCache::Default(false),
+        max_panel_distance_m: Some(0.01),
+        ..Default::default()
+    }
+    .settings(&hull, 1e-3)
+    .unwrap()
+}
+
+#[test]
+fn the_impulse_method_is_direct_newmark_on_the_strip_and_reports_the_error_it_has() {
+    // With a kernel longer than the 100 ms run nothing is truncated: the stresses are direct
+    // Newmark's to rounding, and the report's error against its own direct Newmark says so.
+    // With a kernel cut at 5 ms the modes above the three kept ones lose their ringing: the
+    // answer is visibly off (about 1 %) — and the report measures exactly that error (the same
+    // as comparing the two runs by hand); over a 0.2 % budget it is flagged.
+    let (ship, mesh) = strip();
+    let hull = brash_hull::HullParams::ice_class_cargo_120m();
+    let direct = FemModel::new(settings(Method::Direct, 0.10), &hull, Some(ship.clone())).unwrap();
+    let (reference, _) = step_load_history(&direct, &mesh, 100);
+    let window_error = |stresses: &[f64]| {
+        let n = 51; // the samples of the 50 ms window
+        let peak = reference[..n].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let worst = stresses[..n]
+            .iter()
+            .zip(&reference[..n])
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        worst / peak
+    };
+    for (max_s, exact) in [(1.0, true), (0.005, false)] {
+        let budget = if exact { 0.10 } else { 0.002 };
+        let model =
+            FemModel::new(impulse_settings(max_s, budget), &hull, Some(ship.clone())).unwrap();
+        let (stresses, report) = step_load_history(&model, &mesh, 100);
+        let reported = report.error_against_direct.as_ref().unwrap()[0];
+        let measured = window_error(&stresses);
+        let kernel = report.kernel.expect("the impulse method reports its kernel");
+        println!(
+            "kernel ≤ {max_s} s: {} lags, tail {:.1e}; error reported {reported:.3e}, measured {measured:.3e}",
+            kernel.lags, kernel.tail_ratio
+        );
+        assert!((reported - measured).abs() <= 1e-12 + 1e-9 * measured, "{reported} vs {measured}");
+        if exact {
+            assert!(kernel.converged, "{kernel:?}");
+            let whole = stresses
+                .iter()
+                .zip(&reference)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            let peak = reference.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            assert!(whole < 1e-9 * peak, "{whole} of {peak}");
+            assert_eq!(report.flags, 0);
+        } else {
+            assert_eq!(kernel.lags, 5);
+            assert!(!kernel.converged);
+            assert!(reported > 0.002, "{reported}");
+            assert!(report.flags & validity::REDUCED_MODEL != 0);
+        }
+    }
+}

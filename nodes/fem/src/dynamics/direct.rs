@@ -72,6 +72,9 @@ pub struct Newmark<'a> {
     pub a: Vec<f64>,
     /// The load of the last step (generalized-α balances at f_{n+1−α_f}).
     f_prev: Vec<f64>,
+    /// Independent load cases integrated together (each of u, v, a, f holds them column by
+    /// column): one pass over the factor solves all of them.
+    columns: usize,
     mterm: Vec<f64>,
     kterm: Vec<f64>,
     rhs: Vec<f64>,
@@ -98,6 +101,30 @@ impl<'a> Newmark<'a> {
         f0: &[f64],
     ) -> Result<Newmark<'a>, NotPositiveDefinite> {
         Self::on(Cow::Borrowed(system), dt, p, u0, v0, f0)
+    }
+
+    /// `columns` independent load cases of the same system at rest and unloaded (u = v = a = 0,
+    /// no load before): each [`Newmark::step`] takes the next load of every case, column by
+    /// column (n × `columns` values), and advances them all with one solve of `columns`
+    /// right-hand sides. What a unit load at the first step does afterwards is the scheme's
+    /// impulse response ([`super::impulse`]).
+    pub fn at_rest_unloaded(
+        system: &'a LinearSystem,
+        dt: f64,
+        p: NewmarkParams,
+        columns: usize,
+    ) -> Result<Newmark<'a>, NotPositiveDefinite> {
+        let n = system.pattern.dim() * columns;
+        let mut this = Self::on(Cow::Borrowed(system), dt, p, vec![0.0; 0], vec![0.0; 0], &[])?;
+        this.u = vec![0.0; n];
+        this.v = vec![0.0; n];
+        this.a = vec![0.0; n];
+        this.f_prev = vec![0.0; n];
+        this.mterm = vec![0.0; n];
+        this.kterm = vec![0.0; n];
+        this.rhs = vec![0.0; n];
+        this.columns = columns;
+        Ok(this)
     }
 
     /// As [`Newmark::from_state`], owning its system.
@@ -133,6 +160,23 @@ impl<'a> Newmark<'a> {
             .map(|(k, m)| ck * k + cm * m)
             .collect();
         let factor = Cholesky::new(pat, &eff)?;
+        if u0.is_empty() {
+            // At rest and unloaded: the caller sizes the state.
+            return Ok(Newmark {
+                system,
+                dt,
+                p,
+                factor,
+                u: u0,
+                v: v0,
+                a: Vec::new(),
+                f_prev: Vec::new(),
+                columns: 1,
+                mterm: Vec::new(),
+                kterm: Vec::new(),
+                rhs: Vec::new(),
+            });
+        }
         // a₀ = M⁻¹ (f₀ − C v₀ − K u₀).
         let mut rhs = f0.to_vec();
         let mut tmp = vec![0.0; n];
@@ -157,13 +201,15 @@ impl<'a> Newmark<'a> {
             v: v0,
             a: rhs,
             f_prev: f0.to_vec(),
+            columns: 1,
             mterm: vec![0.0; n],
             kterm: vec![0.0; n],
             rhs: vec![0.0; n],
         })
     }
 
-    /// Advances one step to the load `f` at the end of the step.
+    /// Advances one step to the load `f` at the end of the step (for several load cases, theirs
+    /// column by column).
     pub fn step(&mut self, f: &[f64]) {
         let (b, g, dt) = (self.p.beta, self.p.gamma, self.dt);
         let (am, af) = (self.p.alpha_m, self.p.alpha_f);
@@ -197,11 +243,18 @@ impl<'a> Newmark<'a> {
         }
         self.f_prev.copy_from_slice(f);
         let pat = &self.system.pattern;
-        pat.mul_vec_add(&self.system.mass, &self.mterm, &mut self.rhs);
+        let dim = pat.dim();
+        debug_assert_eq!(self.rhs.len(), dim * self.columns);
+        pat.mul_columns_add(&self.system.mass, &self.mterm, &mut self.rhs, self.columns);
         if cb != 0.0 || af != 0.0 {
-            pat.mul_vec_add(&self.system.stiffness, &self.kterm, &mut self.rhs);
+            pat.mul_columns_add(&self.system.stiffness, &self.kterm, &mut self.rhs, self.columns);
         }
-        self.factor.solve_in_place(&mut self.rhs);
+        if self.columns == 1 {
+            self.factor.solve_in_place(&mut self.rhs);
+        } else {
+            self.factor
+                .solve_columns_in_place(&mut self.rhs, self.columns);
+        }
         for i in 0..n {
             let u_new = self.rhs[i];
             let a_new = (u_new - self.u[i]) / (b * dt * dt)

@@ -13,13 +13,17 @@
 //!   O(modes × (loads + outputs)) whatever the mesh size;
 //! * [`history::QuasiStatic`] — influence coefficients y = H K⁻¹ B F, where the dynamics do not
 //!   matter;
-//! * [`stream::StreamingResponse`] — any of the three sample by sample, as the FEM node receives
+//! * [`impulse::ImpulseResponse`] — direct Newmark's own answer as a convolution: the lowest
+//!   modes by the scheme, every other mode through the scheme's residual impulse response,
+//!   computed once by reciprocity with one right-hand side per output;
+//! * [`stream::StreamingResponse`] — any of them sample by sample, as the FEM node receives
 //!   its load (the whole-history functions above run it).
 //!
 //! Damping is Rayleigh's, C = a M + b K ([`Rayleigh`]), diagonal in the modes.
 
 pub mod direct;
 pub mod history;
+pub mod impulse;
 pub mod lanczos;
 pub mod ritz;
 pub mod stream;

@@ -4,6 +4,7 @@
 //! onto the nodes the first time it carries load).
 
 use super::direct::{Newmark, NewmarkParams};
+use super::impulse::{ImpulseResponse, KernelLength, KernelSummary};
 use super::lanczos::Modes;
 use super::ritz::RitzBasis;
 use super::{LinearSystem, OutputMap, SparseVector};
@@ -23,6 +24,9 @@ pub enum Method {
     /// vectors ([`super::ritz`]): each load pattern's static response and its first Krylov
     /// blocks.
     Ritz,
+    /// Direct Newmark's own answer as a convolution ([`super::impulse`]): the kept modes by
+    /// the direct scheme, every other mode through the scheme's residual impulse response.
+    Impulse,
 }
 
 /// The Ritz reduction's state as samples arrive.
@@ -99,6 +103,9 @@ pub struct StreamingResponse<'a> {
     y: Vec<f64>,
     started: bool,
     ritz: Option<RitzState>,
+    impulse: Option<ImpulseResponse>,
+    /// The modes the impulse method keeps.
+    impulse_modes: Option<&'a Modes>,
 }
 
 impl std::fmt::Debug for StreamingResponse<'_> {
@@ -150,7 +157,7 @@ impl<'a> StreamingResponse<'a> {
         ritz_blocks: usize,
     ) -> Result<Self, NotPositiveDefinite> {
         let factor = match method {
-            Method::Direct => None,
+            Method::Direct | Method::Impulse => None,
             Method::Ritz => Some(Cholesky::new(&system.pattern, &system.stiffness)?),
             Method::Modal if !static_correction => None,
             _ => Some(Cholesky::new(&system.pattern, &system.stiffness)?),
@@ -189,6 +196,12 @@ impl<'a> StreamingResponse<'a> {
             residual_target_prev: vec![0.0; outputs.len()],
             y: vec![0.0; outputs.len()],
             started: false,
+            impulse: None,
+            impulse_modes: if method == Method::Impulse {
+                modes
+            } else {
+                None
+            },
             ritz: (method == Method::Ritz).then(|| RitzState {
                 blocks: ritz_blocks.max(1),
                 basis: RitzBasis::default(),
@@ -201,6 +214,39 @@ impl<'a> StreamingResponse<'a> {
                 previous: Vec::new(),
             }),
         })
+    }
+
+    /// Prepares [`Method::Impulse`]: its kernel made to `length` (call it before the first
+    /// step; the default is a 10⁻³ tail within 10 s).
+    pub fn set_kernel_length(&mut self, length: KernelLength) -> Result<(), NotPositiveDefinite> {
+        if self.method == Method::Impulse {
+            let mut r = ImpulseResponse::new(
+                self.system,
+                self.outputs,
+                self.impulse_modes,
+                self.dt,
+                self.integrator,
+                length,
+            )?;
+            for c in &self.columns {
+                r.add_load(c.nodal.clone(), self.impulse_modes);
+            }
+            self.impulse = Some(r);
+        }
+        Ok(())
+    }
+
+    /// Keeps the impulse method's kernels in the directory `cache` between runs (none: always
+    /// computed); after [`StreamingResponse::set_kernel_length`].
+    pub fn set_kernel_cache(&mut self, cache: Option<std::path::PathBuf>) {
+        if let Some(r) = self.impulse.as_mut() {
+            r.set_cache(cache);
+        }
+    }
+
+    /// The impulse method's kernel, once made.
+    pub fn kernel_summary(&self) -> Option<KernelSummary> {
+        self.impulse.as_ref().and_then(ImpulseResponse::summary)
     }
 
     /// Puts the `count` lowest of `modes` into the Ritz basis before any load pattern's block
@@ -225,6 +271,20 @@ impl<'a> StreamingResponse<'a> {
     pub fn add_load(&mut self, nodal: SparseVector) -> usize {
         let mut influence = vec![0.0; self.outputs.len()];
         let mut participation = Vec::new();
+        if self.method == Method::Impulse {
+            if self.impulse.is_none() {
+                self.set_kernel_length(KernelLength::default_for(self.dt))
+                .expect("the scheme's matrix is factored when the kernel is made");
+            }
+            let r = self.impulse.as_mut().expect("made above");
+            r.add_load(nodal.clone(), self.impulse_modes);
+            self.columns.push(Column {
+                nodal,
+                influence,
+                participation,
+            });
+            return self.columns.len() - 1;
+        }
         if let Some(ritz) = self.ritz.as_mut() {
             ritz.pending.push(nodal.clone());
             ritz.loads.push(Vec::new());
@@ -310,6 +370,21 @@ impl<'a> StreamingResponse<'a> {
                 }
                 let u = &self.newmark.as_ref().expect("started").u;
                 self.outputs.apply(u, &mut self.y);
+            }
+            Method::Impulse => {
+                if self.impulse.is_none() {
+                    self.set_kernel_length(KernelLength::default_for(self.dt))?;
+                }
+                let r = self.impulse.as_mut().expect("made above");
+                let y = r.step(
+                    self.system,
+                    self.outputs,
+                    self.impulse_modes,
+                    self.dt,
+                    self.integrator,
+                    amp,
+                )?;
+                self.y.copy_from_slice(y);
             }
             Method::Ritz => {
                 let ritz = self.ritz.as_mut().expect("Ritz state");

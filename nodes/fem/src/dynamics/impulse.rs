@@ -1,0 +1,749 @@
+//! The direct scheme's own impulse response: direct Newmark's answer without stepping the full
+//! structure at every sample.
+//!
+//! Direct Newmark (or generalized-α) applied to M ü + C u̇ + K u = B F(t) with a fixed step is a
+//! linear, time-invariant recursion. Its hot-spot outputs are therefore a discrete convolution of
+//! the load history with the scheme's impulse response, y_n = Σ_k h_k F_{n−k}, where h_k
+//! (outputs × load patterns) is what a unit load sample of each pattern gives k steps later.
+//! Nothing is approximated in that statement; what makes it cheap is splitting the response in
+//! two, exactly, along the structure's modes (C = a M + b K is diagonal in them, so the scheme
+//! decouples mode by mode):
+//!
+//! * the **kept modes** (the lowest, which ring longest) are integrated as modal equations by the
+//!   same scheme — a few hundred scalar recursions per sample;
+//! * **everything else** — every mode above them, local plate modes of the bow included, however
+//!   many there are — is a convolution with the residual impulse response h_k − Σ_kept. Those
+//!   modes are damped faster (Rayleigh damping grows with frequency), so the residual response
+//!   dies out within a window of L lags, and the convolution is truncated there, at a stated
+//!   tolerance.
+//!
+//! The residual kernel is found by **reciprocity**. The scheme's transfer matrix is symmetric
+//! (every term is a scalar polynomial in the shift times M, C or K, all symmetric), so the
+//! response of output i to pattern p equals the response of pattern p's work-conjugate to a
+//! load shaped like output i's row: h_k[i][p] = b_pᵀ w_k⁽ⁱ⁾, where w⁽ⁱ⁾ is the scheme's response
+//! to the unit load sample Hᵢᵀ (with its components on the kept modes removed,
+//! Hᵢᵀ − M Φ Φᵀ Hᵢᵀ). One direct run of L steps with one right-hand side per *output* (the four
+//! hot spots) gives the kernel for every load pattern at once — instead of one run per pattern.
+//!
+//! The answer then equals direct Newmark's to within the truncation (and the modes' accuracy),
+//! whatever the load's spectrum: unlike a reduced basis, nothing of the structure is left out.
+//! One difference at the first sample: direct Newmark starts at rest *balanced under* the first
+//! load (a₀ = M⁻¹ F₀), this convolution takes the first load as applied to the structure at rest
+//! (the scheme's own first step); the two agree from the first sample on when the load starts
+//! from zero, and otherwise differ by the response to that first sample alone, which dies out.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use super::direct::{Newmark, NewmarkParams};
+use super::lanczos::Modes;
+use super::{LinearSystem, OutputMap, SparseVector};
+use crate::sparse::{NotPositiveDefinite, Pattern};
+
+/// How long the residual kernel is made.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KernelLength {
+    /// The kernel ends when, over the last window of lags, every significant entry has fallen
+    /// below this fraction of its own peak.
+    pub tolerance: f64,
+    /// At most this many lags, whether or not the tolerance is met (the report says which).
+    pub max_lags: usize,
+}
+
+impl KernelLength {
+    /// The default at step `dt` (s): a tail of 10⁻³ of each entry's peak, within 10 s.
+    pub fn default_for(dt: f64) -> KernelLength {
+        KernelLength {
+            tolerance: 1e-3,
+            max_lags: (10.0 / dt).ceil() as usize,
+        }
+    }
+}
+
+/// What the kernel's computation found.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct KernelSummary {
+    /// Lags kept (L).
+    pub lags: usize,
+    /// The kernel's length, s (L Δt).
+    pub length_s: f64,
+    /// The largest entry of the last window relative to its own peak, worst over the
+    /// significant entries: the truncation's size.
+    pub tail_ratio: f64,
+    /// Whether `tail_ratio` met the tolerance (otherwise the kernel stopped at `max_lags`).
+    pub converged: bool,
+    /// Modes integrated as modal equations (removed from the kernel).
+    pub modes: usize,
+    /// Load patterns the kernel covers.
+    pub patterns: usize,
+    /// Wall time of the kernel's computation, s.
+    pub seconds: f64,
+    /// How many times the kernel was computed in the run (again when a new load pattern
+    /// appeared).
+    pub computed: usize,
+    /// Whether it was read from the kernel cache (made by an earlier run of the same
+    /// structure, patterns, outputs, modes, step and scheme) instead of computed.
+    #[serde(default)]
+    pub from_cache: bool,
+}
+
+/// The residual impulse response, laid out for the convolution: per output, the lags in
+/// reverse order (oldest first), each lag's entries per pattern.
+#[derive(Debug, Clone)]
+pub struct ImpulseKernel {
+    /// Per output: `reversed[i][(L − 1 − k) · P + p]` = h_k[i][p].
+    reversed: Vec<Vec<f64>>,
+    /// Load patterns (P).
+    patterns: usize,
+    /// What the computation found.
+    pub summary: KernelSummary,
+}
+
+/// Entries below this fraction of their output's largest entry are not used to judge the
+/// tail (their own decay is rounding noise).
+const SIGNIFICANT: f64 = 1e-3;
+
+impl ImpulseKernel {
+    /// Lags (L).
+    pub fn lags(&self) -> usize {
+        self.summary.lags
+    }
+
+    /// Computes the residual kernel of the scheme `p` at step `dt` for the load `patterns`
+    /// (nodal vectors) and the `outputs`, with the `modes` (M-normalised) removed, by one block
+    /// run of the direct scheme with a right-hand side per output (reciprocity; module doc).
+    pub fn compute(
+        system: &LinearSystem,
+        outputs: &OutputMap,
+        patterns: &[SparseVector],
+        modes: Option<&Modes>,
+        dt: f64,
+        p: NewmarkParams,
+        length: KernelLength,
+    ) -> Result<ImpulseKernel, NotPositiveDefinite> {
+        let clock = Instant::now();
+        let n = system.pattern.dim();
+        let r = outputs.len();
+        let np = patterns.len();
+        // The unit loads Hᵢᵀ − M Φ (Φᵀ Hᵢᵀ), column by column.
+        let mut impulse = vec![0.0; n * r];
+        for (i, row) in outputs.rows.iter().enumerate() {
+            let col = &mut impulse[i * n..(i + 1) * n];
+            for &(d, v) in row {
+                col[d] += v;
+            }
+        }
+        let kept = modes.map_or(0, |m| m.shapes.len());
+        if let Some(m) = modes {
+            deflate(&system.pattern, &system.mass, m, &mut impulse, r);
+        }
+        let mut scheme = Newmark::at_rest_unloaded(system, dt, p, r)?;
+        let window = modes
+            .and_then(|m| m.omega_rad_s.last())
+            .map_or(64, |w| {
+                ((std::f64::consts::TAU / (w * dt)).ceil() as usize).max(16)
+            });
+        // Per lag, per output, per pattern.
+        let mut lags: Vec<Vec<f64>> = Vec::new();
+        let mut peak = vec![0.0f64; r * np];
+        let zero = vec![0.0; n * r];
+        let mut tail_ratio = 1.0;
+        let mut converged = false;
+        while lags.len() < length.max_lags.max(1) {
+            let load = if lags.is_empty() { &impulse } else { &zero };
+            scheme.step(load);
+            let mut h = vec![0.0; r * np];
+            for i in 0..r {
+                let w = &scheme.u[i * n..(i + 1) * n];
+                for (j, b) in patterns.iter().enumerate() {
+                    h[i * np + j] = b.iter().map(|&(d, v)| v * w[d]).sum();
+                }
+            }
+            for (pk, v) in peak.iter_mut().zip(&h) {
+                *pk = pk.max(v.abs());
+            }
+            lags.push(h);
+            if lags.len() >= 2 * window && lags.len() % window == 0 {
+                tail_ratio = tail(&lags[lags.len() - window..], &peak, r, np);
+                if std::env::var_os("BRASH_KERNEL_TRACE").is_some() {
+                    eprintln!(
+                        "kernel: {} lags, tail {tail_ratio:.2e}, {:.1} s",
+                        lags.len(),
+                        clock.elapsed().as_secs_f64()
+                    );
+                }
+                if tail_ratio <= length.tolerance {
+                    converged = true;
+                    break;
+                }
+            }
+        }
+        if !converged {
+            // Cut at max_lags: the tail over the last window (or all of a shorter kernel).
+            tail_ratio = tail(&lags[lags.len().saturating_sub(window)..], &peak, r, np);
+        }
+        let count = lags.len();
+        let mut reversed = vec![vec![0.0; count * np]; r];
+        for (k, h) in lags.iter().enumerate() {
+            let slot = (count - 1 - k) * np;
+            for (i, rev) in reversed.iter_mut().enumerate() {
+                rev[slot..slot + np].copy_from_slice(&h[i * np..(i + 1) * np]);
+            }
+        }
+        Ok(ImpulseKernel {
+            reversed,
+            patterns: np,
+            summary: KernelSummary {
+                lags: count,
+                length_s: count as f64 * dt,
+                tail_ratio,
+                converged,
+                modes: kept,
+                patterns: np,
+                seconds: clock.elapsed().as_secs_f64(),
+                computed: 1,
+                from_cache: false,
+            },
+        })
+    }
+}
+
+impl ImpulseKernel {
+    /// As [`ImpulseKernel::compute`], kept in `cache` (a directory) between runs: a kernel
+    /// stored there for the same inputs — every number it depends on goes into its key — is
+    /// read instead of computed (the same bits), and a new one is stored. A damaged or
+    /// mismatching file is ignored and replaced; a cache that cannot be written only costs the
+    /// next run the computation again (said on stderr).
+    #[allow(clippy::too_many_arguments)]
+    pub fn compute_cached(
+        cache: Option<&Path>,
+        system: &LinearSystem,
+        outputs: &OutputMap,
+        patterns: &[SparseVector],
+        modes: Option<&Modes>,
+        dt: f64,
+        p: NewmarkParams,
+        length: KernelLength,
+    ) -> Result<ImpulseKernel, NotPositiveDefinite> {
+        let Some(dir) = cache else {
+            return Self::compute(system, outputs, patterns, modes, dt, p, length);
+        };
+        let clock = Instant::now();
+        let key = cache_key(system, outputs, patterns, modes, dt, p, length);
+        let hex: String = key.iter().take(16).map(|b| format!("{b:02x}")).collect();
+        let path = dir.join(format!("kernel-{hex}.bin"));
+        if let Ok(bytes) = std::fs::read(&path) {
+            if let Some(mut kernel) = decode(&bytes, &key, outputs.len(), patterns.len()) {
+                kernel.summary.from_cache = true;
+                kernel.summary.seconds = clock.elapsed().as_secs_f64();
+                return Ok(kernel);
+            }
+            eprintln!(
+                "fem: the kernel cache file {} is damaged or not this kernel's: computing it again",
+                path.display()
+            );
+        }
+        eprintln!(
+            "fem: making the impulse-response kernel of {} load patterns (once: it is kept in {} for later runs)",
+            patterns.len(),
+            dir.display()
+        );
+        let kernel = Self::compute(system, outputs, patterns, modes, dt, p, length)?;
+        let s = &kernel.summary;
+        eprintln!(
+            "fem: kernel made in {:.0} s: {} lags ({:.2} s), tail {:.1e}{}",
+            s.seconds,
+            s.lags,
+            s.length_s,
+            s.tail_ratio,
+            if s.converged { "" } else { " (cut at impulse_max_s before the tolerance)" }
+        );
+        if let Err(e) = store(dir, &path, &encode(&kernel, &key)) {
+            eprintln!(
+                "fem: could not keep the kernel in {}: {e} (the next run computes it again)",
+                dir.display()
+            );
+        }
+        Ok(kernel)
+    }
+}
+
+/// What a cached kernel depends on, hashed (SHA-256): the structure's matrices and damping, the
+/// outputs, the load patterns, the kept modes, the step, the scheme and the kernel's length
+/// settings, with the file format's version.
+#[allow(clippy::too_many_arguments)]
+fn cache_key(
+    system: &LinearSystem,
+    outputs: &OutputMap,
+    patterns: &[SparseVector],
+    modes: Option<&Modes>,
+    dt: f64,
+    p: NewmarkParams,
+    length: KernelLength,
+) -> [u8; 32] {
+    use sha2::{Digest, Sha256};
+    let mut h = Sha256::new();
+    let mut words = |label: &[u8], values: &mut dyn Iterator<Item = u64>| {
+        h.update(label);
+        let mut count = 0u64;
+        let mut block = Vec::with_capacity(8 * 4096);
+        for v in values {
+            block.extend_from_slice(&v.to_le_bytes());
+            count += 1;
+            if block.len() == block.capacity() {
+                h.update(&block);
+                block.clear();
+            }
+        }
+        h.update(&block);
+        h.update(count.to_le_bytes());
+    };
+    let f = |x: &f64| x.to_bits();
+    words(b"format", &mut [CACHE_VERSION as u64].into_iter());
+    let (cols, rows) = system.pattern.raw();
+    words(b"col_ptr", &mut cols.iter().map(|&c| c as u64));
+    words(b"row_idx", &mut rows.iter().map(|&r| r as u64));
+    words(b"stiffness", &mut system.stiffness.iter().map(f));
+    words(b"mass", &mut system.mass.iter().map(f));
+    words(
+        b"damping",
+        &mut [system.damping.mass_per_s, system.damping.stiffness_s]
+            .iter()
+            .map(f),
+    );
+    for row in &outputs.rows {
+        words(b"output", &mut row.iter().flat_map(|&(i, v)| [i as u64, v.to_bits()]));
+    }
+    for b in patterns {
+        words(b"pattern", &mut b.iter().flat_map(|&(i, v)| [i as u64, v.to_bits()]));
+    }
+    if let Some(m) = modes {
+        words(b"omega", &mut m.omega_rad_s.iter().map(f));
+        for phi in &m.shapes {
+            words(b"shape", &mut phi.iter().map(f));
+        }
+    }
+    words(
+        b"scheme",
+        &mut [dt, p.beta, p.gamma, p.alpha_m, p.alpha_f, length.tolerance]
+            .iter()
+            .map(f)
+            .chain([length.max_lags as u64]),
+    );
+    h.finalize().into()
+}
+
+/// The cache file's format version (part of the key).
+const CACHE_VERSION: u32 = 1;
+const MAGIC: &[u8; 8] = b"BRASHKRN";
+
+/// The file: magic, version, key, the summary, the kernel, then the SHA-256 of all before it.
+fn encode(kernel: &ImpulseKernel, key: &[u8; 32]) -> Vec<u8> {
+    use sha2::{Digest, Sha256};
+    let s = &kernel.summary;
+    let mut out = Vec::new();
+    out.extend_from_slice(MAGIC);
+    out.extend_from_slice(&CACHE_VERSION.to_le_bytes());
+    out.extend_from_slice(key);
+    for v in [
+        kernel.reversed.len() as u64,
+        kernel.patterns as u64,
+        s.lags as u64,
+        s.modes as u64,
+        s.converged as u64,
+    ] {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+    for v in [s.length_s, s.tail_ratio, s.seconds] {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+    for rev in &kernel.reversed {
+        for v in rev {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    let digest: [u8; 32] = Sha256::digest(&out).into();
+    out.extend_from_slice(&digest);
+    out
+}
+
+/// The kernel in `bytes` if they are a whole, undamaged file of this key and these sizes.
+fn decode(bytes: &[u8], key: &[u8; 32], outputs: usize, patterns: usize) -> Option<ImpulseKernel> {
+    use sha2::{Digest, Sha256};
+    let body_len = bytes.len().checked_sub(32)?;
+    let (body, digest) = bytes.split_at(body_len);
+    if Sha256::digest(body).as_slice() != digest {
+        return None;
+    }
+    let mut r = Reader { body, at: 0 };
+    if r.take(8)? != MAGIC || r.take(4)? != CACHE_VERSION.to_le_bytes() || r.take(32)? != key {
+        return None;
+    }
+    let (count, np, lags, modes, converged) = (r.word()?, r.word()?, r.word()?, r.word()?, r.word()?);
+    let (length_s, tail_ratio, seconds) = (
+        f64::from_bits(r.word()?),
+        f64::from_bits(r.word()?),
+        f64::from_bits(r.word()?),
+    );
+    if count != outputs as u64 || np != patterns as u64 {
+        return None;
+    }
+    let per_output = usize::try_from(lags).ok()?.checked_mul(patterns)?;
+    if body.len() != r.at.checked_add(per_output.checked_mul(outputs)?.checked_mul(8)?)? {
+        return None;
+    }
+    let reversed = (0..outputs)
+        .map(|_| {
+            (0..per_output)
+                .map(|_| r.word().map(f64::from_bits))
+                .collect::<Option<Vec<f64>>>()
+        })
+        .collect::<Option<Vec<_>>>()?;
+    Some(ImpulseKernel {
+        reversed,
+        patterns,
+        summary: KernelSummary {
+            lags: lags as usize,
+            length_s,
+            tail_ratio,
+            converged: converged != 0,
+            modes: modes as usize,
+            patterns,
+            seconds,
+            computed: 1,
+            from_cache: false,
+        },
+    })
+}
+
+/// Reads a cache file's fields in order.
+struct Reader<'a> {
+    body: &'a [u8],
+    at: usize,
+}
+
+impl<'a> Reader<'a> {
+    fn take(&mut self, n: usize) -> Option<&'a [u8]> {
+        let s = self.body.get(self.at..self.at.checked_add(n)?)?;
+        self.at += n;
+        Some(s)
+    }
+
+    fn word(&mut self) -> Option<u64> {
+        Some(u64::from_le_bytes(self.take(8)?.try_into().ok()?))
+    }
+}
+
+/// Writes the file whole or not at all: into a temporary file beside it, then renamed.
+fn store(dir: &Path, path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    std::fs::create_dir_all(dir)?;
+    let tmp = dir.join(format!(
+        ".{}.{}.tmp",
+        path.file_name().and_then(|n| n.to_str()).unwrap_or("kernel"),
+        std::process::id()
+    ));
+    std::fs::write(&tmp, bytes)?;
+    std::fs::rename(&tmp, path).inspect_err(|_| {
+        let _ = std::fs::remove_file(&tmp);
+    })
+}
+
+/// Removes from each of `columns` load vectors its components on the modes: g − M Φ (Φᵀ g), so
+/// that the response to it has none of them.
+fn deflate(pattern: &Pattern, mass: &[f64], modes: &Modes, g: &mut [f64], columns: usize) {
+    let n = pattern.dim();
+    let mut m_phi = vec![0.0; n];
+    for phi in &modes.shapes {
+        pattern.mul_vec(mass, phi, &mut m_phi);
+        for c in 0..columns {
+            let col = &mut g[c * n..(c + 1) * n];
+            let weight: f64 = phi.iter().zip(col.iter()).map(|(a, b)| a * b).sum();
+            col.iter_mut().zip(&m_phi).for_each(|(x, m)| *x -= weight * m);
+        }
+    }
+}
+
+/// The largest entry of `window` relative to its own peak, over the entries at least
+/// [`SIGNIFICANT`] of their output's largest peak.
+fn tail(window: &[Vec<f64>], peak: &[f64], outputs: usize, patterns: usize) -> f64 {
+    let mut worst = 0.0f64;
+    for i in 0..outputs {
+        let row = &peak[i * patterns..(i + 1) * patterns];
+        let top = row.iter().copied().fold(0.0, f64::max);
+        if top == 0.0 {
+            continue;
+        }
+        for (j, &pk) in row.iter().enumerate() {
+            if pk < SIGNIFICANT * top {
+                continue;
+            }
+            let late = window
+                .iter()
+                .map(|h| h[i * patterns + j].abs())
+                .fold(0.0, f64::max);
+            worst = worst.max(late / pk);
+        }
+    }
+    worst
+}
+
+/// The load history the convolution reads: the last L samples of every pattern, stored twice
+/// over so that the window of any sample is one contiguous slice (oldest first).
+#[derive(Debug, Clone, Default)]
+struct LoadWindow {
+    /// 2 L slots of P amplitudes.
+    slots: Vec<f64>,
+    lags: usize,
+    patterns: usize,
+    /// The slot the next sample goes to (and, L further, its copy).
+    next: usize,
+}
+
+impl LoadWindow {
+    fn new(lags: usize, patterns: usize) -> LoadWindow {
+        LoadWindow {
+            slots: vec![0.0; 2 * lags * patterns],
+            lags,
+            patterns,
+            next: 0,
+        }
+    }
+
+    /// Adds the newest sample; returns the window, oldest sample first, newest last.
+    fn push(&mut self, amplitudes: impl Fn(usize) -> f64) -> &[f64] {
+        let (l, np) = (self.lags, self.patterns);
+        for j in 0..np {
+            let a = amplitudes(j);
+            self.slots[self.next * np + j] = a;
+            self.slots[(self.next + l) * np + j] = a;
+        }
+        let from = (self.next + 1) * np;
+        self.next = (self.next + 1) % l;
+        &self.slots[from..from + l * np]
+    }
+
+    /// The samples held, newest first.
+    fn newest_first(&self) -> Vec<&[f64]> {
+        let (l, np) = (self.lags, self.patterns);
+        (0..l)
+            .map(|k| {
+                let slot = (self.next + l - 1 - k) % l;
+                &self.slots[slot * np..(slot + 1) * np]
+            })
+            .collect()
+    }
+
+    /// The same history in a window of `lags` × `patterns` (new patterns at zero, samples
+    /// older than the new window dropped).
+    fn resized(&self, lags: usize, patterns: usize) -> LoadWindow {
+        let mut new = LoadWindow::new(lags, patterns);
+        if self.lags == 0 {
+            return new;
+        }
+        let held = self.newest_first();
+        for sample in held.iter().take(lags).rev() {
+            new.push(|j| sample.get(j).copied().unwrap_or(0.0));
+        }
+        new
+    }
+}
+
+/// The response sample by sample: the kept modes by the scheme, the rest by the kernel.
+#[derive(Debug)]
+pub struct ImpulseResponse {
+    /// The kernel (made at the first sample, again when patterns were added).
+    kernel: Option<ImpulseKernel>,
+    length: KernelLength,
+    /// The kept modes as a diagonal system (ω², unit mass, the structure's damping), integrated
+    /// by the direct scheme from rest.
+    modal: Option<Newmark<'static>>,
+    /// ψ = H Φ: outputs × kept modes.
+    psi: Vec<Vec<f64>>,
+    /// The load patterns' nodal vectors.
+    patterns: Vec<SparseVector>,
+    /// Γ = Φᵀ b per pattern.
+    participation: Vec<Vec<f64>>,
+    modal_force: Vec<f64>,
+    window: LoadWindow,
+    computed: usize,
+    /// Where kernels are kept between runs (none: always computed).
+    cache: Option<PathBuf>,
+    y: Vec<f64>,
+}
+
+impl ImpulseResponse {
+    /// Prepares the response for `outputs` on `system` with the `modes` kept (their modal
+    /// equations by the scheme `p`, step `dt`).
+    pub fn new(
+        system: &LinearSystem,
+        outputs: &OutputMap,
+        modes: Option<&Modes>,
+        dt: f64,
+        p: NewmarkParams,
+        length: KernelLength,
+    ) -> Result<ImpulseResponse, NotPositiveDefinite> {
+        let kept = modes.map_or(0, |m| m.shapes.len());
+        let mut psi = vec![vec![0.0; kept]; outputs.len()];
+        let modal = match modes {
+            Some(m) if kept > 0 => {
+                let mut y = vec![0.0; outputs.len()];
+                for (j, phi) in m.shapes.iter().enumerate() {
+                    outputs.apply(phi, &mut y);
+                    for (i, v) in y.iter().enumerate() {
+                        psi[i][j] = *v;
+                    }
+                }
+                let columns: Vec<Vec<usize>> = (0..kept).map(|j| vec![j]).collect();
+                let diagonal = LinearSystem {
+                    pattern: Pattern::from_columns(&columns),
+                    stiffness: m.omega_rad_s.iter().map(|w| w * w).collect(),
+                    mass: vec![1.0; kept],
+                    damping: system.damping,
+                };
+                Some(Newmark::owning(
+                    diagonal,
+                    dt,
+                    p,
+                    vec![0.0; kept],
+                    vec![0.0; kept],
+                    &vec![0.0; kept],
+                )?)
+            }
+            _ => None,
+        };
+        Ok(ImpulseResponse {
+            kernel: None,
+            length,
+            modal,
+            psi,
+            patterns: Vec::new(),
+            participation: Vec::new(),
+            modal_force: vec![0.0; kept],
+            window: LoadWindow::default(),
+            computed: 0,
+            cache: None,
+            y: vec![0.0; outputs.len()],
+        })
+    }
+
+    /// Adds a load pattern (a nodal vector on the free degrees of freedom) and its modal
+    /// participation Φᵀ b; its kernel entries are made at the next step.
+    pub fn add_load(&mut self, nodal: SparseVector, modes: Option<&Modes>) {
+        self.participation.push(modes.map_or_else(Vec::new, |m| {
+            m.shapes
+                .iter()
+                .map(|phi| nodal.iter().map(|&(i, v)| v * phi[i]).sum())
+                .collect()
+        }));
+        self.patterns.push(nodal);
+    }
+
+    /// Keeps kernels in the directory `cache` between runs ([`ImpulseKernel::compute_cached`]).
+    pub fn set_cache(&mut self, cache: Option<PathBuf>) {
+        self.cache = cache;
+    }
+
+    /// The kernel's summary, once made.
+    pub fn summary(&self) -> Option<KernelSummary> {
+        self.kernel.as_ref().map(|k| KernelSummary {
+            computed: self.computed,
+            ..k.summary
+        })
+    }
+
+    /// The outputs for the next sample of the patterns' amplitudes (`amp(j)`, pattern j) on
+    /// `system` with the same `outputs`, `modes`, step and scheme as [`ImpulseResponse::new`];
+    /// the kernel is made first if patterns were added since it was.
+    pub fn step(
+        &mut self,
+        system: &LinearSystem,
+        outputs: &OutputMap,
+        modes: Option<&Modes>,
+        dt: f64,
+        p: NewmarkParams,
+        amp: impl Fn(usize) -> f64,
+    ) -> Result<&[f64], NotPositiveDefinite> {
+        let np = self.patterns.len();
+        if self.kernel.as_ref().is_none_or(|k| k.patterns != np) {
+            let kernel = ImpulseKernel::compute_cached(
+                self.cache.as_deref(),
+                system,
+                outputs,
+                &self.patterns,
+                modes,
+                dt,
+                p,
+                self.length,
+            )?;
+            self.window = self.window.resized(kernel.lags(), np);
+            self.kernel = Some(kernel);
+            self.computed += 1;
+        }
+        let kernel = self.kernel.as_ref().expect("made above");
+        let window = self.window.push(&amp);
+        for (y, rev) in self.y.iter_mut().zip(&kernel.reversed) {
+            *y = dot(rev, window);
+        }
+        if let Some(modal) = self.modal.as_mut() {
+            self.modal_force.fill(0.0);
+            for (j, gamma) in self.participation.iter().enumerate() {
+                let f = amp(j);
+                if f != 0.0 {
+                    self.modal_force
+                        .iter_mut()
+                        .zip(gamma)
+                        .for_each(|(m, g)| *m += g * f);
+                }
+            }
+            modal.step(&self.modal_force);
+            for (y, psi) in self.y.iter_mut().zip(&self.psi) {
+                *y += dot(psi, &modal.u);
+            }
+        }
+        Ok(&self.y)
+    }
+}
+
+/// a · b, in four lanes (the convolution's inner loop: vectorizes).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut lanes = [0.0f64; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for l in 0..4 {
+            lanes[l] += x[l] * y[l];
+        }
+    }
+    let mut sum = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+    for (x, y) in ra.iter().zip(rb) {
+        sum += x * y;
+    }
+    sum
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_window_holds_the_last_samples_oldest_first() {
+        let mut w = LoadWindow::new(3, 2);
+        let mut last = Vec::new();
+        for n in 0..7 {
+            last = w.push(|j| (10 * n + j) as f64).to_vec();
+        }
+        assert_eq!(last, vec![40.0, 41.0, 50.0, 51.0, 60.0, 61.0]);
+        let wider = w.resized(4, 3);
+        let held: Vec<Vec<f64>> = wider.newest_first().iter().map(|s| s.to_vec()).collect();
+        assert_eq!(held[0], vec![60.0, 61.0, 0.0]);
+        assert_eq!(held[2], vec![40.0, 41.0, 0.0]);
+        assert_eq!(held[3], vec![0.0, 0.0, 0.0]);
+    }
+
+    #[test]
+    fn the_dot_product_is_the_sum_of_products() {
+        let a: Vec<f64> = (0..11).map(|i| i as f64).collect();
+        let b: Vec<f64> = (0..11).map(|i| (i * i) as f64).collect();
+        assert_eq!(dot(&a, &b), (0..11).map(|i| (i * i * i) as f64).sum::<f64>());
+    }
+}
