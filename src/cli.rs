@@ -43,6 +43,13 @@ enum Command {
         /// Write the recording here instead of the launch file's run.output.
         #[arg(long)]
         output: Option<PathBuf>,
+        /// Change one key of the launch file for this run, checked like the file itself:
+        /// `NODE.KEY=VALUE` sets `nodes.NODE.params.KEY` (dotted: `dem.scene.speed_kn=9`),
+        /// `run.KEY=VALUE` a key of `[run]` (`run.duration_s=6`). The value is TOML (`5`,
+        /// `"direct"`, `[1, 2]`) or else a string (`fem.method=direct`). Repeatable; the run
+        /// records the launch file as changed.
+        #[arg(long = "set", value_name = "NODE.KEY=VALUE")]
+        set: Vec<String>,
         /// Print each node's process id as it starts.
         #[arg(long)]
         verbose: bool,
@@ -472,22 +479,45 @@ fn load_scene_in(
     Ok(brash_launch::load(&here.join(launch))?)
 }
 
+/// The launch file with `brash run --set` changes applied, resolved.
+fn load_scene_with(launch: &std::path::Path, sets: &[String]) -> Result<brash_launch::Plan, CliError> {
+    let here = std::env::current_dir()
+        .map_err(|e| CliError::Input(format!("the current directory: {e}")))?;
+    let path = here.join(launch);
+    let file = launch.display().to_string();
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| CliError::Input(format!("{file}: {e}")))?;
+    let changed = crate::launch_edit::apply_sets(&text, &file, sets)?;
+    brash_launch::resolve_text(&path, &changed).map_err(|e| {
+        CliError::Input(format!(
+            "{e} (in the launch file as changed by --set {}; line numbers are of the changed file)",
+            sets.join(" --set ")
+        ))
+    })
+}
+
 /// Parses the command line and runs it.
 pub fn run() -> Result<ExitCode, CliError> {
     let cli = Cli::parse();
     match cli.command.unwrap_or(Command::Run {
         launch: DEFAULT_SCENE.into(),
         output: None,
+        set: Vec::new(),
         verbose: false,
         json: false,
     }) {
         Command::Run {
             launch,
             output,
+            set,
             verbose,
             json,
         } => {
-            let mut plan = load_scene(&launch)?;
+            let mut plan = if set.is_empty() {
+                load_scene(&launch)?
+            } else {
+                load_scene_with(&launch, &set)?
+            };
             crate::check::check_plan(&plan, &launch.display().to_string())?;
             if let Some(out) = output {
                 if plan.output.is_none() {

@@ -660,3 +660,26 @@ fn replay_sets_the_nodes_parameters_checked_before_it_starts() {
         "{scale} vs {expected}"
     );
 }
+
+#[test]
+fn a_run_set_with_a_typo_or_a_bad_value_is_refused_before_anything_starts() {
+    // `brash run --set` edits the launch file for one run; what it sets is checked like the file.
+    let dir = tempfile::tempdir().unwrap();
+    let scene = format!("{}/launch/chain-small.toml", env!("CARGO_MANIFEST_DIR"));
+    refuses(
+        dir.path(),
+        &["run", &scene, "--set", "fem.methd=direct"],
+        "unknown field `methd`",
+    );
+    refuses(
+        dir.path(),
+        &["run", &scene, "--set", "fem.impulse_tolerance=0"],
+        "impulse_tolerance",
+    );
+    refuses(
+        dir.path(),
+        &["run", &scene, "--set", "nosuchnode.a=1"],
+        "no node 'nosuchnode'",
+    );
+    refuses(dir.path(), &["run", &scene, "--set", "method"], "KEY=VALUE");
+}
