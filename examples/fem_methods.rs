@@ -241,8 +241,16 @@ fn main() {
             .unwrap_or("?")
             .split('_')
             .filter(|w| !w.is_empty() && *w != "method")
-            .collect::<Vec<_>>()
-            .join(" ");
+            .fold(String::new(), |mut label, w| {
+                // "0 01" was "0.01" before the file name lost its punctuation.
+                let decimal = label.ends_with(" 0") && w.bytes().all(|b| b.is_ascii_digit());
+                label.push(if decimal { '.' } else { ' ' });
+                label.push_str(w);
+                label
+            })
+            .trim()
+            .replacen("impulse impulse ", "impulse, ", 1)
+            .replacen("ritz ritz ", "ritz, ", 1);
         points.push(SpeedError {
             label,
             wall_s,

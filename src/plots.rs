@@ -158,8 +158,10 @@ pub fn speed_against_error(
         .map_err(|x| e(&x))?;
     chart
         .configure_mesh()
-        .x_desc("wall time of the FEM stage, s (one core)")
-        .y_desc("error against the reference (fraction; filled: damage, open: peak stress)")
+        .x_desc("wall time of the FEM stage over the window, s (one core)")
+        .y_desc("|error| against direct Newmark, fraction (filled: damage, open: peak stress)")
+        .y_label_formatter(&|v| format!("{v:.0e}"))
+        .x_label_formatter(&|v| format!("{v:.0}"))
         .draw()
         .map_err(|x| e(&x))?;
     chart
