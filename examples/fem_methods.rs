@@ -64,7 +64,11 @@ fn run(setup: &FemModel, loads: &RecordedLoads) -> (Series, f64) {
             k.lags,
             k.length_s,
             k.tail_ratio,
-            if k.converged { "met" } else { "NOT met: cut at impulse_max_s" },
+            if k.converged {
+                "met"
+            } else {
+                "NOT met: cut at impulse_max_s"
+            },
             k.modes,
             k.patterns,
             k.seconds
@@ -229,9 +233,9 @@ fn main() {
         .collect();
     files.sort();
     for file in files {
-        let Ok((series, wall_s)) = serde_json::from_slice::<(Series, f64)>(
-            &std::fs::read(&file).expect("variant file"),
-        ) else {
+        let Ok((series, wall_s)) =
+            serde_json::from_slice::<(Series, f64)>(&std::fs::read(&file).expect("variant file"))
+        else {
             continue;
         };
         let d = damage(&fatigue, &series, dt);

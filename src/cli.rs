@@ -480,13 +480,16 @@ fn load_scene_in(
 }
 
 /// The launch file with `brash run --set` changes applied, resolved.
-fn load_scene_with(launch: &std::path::Path, sets: &[String]) -> Result<brash_launch::Plan, CliError> {
+fn load_scene_with(
+    launch: &std::path::Path,
+    sets: &[String],
+) -> Result<brash_launch::Plan, CliError> {
     let here = std::env::current_dir()
         .map_err(|e| CliError::Input(format!("the current directory: {e}")))?;
     let path = here.join(launch);
     let file = launch.display().to_string();
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| CliError::Input(format!("{file}: {e}")))?;
+    let text =
+        std::fs::read_to_string(&path).map_err(|e| CliError::Input(format!("{file}: {e}")))?;
     let changed = crate::launch_edit::apply_sets(&text, &file, sets)?;
     brash_launch::resolve_text(&path, &changed).map_err(|e| {
         CliError::Input(format!(

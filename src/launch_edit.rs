@@ -62,8 +62,7 @@ pub fn apply_sets(text: &str, file: &str, sets: &[String]) -> Result<String, Cli
         toml::from_str(text).map_err(|e| input(format!("{file}: {}", e.message())))?;
     for arg in sets {
         let (key, json) = crate::replay::params::parse_set(arg)?;
-        let value = toml::Value::try_from(json)
-            .map_err(|e| input(format!("--set {arg}: {e}")))?;
+        let value = toml::Value::try_from(json).map_err(|e| input(format!("--set {arg}: {e}")))?;
         let (head, rest) = key.split_once('.').ok_or_else(|| {
             input(format!(
                 "--set {arg}: give NODE.KEY=VALUE (e.g. fem.method=direct) or run.KEY=VALUE (e.g. run.duration_s=6)"
@@ -95,17 +94,29 @@ mod set_tests {
         let changed = apply_sets(
             text,
             "t.toml",
-            &["fem.method=direct".into(), "run.duration_s=6".into(), "fem.structure.added_mass.model=none".into()],
+            &[
+                "fem.method=direct".into(),
+                "run.duration_s=6".into(),
+                "fem.structure.added_mass.model=none".into(),
+            ],
         )
         .unwrap();
         let doc: toml::Table = toml::from_str(&changed).unwrap();
         assert_eq!(doc["run"]["duration_s"].as_integer(), Some(6));
         let params = &doc["nodes"]["fem"]["params"];
         assert_eq!(params["method"].as_str(), Some("direct"));
-        assert_eq!(params["structure"]["added_mass"]["model"].as_str(), Some("none"));
+        assert_eq!(
+            params["structure"]["added_mass"]["model"].as_str(),
+            Some("none")
+        );
         for bad in ["dem.speed_kn=3", "method=direct", "run.a.b=1"] {
             let e = apply_sets(text, "t.toml", &[bad.into()]).unwrap_err();
-            assert!(e.to_string().contains(bad.split('=').next().unwrap().split('.').next().unwrap()) || e.to_string().contains("NODE.KEY"), "{bad}: {e}");
+            assert!(
+                e.to_string()
+                    .contains(bad.split('=').next().unwrap().split('.').next().unwrap())
+                    || e.to_string().contains("NODE.KEY"),
+                "{bad}: {e}"
+            );
         }
     }
 }

@@ -172,7 +172,9 @@ pub fn speed_against_error(
             BLACK.mix(0.6).into(),
         ))
         .map_err(|x| e(&x))?
-        .label(format!("reference (direct Newmark), {reference_wall_s:.0} s"))
+        .label(format!(
+            "reference (direct Newmark), {reference_wall_s:.0} s"
+        ))
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.6)));
     for (k, p) in points.iter().enumerate() {
         let colour = COLOURS[k % COLOURS.len()];
@@ -192,7 +194,10 @@ pub fn speed_against_error(
             .label(p.label.clone())
             .legend(move |(x, y)| Circle::new((x + 10, y), 5, colour.filled()));
         chart
-            .draw_series(peak.iter().map(|&q| Circle::new(q, 7, colour.stroke_width(2))))
+            .draw_series(
+                peak.iter()
+                    .map(|&q| Circle::new(q, 7, colour.stroke_width(2))),
+            )
             .map_err(|x| e(&x))?;
     }
     chart

@@ -261,7 +261,7 @@ impl FemParams {
         // The kernel is held as lags × patterns × outputs numbers: 10⁶ lags is 40 minutes at
         // 2 ms, and about 2 GB for 84 patterns and 4 hot spots.
         let max_lags = self.impulse_max_s / dt_s;
-        if !(self.impulse_max_s.is_finite() && max_lags >= 1.0 && max_lags <= 1e6) {
+        if !(self.impulse_max_s.is_finite() && (1.0..=1e6).contains(&max_lags)) {
             return Err(bad(
                 "impulse_max_s",
                 format!(
@@ -366,11 +366,18 @@ mod tests {
             let e = settings_of(json).expect_err("refused");
             assert!(e.to_string().contains(key), "{e}");
         };
-        refused(serde_json::json!({"impulse_tolerance": 0.0}), "impulse_tolerance");
-        refused(serde_json::json!({"impulse_tolerance": 1.5}), "impulse_tolerance");
+        refused(
+            serde_json::json!({"impulse_tolerance": 0.0}),
+            "impulse_tolerance",
+        );
+        refused(
+            serde_json::json!({"impulse_tolerance": 1.5}),
+            "impulse_tolerance",
+        );
         refused(serde_json::json!({"impulse_max_s": 1e-3}), "impulse_max_s");
         refused(serde_json::json!({"impulse_max_s": 1e4}), "impulse_max_s");
-        let s = settings_of(serde_json::json!({"method": "impulse", "kernel_cache": false})).unwrap();
+        let s =
+            settings_of(serde_json::json!({"method": "impulse", "kernel_cache": false})).unwrap();
         assert_eq!(s.method, Method::Impulse);
         assert_eq!(s.kernel_cache_dir, None);
         let s = settings_of(serde_json::json!({"kernel_cache": "cache/kernels"})).unwrap();

@@ -284,7 +284,9 @@ mod tests {
         let (p, a) = laplacian(300);
         let mut chol = Cholesky::new(&p, &a).unwrap();
         let columns = 5;
-        let b: Vec<f64> = (0..300 * columns).map(|i| ((i * 7 % 13) as f64).cos()).collect();
+        let b: Vec<f64> = (0..300 * columns)
+            .map(|i| ((i * 7 % 13) as f64).cos())
+            .collect();
         let mut together = b.clone();
         chol.solve_columns_in_place(&mut together, columns);
         for c in 0..columns {

@@ -447,9 +447,16 @@ fn impulse_history_cached(
     length: KernelLength,
     cache: Option<std::path::PathBuf>,
 ) -> (Vec<Vec<f64>>, KernelSummary) {
-    let mut r =
-        StreamingResponse::new(sys, outputs, Method::Impulse, history.dt_s, modes, false, scheme)
-            .unwrap();
+    let mut r = StreamingResponse::new(
+        sys,
+        outputs,
+        Method::Impulse,
+        history.dt_s,
+        modes,
+        false,
+        scheme,
+    )
+    .unwrap();
     r.set_kernel_length(length).unwrap();
     r.set_kernel_cache(cache);
     for c in &loads.columns {
@@ -471,9 +478,16 @@ fn direct_history(
     outputs: &OutputMap,
     scheme: direct::NewmarkParams,
 ) -> Vec<Vec<f64>> {
-    let mut r =
-        StreamingResponse::new(sys, outputs, Method::Direct, history.dt_s, None, false, scheme)
-            .unwrap();
+    let mut r = StreamingResponse::new(
+        sys,
+        outputs,
+        Method::Direct,
+        history.dt_s,
+        None,
+        false,
+        scheme,
+    )
+    .unwrap();
     for c in &loads.columns {
         r.add_load(c.clone());
     }
@@ -508,11 +522,18 @@ fn the_impulse_response_method_is_direct_newmark_as_a_convolution() {
         direct::NewmarkParams::generalized_alpha(0.8),
     ] {
         let reference = direct_history(&sys, &loads, &history, &outputs, scheme);
-        for (name, modes) in [("no modes", None), ("10 modes", Some(&ten)), ("30 modes", Some(&probe))] {
+        for (name, modes) in [
+            ("no modes", None),
+            ("10 modes", Some(&ten)),
+            ("30 modes", Some(&probe)),
+        ] {
             let (ys, summary) =
                 impulse_history(&sys, modes, &loads, &history, &outputs, scheme, whole);
             let err = worst_relative(&ys, &reference);
-            println!("{scheme:?}, {name}: {} lags, worst error {err:.2e} of the peak", summary.lags);
+            println!(
+                "{scheme:?}, {name}: {} lags, worst error {err:.2e} of the peak",
+                summary.lags
+            );
             assert_eq!(summary.lags, history.values.len());
             // Rounding, and the modes' residual (Lanczos to 1e-12) leaking into the kernel.
             assert!(err < 1e-7, "{name}: {err}");
@@ -558,8 +579,14 @@ fn the_impulse_kernel_is_truncated_where_its_tail_has_died_and_the_modes_shorten
     for s in [plain_summary, split_summary] {
         assert!(s.converged && s.tail_ratio <= 1e-3, "{s:?}");
     }
-    assert!(split_summary.lags < history.values.len(), "{split_summary:?}");
-    assert!(split_summary.lags < plain_summary.lags / 2, "{split_summary:?} vs {plain_summary:?}");
+    assert!(
+        split_summary.lags < history.values.len(),
+        "{split_summary:?}"
+    );
+    assert!(
+        split_summary.lags < plain_summary.lags / 2,
+        "{split_summary:?} vs {plain_summary:?}"
+    );
     assert!(e_plain < 0.01 && e_split < 0.01, "{e_plain} {e_split}");
     // A kernel cut far too early is visibly wrong: the error is there to be caught by the
     // validation against direct Newmark.
@@ -608,8 +635,15 @@ fn a_cached_kernel_gives_the_same_bits_and_a_damaged_one_is_computed_again() {
     };
     let (first, s1) = run(length);
     assert!(!s1.from_cache, "an empty cache computes");
-    let files: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).collect();
-    assert_eq!(files.len(), 1, "one kernel file, no temporary left: {files:?}");
+    let files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(
+        files.len(),
+        1,
+        "one kernel file, no temporary left: {files:?}"
+    );
     let (second, s2) = run(length);
     assert!(s2.from_cache, "the same inputs read the cache");
     assert_eq!(first, second, "the cached kernel gives the same bits");
@@ -622,7 +656,10 @@ fn a_cached_kernel_gives_the_same_bits_and_a_damaged_one_is_computed_again() {
     let (third, s3) = run(length);
     assert!(!s3.from_cache, "a damaged file is not used");
     assert_eq!(first, third);
-    assert!(run(length).1.from_cache, "and it was replaced by a good one");
+    assert!(
+        run(length).1.from_cache,
+        "and it was replaced by a good one"
+    );
     // Another tolerance is another kernel: not read from this one's file.
     let (_, s4) = run(KernelLength {
         tolerance: 1e-2,

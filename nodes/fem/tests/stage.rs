@@ -361,12 +361,17 @@ fn the_impulse_method_is_direct_newmark_on_the_strip_and_reports_the_error_it_ha
         let (stresses, report) = step_load_history(&model, &mesh, 100);
         let reported = report.error_against_direct.as_ref().unwrap()[0];
         let measured = window_error(&stresses);
-        let kernel = report.kernel.expect("the impulse method reports its kernel");
+        let kernel = report
+            .kernel
+            .expect("the impulse method reports its kernel");
         println!(
             "kernel ≤ {max_s} s: {} lags, tail {:.1e}; error reported {reported:.3e}, measured {measured:.3e}",
             kernel.lags, kernel.tail_ratio
         );
-        assert!((reported - measured).abs() <= 1e-12 + 1e-9 * measured, "{reported} vs {measured}");
+        assert!(
+            (reported - measured).abs() <= 1e-12 + 1e-9 * measured,
+            "{reported} vs {measured}"
+        );
         if exact {
             assert!(kernel.converged, "{kernel:?}");
             let whole = stresses

@@ -115,7 +115,14 @@ impl<'a> Newmark<'a> {
         columns: usize,
     ) -> Result<Newmark<'a>, NotPositiveDefinite> {
         let n = system.pattern.dim() * columns;
-        let mut this = Self::on(Cow::Borrowed(system), dt, p, vec![0.0; 0], vec![0.0; 0], &[])?;
+        let mut this = Self::on(
+            Cow::Borrowed(system),
+            dt,
+            p,
+            vec![0.0; 0],
+            vec![0.0; 0],
+            &[],
+        )?;
         this.u = vec![0.0; n];
         this.v = vec![0.0; n];
         this.a = vec![0.0; n];
@@ -247,7 +254,12 @@ impl<'a> Newmark<'a> {
         debug_assert_eq!(self.rhs.len(), dim * self.columns);
         pat.mul_columns_add(&self.system.mass, &self.mterm, &mut self.rhs, self.columns);
         if cb != 0.0 || af != 0.0 {
-            pat.mul_columns_add(&self.system.stiffness, &self.kterm, &mut self.rhs, self.columns);
+            pat.mul_columns_add(
+                &self.system.stiffness,
+                &self.kterm,
+                &mut self.rhs,
+                self.columns,
+            );
         }
         if self.columns == 1 {
             self.factor.solve_in_place(&mut self.rhs);

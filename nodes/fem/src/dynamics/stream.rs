@@ -274,7 +274,7 @@ impl<'a> StreamingResponse<'a> {
         if self.method == Method::Impulse {
             if self.impulse.is_none() {
                 self.set_kernel_length(KernelLength::default_for(self.dt))
-                .expect("the scheme's matrix is factored when the kernel is made");
+                    .expect("the scheme's matrix is factored when the kernel is made");
             }
             let r = self.impulse.as_mut().expect("made above");
             r.add_load(nodal.clone(), self.impulse_modes);

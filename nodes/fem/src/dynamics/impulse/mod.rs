@@ -35,6 +35,12 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+mod cache;
+mod window;
+
+use cache::{cache_key, decode, encode, store};
+use window::LoadWindow;
+
 use super::direct::{Newmark, NewmarkParams};
 use super::lanczos::Modes;
 use super::{LinearSystem, OutputMap, SparseVector};
@@ -138,11 +144,9 @@ impl ImpulseKernel {
             deflate(&system.pattern, &system.mass, m, &mut impulse, r);
         }
         let mut scheme = Newmark::at_rest_unloaded(system, dt, p, r)?;
-        let window = modes
-            .and_then(|m| m.omega_rad_s.last())
-            .map_or(64, |w| {
-                ((std::f64::consts::TAU / (w * dt)).ceil() as usize).max(16)
-            });
+        let window = modes.and_then(|m| m.omega_rad_s.last()).map_or(64, |w| {
+            ((std::f64::consts::TAU / (w * dt)).ceil() as usize).max(16)
+        });
         // Per lag, per output, per pattern.
         let mut lags: Vec<Vec<f64>> = Vec::new();
         let mut peak = vec![0.0f64; r * np];
@@ -163,7 +167,7 @@ impl ImpulseKernel {
                 *pk = pk.max(v.abs());
             }
             lags.push(h);
-            if lags.len() >= 2 * window && lags.len() % window == 0 {
+            if lags.len() >= 2 * window && lags.len().is_multiple_of(window) {
                 tail_ratio = tail(&lags[lags.len() - window..], &peak, r, np);
                 if std::env::var_os("BRASH_KERNEL_TRACE").is_some() {
                     eprintln!(
@@ -256,7 +260,11 @@ impl ImpulseKernel {
             s.lags,
             s.length_s,
             s.tail_ratio,
-            if s.converged { "" } else { " (cut at impulse_max_s before the tolerance)" }
+            if s.converged {
+                ""
+            } else {
+                " (cut at impulse_max_s before the tolerance)"
+            }
         );
         if let Err(e) = store(dir, &path, &encode(&kernel, &key)) {
             eprintln!(
@@ -266,186 +274,6 @@ impl ImpulseKernel {
         }
         Ok(kernel)
     }
-}
-
-/// What a cached kernel depends on, hashed (SHA-256): the structure's matrices and damping, the
-/// outputs, the load patterns, the kept modes, the step, the scheme and the kernel's length
-/// settings, with the file format's version.
-#[allow(clippy::too_many_arguments)]
-fn cache_key(
-    system: &LinearSystem,
-    outputs: &OutputMap,
-    patterns: &[SparseVector],
-    modes: Option<&Modes>,
-    dt: f64,
-    p: NewmarkParams,
-    length: KernelLength,
-) -> [u8; 32] {
-    use sha2::{Digest, Sha256};
-    let mut h = Sha256::new();
-    let mut words = |label: &[u8], values: &mut dyn Iterator<Item = u64>| {
-        h.update(label);
-        let mut count = 0u64;
-        let mut block = Vec::with_capacity(8 * 4096);
-        for v in values {
-            block.extend_from_slice(&v.to_le_bytes());
-            count += 1;
-            if block.len() == block.capacity() {
-                h.update(&block);
-                block.clear();
-            }
-        }
-        h.update(&block);
-        h.update(count.to_le_bytes());
-    };
-    let f = |x: &f64| x.to_bits();
-    words(b"format", &mut [CACHE_VERSION as u64].into_iter());
-    let (cols, rows) = system.pattern.raw();
-    words(b"col_ptr", &mut cols.iter().map(|&c| c as u64));
-    words(b"row_idx", &mut rows.iter().map(|&r| r as u64));
-    words(b"stiffness", &mut system.stiffness.iter().map(f));
-    words(b"mass", &mut system.mass.iter().map(f));
-    words(
-        b"damping",
-        &mut [system.damping.mass_per_s, system.damping.stiffness_s]
-            .iter()
-            .map(f),
-    );
-    for row in &outputs.rows {
-        words(b"output", &mut row.iter().flat_map(|&(i, v)| [i as u64, v.to_bits()]));
-    }
-    for b in patterns {
-        words(b"pattern", &mut b.iter().flat_map(|&(i, v)| [i as u64, v.to_bits()]));
-    }
-    if let Some(m) = modes {
-        words(b"omega", &mut m.omega_rad_s.iter().map(f));
-        for phi in &m.shapes {
-            words(b"shape", &mut phi.iter().map(f));
-        }
-    }
-    words(
-        b"scheme",
-        &mut [dt, p.beta, p.gamma, p.alpha_m, p.alpha_f, length.tolerance]
-            .iter()
-            .map(f)
-            .chain([length.max_lags as u64]),
-    );
-    h.finalize().into()
-}
-
-/// The cache file's format version (part of the key).
-const CACHE_VERSION: u32 = 1;
-const MAGIC: &[u8; 8] = b"BRASHKRN";
-
-/// The file: magic, version, key, the summary, the kernel, then the SHA-256 of all before it.
-fn encode(kernel: &ImpulseKernel, key: &[u8; 32]) -> Vec<u8> {
-    use sha2::{Digest, Sha256};
-    let s = &kernel.summary;
-    let mut out = Vec::new();
-    out.extend_from_slice(MAGIC);
-    out.extend_from_slice(&CACHE_VERSION.to_le_bytes());
-    out.extend_from_slice(key);
-    for v in [
-        kernel.reversed.len() as u64,
-        kernel.patterns as u64,
-        s.lags as u64,
-        s.modes as u64,
-        s.converged as u64,
-    ] {
-        out.extend_from_slice(&v.to_le_bytes());
-    }
-    for v in [s.length_s, s.tail_ratio, s.seconds] {
-        out.extend_from_slice(&v.to_le_bytes());
-    }
-    for rev in &kernel.reversed {
-        for v in rev {
-            out.extend_from_slice(&v.to_le_bytes());
-        }
-    }
-    let digest: [u8; 32] = Sha256::digest(&out).into();
-    out.extend_from_slice(&digest);
-    out
-}
-
-/// The kernel in `bytes` if they are a whole, undamaged file of this key and these sizes.
-fn decode(bytes: &[u8], key: &[u8; 32], outputs: usize, patterns: usize) -> Option<ImpulseKernel> {
-    use sha2::{Digest, Sha256};
-    let body_len = bytes.len().checked_sub(32)?;
-    let (body, digest) = bytes.split_at(body_len);
-    if Sha256::digest(body).as_slice() != digest {
-        return None;
-    }
-    let mut r = Reader { body, at: 0 };
-    if r.take(8)? != MAGIC || r.take(4)? != CACHE_VERSION.to_le_bytes() || r.take(32)? != key {
-        return None;
-    }
-    let (count, np, lags, modes, converged) = (r.word()?, r.word()?, r.word()?, r.word()?, r.word()?);
-    let (length_s, tail_ratio, seconds) = (
-        f64::from_bits(r.word()?),
-        f64::from_bits(r.word()?),
-        f64::from_bits(r.word()?),
-    );
-    if count != outputs as u64 || np != patterns as u64 {
-        return None;
-    }
-    let per_output = usize::try_from(lags).ok()?.checked_mul(patterns)?;
-    if body.len() != r.at.checked_add(per_output.checked_mul(outputs)?.checked_mul(8)?)? {
-        return None;
-    }
-    let reversed = (0..outputs)
-        .map(|_| {
-            (0..per_output)
-                .map(|_| r.word().map(f64::from_bits))
-                .collect::<Option<Vec<f64>>>()
-        })
-        .collect::<Option<Vec<_>>>()?;
-    Some(ImpulseKernel {
-        reversed,
-        patterns,
-        summary: KernelSummary {
-            lags: lags as usize,
-            length_s,
-            tail_ratio,
-            converged: converged != 0,
-            modes: modes as usize,
-            patterns,
-            seconds,
-            computed: 1,
-            from_cache: false,
-        },
-    })
-}
-
-/// Reads a cache file's fields in order.
-struct Reader<'a> {
-    body: &'a [u8],
-    at: usize,
-}
-
-impl<'a> Reader<'a> {
-    fn take(&mut self, n: usize) -> Option<&'a [u8]> {
-        let s = self.body.get(self.at..self.at.checked_add(n)?)?;
-        self.at += n;
-        Some(s)
-    }
-
-    fn word(&mut self) -> Option<u64> {
-        Some(u64::from_le_bytes(self.take(8)?.try_into().ok()?))
-    }
-}
-
-/// Writes the file whole or not at all: into a temporary file beside it, then renamed.
-fn store(dir: &Path, path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    std::fs::create_dir_all(dir)?;
-    let tmp = dir.join(format!(
-        ".{}.{}.tmp",
-        path.file_name().and_then(|n| n.to_str()).unwrap_or("kernel"),
-        std::process::id()
-    ));
-    std::fs::write(&tmp, bytes)?;
-    std::fs::rename(&tmp, path).inspect_err(|_| {
-        let _ = std::fs::remove_file(&tmp);
-    })
 }
 
 /// Removes from each of `columns` load vectors its components on the modes: g − M Φ (Φᵀ g), so
@@ -458,7 +286,9 @@ fn deflate(pattern: &Pattern, mass: &[f64], modes: &Modes, g: &mut [f64], column
         for c in 0..columns {
             let col = &mut g[c * n..(c + 1) * n];
             let weight: f64 = phi.iter().zip(col.iter()).map(|(a, b)| a * b).sum();
-            col.iter_mut().zip(&m_phi).for_each(|(x, m)| *x -= weight * m);
+            col.iter_mut()
+                .zip(&m_phi)
+                .for_each(|(x, m)| *x -= weight * m);
         }
     }
 }
@@ -485,67 +315,6 @@ fn tail(window: &[Vec<f64>], peak: &[f64], outputs: usize, patterns: usize) -> f
         }
     }
     worst
-}
-
-/// The load history the convolution reads: the last L samples of every pattern, stored twice
-/// over so that the window of any sample is one contiguous slice (oldest first).
-#[derive(Debug, Clone, Default)]
-struct LoadWindow {
-    /// 2 L slots of P amplitudes.
-    slots: Vec<f64>,
-    lags: usize,
-    patterns: usize,
-    /// The slot the next sample goes to (and, L further, its copy).
-    next: usize,
-}
-
-impl LoadWindow {
-    fn new(lags: usize, patterns: usize) -> LoadWindow {
-        LoadWindow {
-            slots: vec![0.0; 2 * lags * patterns],
-            lags,
-            patterns,
-            next: 0,
-        }
-    }
-
-    /// Adds the newest sample; returns the window, oldest sample first, newest last.
-    fn push(&mut self, amplitudes: impl Fn(usize) -> f64) -> &[f64] {
-        let (l, np) = (self.lags, self.patterns);
-        for j in 0..np {
-            let a = amplitudes(j);
-            self.slots[self.next * np + j] = a;
-            self.slots[(self.next + l) * np + j] = a;
-        }
-        let from = (self.next + 1) * np;
-        self.next = (self.next + 1) % l;
-        &self.slots[from..from + l * np]
-    }
-
-    /// The samples held, newest first.
-    fn newest_first(&self) -> Vec<&[f64]> {
-        let (l, np) = (self.lags, self.patterns);
-        (0..l)
-            .map(|k| {
-                let slot = (self.next + l - 1 - k) % l;
-                &self.slots[slot * np..(slot + 1) * np]
-            })
-            .collect()
-    }
-
-    /// The same history in a window of `lags` × `patterns` (new patterns at zero, samples
-    /// older than the new window dropped).
-    fn resized(&self, lags: usize, patterns: usize) -> LoadWindow {
-        let mut new = LoadWindow::new(lags, patterns);
-        if self.lags == 0 {
-            return new;
-        }
-        let held = self.newest_first();
-        for sample in held.iter().take(lags).rev() {
-            new.push(|j| sample.get(j).copied().unwrap_or(0.0));
-        }
-        new
-    }
 }
 
 /// The response sample by sample: the kept modes by the scheme, the rest by the kernel.
@@ -726,24 +495,12 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_window_holds_the_last_samples_oldest_first() {
-        let mut w = LoadWindow::new(3, 2);
-        let mut last = Vec::new();
-        for n in 0..7 {
-            last = w.push(|j| (10 * n + j) as f64).to_vec();
-        }
-        assert_eq!(last, vec![40.0, 41.0, 50.0, 51.0, 60.0, 61.0]);
-        let wider = w.resized(4, 3);
-        let held: Vec<Vec<f64>> = wider.newest_first().iter().map(|s| s.to_vec()).collect();
-        assert_eq!(held[0], vec![60.0, 61.0, 0.0]);
-        assert_eq!(held[2], vec![40.0, 41.0, 0.0]);
-        assert_eq!(held[3], vec![0.0, 0.0, 0.0]);
-    }
-
-    #[test]
     fn the_dot_product_is_the_sum_of_products() {
         let a: Vec<f64> = (0..11).map(|i| i as f64).collect();
         let b: Vec<f64> = (0..11).map(|i| (i * i) as f64).collect();
-        assert_eq!(dot(&a, &b), (0..11).map(|i| (i * i * i) as f64).sum::<f64>());
+        assert_eq!(
+            dot(&a, &b),
+            (0..11).map(|i| (i * i * i) as f64).sum::<f64>()
+        );
     }
 }
