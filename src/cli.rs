@@ -455,42 +455,33 @@ const DEFAULT_SCENE_TEXT: &str = include_str!("../launch/chain-small.toml");
 
 /// The plan of `launch`; the built-in copy of the default scene when `launch` is the default
 /// and no such file is here (its recording then goes to ./recordings/out/).
-fn load_scene(launch: &std::path::Path) -> Result<brash_launch::Plan, CliError> {
+fn load_scene(launch: &std::path::Path, sets: &[String]) -> Result<brash_launch::Plan, CliError> {
     let here = std::env::current_dir()
         .map_err(|e| CliError::Input(format!("the current directory: {e}")))?;
-    load_scene_in(launch, &here)
+    load_scene_in(launch, &here, sets)
 }
 
-/// [`load_scene`] with `here` as the current directory.
+/// [`load_scene`] with `here` as the current directory: the launch file (or, for the default
+/// scene where there is none, the built-in copy) with the `brash run --set` changes applied.
 fn load_scene_in(
     launch: &std::path::Path,
     here: &std::path::Path,
+    sets: &[String],
 ) -> Result<brash_launch::Plan, CliError> {
-    if launch == std::path::Path::new(DEFAULT_SCENE) && !here.join(launch).exists() {
+    let path = here.join(launch);
+    let text = if launch == std::path::Path::new(DEFAULT_SCENE) && !path.exists() {
         eprintln!(
             "brash: no {DEFAULT_SCENE} here: running the built-in copy of the default scene (recording into {})",
             here.join("recordings/out").display()
         );
-        return Ok(brash_launch::resolve_text(
-            &here.join(DEFAULT_SCENE),
-            DEFAULT_SCENE_TEXT,
-        )?);
+        DEFAULT_SCENE_TEXT.to_string()
+    } else {
+        brash_launch::read_text(&path)?
+    };
+    if sets.is_empty() {
+        return Ok(brash_launch::resolve_text(&path, &text)?);
     }
-    Ok(brash_launch::load(&here.join(launch))?)
-}
-
-/// The launch file with `brash run --set` changes applied, resolved.
-fn load_scene_with(
-    launch: &std::path::Path,
-    sets: &[String],
-) -> Result<brash_launch::Plan, CliError> {
-    let here = std::env::current_dir()
-        .map_err(|e| CliError::Input(format!("the current directory: {e}")))?;
-    let path = here.join(launch);
-    let file = launch.display().to_string();
-    let text =
-        std::fs::read_to_string(&path).map_err(|e| CliError::Input(format!("{file}: {e}")))?;
-    let changed = crate::launch_edit::apply_sets(&text, &file, sets)?;
+    let changed = crate::launch_edit::apply_sets(&text, &launch.display().to_string(), sets)?;
     brash_launch::resolve_text(&path, &changed).map_err(|e| {
         CliError::Input(format!(
             "{e} (in the launch file as changed by --set {}; line numbers are of the changed file)",
@@ -516,11 +507,7 @@ pub fn run() -> Result<ExitCode, CliError> {
             verbose,
             json,
         } => {
-            let mut plan = if set.is_empty() {
-                load_scene(&launch)?
-            } else {
-                load_scene_with(&launch, &set)?
-            };
+            let mut plan = load_scene(&launch, &set)?;
             crate::check::check_plan(&plan, &launch.display().to_string())?;
             if let Some(out) = output {
                 if plan.output.is_none() {
@@ -750,7 +737,7 @@ mod tests {
     #[test]
     fn the_default_scene_is_found_from_any_directory() {
         let empty = tempfile::tempdir().unwrap();
-        let plan = load_scene_in(std::path::Path::new(DEFAULT_SCENE), empty.path()).unwrap();
+        let plan = load_scene_in(std::path::Path::new(DEFAULT_SCENE), empty.path(), &[]).unwrap();
         assert_eq!(plan.name, "chain-small");
         assert_eq!(
             plan.output.as_deref(),
@@ -763,7 +750,7 @@ mod tests {
         );
         // In the repository it is the file itself, which the built-in copy is.
         let repo = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-        let file = load_scene_in(std::path::Path::new(DEFAULT_SCENE), repo).unwrap();
+        let file = load_scene_in(std::path::Path::new(DEFAULT_SCENE), repo, &[]).unwrap();
         assert_eq!(file.launch_text, plan.launch_text);
         assert_eq!(file.run_id, plan.run_id);
     }

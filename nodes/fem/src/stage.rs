@@ -365,12 +365,10 @@ impl<'m> FemStage<'m> {
         .map_err(|e| setup.model.singular(e.row))?;
         let mut response = response;
         if s.method == Method::Impulse {
-            response
-                .set_kernel_length(KernelLength {
-                    tolerance: s.impulse_tolerance,
-                    max_lags: (s.impulse_max_s / s.dt_s).round().max(1.0) as usize,
-                })
-                .map_err(|e| setup.model.singular(e.row))?;
+            response.set_kernel_length(KernelLength {
+                tolerance: s.impulse_tolerance,
+                max_lags: (s.impulse_max_s / s.dt_s).round().max(1.0) as usize,
+            });
             response.set_kernel_cache(s.kernel_cache_dir.clone());
         }
         if s.method == Method::Ritz

@@ -457,17 +457,26 @@ fn impulse_history_cached(
         scheme,
     )
     .unwrap();
-    r.set_kernel_length(length).unwrap();
+    r.set_kernel_length(length);
     r.set_kernel_cache(cache);
+    let ys = stream_history(&mut r, loads, history);
+    (ys, r.kernel_summary().expect("made at the first step"))
+}
+
+/// `r`'s outputs at every sample of `history` on the patterns of `loads`.
+fn stream_history(
+    r: &mut StreamingResponse,
+    loads: &LoadBasis,
+    history: &LoadHistory,
+) -> Vec<Vec<f64>> {
     for c in &loads.columns {
         r.add_load(c.clone());
     }
-    let ys = history
+    history
         .values
         .iter()
         .map(|f| r.step(f).unwrap().to_vec())
-        .collect();
-    (ys, r.kernel_summary().expect("made at the first step"))
+        .collect()
 }
 
 /// Direct Newmark (or generalized-α) on the whole history.
@@ -488,14 +497,7 @@ fn direct_history(
         scheme,
     )
     .unwrap();
-    for c in &loads.columns {
-        r.add_load(c.clone());
-    }
-    history
-        .values
-        .iter()
-        .map(|f| r.step(f).unwrap().to_vec())
-        .collect()
+    stream_history(&mut r, loads, history)
 }
 
 #[test]
@@ -536,15 +538,15 @@ fn the_impulse_response_method_is_direct_newmark_as_a_convolution() {
             );
             assert_eq!(summary.lags, history.values.len());
             // Rounding, and the modes' residual (Lanczos to 1e-12) leaking into the kernel.
-            assert!(err < 1e-7, "{name}: {err}");
+            assert!(err < 1e-10, "{name}: {err}");
         }
     }
 }
 
 #[test]
 fn the_impulse_kernel_is_truncated_where_its_tail_has_died_and_the_modes_shorten_it() {
-    // A kernel cut at a 10⁻³ tail: shorter than the run, and its outputs within a fraction of
-    // a percent of direct Newmark's. Splitting off the lowest modes (which ring longest) makes
+    // A kernel cut at a 10⁻³ tail: shorter than the run, and its outputs within 0.1 % of
+    // direct Newmark's. Splitting off the lowest modes (which ring longest) makes
     // the residual kernel die sooner: fewer lags for the same tail.
     let n = 12;
     let model = plate(n);
@@ -587,7 +589,7 @@ fn the_impulse_kernel_is_truncated_where_its_tail_has_died_and_the_modes_shorten
         split_summary.lags < plain_summary.lags / 2,
         "{split_summary:?} vs {plain_summary:?}"
     );
-    assert!(e_plain < 0.01 && e_split < 0.01, "{e_plain} {e_split}");
+    assert!(e_plain < 1e-3 && e_split < 1e-3, "{e_plain} {e_split}");
     // A kernel cut far too early is visibly wrong: the error is there to be caught by the
     // validation against direct Newmark.
     let (short, _) = impulse_history(

@@ -43,4 +43,4 @@ pub use kinds::{BUILTIN_KINDS, KindPorts, KindSpec, builtin_kind};
 pub use plan::{
     ChannelPlan, NodeLaunch, NodePlan, Overflow, Plan, RECORDER_NODE, RecordMode, RecordPlan,
 };
-pub use resolve::{MAX_LAUNCH_FILE_BYTES, fnv1a_64, load, resolve_text};
+pub use resolve::{MAX_LAUNCH_FILE_BYTES, fnv1a_64, load, read_text, resolve_text};

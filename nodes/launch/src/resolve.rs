@@ -17,14 +17,18 @@ pub const MAX_LAUNCH_FILE_BYTES: u64 = 1 << 20;
 
 /// Reads, validates and resolves a launch file. Nothing is started.
 pub fn load(path: &Path) -> Result<Plan, LaunchError> {
+    resolve_text(path, &read_text(path)?)
+}
+
+/// Reads a launch file's text, refusing one over [`MAX_LAUNCH_FILE_BYTES`] before reading it.
+pub fn read_text(path: &Path) -> Result<String, LaunchError> {
     if let Ok(meta) = std::fs::metadata(path)
         && meta.len() > MAX_LAUNCH_FILE_BYTES
     {
         return Err(too_large(path, meta.len()));
     }
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| LaunchError::new(path, format!("cannot read launch file: {e}")))?;
-    resolve_text(path, &text)
+    std::fs::read_to_string(path)
+        .map_err(|e| LaunchError::new(path, format!("cannot read launch file: {e}")))
 }
 
 /// Validates and resolves launch file text; `path` names the file in errors and anchors relative

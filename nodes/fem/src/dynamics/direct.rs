@@ -56,6 +56,26 @@ impl NewmarkParams {
     }
 }
 
+/// The factored effective matrix of the scheme `p` at step `dt`:
+/// (1−α_f)(1 + b γ/(βΔt)) K + ((1−α_m)/(βΔt²) + (1−α_f) a γ/(βΔt)) M with C = a M + b K.
+fn effective_factor(
+    system: &LinearSystem,
+    dt: f64,
+    p: NewmarkParams,
+) -> Result<Cholesky, NotPositiveDefinite> {
+    let (ca, cb) = (system.damping.mass_per_s, system.damping.stiffness_s);
+    let (b, g, am, af) = (p.beta, p.gamma, p.alpha_m, p.alpha_f);
+    let cm = (1.0 - am) / (b * dt * dt) + (1.0 - af) * ca * g / (b * dt);
+    let ck = (1.0 - af) * (1.0 + cb * g / (b * dt));
+    let eff: Vec<f64> = system
+        .stiffness
+        .iter()
+        .zip(&system.mass)
+        .map(|(k, m)| ck * k + cm * m)
+        .collect();
+    Cholesky::new(&system.pattern, &eff)
+}
+
 /// A system being integrated: state and buffers.
 #[derive(Debug)]
 pub struct Newmark<'a> {
@@ -115,23 +135,20 @@ impl<'a> Newmark<'a> {
         columns: usize,
     ) -> Result<Newmark<'a>, NotPositiveDefinite> {
         let n = system.pattern.dim() * columns;
-        let mut this = Self::on(
-            Cow::Borrowed(system),
+        Ok(Newmark {
+            factor: effective_factor(system, dt, p)?,
+            system: Cow::Borrowed(system),
             dt,
             p,
-            vec![0.0; 0],
-            vec![0.0; 0],
-            &[],
-        )?;
-        this.u = vec![0.0; n];
-        this.v = vec![0.0; n];
-        this.a = vec![0.0; n];
-        this.f_prev = vec![0.0; n];
-        this.mterm = vec![0.0; n];
-        this.kterm = vec![0.0; n];
-        this.rhs = vec![0.0; n];
-        this.columns = columns;
-        Ok(this)
+            u: vec![0.0; n],
+            v: vec![0.0; n],
+            a: vec![0.0; n],
+            f_prev: vec![0.0; n],
+            columns,
+            mterm: vec![0.0; n],
+            kterm: vec![0.0; n],
+            rhs: vec![0.0; n],
+        })
     }
 
     /// As [`Newmark::from_state`], owning its system.
@@ -157,33 +174,7 @@ impl<'a> Newmark<'a> {
         let pat = &system.pattern;
         let n = pat.dim();
         let (ca, cb) = (system.damping.mass_per_s, system.damping.stiffness_s);
-        let (b, g, am, af) = (p.beta, p.gamma, p.alpha_m, p.alpha_f);
-        let cm = (1.0 - am) / (b * dt * dt) + (1.0 - af) * ca * g / (b * dt);
-        let ck = (1.0 - af) * (1.0 + cb * g / (b * dt));
-        let eff: Vec<f64> = system
-            .stiffness
-            .iter()
-            .zip(&system.mass)
-            .map(|(k, m)| ck * k + cm * m)
-            .collect();
-        let factor = Cholesky::new(pat, &eff)?;
-        if u0.is_empty() {
-            // At rest and unloaded: the caller sizes the state.
-            return Ok(Newmark {
-                system,
-                dt,
-                p,
-                factor,
-                u: u0,
-                v: v0,
-                a: Vec::new(),
-                f_prev: Vec::new(),
-                columns: 1,
-                mterm: Vec::new(),
-                kterm: Vec::new(),
-                rhs: Vec::new(),
-            });
-        }
+        let factor = effective_factor(&system, dt, p)?;
         // a₀ = M⁻¹ (f₀ − C v₀ − K u₀).
         let mut rhs = f0.to_vec();
         let mut tmp = vec![0.0; n];

@@ -20,6 +20,29 @@ pub struct Modes {
     pub steps: usize,
 }
 
+impl Modes {
+    /// ψ = H Φ: each output's value in each mode (`[output][mode]`).
+    pub fn at_outputs(&self, outputs: &super::OutputMap) -> Vec<Vec<f64>> {
+        let mut psi = vec![vec![0.0; self.shapes.len()]; outputs.len()];
+        let mut y = vec![0.0; outputs.len()];
+        for (j, phi) in self.shapes.iter().enumerate() {
+            outputs.apply(phi, &mut y);
+            for (row, v) in psi.iter_mut().zip(&y) {
+                row[j] = *v;
+            }
+        }
+        psi
+    }
+
+    /// Γ = Φᵀ b: a load vector's participation in each mode.
+    pub fn participation(&self, nodal: &super::SparseVector) -> Vec<f64> {
+        self.shapes
+            .iter()
+            .map(|phi| nodal.iter().map(|&(i, v)| v * phi[i]).sum())
+            .collect()
+    }
+}
+
 /// The modes could not be found.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ModesError {

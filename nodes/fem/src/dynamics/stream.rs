@@ -103,9 +103,7 @@ pub struct StreamingResponse<'a> {
     y: Vec<f64>,
     started: bool,
     ritz: Option<RitzState>,
-    impulse: Option<ImpulseResponse>,
-    /// The modes the impulse method keeps.
-    impulse_modes: Option<&'a Modes>,
+    impulse: Option<ImpulseResponse<'a>>,
 }
 
 impl std::fmt::Debug for StreamingResponse<'_> {
@@ -164,16 +162,21 @@ impl<'a> StreamingResponse<'a> {
         };
         let n_modes = modes.map_or(0, |m| m.shapes.len());
         assert!(method != Method::Modal || n_modes > 0, "modal needs modes");
-        let mut psi = vec![vec![0.0; n_modes]; outputs.len()];
-        let mut y = vec![0.0; outputs.len()];
-        if let Some(m) = modes {
-            for (i, phi) in m.shapes.iter().enumerate() {
-                outputs.apply(phi, &mut y);
-                for (k, &v) in y.iter().enumerate() {
-                    psi[k][i] = v;
-                }
-            }
-        }
+        let psi = modes.map_or_else(
+            || vec![Vec::new(); outputs.len()],
+            |m| m.at_outputs(outputs),
+        );
+        let impulse = match method {
+            Method::Impulse => Some(ImpulseResponse::new(
+                system,
+                outputs,
+                modes,
+                dt,
+                integrator,
+                KernelLength::default_for(dt),
+            )?),
+            _ => None,
+        };
         Ok(StreamingResponse {
             system,
             outputs,
@@ -196,12 +199,7 @@ impl<'a> StreamingResponse<'a> {
             residual_target_prev: vec![0.0; outputs.len()],
             y: vec![0.0; outputs.len()],
             started: false,
-            impulse: None,
-            impulse_modes: if method == Method::Impulse {
-                modes
-            } else {
-                None
-            },
+            impulse,
             ritz: (method == Method::Ritz).then(|| RitzState {
                 blocks: ritz_blocks.max(1),
                 basis: RitzBasis::default(),
@@ -216,28 +214,16 @@ impl<'a> StreamingResponse<'a> {
         })
     }
 
-    /// Prepares [`Method::Impulse`]: its kernel made to `length` (call it before the first
-    /// step; the default is a 10⁻³ tail within 10 s).
-    pub fn set_kernel_length(&mut self, length: KernelLength) -> Result<(), NotPositiveDefinite> {
-        if self.method == Method::Impulse {
-            let mut r = ImpulseResponse::new(
-                self.system,
-                self.outputs,
-                self.impulse_modes,
-                self.dt,
-                self.integrator,
-                length,
-            )?;
-            for c in &self.columns {
-                r.add_load(c.nodal.clone(), self.impulse_modes);
-            }
-            self.impulse = Some(r);
+    /// Makes [`Method::Impulse`]'s kernel to `length` (before the first step; the default is
+    /// a 10⁻³ tail within 10 s). Nothing for the other methods.
+    pub fn set_kernel_length(&mut self, length: KernelLength) {
+        if let Some(r) = self.impulse.as_mut() {
+            r.set_length(length);
         }
-        Ok(())
     }
 
     /// Keeps the impulse method's kernels in the directory `cache` between runs (none: always
-    /// computed); after [`StreamingResponse::set_kernel_length`].
+    /// computed).
     pub fn set_kernel_cache(&mut self, cache: Option<std::path::PathBuf>) {
         if let Some(r) = self.impulse.as_mut() {
             r.set_cache(cache);
@@ -271,13 +257,8 @@ impl<'a> StreamingResponse<'a> {
     pub fn add_load(&mut self, nodal: SparseVector) -> usize {
         let mut influence = vec![0.0; self.outputs.len()];
         let mut participation = Vec::new();
-        if self.method == Method::Impulse {
-            if self.impulse.is_none() {
-                self.set_kernel_length(KernelLength::default_for(self.dt))
-                    .expect("the scheme's matrix is factored when the kernel is made");
-            }
-            let r = self.impulse.as_mut().expect("made above");
-            r.add_load(nodal.clone(), self.impulse_modes);
+        if let Some(r) = self.impulse.as_mut() {
+            r.add_load(nodal.clone());
             self.columns.push(Column {
                 nodal,
                 influence,
@@ -304,11 +285,7 @@ impl<'a> StreamingResponse<'a> {
             self.outputs.apply(&x, &mut influence);
         }
         if let Some(modes) = self.modes {
-            participation = modes
-                .shapes
-                .iter()
-                .map(|phi| nodal.iter().map(|&(i, v)| v * phi[i]).sum())
-                .collect();
+            participation = modes.participation(&nodal);
             if self.static_correction {
                 for (k, g) in influence.iter_mut().enumerate() {
                     for (i, w) in modes.omega_rad_s.iter().enumerate() {
@@ -372,18 +349,8 @@ impl<'a> StreamingResponse<'a> {
                 self.outputs.apply(u, &mut self.y);
             }
             Method::Impulse => {
-                if self.impulse.is_none() {
-                    self.set_kernel_length(KernelLength::default_for(self.dt))?;
-                }
-                let r = self.impulse.as_mut().expect("made above");
-                let y = r.step(
-                    self.system,
-                    self.outputs,
-                    self.impulse_modes,
-                    self.dt,
-                    self.integrator,
-                    amp,
-                )?;
+                let r = self.impulse.as_mut().expect("made with the method");
+                let y = r.step(amp)?;
                 self.y.copy_from_slice(y);
             }
             Method::Ritz => {

@@ -4,24 +4,21 @@
 
 use std::path::Path;
 
-use super::{ImpulseKernel, KernelLength, KernelSummary};
-use crate::dynamics::direct::NewmarkParams;
-use crate::dynamics::lanczos::Modes;
-use crate::dynamics::{LinearSystem, OutputMap, SparseVector};
+use super::{ImpulseKernel, KernelInputs, KernelSummary};
 
 /// What a cached kernel depends on, hashed (SHA-256): the structure's matrices and damping, the
 /// outputs, the load patterns, the kept modes, the step, the scheme and the kernel's length
 /// settings, with the file format's version.
-#[allow(clippy::too_many_arguments)]
-pub(super) fn cache_key(
-    system: &LinearSystem,
-    outputs: &OutputMap,
-    patterns: &[SparseVector],
-    modes: Option<&Modes>,
-    dt: f64,
-    p: NewmarkParams,
-    length: KernelLength,
-) -> [u8; 32] {
+pub(super) fn cache_key(inputs: &KernelInputs) -> [u8; 32] {
+    let KernelInputs {
+        system,
+        outputs,
+        patterns,
+        modes,
+        dt,
+        scheme: p,
+        length,
+    } = *inputs;
     use sha2::{Digest, Sha256};
     let mut h = Sha256::new();
     let mut words = |label: &[u8], values: &mut dyn Iterator<Item = u64>| {

@@ -93,6 +93,25 @@ pub struct KernelSummary {
     pub from_cache: bool,
 }
 
+/// What a kernel is made from.
+#[derive(Debug, Clone, Copy)]
+pub struct KernelInputs<'a> {
+    /// The structure.
+    pub system: &'a LinearSystem,
+    /// The outputs (hot-spot stress rows).
+    pub outputs: &'a OutputMap,
+    /// The load patterns' nodal vectors.
+    pub patterns: &'a [SparseVector],
+    /// The modes split off (M-normalised), if any.
+    pub modes: Option<&'a Modes>,
+    /// The step, s.
+    pub dt: f64,
+    /// The direct scheme.
+    pub scheme: NewmarkParams,
+    /// How long the kernel is made.
+    pub length: KernelLength,
+}
+
 /// The residual impulse response, laid out for the convolution: per output, the lags in
 /// reverse order (oldest first), each lag's entries per pattern.
 #[derive(Debug, Clone)]
@@ -115,19 +134,21 @@ impl ImpulseKernel {
         self.summary.lags
     }
 
-    /// Computes the residual kernel of the scheme `p` at step `dt` for the load `patterns`
-    /// (nodal vectors) and the `outputs`, with the `modes` (M-normalised) removed, by one block
-    /// run of the direct scheme with a right-hand side per output (reciprocity; module doc).
-    pub fn compute(
-        system: &LinearSystem,
-        outputs: &OutputMap,
-        patterns: &[SparseVector],
-        modes: Option<&Modes>,
-        dt: f64,
-        p: NewmarkParams,
-        length: KernelLength,
-    ) -> Result<ImpulseKernel, NotPositiveDefinite> {
+    /// Computes the residual kernel of the scheme at its step for the load patterns and the
+    /// outputs, with the modes removed, by one block run of the direct scheme with a
+    /// right-hand side per output (reciprocity; module doc).
+    pub fn compute(inputs: &KernelInputs) -> Result<ImpulseKernel, NotPositiveDefinite> {
+        let KernelInputs {
+            system,
+            outputs,
+            patterns,
+            modes,
+            dt,
+            scheme: p,
+            length,
+        } = *inputs;
         let clock = Instant::now();
+        let trace = std::env::var_os("BRASH_KERNEL_TRACE").is_some();
         let n = system.pattern.dim();
         let r = outputs.len();
         let np = patterns.len();
@@ -169,7 +190,7 @@ impl ImpulseKernel {
             lags.push(h);
             if lags.len() >= 2 * window && lags.len().is_multiple_of(window) {
                 tail_ratio = tail(&lags[lags.len() - window..], &peak, r, np);
-                if std::env::var_os("BRASH_KERNEL_TRACE").is_some() {
+                if trace {
                     eprintln!(
                         "kernel: {} lags, tail {tail_ratio:.2e}, {:.1} s",
                         lags.len(),
@@ -218,22 +239,16 @@ impl ImpulseKernel {
     /// read instead of computed (the same bits), and a new one is stored. A damaged or
     /// mismatching file is ignored and replaced; a cache that cannot be written only costs the
     /// next run the computation again (said on stderr).
-    #[allow(clippy::too_many_arguments)]
     pub fn compute_cached(
         cache: Option<&Path>,
-        system: &LinearSystem,
-        outputs: &OutputMap,
-        patterns: &[SparseVector],
-        modes: Option<&Modes>,
-        dt: f64,
-        p: NewmarkParams,
-        length: KernelLength,
+        inputs: &KernelInputs,
     ) -> Result<ImpulseKernel, NotPositiveDefinite> {
         let Some(dir) = cache else {
-            return Self::compute(system, outputs, patterns, modes, dt, p, length);
+            return Self::compute(inputs);
         };
+        let (outputs, patterns) = (inputs.outputs, inputs.patterns);
         let clock = Instant::now();
-        let key = cache_key(system, outputs, patterns, modes, dt, p, length);
+        let key = cache_key(inputs);
         let hex: String = key.iter().take(16).map(|b| format!("{b:02x}")).collect();
         let path = dir.join(format!("kernel-{hex}.bin"));
         if let Ok(bytes) = std::fs::read(&path) {
@@ -252,7 +267,7 @@ impl ImpulseKernel {
             patterns.len(),
             dir.display()
         );
-        let kernel = Self::compute(system, outputs, patterns, modes, dt, p, length)?;
+        let kernel = Self::compute(inputs)?;
         let s = &kernel.summary;
         eprintln!(
             "fem: kernel made in {:.0} s: {} lags ({:.2} s), tail {:.1e}{}",
@@ -319,7 +334,13 @@ fn tail(window: &[Vec<f64>], peak: &[f64], outputs: usize, patterns: usize) -> f
 
 /// The response sample by sample: the kept modes by the scheme, the rest by the kernel.
 #[derive(Debug)]
-pub struct ImpulseResponse {
+pub struct ImpulseResponse<'a> {
+    system: &'a LinearSystem,
+    outputs: &'a OutputMap,
+    /// The kept modes (none: everything through the kernel).
+    modes: Option<&'a Modes>,
+    dt: f64,
+    scheme: NewmarkParams,
     /// The kernel (made at the first sample, again when patterns were added).
     kernel: Option<ImpulseKernel>,
     length: KernelLength,
@@ -340,28 +361,20 @@ pub struct ImpulseResponse {
     y: Vec<f64>,
 }
 
-impl ImpulseResponse {
+impl<'a> ImpulseResponse<'a> {
     /// Prepares the response for `outputs` on `system` with the `modes` kept (their modal
-    /// equations by the scheme `p`, step `dt`).
+    /// equations by the scheme, step `dt`), its kernel made to `length`.
     pub fn new(
-        system: &LinearSystem,
-        outputs: &OutputMap,
-        modes: Option<&Modes>,
+        system: &'a LinearSystem,
+        outputs: &'a OutputMap,
+        modes: Option<&'a Modes>,
         dt: f64,
-        p: NewmarkParams,
+        scheme: NewmarkParams,
         length: KernelLength,
-    ) -> Result<ImpulseResponse, NotPositiveDefinite> {
+    ) -> Result<ImpulseResponse<'a>, NotPositiveDefinite> {
         let kept = modes.map_or(0, |m| m.shapes.len());
-        let mut psi = vec![vec![0.0; kept]; outputs.len()];
         let modal = match modes {
             Some(m) if kept > 0 => {
-                let mut y = vec![0.0; outputs.len()];
-                for (j, phi) in m.shapes.iter().enumerate() {
-                    outputs.apply(phi, &mut y);
-                    for (i, v) in y.iter().enumerate() {
-                        psi[i][j] = *v;
-                    }
-                }
                 let columns: Vec<Vec<usize>> = (0..kept).map(|j| vec![j]).collect();
                 let diagonal = LinearSystem {
                     pattern: Pattern::from_columns(&columns),
@@ -369,22 +382,31 @@ impl ImpulseResponse {
                     mass: vec![1.0; kept],
                     damping: system.damping,
                 };
+                let zero = vec![0.0; kept];
                 Some(Newmark::owning(
                     diagonal,
                     dt,
-                    p,
-                    vec![0.0; kept],
-                    vec![0.0; kept],
-                    &vec![0.0; kept],
+                    scheme,
+                    zero.clone(),
+                    zero.clone(),
+                    &zero,
                 )?)
             }
             _ => None,
         };
         Ok(ImpulseResponse {
+            system,
+            outputs,
+            modes,
+            dt,
+            scheme,
             kernel: None,
             length,
             modal,
-            psi,
+            psi: modes.map_or_else(
+                || vec![Vec::new(); outputs.len()],
+                |m| m.at_outputs(outputs),
+            ),
             patterns: Vec::new(),
             participation: Vec::new(),
             modal_force: vec![0.0; kept],
@@ -395,15 +417,22 @@ impl ImpulseResponse {
         })
     }
 
+    /// Makes the kernel to `length` instead (before the first step).
+    pub fn set_length(&mut self, length: KernelLength) {
+        assert!(
+            self.kernel.is_none(),
+            "the kernel's length is set before it is made"
+        );
+        self.length = length;
+    }
+
     /// Adds a load pattern (a nodal vector on the free degrees of freedom) and its modal
     /// participation Φᵀ b; its kernel entries are made at the next step.
-    pub fn add_load(&mut self, nodal: SparseVector, modes: Option<&Modes>) {
-        self.participation.push(modes.map_or_else(Vec::new, |m| {
-            m.shapes
-                .iter()
-                .map(|phi| nodal.iter().map(|&(i, v)| v * phi[i]).sum())
-                .collect()
-        }));
+    pub fn add_load(&mut self, nodal: SparseVector) {
+        self.participation.push(
+            self.modes
+                .map_or_else(Vec::new, |m| m.participation(&nodal)),
+        );
         self.patterns.push(nodal);
     }
 
@@ -420,30 +449,21 @@ impl ImpulseResponse {
         })
     }
 
-    /// The outputs for the next sample of the patterns' amplitudes (`amp(j)`, pattern j) on
-    /// `system` with the same `outputs`, `modes`, step and scheme as [`ImpulseResponse::new`];
-    /// the kernel is made first if patterns were added since it was.
-    pub fn step(
-        &mut self,
-        system: &LinearSystem,
-        outputs: &OutputMap,
-        modes: Option<&Modes>,
-        dt: f64,
-        p: NewmarkParams,
-        amp: impl Fn(usize) -> f64,
-    ) -> Result<&[f64], NotPositiveDefinite> {
+    /// The outputs for the next sample of the patterns' amplitudes (`amp(j)`, pattern j); the
+    /// kernel is made first if patterns were added since it was.
+    pub fn step(&mut self, amp: impl Fn(usize) -> f64) -> Result<&[f64], NotPositiveDefinite> {
         let np = self.patterns.len();
         if self.kernel.as_ref().is_none_or(|k| k.patterns != np) {
-            let kernel = ImpulseKernel::compute_cached(
-                self.cache.as_deref(),
-                system,
-                outputs,
-                &self.patterns,
-                modes,
-                dt,
-                p,
-                self.length,
-            )?;
+            let inputs = KernelInputs {
+                system: self.system,
+                outputs: self.outputs,
+                patterns: &self.patterns,
+                modes: self.modes,
+                dt: self.dt,
+                scheme: self.scheme,
+                length: self.length,
+            };
+            let kernel = ImpulseKernel::compute_cached(self.cache.as_deref(), &inputs)?;
             self.window = self.window.resized(kernel.lags(), np);
             self.kernel = Some(kernel);
             self.computed += 1;
