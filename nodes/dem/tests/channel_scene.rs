@@ -247,3 +247,48 @@ fn steps_taken_in_one_call_give_the_states_and_hull_loads_of_one_call_each() {
     assert!(la == lb, "the hull panel loads differ");
     assert_eq!(ta.to_bits(), tb.to_bits());
 }
+
+#[test]
+fn the_hull_near_list_finds_the_same_contacts_as_searching_every_sphere_every_step() {
+    // The bow pushing a 90 % field at 9 kn (fast relative motion: the list goes stale often),
+    // the window moving (spheres added and removed: the list must be rebuilt), on two threads.
+    // The near list, kept between rebuilds, must give the same hull contacts as searching the
+    // hull's grid for every sphere every step: the same ice and panel loads, bit for bit.
+    let run = |every_step: bool| {
+        common::on_threads(2, || {
+            let mut config = small(9.0);
+            config.start_gap_m = 0.0;
+            let mut scene = ChannelScene::new(config, 1, false).unwrap();
+            scene.stepper.hull_search_every_step_for_tests(every_step);
+            let mut loads = Vec::new();
+            for step in 0..3000 {
+                scene.step();
+                loads.extend(scene.stepper.panel_loads.iter().copied());
+                if step % 50 == 0 {
+                    scene.maintain_window().unwrap();
+                }
+            }
+            let (builds, listed) = scene.stepper.hull_near_list();
+            let spheres = scene.sphere_count();
+            (scene.ice, loads, builds, listed, spheres)
+        })
+    };
+    let (ice_list, loads_list, builds, listed, spheres) = run(false);
+    let (ice_all, loads_all, builds_all, _, _) = run(true);
+    assert!(
+        loads_list.len() > 1000,
+        "only {} panel loads: the hull barely touched the ice",
+        loads_list.len()
+    );
+    assert_eq!(builds_all, 3000, "the full search runs every step");
+    assert!(
+        builds < 1000,
+        "the near list was rebuilt in {builds} of 3000 steps: it is not reused"
+    );
+    assert!(
+        listed > 0 && listed < spheres / 2,
+        "{listed} of {spheres} spheres on the near list"
+    );
+    assert!(loads_list == loads_all, "different panel loads");
+    assert!(ice_list == ice_all, "different ice");
+}

@@ -104,6 +104,11 @@ pub struct PanelLoad {
     pub moment_nm: Vec3,
 }
 
+/// The hull's near list is built with a margin of this many pair-list skins: the spheres may
+/// have moved up to a skin between them (half a skin each, at the build and now), the rest is
+/// the hull's travel before the list goes stale.
+const HULL_MARGIN_SKINS: f64 = 2.0;
+
 fn find(h: &[((u32, u32), TangentialHistory)], key: (u32, u32)) -> TangentialHistory {
     h.binary_search_by(|e| e.0.cmp(&key))
         .map(|i| h[i].1)
@@ -133,8 +138,10 @@ impl Stepper {
     }
 
     /// Sphere–hull contacts: forces on the spheres, loads on the panels (equal and opposite),
-    /// the hull's work booked. Each sphere is tested against the triangles in the hull grid
-    /// cells its box touches. Returns the energy dissipated by (damping, friction).
+    /// the hull's work booked. Each sphere of the hull's near list is tested against its
+    /// candidate triangles (`hull_near`: the same contacts as testing every sphere against the
+    /// triangles in the hull grid cells its box touches). Returns the energy dissipated by
+    /// (damping, friction).
     fn mesh_forces(
         &mut self,
         s: &Spheres,
@@ -145,19 +152,23 @@ impl Stepper {
     ) -> (f64, f64) {
         let mut loads: std::collections::BTreeMap<u32, PanelLoad> = Default::default();
         let mut nearby = std::mem::take(&mut self.nearby_triangles);
-        let mut index = std::mem::take(&mut self.nearby_index);
         let (mut damping_j, mut friction_j, mut work_j) = (0.0, 0.0, 0.0);
         let hull_law = surface_law(settings, &m.material, self.beta);
-        for i in 0..s.len() {
-            if s.kinematic[i] {
-                continue;
-            }
+        // The spheres near the hull and the triangles each may touch (rebuilt when stale).
+        let mut near = std::mem::take(&mut self.hull_near);
+        let (rebuilds, bound_m) = (self.pair_list.rebuilds, self.pair_list.moved_bound_m());
+        if self.hull_near_every_step || !near.is_valid(rebuilds, bound_m, s.len(), m) {
+            let margin_m = if self.hull_near_every_step {
+                0.0
+            } else {
+                HULL_MARGIN_SKINS * self.pair_list.skin_m()
+            };
+            near.build(s, m, margin_m, rebuilds, bound_m);
+        }
+        for (k, &i) in near.spheres.iter().enumerate() {
+            let i = i as usize;
             let (c, r) = (s.position_m[i], s.radius_m[i]);
-            index.clear();
-            m.candidates(c, r, &mut index);
-            if index.is_empty() {
-                continue;
-            }
+            let index = near.triangles_of(k);
             nearby.clear();
             nearby.extend(index.iter().map(|&k| m.triangles[k as usize]));
             self.mesh_contacts.clear();
@@ -211,7 +222,7 @@ impl Stepper {
         }
         self.next_mesh_history.sort_by_key(|e| e.0);
         self.nearby_triangles = nearby;
-        self.nearby_index = index;
+        self.hull_near = near;
         self.panel_loads.extend(loads.into_values());
         self.ledger.hull_work_j += work_j;
         (damping_j, friction_j)

@@ -34,6 +34,7 @@ mod clumps;
 mod contact_forces;
 mod energy;
 mod hull;
+mod hull_near;
 mod integration;
 mod removal;
 mod timings;
@@ -111,7 +112,11 @@ pub struct Stepper {
     next_mesh_history: Vec<((u32, u32), TangentialHistory)>,
     mesh_contacts: Vec<crate::mesh_contact::MeshContact>,
     nearby_triangles: Vec<[Vec3; 3]>,
-    nearby_index: Vec<u32>,
+    /// The spheres near the hull and the triangles each may touch.
+    hull_near: hull_near::HullNearList,
+    /// Search the hull grid for every sphere every step (no margin) instead of keeping the
+    /// near list between rebuilds: for the tests.
+    hull_near_every_step: bool,
     /// Energies after the last step.
     pub energy: Energy,
     /// Energy dissipated and supplied so far.
@@ -163,7 +168,8 @@ impl Stepper {
             next_mesh_history: Vec::new(),
             mesh_contacts: Vec::new(),
             nearby_triangles: Vec::new(),
-            nearby_index: Vec::new(),
+            hull_near: hull_near::HullNearList::default(),
+            hull_near_every_step: false,
             energy: Energy::default(),
             ledger: EnergyLedger::default(),
             panel_loads: Vec::new(),
@@ -205,6 +211,12 @@ impl Stepper {
         self.pair_list.rebuilds
     }
 
+    /// Builds of the hull's near list so far (the spheres that may touch the hull, with their
+    /// candidate triangles), and the spheres on it now.
+    pub fn hull_near_list(&self) -> (u64, usize) {
+        (self.hull_near.builds, self.hull_near.spheres.len())
+    }
+
     /// Chunks of the force pass whose contacts a thread done with its own block computed for
     /// another, so far (`force_pass`).
     pub fn stolen_chunks(&self) -> u64 {
@@ -229,6 +241,14 @@ impl Stepper {
     #[doc(hidden)]
     pub fn steal_first_for_tests(&mut self, on: bool) {
         self.force_pass.steal_first = on;
+    }
+
+    /// Makes the hull stage search the hull's grid for every sphere in every step (the near
+    /// list made anew each step without a margin) — the search the near list stands in for —
+    /// so that tests can compare the two bit for bit.
+    #[doc(hidden)]
+    pub fn hull_search_every_step_for_tests(&mut self, on: bool) {
+        self.hull_near_every_step = on;
     }
 
     /// Contacts in the last step: sphere pairs, sphere–wall and sphere–hull.
