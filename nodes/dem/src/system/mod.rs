@@ -364,8 +364,7 @@ impl Stepper {
         let mut times = self.stage_times;
         let mut clock = StageClock::start();
         // 1. Clumps: half kick with the last loads, drift and turn, members placed; the hull moved.
-        self.kick_clumps(ice, dt);
-        Self::drift_and_turn_clumps(ice, dt);
+        self.clumps_first_half(ice, dt, team);
         if let Some(m) = mesh.as_deref_mut() {
             m.translate(scale(m.velocity_m_s, dt));
         }
@@ -404,9 +403,7 @@ impl Stepper {
         self.touching = pass.step.touching_pairs;
         clock.lap(&mut times.contact_forces_s);
         // 8. Clumps: their members' loads gathered, their second half kick.
-        self.gather_clump_loads(ice, settings, &mut sums.external_j);
-        self.kick_clumps(ice, dt);
-        ice.place_members(false);
+        self.clumps_second_half(ice, settings, team, &mut sums.external_j);
         clock.lap(&mut times.clumps_s);
         // 9. Energy: the energies (when due) and the ledger.
         self.book_energy(ice, settings, sums, energy_due.then_some(&pass.step));
