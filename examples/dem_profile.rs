@@ -38,15 +38,18 @@ fn main() {
         dem.steps_per_coupling()
     );
     println!(
-        "| simulated s | spheres | wall s | coupler s | clumps | integration | neighbours | walls | bonds | hull | contacts | energy | resistance N | pieces < 1 cm/s | < 5 cm/s | near hull |"
+        "| simulated s | spheres | wall s | coupler s | clumps | integration | neighbours | walls | bonds | hull | contacts | energy | resistance N | pieces < 1 cm/s | < 5 cm/s | near hull | edge load across kN | flags |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let (mut states, mut forces) = (Vec::new(), Vec::new());
     let mut last = dem.stage_times();
     let mut t0 = Instant::now();
     let mut coupler_s = 0.0;
     let mut next = window_s;
     let (mut fx, mut steps) = (0.0, 0u64);
+    // The largest load across a level-ice edge sphere (along the edge and vertical) in the
+    // window, N: what a rigid edge is checked by.
+    let mut edge_n = 0.0f64;
     while !dem.is_finished() {
         let c0 = Instant::now();
         dem.particle_states(&mut states);
@@ -59,6 +62,8 @@ fn main() {
             |stepper| {
                 fx += stepper.panel_loads.iter().map(|p| p.force_n[0]).sum::<f64>();
                 steps += 1;
+                let l = stepper.energy.max_kinematic_load_n;
+                edge_n = edge_n.max(l[0].hypot(l[2]));
             },
             |_, _, _, _| Ok::<(), DemError>(()),
         )
@@ -85,7 +90,7 @@ fn main() {
                 100.0 * n as f64 / clumps.len().max(1) as f64
             };
             println!(
-                "| {:.1} | {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.3e} | {:.0} % | {:.0} % | {} |",
+                "| {:.1} | {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.3e} | {:.0} % | {:.0} % | {} | {:.1} | {} |",
                 dem.time_s(),
                 dem.scene.sphere_count(),
                 t0.elapsed().as_secs_f64(),
@@ -102,7 +107,10 @@ fn main() {
                 slow(0.01),
                 slow(0.05),
                 dem.scene.stepper.hull_near_list().1,
+                edge_n / 1e3,
+                brash_schemas::validity::describe(dem.flags()),
             );
+            edge_n = 0.0;
             last = now;
             t0 = Instant::now();
             coupler_s = 0.0;
@@ -121,4 +129,7 @@ fn main() {
         v.map(f64::to_bits).hash(&mut h);
     }
     println!("state digest {:016x} ({} spheres)", h.finish(), dem.scene.sphere_count());
+    if let Some(limit) = dem.scene.rigid_edge_limit_n() {
+        println!("rigid edges: limit across an edge sphere {:.1} kN", limit / 1e3);
+    }
 }

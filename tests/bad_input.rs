@@ -353,6 +353,11 @@ fn bad_node_parameters_are_refused_before_anything_starts() {
             "nodes.dem.params: unknown field `concentratoin`",
         ),
         (
+            "window = { ahead_m = 8.0",
+            "level_ice = { model = \"rigd\" }\nwindow = { ahead_m = 8.0",
+            "nodes.dem.params: unknown variant `rigd`, expected `bonded` or `rigid`",
+        ),
+        (
             "speed_kn = 6.0",
             "speed_kn = 60.0",
             "nodes.dem.params: scene: speed_kn = 60 is out of range (allowed 0 ..= 30)",

@@ -16,12 +16,17 @@ pub const JAM: u32 = 1 << 2;
 /// exceeds its budget (set by the FEM stage).
 pub const REDUCED_MODEL: u32 = 1 << 3;
 
+/// A rigid level-ice edge loaded beyond what its bonds would carry: the bonded edge would
+/// have broken there, which a rigid edge cannot (set by the DEM stage on the loads from then on).
+pub const RIGID_EDGE: u32 = 1 << 4;
+
 /// The flags and their names, in bit order.
-pub const NAMES: [(u32, &str); 4] = [
+pub const NAMES: [(u32, &str); 5] = [
     (ABOVE_YIELD, "above yield"),
     (OVERLAP, "DEM overlap"),
     (JAM, "ice jam"),
     (REDUCED_MODEL, "reduced model error"),
+    (RIGID_EDGE, "rigid ice edge overloaded"),
 ];
 
 /// The names of the flags set in `flags`, joined by ", " ("" for none).

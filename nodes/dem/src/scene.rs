@@ -65,13 +65,31 @@ impl Default for IceConfig {
     }
 }
 
+/// How the level-ice edges are modelled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum EdgeModel {
+    /// A row of spheres bonded to their neighbours and to a fixed row behind them: the edge
+    /// yields a little and breaks where its bonds fail (Eq. 3–8). The bonds' axial period sets
+    /// the time step (about half what the contacts need).
+    #[default]
+    Bonded,
+    /// A fixed row of spheres: the edge neither yields nor breaks, and the time step is the
+    /// contacts'. Checked every step: a load on an edge sphere above what a bond carries
+    /// (the smaller strength times the bond's area) marks the loads from then on invalid
+    /// ([`brash_schemas::validity::RIGID_EDGE`]) — there the bonded edge would have broken.
+    Rigid,
+}
+
 /// The level-ice edges of the channel: a row of spheres (diameter h) along each edge, bonded to
-/// their neighbours and to a fixed row behind them (the intact ice sheet).
+/// their neighbours and to a fixed row behind them (the intact ice sheet), or fixed.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LevelIceConfig {
     /// Model the edges (false: open edges, nothing holds the ice in the channel).
     pub enabled: bool,
+    /// `bonded` (default) or `rigid`.
+    pub model: EdgeModel,
     /// Bond tensile strength σ_b^n, Pa.
     pub tensile_strength_pa: f64,
     /// Bond shear strength σ_b^s, Pa.
@@ -86,6 +104,7 @@ impl Default for LevelIceConfig {
     fn default() -> Self {
         LevelIceConfig {
             enabled: true,
+            model: EdgeModel::Bonded,
             tensile_strength_pa: 6e5,
             shear_strength_pa: 6e5,
             bond_friction: 0.0,
@@ -322,6 +341,30 @@ pub struct ChannelScene {
 }
 
 impl ChannelScene {
+    /// With rigid level-ice edges, the largest load across the edge (along it, x, and vertical,
+    /// z) an edge sphere may take before its bond to the sheet behind would have broken, N:
+    /// in shear at σ_s A, or in bending at σ_t A / 4 (the load at the sphere's centre, a
+    /// radius from the bond: σ = F r · r / I = 4 F / A) — whichever comes first. Conservative:
+    /// the edge's neighbour bonds share the load, and a load pressing the edge outward, along
+    /// the bond's axis, breaks nothing. `None` without rigid edges.
+    pub fn rigid_edge_limit_n(&self) -> Option<f64> {
+        let bond = self.edge_bond.as_ref()?;
+        (self.config.level_ice.model == EdgeModel::Rigid).then(|| {
+            bond.area_m2() * bond.shear_strength_pa.min(0.25 * bond.tensile_strength_pa)
+        })
+    }
+
+    /// Whether `load_n` (per-axis largest components on the kinematic spheres, as
+    /// [`crate::system::Energy::max_kinematic_load_n`]) overloads a rigid edge
+    /// ([`ChannelScene::rigid_edge_limit_n`]): its part across the edge, bounded by
+    /// √(Fx² + Fz²), beyond the limit.
+    pub fn rigid_edge_overloaded(&self, load_n: Vec3) -> bool {
+        self.rigid_edge_limit_n()
+            .is_some_and(|limit| load_n[0].hypot(load_n[2]) > limit)
+    }
+}
+
+impl ChannelScene {
     /// Builds the scene; `gravity` on when the ice is held up by a coupled fluid.
     pub fn new(
         config: ChannelSceneConfig,
@@ -363,7 +406,8 @@ impl ChannelScene {
                 friction: config.level_ice.bond_friction,
             }
         });
-        if let Some(b) = &edge_bond {
+        let rigid_edges = config.level_ice.model == EdgeModel::Rigid;
+        if let Some(b) = edge_bond.as_ref().filter(|_| !rigid_edges) {
             let axial = 0.2 * (sphere_mass / (b.normal_stiffness_pa_m * b.area_m2())).sqrt();
             if axial < bound.0 {
                 bound = (axial, "0.2 x the axial period of a level-ice bond".into());
@@ -562,7 +606,8 @@ impl ChannelScene {
     }
 
     /// Level-ice edge spheres for [x0, x0 + length): an inner row bonded along the edge (to the
-    /// previous strip's last sphere too) and to a kinematic anchor row behind it.
+    /// previous strip's last sphere too) and to a kinematic anchor row behind it — or, with
+    /// rigid edges, the inner row alone, kinematic and unbonded.
     fn add_edges(
         &mut self,
         x0: f64,
@@ -587,6 +632,12 @@ impl ChannelScene {
                 }
                 let s = &mut self.ice.spheres;
                 let inner = s.len() as u32;
+                if self.config.level_ice.model == EdgeModel::Rigid {
+                    s.push_with_id([x, y_inner, z], r, self.next_particle_id);
+                    s.kinematic[inner as usize] = true;
+                    self.next_particle_id += 1;
+                    continue;
+                }
                 s.push_with_id([x, y_inner, z], r, self.next_particle_id);
                 s.push_with_id([x, y_anchor, z], r, self.next_particle_id + 1);
                 s.kinematic[inner as usize + 1] = true;

@@ -284,12 +284,21 @@ impl DemStage {
             // parallel loops then run without a hand-over to the pool each).
             let burst = (self.per_load - self.step % self.per_load).min(interval_end - self.step);
             let (scene, accumulator) = (&mut self.scene, &mut self.accumulator);
+            let mut edge_load_n = [0.0f64; 3];
             rayon::scope(|_| {
                 scene.steps(burst as usize, |stepper| {
                     accumulator.add(&stepper.panel_loads);
+                    let load = stepper.energy.max_kinematic_load_n;
+                    for k in 0..3 {
+                        edge_load_n[k] = edge_load_n[k].max(load[k]);
+                    }
                     after_step(stepper);
                 })
             });
+            // A rigid edge loaded past what its bonds would carry: invalid from this step on.
+            if self.scene.rigid_edge_overloaded(edge_load_n) {
+                self.flags |= brash_schemas::validity::RIGID_EDGE;
+            }
             self.step += burst;
             if self.step.is_multiple_of(self.per_load) {
                 let t = self.step as f64 * self.dt_s;

@@ -173,6 +173,8 @@ pub struct ForceSums {
     pub kinematic_j: f64,
     /// Largest overlap over radius.
     pub max_overlap: f64,
+    /// Largest load component on a kinematic sphere (its contacts and bonds), per axis, N.
+    pub max_kinematic_load_n: Vec3,
     /// Sphere pairs in contact.
     pub touching_pairs: usize,
     /// Largest squared displacement of a sphere from the pair list's reference after its
@@ -198,6 +200,9 @@ impl ForceSums {
         self.external_j += o.external_j;
         self.kinematic_j += o.kinematic_j;
         self.max_overlap = self.max_overlap.max(o.max_overlap);
+        for k in 0..3 {
+            self.max_kinematic_load_n[k] = self.max_kinematic_load_n[k].max(o.max_kinematic_load_n[k]);
+        }
         self.touching_pairs += o.touching_pairs;
         self.moved2_m2 = self.moved2_m2.max(o.moved2_m2);
         self.fastest_speed2_m2_s2 = match (self.fastest_speed2_m2_s2, o.fastest_speed2_m2_s2) {

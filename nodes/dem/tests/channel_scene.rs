@@ -292,3 +292,71 @@ fn the_hull_near_list_finds_the_same_contacts_as_searching_every_sphere_every_st
     assert!(loads_list == loads_all, "different panel loads");
     assert!(ice_list == ice_all, "different ice");
 }
+
+#[test]
+fn rigid_level_ice_edges_let_the_contacts_set_the_time_step_and_flag_a_load_their_bonds_would_not_carry()
+ {
+    use brash_dem::params::DemParams;
+    use brash_dem::scene::EdgeModel;
+    use brash_dem::stage::{DemError, DemStage};
+    use brash_schemas::validity::RIGID_EDGE;
+    let with = |model: EdgeModel, strength_pa: f64| {
+        let mut c = small(6.0);
+        c.start_gap_m = 0.0;
+        c.level_ice.model = model;
+        c.level_ice.tensile_strength_pa = strength_pa;
+        c.level_ice.shear_strength_pa = strength_pa;
+        c
+    };
+    let bonded = ChannelScene::new(with(EdgeModel::Bonded, 6e5), 1, false).unwrap();
+    let rigid = ChannelScene::new(with(EdgeModel::Rigid, 6e5), 1, false).unwrap();
+    // The bonds' axial period sets the bonded scene's step; the contacts set the rigid one's.
+    assert!(bonded.time_step_bound.1.contains("bond"), "{:?}", bonded.time_step_bound);
+    assert!(!rigid.time_step_bound.1.contains("bond"), "{:?}", rigid.time_step_bound);
+    assert!(
+        rigid.time_step_bound.0 > 1.5 * bonded.time_step_bound.0,
+        "{:?} against {:?}",
+        rigid.time_step_bound,
+        bonded.time_step_bound
+    );
+    // A rigid edge: one fixed row, no bonds; the bonded edge: two rows per side and bonds.
+    let edge_spheres = |s: &ChannelScene| s.ice.spheres.kinematic.iter().filter(|&&k| k).count();
+    assert!(rigid.ice.bonds.is_empty() && !bonded.ice.bonds.is_empty());
+    assert!(edge_spheres(&rigid) > 0);
+    assert_eq!(
+        rigid.sphere_count() + edge_spheres(&bonded),
+        bonded.sphere_count(),
+        "the rigid edge should be the bonded edge's inner row"
+    );
+    // The check: the bow pushes the dry field into the edges for 3 s (a jam: the edges take
+    // tens of kN across). Strong enough (1 GPa) the loads stay valid; at the bonds' own strength
+    // (0.6 MPa: 19 kN across an edge sphere) they are flagged, as at 1 Pa.
+    let flags = |config: ChannelSceneConfig| {
+        let params = DemParams {
+            scene: config,
+            ..DemParams::default()
+        };
+        let mut stage = DemStage::new(&params, 1, false, 3.0).unwrap();
+        let mut flagged_at = None;
+        while !stage.is_finished() {
+            stage
+                .advance(|_| {}, |_, _, _, _| Ok::<(), DemError>(()))
+                .unwrap();
+            stage.scene.maintain_window().unwrap();
+            if flagged_at.is_none() && stage.flags() & RIGID_EDGE != 0 {
+                flagged_at = Some(stage.time_s());
+            }
+        }
+        (stage.flags(), flagged_at)
+    };
+    let (strong, _) = flags(with(EdgeModel::Rigid, 1e9));
+    assert_eq!(strong & RIGID_EDGE, 0, "a 1 GPa edge flagged");
+    let (real, real_at) = flags(with(EdgeModel::Rigid, 6e5));
+    assert!(real & RIGID_EDGE != 0, "the jam never overloaded a 0.6 MPa edge");
+    let (weak, at) = flags(with(EdgeModel::Rigid, 1.0));
+    assert!(weak & RIGID_EDGE != 0, "a 1 Pa edge was never overloaded");
+    assert!(at <= real_at, "a weaker edge flagged later: {at:?} > {real_at:?}");
+    let (bonded_weak, _) = flags(with(EdgeModel::Bonded, 1.0));
+    assert_eq!(bonded_weak & RIGID_EDGE, 0, "bonded edges break instead");
+    eprintln!("rigid edges flagged at {at:?} s (1 Pa), {real_at:?} s (0.6 MPa)");
+}

@@ -296,6 +296,10 @@ pub(super) unsafe fn finish(
     if kinematic {
         // (Taken with the sign of the work done *on* the other particles.)
         sums.step.kinematic_j -= dot(*loads.force, v) * dt;
+        let peak = &mut sums.step.max_kinematic_load_n;
+        for k in 0..3 {
+            peak[k] = peak[k].max(loads.force[k].abs());
+        }
     } else {
         if let Some(&added) = input.external.sphere_added_mass_kg.get(i) {
             // (The scaled force is kept: the next step's first half kick uses it too.)

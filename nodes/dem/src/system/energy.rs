@@ -1,6 +1,7 @@
 //! The energy stage: the energies of the ice after a step, the ledger of what left or entered
 //! it, and the sums a step gathers on its way through the other stages.
 
+use crate::particles::Vec3;
 use super::Stepper;
 use crate::force_pass::ForceSums;
 use crate::particles::Ice;
@@ -23,6 +24,9 @@ pub struct Energy {
     pub bond: f64,
     /// Largest overlap over radius seen this step.
     pub max_overlap_ratio: f64,
+    /// Largest load component on a kinematic sphere this step (its contacts and bonds), per
+    /// axis, N: what a rigid level-ice edge is checked by.
+    pub max_kinematic_load_n: Vec3,
 }
 
 impl Energy {
@@ -102,6 +106,7 @@ impl StepSums {
         self.kinematic_j = step.kinematic_j;
         self.energy.elastic += step.elastic_j;
         self.energy.max_overlap_ratio = self.energy.max_overlap_ratio.max(step.max_overlap);
+        self.energy.max_kinematic_load_n = step.max_kinematic_load_n;
     }
 }
 
