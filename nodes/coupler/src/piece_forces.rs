@@ -112,10 +112,59 @@ pub struct Submerged {
 #[derive(Debug, Clone)]
 struct PlateQuadrature {
     columns: Vec<[f64; 3]>,
+    /// The columns again as lanes of [`LANES`] (x, y, t, 1/t), padded with empty columns
+    /// (t = 0, 1/t = 0: no volume, never cut) — the layout the submerged sums run over.
+    lanes: Vec<[[f64; LANES]; 4]>,
     cell_m2: f64,
     extent: [f64; 2],
     thickness: f64,
     total: f64,
+}
+
+/// Columns summed side by side (independent sums the compiler can keep in one vector register).
+const LANES: usize = 4;
+
+/// A plate's submerged sums over its quadrature's columns: volume, moments in the shape frame
+/// (Σ dv·x, Σ dv·y, Σ dv·t), and the number of columns the surface cuts. `base_z` is the shape
+/// origin's height above the surface, `ex_z`, `ey_z`, `up_z` the heights of the shape axes.
+/// Each column runs from t = −h to h along `up`; its low end is at t = −side·h (side = ±1, the
+/// sign of `up_z`); below the surface lies the fraction f = clamp(−z_low / (2 h |up_z|), 0, 1) of
+/// it, whose centre is at t = side·h·(f − 1). No branch per column: the lanes of [`LANES`]
+/// columns are summed apart and added at the end.
+fn plate_submerged_sums(
+    q: &PlateQuadrature,
+    base_z: f64,
+    (ex_z, ey_z, up_z): (f64, f64, f64),
+) -> (f64, [f64; 3], f64) {
+    let side = if up_z >= 0.0 { 1.0 } else { -1.0 };
+    let tilt = up_z.abs();
+    let inv_rise = 0.5 / tilt;
+    let mut v = [0.0; LANES];
+    let mut mx = [0.0; LANES];
+    let mut my = [0.0; LANES];
+    let mut mt = [0.0; LANES];
+    let mut cut = [0.0; LANES];
+    for [x, y, t, inv_t] in &q.lanes {
+        for k in 0..LANES {
+            let mid = base_z + ex_z * x[k] + ey_z * y[k];
+            let half = tilt * t[k];
+            let (lo, hi) = (mid - half, mid + half);
+            let f = (-lo * inv_rise * inv_t[k]).clamp(0.0, 1.0);
+            let dv = 2.0 * t[k] * f;
+            v[k] += dv;
+            mx[k] += x[k] * dv;
+            my[k] += y[k] * dv;
+            mt[k] += side * t[k] * (f - 1.0) * dv;
+            cut[k] += if lo < 0.0 && hi > 0.0 { 1.0 } else { 0.0 };
+        }
+    }
+    let total = |a: [f64; LANES]| a.iter().sum::<f64>();
+    let cell = q.cell_m2;
+    (
+        total(v) * cell,
+        [total(mx) * cell, total(my) * cell, total(mt) * cell],
+        total(cut),
+    )
 }
 
 fn plate_quadrature(nx: u32, ny: u32, r: f64) -> PlateQuadrature {
@@ -144,8 +193,22 @@ fn plate_quadrature(nx: u32, ny: u32, r: f64) -> PlateQuadrature {
     }
     let cell_m2 = h * h;
     let total = columns.iter().map(|c| 2.0 * c[2] * cell_m2).sum();
+    let lanes = columns
+        .chunks(LANES)
+        .map(|group| {
+            let mut lane = [[0.0; LANES]; 4];
+            for (k, c) in group.iter().enumerate() {
+                lane[0][k] = c[0];
+                lane[1][k] = c[1];
+                lane[2][k] = c[2];
+                lane[3][k] = 1.0 / c[2];
+            }
+            lane
+        })
+        .collect();
     PlateQuadrature {
         columns,
+        lanes,
         cell_m2,
         extent: [(nx + 1) as f64 * r, (ny + 1) as f64 * r],
         thickness: 2.0 * r,
@@ -200,7 +263,7 @@ impl PieceForces {
                     .or_insert_with(|| plate_quadrature(nx, ny, r));
                 let o = p.orientation_wxyz;
                 let rot = UnitQuaternion::from_quaternion(Quaternion::new(o[0], o[1], o[2], o[3]));
-                let (mut v, mut m, mut waterplane) = (0.0, Vector3::zeros(), 0.0);
+                let mut waterplane = 0.0;
                 let r = rot.to_rotation_matrix();
                 let (ex, ey, up) = (
                     r.matrix().column(0).into_owned(),
@@ -208,28 +271,33 @@ impl PieceForces {
                     r.matrix().column(2).into_owned(),
                 );
                 let origin = Vector3::from(x);
-                for col in &q.columns {
-                    // The column from (x, y, −t) to (x, y, t), in the world.
-                    let mid = origin + ex * col[0] + ey * col[1];
-                    let (a, b) = (mid - up * col[2], mid + up * col[2]);
-                    let (lo, hi) = if a.z <= b.z { (a, b) } else { (b, a) };
-                    let (lo_z, hi_z) = (lo.z - surface_m, hi.z - surface_m);
-                    if lo_z >= 0.0 {
-                        continue;
-                    }
-                    // Fraction of the segment below the surface, from its low end; a column
-                    // the surface cuts adds its horizontal section (cell / |cos tilt|).
-                    let f = if hi_z <= 0.0 {
-                        1.0
+                let (v, m) = if up.z.abs() > 1e-9 {
+                    // Only heights are needed per column: the submerged parts' moments are
+                    // summed in the shape frame and turned into the world once.
+                    let (v, [m_x, m_y, m_t], cut) =
+                        plate_submerged_sums(q, origin.z - surface_m, (ex.z, ey.z, up.z));
+                    waterplane = cut * q.cell_m2 / up.z.abs().max(0.1);
+                    let m = if v > 0.0 {
+                        ex * (m_x / v) + ey * (m_y / v) + up * (m_t / v)
                     } else {
-                        waterplane += q.cell_m2 / up.z.abs().max(0.1);
-                        -lo_z / (hi_z - lo_z)
+                        Vector3::zeros()
                     };
-                    let dv = 2.0 * col[2] * q.cell_m2 * f;
-                    v += dv;
-                    m += (lo + (hi - lo) * (0.5 * f)) * dv;
-                }
-                let c = if v > 0.0 { m / v } else { Vector3::from(x) };
+                    (v, m)
+                } else {
+                    // On its edge (the columns horizontal): each column is under water or not
+                    // as a whole.
+                    let (mut v, mut m) = (0.0, Vector3::zeros());
+                    for col in &q.columns {
+                        let at = ex * col[0] + ey * col[1];
+                        if origin.z + at.z < surface_m {
+                            let dv = 2.0 * col[2] * q.cell_m2;
+                            v += dv;
+                            m += at * dv;
+                        }
+                    }
+                    (v, if v > 0.0 { m / v } else { m })
+                };
+                let c = origin + m;
                 Submerged {
                     volume_m3: v,
                     centroid_m: c.into(),
@@ -441,6 +509,68 @@ mod tests {
         s.orientation_wxyz = [q.w, q.i, q.j, q.k];
         let t = f.force(&s).torque_nm;
         assert!(t[0] < 0.0, "righting torque {t:?}");
+    }
+
+    /// The submerged volume and centroid of a plate summed column by column in the world (the
+    /// quadrature written out directly), to check the shape-frame sums against.
+    fn submerged_in_the_world(f: &mut PieceForces, p: &ParticleState, surface_m: f64) -> (f64, Vector3<f64>) {
+        let (nx, ny) = plate_counts(p.shape_id).unwrap();
+        let q = plate_quadrature(nx, ny, f.radius_m);
+        let o = p.orientation_wxyz;
+        let rot = UnitQuaternion::from_quaternion(Quaternion::new(o[0], o[1], o[2], o[3]));
+        let r = rot.to_rotation_matrix();
+        let (ex, ey, up) = (
+            r.matrix().column(0).into_owned(),
+            r.matrix().column(1).into_owned(),
+            r.matrix().column(2).into_owned(),
+        );
+        let origin = Vector3::from(p.position_m);
+        let (mut v, mut m) = (0.0, Vector3::zeros());
+        for col in &q.columns {
+            let mid = origin + ex * col[0] + ey * col[1];
+            let (a, b) = (mid - up * col[2], mid + up * col[2]);
+            let (lo, hi) = if a.z <= b.z { (a, b) } else { (b, a) };
+            let (lo_z, hi_z) = (lo.z - surface_m, hi.z - surface_m);
+            if lo_z >= 0.0 {
+                continue;
+            }
+            let frac = if hi_z <= 0.0 { 1.0 } else { -lo_z / (hi_z - lo_z) };
+            let dv = 2.0 * col[2] * q.cell_m2 * frac;
+            v += dv;
+            m += (lo + (hi - lo) * (0.5 * frac)) * dv;
+        }
+        (v, if v > 0.0 { m / v } else { origin })
+    }
+
+    #[test]
+    fn the_shape_frame_sums_give_the_columns_volume_and_centroid_at_any_tilt() {
+        let r = 0.35;
+        let mut f = PieceForces::new(WaterModel::default(), 2.0 * r);
+        let id = brash_dem::pieces::plate_shape_id(4, 3);
+        let mut checked = 0;
+        for (k, z) in [-0.4, -0.2, -0.05, 0.0, 0.1, 0.3].into_iter().enumerate() {
+            for tilt in [0.0, 0.15, 0.7, std::f64::consts::FRAC_PI_2, 1.6, 2.5, 3.1] {
+                // About a skew axis, so that the plate is also turned in plan (upside down at
+                // the larger angles: the low end of each column swaps).
+                let axis = nalgebra::Unit::new_normalize(Vector3::new(1.0, 0.3 + 0.1 * k as f64, 0.2));
+                let q = UnitQuaternion::from_axis_angle(&axis, tilt);
+                let mut s = state(id, z, 0.5);
+                s.position_m = [3.0, -2.0, z];
+                s.orientation_wxyz = [q.w, q.i, q.j, q.k];
+                let surface = 0.05;
+                let got = f.submerged_below(&s, surface);
+                let (v, c) = submerged_in_the_world(&mut f, &s, surface);
+                assert!(
+                    (got.volume_m3 - v).abs() <= 1e-12 * v.max(1e-3),
+                    "z {z}, tilt {tilt}: volumes {} and {v}",
+                    got.volume_m3
+                );
+                let gap = (Vector3::from(got.centroid_m) - c).norm();
+                assert!(gap < 1e-12, "z {z}, tilt {tilt}: centroids {gap} m apart");
+                checked += usize::from(v > 0.0);
+            }
+        }
+        assert!(checked > 20, "only {checked} cases under water");
     }
 
     fn submerged_sphere(z: f64) -> ParticleState {
