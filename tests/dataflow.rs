@@ -420,6 +420,83 @@ fn the_player_and_the_fatigue_node_killed_at_seeded_moments_end_the_run_cleanly(
     }
 }
 
+/// Issue 18: the physics nodes — DEM, fluid and coupler (the small potential-flow channel
+/// scene) and the FEM (the small chain) — killed with `kill -9` at seeded moments of their
+/// start-up and their run: the run ends within 2 s with exit 1 naming the node (or 0 where the
+/// node had already done its part, the recording then whole), what was recorded opens, no
+/// finished recording is claimed, nothing is left in shared memory.
+#[test]
+fn the_dem_fluid_coupler_and_fem_killed_at_seeded_moments_end_the_run_cleanly() {
+    let mut state: u64 = 0x6a09_e667_f3bc_c909;
+    let mut next = |below: u64| {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 33) % below
+    };
+    // (victim, launch file, the run phase's window after the node's start, ms)
+    let cases = [
+        ("dem", "channel-small-potential", (500, 2500)),
+        ("fluid", "channel-small-potential", (200, 1500)),
+        ("coupler", "channel-small-potential", (500, 2500)),
+        ("fem", "chain-small", (1000, 8000)),
+    ];
+    let mut outcomes = Vec::new();
+    for (victim, launch, (run_from_ms, run_span_ms)) in cases {
+        let text = std::fs::read_to_string(repo().join(format!("launch/{launch}.toml"))).unwrap();
+        for (phase, from_ms, span_ms) in [("start-up", 0, 40), ("run", run_from_ms, run_span_ms)] {
+            let delay_ms = from_ms + next(span_ms);
+            let dir = scratch();
+            let scene = dir.path().join("scene.toml");
+            std::fs::write(
+                &scene,
+                text.replace(
+                    &format!("output = \"../recordings/out/{launch}.mcap\""),
+                    "output = \"out/run.mcap\"",
+                ),
+            )
+            .unwrap();
+            let (mut child, mut stderr, pids) =
+                start_scene(dir.path(), &scene, |pids| pids.iter().any(|(n, _)| n == victim));
+            let launcher_pid = child.id();
+            let pid = pids.iter().find(|(n, _)| n == victim).unwrap().1;
+            std::thread::sleep(Duration::from_millis(delay_ms));
+            let killed_at = Instant::now();
+            unsafe { libc::kill(pid, libc::SIGKILL) };
+            let status = child.wait().unwrap();
+            let took = killed_at.elapsed();
+            let mut rest = String::new();
+            std::io::Read::read_to_string(&mut stderr, &mut rest).unwrap();
+            let case = format!("{victim} ({launch}) killed {delay_ms} ms after its start ({phase})");
+            assert!(
+                took < Duration::from_secs(2),
+                "{case}: stopped after {took:?}\n{rest}"
+            );
+            match status.code() {
+                Some(0) => {
+                    // It had done its part (the fluid publishes its flow once): the run finished
+                    // and its recording is whole.
+                    let loads = payloads(&dir.path().join("out/run.mcap"), "/ice_load").len();
+                    assert!(loads > 0, "{case}: a whole run without ice loads");
+                }
+                _ => {
+                    assert_eq!(status.code(), Some(1), "{case}: {rest}");
+                    assert!(rest.contains(&format!("node '{victim}'")), "{case}: {rest}");
+                    let incomplete = dir.path().join("out/run.incomplete.mcap");
+                    if incomplete.exists() {
+                        // Whatever was recorded reads (payloads panics on a damaged file).
+                        let _ = payloads(&incomplete, "/ice_load");
+                    }
+                    assert!(!dir.path().join("out/run.mcap").exists(), "{case}");
+                }
+            }
+            assert_no_shared_memory_left(launcher_pid);
+            outcomes.push(format!("{case}: exit {:?} after {took:?}", status.code()));
+        }
+    }
+    eprintln!("{}", outcomes.join("\n"));
+}
+
 #[test]
 fn the_recorder_killed_mid_run_leaves_what_it_had_written_salvaged_into_the_incomplete_recording() {
     // The recorder cannot finish its file: the launcher salvages its unfinished
