@@ -22,15 +22,19 @@ fn main() {
     let sim_s: f64 = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(20.0);
     let window_s: f64 = args.get(2).and_then(|a| a.parse().ok()).unwrap_or(5.0);
     let plan = brash_launch::load(std::path::Path::new(&launch)).expect("launch file loads");
-    let node = plan.nodes.iter().find(|n| n.name == "dem").expect("a dem node");
+    let node = plan
+        .nodes
+        .iter()
+        .find(|n| n.name == "dem")
+        .expect("a dem node");
     let params: DemParams = serde_json::from_value(node.params.clone()).expect("dem params");
     let ship = params
         .scene
         .ship_scene("dem", params.load_interval_s, params.coupling_interval_s)
         .expect("ship scene");
     let mut dem = DemStage::new(&params, plan.seed, true, sim_s).expect("scene");
-    let mut water =
-        CouplerStage::new(CouplerParams::default(), FluidModel::Still, Some(ship)).expect("coupler");
+    let mut water = CouplerStage::new(CouplerParams::default(), FluidModel::Still, Some(ship))
+        .expect("coupler");
     println!(
         "dt {:.3e} s ({}), {} steps per coupling interval",
         dem.dt_s(),
@@ -60,7 +64,11 @@ fn main() {
         coupler_s += c0.elapsed().as_secs_f64();
         dem.advance(
             |stepper| {
-                fx += stepper.panel_loads.iter().map(|p| p.force_n[0]).sum::<f64>();
+                fx += stepper
+                    .panel_loads
+                    .iter()
+                    .map(|p| p.force_n[0])
+                    .sum::<f64>();
                 steps += 1;
                 let l = stepper.energy.max_kinematic_load_n;
                 edge_n = edge_n.max(l[0].hypot(l[2]));
@@ -128,8 +136,15 @@ fn main() {
     for v in &dem.scene.ice.spheres.velocity_m_s {
         v.map(f64::to_bits).hash(&mut h);
     }
-    println!("state digest {:016x} ({} spheres)", h.finish(), dem.scene.sphere_count());
+    println!(
+        "state digest {:016x} ({} spheres)",
+        h.finish(),
+        dem.scene.sphere_count()
+    );
     if let Some(limit) = dem.scene.rigid_edge_limit_n() {
-        println!("rigid edges: limit across an edge sphere {:.1} kN", limit / 1e3);
+        println!(
+            "rigid edges: limit across an edge sphere {:.1} kN",
+            limit / 1e3
+        );
     }
 }

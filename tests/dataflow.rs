@@ -456,8 +456,9 @@ fn the_dem_fluid_coupler_and_fem_killed_at_seeded_moments_end_the_run_cleanly() 
                 ),
             )
             .unwrap();
-            let (mut child, mut stderr, pids) =
-                start_scene(dir.path(), &scene, |pids| pids.iter().any(|(n, _)| n == victim));
+            let (mut child, mut stderr, pids) = start_scene(dir.path(), &scene, |pids| {
+                pids.iter().any(|(n, _)| n == victim)
+            });
             let launcher_pid = child.id();
             let pid = pids.iter().find(|(n, _)| n == victim).unwrap().1;
             std::thread::sleep(Duration::from_millis(delay_ms));
@@ -467,7 +468,8 @@ fn the_dem_fluid_coupler_and_fem_killed_at_seeded_moments_end_the_run_cleanly() 
             let took = killed_at.elapsed();
             let mut rest = String::new();
             std::io::Read::read_to_string(&mut stderr, &mut rest).unwrap();
-            let case = format!("{victim} ({launch}) killed {delay_ms} ms after its start ({phase})");
+            let case =
+                format!("{victim} ({launch}) killed {delay_ms} ms after its start ({phase})");
             assert!(
                 took < Duration::from_secs(2),
                 "{case}: stopped after {took:?}\n{rest}"

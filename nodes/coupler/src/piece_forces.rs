@@ -513,7 +513,11 @@ mod tests {
 
     /// The submerged volume and centroid of a plate summed column by column in the world (the
     /// quadrature written out directly), to check the shape-frame sums against.
-    fn submerged_in_the_world(f: &mut PieceForces, p: &ParticleState, surface_m: f64) -> (f64, Vector3<f64>) {
+    fn submerged_in_the_world(
+        f: &mut PieceForces,
+        p: &ParticleState,
+        surface_m: f64,
+    ) -> (f64, Vector3<f64>) {
         let (nx, ny) = plate_counts(p.shape_id).unwrap();
         let q = plate_quadrature(nx, ny, f.radius_m);
         let o = p.orientation_wxyz;
@@ -534,7 +538,11 @@ mod tests {
             if lo_z >= 0.0 {
                 continue;
             }
-            let frac = if hi_z <= 0.0 { 1.0 } else { -lo_z / (hi_z - lo_z) };
+            let frac = if hi_z <= 0.0 {
+                1.0
+            } else {
+                -lo_z / (hi_z - lo_z)
+            };
             let dv = 2.0 * col[2] * q.cell_m2 * frac;
             v += dv;
             m += (lo + (hi - lo) * (0.5 * frac)) * dv;
@@ -552,7 +560,8 @@ mod tests {
             for tilt in [0.0, 0.15, 0.7, std::f64::consts::FRAC_PI_2, 1.6, 2.5, 3.1] {
                 // About a skew axis, so that the plate is also turned in plan (upside down at
                 // the larger angles: the low end of each column swaps).
-                let axis = nalgebra::Unit::new_normalize(Vector3::new(1.0, 0.3 + 0.1 * k as f64, 0.2));
+                let axis =
+                    nalgebra::Unit::new_normalize(Vector3::new(1.0, 0.3 + 0.1 * k as f64, 0.2));
                 let q = UnitQuaternion::from_axis_angle(&axis, tilt);
                 let mut s = state(id, z, 0.5);
                 s.position_m = [3.0, -2.0, z];

@@ -349,9 +349,8 @@ impl ChannelScene {
     /// the bond's axis, breaks nothing. `None` without rigid edges.
     pub fn rigid_edge_limit_n(&self) -> Option<f64> {
         let bond = self.edge_bond.as_ref()?;
-        (self.config.level_ice.model == EdgeModel::Rigid).then(|| {
-            bond.area_m2() * bond.shear_strength_pa.min(0.25 * bond.tensile_strength_pa)
-        })
+        (self.config.level_ice.model == EdgeModel::Rigid)
+            .then(|| bond.area_m2() * bond.shear_strength_pa.min(0.25 * bond.tensile_strength_pa))
     }
 
     /// Whether `load_n` (per-axis largest components on the kinematic spheres, as

@@ -201,7 +201,8 @@ impl ForceSums {
         self.kinematic_j += o.kinematic_j;
         self.max_overlap = self.max_overlap.max(o.max_overlap);
         for k in 0..3 {
-            self.max_kinematic_load_n[k] = self.max_kinematic_load_n[k].max(o.max_kinematic_load_n[k]);
+            self.max_kinematic_load_n[k] =
+                self.max_kinematic_load_n[k].max(o.max_kinematic_load_n[k]);
         }
         self.touching_pairs += o.touching_pairs;
         self.moved2_m2 = self.moved2_m2.max(o.moved2_m2);

@@ -311,8 +311,16 @@ fn rigid_level_ice_edges_let_the_contacts_set_the_time_step_and_flag_a_load_thei
     let bonded = ChannelScene::new(with(EdgeModel::Bonded, 6e5), 1, false).unwrap();
     let rigid = ChannelScene::new(with(EdgeModel::Rigid, 6e5), 1, false).unwrap();
     // The bonds' axial period sets the bonded scene's step; the contacts set the rigid one's.
-    assert!(bonded.time_step_bound.1.contains("bond"), "{:?}", bonded.time_step_bound);
-    assert!(!rigid.time_step_bound.1.contains("bond"), "{:?}", rigid.time_step_bound);
+    assert!(
+        bonded.time_step_bound.1.contains("bond"),
+        "{:?}",
+        bonded.time_step_bound
+    );
+    assert!(
+        !rigid.time_step_bound.1.contains("bond"),
+        "{:?}",
+        rigid.time_step_bound
+    );
     assert!(
         rigid.time_step_bound.0 > 1.5 * bonded.time_step_bound.0,
         "{:?} against {:?}",
@@ -352,10 +360,16 @@ fn rigid_level_ice_edges_let_the_contacts_set_the_time_step_and_flag_a_load_thei
     let (strong, _) = flags(with(EdgeModel::Rigid, 1e9));
     assert_eq!(strong & RIGID_EDGE, 0, "a 1 GPa edge flagged");
     let (real, real_at) = flags(with(EdgeModel::Rigid, 6e5));
-    assert!(real & RIGID_EDGE != 0, "the jam never overloaded a 0.6 MPa edge");
+    assert!(
+        real & RIGID_EDGE != 0,
+        "the jam never overloaded a 0.6 MPa edge"
+    );
     let (weak, at) = flags(with(EdgeModel::Rigid, 1.0));
     assert!(weak & RIGID_EDGE != 0, "a 1 Pa edge was never overloaded");
-    assert!(at <= real_at, "a weaker edge flagged later: {at:?} > {real_at:?}");
+    assert!(
+        at <= real_at,
+        "a weaker edge flagged later: {at:?} > {real_at:?}"
+    );
     let (bonded_weak, _) = flags(with(EdgeModel::Bonded, 1.0));
     assert_eq!(bonded_weak & RIGID_EDGE, 0, "bonded edges break instead");
     eprintln!("rigid edges flagged at {at:?} s (1 Pa), {real_at:?} s (0.6 MPa)");

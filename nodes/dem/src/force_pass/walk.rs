@@ -297,8 +297,8 @@ pub(super) unsafe fn finish(
         // (Taken with the sign of the work done *on* the other particles.)
         sums.step.kinematic_j -= dot(*loads.force, v) * dt;
         let peak = &mut sums.step.max_kinematic_load_n;
-        for k in 0..3 {
-            peak[k] = peak[k].max(loads.force[k].abs());
+        for (p, f) in peak.iter_mut().zip(loads.force.iter()) {
+            *p = p.max(f.abs());
         }
     } else {
         if let Some(&added) = input.external.sphere_added_mass_kg.get(i) {

@@ -329,7 +329,12 @@ mod tests {
         // The reference: every clump in turn, the members placed by Ice::place_members.
         let mut reference = ice0.clone();
         for (k, c) in reference.clumps.iter_mut().enumerate() {
-            half_kick(c, stepper.clump_force[k], stepper.clump_torque[k], settings.dt_s);
+            half_kick(
+                c,
+                stepper.clump_force[k],
+                stepper.clump_torque[k],
+                settings.dt_s,
+            );
             drift_and_turn(c, settings.dt_s);
         }
         reference.place_members(true);

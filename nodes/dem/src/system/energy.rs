@@ -1,10 +1,10 @@
 //! The energy stage: the energies of the ice after a step, the ledger of what left or entered
 //! it, and the sums a step gathers on its way through the other stages.
 
-use crate::particles::Vec3;
 use super::Stepper;
 use crate::force_pass::ForceSums;
 use crate::particles::Ice;
+use crate::particles::Vec3;
 use crate::step_common::SceneSettings;
 use crate::vec3::dot;
 
