@@ -1,7 +1,8 @@
 //! The ice stepped in time (velocity Verlet for translation, a symplectic splitting for the
 //! rotation of clumps), in passes over plain data:
 //!
-//! 1. clumps: half kick, drift, turn; their member spheres placed;
+//! 1. clumps: half kick, drift, turn; their member spheres placed (in fixed chunks of clumps
+//!    on the team, as is step 6);
 //! 2. own loads (`first_half`): the free spheres' half kick and drift (unless the last
 //!    step's force pass did them), and those spheres' and every clump member's own loads —
 //!    gravity, external loads, walls — at the new place, in one pass that also measures how far
@@ -9,7 +10,9 @@
 //! 3. the pair list ([`crate::pair_list`]) rebuilt if a sphere moved half its skin (the force
 //!    pass bounds the displacements — the bound so far plus each drift — and the pair list
 //!    measures them only when the bound passes half the skin), on the stepper's threads;
-//! 4. bonds and hull contacts, as loads on their spheres;
+//! 4. bonds and hull contacts, as loads on their spheres (the hull's from its near list,
+//!    `hull_near`: the spheres that may touch it and their candidate triangles, kept between
+//!    rebuilds while no sphere can have moved a margin relative to the hull);
 //! 5. the force pass (`force_pass`): sphere–sphere contacts onto both spheres, each
 //!    free sphere's second half kick as soon as its loads are complete, its energies when due,
 //!    and — when another step of the same call follows ([`Stepper::advance_steps`]) — that
