@@ -241,6 +241,36 @@ fn signal_mid_run(
     (status, took, rest, launcher_pid)
 }
 
+/// Sends `kill -9` to `pid` `delay_ms` from now and waits for the run `child`: (its exit status,
+/// how long it took to stop after the kill, the rest of its standard error).
+fn kill_after(
+    child: &mut std::process::Child,
+    stderr: &mut BufReader<std::process::ChildStderr>,
+    pid: i32,
+    delay_ms: u64,
+) -> (std::process::ExitStatus, Duration, String) {
+    std::thread::sleep(Duration::from_millis(delay_ms));
+    let killed_at = Instant::now();
+    unsafe { libc::kill(pid, libc::SIGKILL) };
+    let status = child.wait().unwrap();
+    let took = killed_at.elapsed();
+    let mut rest = String::new();
+    std::io::Read::read_to_string(stderr, &mut rest).unwrap();
+    (status, took, rest)
+}
+
+/// A run in `dir` ended by killing its node `victim`: the message names the node, whatever was
+/// recorded (`topic`) reads, and no finished recording is claimed.
+fn assert_killed_run_claims_nothing(dir: &Path, case: &str, victim: &str, rest: &str, topic: &str) {
+    assert!(rest.contains(&format!("node '{victim}'")), "{case}: {rest}");
+    let incomplete = dir.join("out/run.incomplete.mcap");
+    if incomplete.exists() {
+        // Whatever was recorded reads (payloads panics on a damaged file).
+        let _ = payloads(&incomplete, topic);
+    }
+    assert!(!dir.join("out/run.mcap").exists(), "{case}");
+}
+
 /// Nothing of the launcher's run is left in shared memory (its files carry the run's prefix).
 fn assert_no_shared_memory_left(launcher_pid: u32) {
     let prefix = format!("brash_b{launcher_pid}x");
@@ -309,13 +339,7 @@ fn kills_at_seeded_moments_of_every_phase_end_the_run_cleanly() {
             });
             let launcher_pid = child.id();
             let pid = pids.iter().find(|(n, _)| n == victim).unwrap().1;
-            std::thread::sleep(Duration::from_millis(delay_ms));
-            let killed_at = Instant::now();
-            unsafe { libc::kill(pid, libc::SIGKILL) };
-            let status = child.wait().unwrap();
-            let took = killed_at.elapsed();
-            let mut rest = String::new();
-            std::io::Read::read_to_string(&mut stderr, &mut rest).unwrap();
+            let (status, took, rest) = kill_after(&mut child, &mut stderr, pid, delay_ms);
             let case = format!("{victim} killed {delay_ms} ms after its start ({phase})");
             assert!(
                 took < Duration::from_secs(2),
@@ -328,13 +352,13 @@ fn kills_at_seeded_moments_of_every_phase_end_the_run_cleanly() {
                     assert_eq!(n, 1500, "{case}");
                 }
                 _ => {
-                    assert!(rest.contains(&format!("node '{victim}'")), "{case}: {rest}");
-                    let incomplete = dir.path().join("out/run.incomplete.mcap");
-                    if incomplete.exists() {
-                        // Whatever was recorded reads (payloads panics on a damaged file).
-                        let _ = payloads(&incomplete, "/hot_spot_stress");
-                    }
-                    assert!(!dir.path().join("out/run.mcap").exists(), "{case}");
+                    assert_killed_run_claims_nothing(
+                        dir.path(),
+                        &case,
+                        victim,
+                        &rest,
+                        "/hot_spot_stress",
+                    );
                 }
             }
             assert_no_shared_memory_left(launcher_pid);
@@ -398,22 +422,11 @@ fn the_player_and_the_fatigue_node_killed_at_seeded_moments_end_the_run_cleanly(
                 });
             let pid = pids.iter().find(|(n, _)| n == victim).unwrap().1;
             let launcher_pid = child.id();
-            std::thread::sleep(Duration::from_millis(delay_ms));
-            let killed_at = Instant::now();
-            unsafe { libc::kill(pid, libc::SIGKILL) };
-            let status = child.wait().unwrap();
-            let took = killed_at.elapsed();
-            let mut rest = String::new();
-            std::io::Read::read_to_string(&mut stderr, &mut rest).unwrap();
+            let (status, took, rest) = kill_after(&mut child, &mut stderr, pid, delay_ms);
             let case = format!("{victim} killed {delay_ms} ms after its start ({phase})");
             assert!(took < Duration::from_secs(2), "{case}: {took:?}\n{rest}");
             assert_eq!(status.code(), Some(1), "{case}: {rest}");
-            assert!(rest.contains(&format!("node '{victim}'")), "{case}: {rest}");
-            let incomplete = dir.path().join("out/run.incomplete.mcap");
-            if incomplete.exists() {
-                let _ = payloads(&incomplete, "/hot_spot_stress");
-            }
-            assert!(!dir.path().join("out/run.mcap").exists(), "{case}");
+            assert_killed_run_claims_nothing(dir.path(), &case, victim, &rest, "/hot_spot_stress");
             assert_no_shared_memory_left(launcher_pid);
             eprintln!("{case}: exit 1 after {took:?}");
         }
@@ -461,13 +474,7 @@ fn the_dem_fluid_coupler_and_fem_killed_at_seeded_moments_end_the_run_cleanly() 
             });
             let launcher_pid = child.id();
             let pid = pids.iter().find(|(n, _)| n == victim).unwrap().1;
-            std::thread::sleep(Duration::from_millis(delay_ms));
-            let killed_at = Instant::now();
-            unsafe { libc::kill(pid, libc::SIGKILL) };
-            let status = child.wait().unwrap();
-            let took = killed_at.elapsed();
-            let mut rest = String::new();
-            std::io::Read::read_to_string(&mut stderr, &mut rest).unwrap();
+            let (status, took, rest) = kill_after(&mut child, &mut stderr, pid, delay_ms);
             let case =
                 format!("{victim} ({launch}) killed {delay_ms} ms after its start ({phase})");
             assert!(
@@ -483,13 +490,7 @@ fn the_dem_fluid_coupler_and_fem_killed_at_seeded_moments_end_the_run_cleanly() 
                 }
                 _ => {
                     assert_eq!(status.code(), Some(1), "{case}: {rest}");
-                    assert!(rest.contains(&format!("node '{victim}'")), "{case}: {rest}");
-                    let incomplete = dir.path().join("out/run.incomplete.mcap");
-                    if incomplete.exists() {
-                        // Whatever was recorded reads (payloads panics on a damaged file).
-                        let _ = payloads(&incomplete, "/ice_load");
-                    }
-                    assert!(!dir.path().join("out/run.mcap").exists(), "{case}");
+                    assert_killed_run_claims_nothing(dir.path(), &case, victim, &rest, "/ice_load");
                 }
             }
             assert_no_shared_memory_left(launcher_pid);
