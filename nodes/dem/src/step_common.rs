@@ -53,6 +53,7 @@ pub struct SphereMotion {
 }
 
 /// What a contact with a rigid surface does to sphere i in a step.
+#[derive(Debug, Clone, Copy)]
 pub(crate) struct RigidContact {
     pub force_n: Vec3,
     pub torque_nm: Vec3,

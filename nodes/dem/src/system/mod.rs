@@ -113,8 +113,8 @@ pub struct Stepper {
     mass: Vec<f64>,
     mesh_history: Vec<((u32, u32), TangentialHistory)>,
     next_mesh_history: Vec<((u32, u32), TangentialHistory)>,
-    mesh_contacts: Vec<crate::mesh_contact::MeshContact>,
-    nearby_triangles: Vec<[Vec3; 3]>,
+    /// The hull stage's buffers, one per chunk of the near list.
+    hull_scratch: Vec<hull::HullScratch>,
     /// The spheres near the hull and the triangles each may touch.
     hull_near: hull_near::HullNearList,
     /// Search the hull grid for every sphere every step (no margin) instead of keeping the
@@ -169,8 +169,7 @@ impl Stepper {
             mass: Vec::new(),
             mesh_history: Vec::new(),
             next_mesh_history: Vec::new(),
-            mesh_contacts: Vec::new(),
-            nearby_triangles: Vec::new(),
+            hull_scratch: Vec::new(),
             hull_near: hull_near::HullNearList::default(),
             hull_near_every_step: false,
             energy: Energy::default(),
@@ -396,7 +395,14 @@ impl Stepper {
         // 5. Bonds, then 6. the hull, as loads on their spheres (in bond, then contact order).
         self.bond_forces(ice, &mut sums.energy, dt);
         clock.lap(&mut times.bonds_s);
-        self.hull_forces(&ice.spheres, mass, mesh.as_deref(), settings, &mut sums);
+        self.hull_forces(
+            &ice.spheres,
+            mass,
+            mesh.as_deref(),
+            settings,
+            &mut sums,
+            team,
+        );
         clock.lap(&mut times.hull_s);
         // 7. Contact forces: the pairs onto both spheres, each free sphere's second kick (and,
         //    unless this is the last step, the next step's first half).
