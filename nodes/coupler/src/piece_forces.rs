@@ -241,8 +241,36 @@ impl PieceForces {
         (s.volume_m3, s.centroid_m)
     }
 
+    /// The quadrature of a prepared plate shape.
+    fn plate(&self, shape_id: u32, (nx, ny): (u32, u32)) -> &PlateQuadrature {
+        self.plates.get(&shape_id).unwrap_or_else(|| {
+            panic!("the {nx} x {ny} plate's quadrature was not prepared (PieceForces::prepare)")
+        })
+    }
+
+    /// Makes the column quadrature of `shape_id` if it is a plate's and not yet made: once it
+    /// is, the `*_prepared` methods find it from `&self` (so pieces can be summed side by side).
+    pub fn prepare(&mut self, shape_id: u32) {
+        if let Some((nx, ny)) = plate_counts(shape_id) {
+            let r = self.radius_m;
+            self.plates
+                .entry(shape_id)
+                .or_insert_with(|| plate_quadrature(nx, ny, r));
+        }
+    }
+
     /// What of a piece lies below a flat surface at height `surface_m`.
     pub fn submerged_below(&mut self, p: &ParticleState, surface_m: f64) -> Submerged {
+        self.prepare(p.shape_id);
+        self.submerged_below_prepared(p, surface_m)
+    }
+
+    /// As [`PieceForces::submerged_below`], from `&self`, for a piece whose shape was
+    /// [prepared](PieceForces::prepare).
+    ///
+    /// # Panics
+    /// If the piece is a plate whose shape was not prepared.
+    pub fn submerged_below_prepared(&self, p: &ParticleState, surface_m: f64) -> Submerged {
         let x = p.position_m;
         match plate_counts(p.shape_id) {
             None => {
@@ -256,11 +284,7 @@ impl PieceForces {
                 }
             }
             Some((nx, ny)) => {
-                let r = self.radius_m;
-                let q = self
-                    .plates
-                    .entry(p.shape_id)
-                    .or_insert_with(|| plate_quadrature(nx, ny, r));
+                let q = self.plate(p.shape_id, (nx, ny));
                 let o = p.orientation_wxyz;
                 let rot = UnitQuaternion::from_quaternion(Quaternion::new(o[0], o[1], o[2], o[3]));
                 let mut waterplane = 0.0;
@@ -309,7 +333,13 @@ impl PieceForces {
 
     /// Force and torque (about the centre of mass) on one piece in still water.
     pub fn force(&mut self, p: &ParticleState) -> HydroForce {
-        self.force_in(p, &FlowSample::default(), 0.0)
+        self.prepare(p.shape_id);
+        self.force_prepared(p)
+    }
+
+    /// As [`PieceForces::force`], from `&self` (see [`PieceForces::submerged_below_prepared`]).
+    pub fn force_prepared(&self, p: &ParticleState) -> HydroForce {
+        self.force_in_prepared(p, &FlowSample::default(), 0.0)
     }
 
     /// Force, torque and added mass of one piece in the water `flow` sampled at its centre,
@@ -320,8 +350,20 @@ impl PieceForces {
         flow: &FlowSample,
         ship_speed_m_s: f64,
     ) -> HydroForce {
+        self.prepare(p.shape_id);
+        self.force_in_prepared(p, flow, ship_speed_m_s)
+    }
+
+    /// As [`PieceForces::force_in`], from `&self` (see
+    /// [`PieceForces::submerged_below_prepared`]).
+    pub fn force_in_prepared(
+        &self,
+        p: &ParticleState,
+        flow: &FlowSample,
+        ship_speed_m_s: f64,
+    ) -> HydroForce {
         let m = self.model;
-        let sub = self.submerged_below(p, flow.elevation_m);
+        let sub = self.submerged_below_prepared(p, flow.elevation_m);
         let v_sub = sub.volume_m3;
         let x = Vector3::from(p.position_m);
         let rho = m.density_kg_m3;
@@ -384,9 +426,22 @@ impl PieceForces {
         waterline_origin_m: [f64; 3],
         ship_speed_m_s: f64,
     ) -> HydroForce {
+        self.prepare(p.shape_id);
+        self.force_in_grid_prepared(p, grid, waterline_origin_m, ship_speed_m_s)
+    }
+
+    /// As [`PieceForces::force_in_grid`], from `&self` (see
+    /// [`PieceForces::submerged_below_prepared`]).
+    pub fn force_in_grid_prepared(
+        &self,
+        p: &ParticleState,
+        grid: &FlowGrid,
+        waterline_origin_m: [f64; 3],
+        ship_speed_m_s: f64,
+    ) -> HydroForce {
         let (x, o) = (p.position_m, waterline_origin_m);
         let here = grid.sample([x[0] - o[0], x[1] - o[1], x[2] - o[2]]);
-        self.force_in(p, &here, ship_speed_m_s)
+        self.force_in_prepared(p, &here, ship_speed_m_s)
     }
 
     /// Volume of a piece, m³.
@@ -424,7 +479,7 @@ impl PieceForces {
     }
 
     /// Projected area of the submerged part along unit direction `n` (world), m².
-    fn projected_area(&mut self, p: &ParticleState, v_sub: f64, n: &Vector3<f64>) -> f64 {
+    fn projected_area(&self, p: &ParticleState, v_sub: f64, n: &Vector3<f64>) -> f64 {
         // A free sphere (`SPHERE_SHAPE`, or any id that is not a plate).
         if plate_counts(p.shape_id).is_none() {
             let r = p.equivalent_radius_m;

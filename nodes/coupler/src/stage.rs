@@ -15,6 +15,11 @@ use crate::jam::JamCheck;
 use crate::params::{CouplerParams, FluidModel};
 use crate::piece_forces::PieceForces;
 
+/// The water's answer is shared out over threads only for at least this many pieces per
+/// thread: a thread's start (tens of microseconds) is then a small part of its work (the
+/// paper's channel has about 4 000 pieces, a few microseconds each).
+const PIECES_PER_THREAD: usize = 256;
+
 /// Errors of the coupler stage.
 #[derive(Debug, thiserror::Error)]
 pub enum CouplerError {
@@ -73,6 +78,8 @@ pub struct CouplerStage {
     panel_buffer: Vec<PanelIceLoad>,
     exchanges: u64,
     load_samples: u64,
+    /// Threads the water's answer is computed on (the machine's cores by default).
+    threads: usize,
 }
 
 impl CouplerStage {
@@ -115,6 +122,7 @@ impl CouplerStage {
             panel_buffer: Vec::new(),
             exchanges: 0,
             load_samples: 0,
+            threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
         })
     }
 
@@ -133,6 +141,12 @@ impl CouplerStage {
         Ok(())
     }
 
+    /// Computes the water's answer on `threads` threads (at least 1) instead of one per core:
+    /// the same bits either way.
+    pub fn set_threads(&mut self, threads: usize) {
+        self.threads = threads.max(1);
+    }
+
     /// Whether the stage can answer particle states (in the potential flow: once its grid is in).
     pub fn ready_for_states(&self) -> bool {
         self.fluid == FluidModel::Still || self.flow.is_some()
@@ -147,15 +161,47 @@ impl CouplerStage {
         answer: &mut Vec<HydroForce>,
     ) -> Result<(), CouplerError> {
         let pieces = self.pieces.as_mut().ok_or(CouplerError::NoThickness)?;
-        answer.clear();
-        match (&self.flow, &self.scene) {
-            (Some(grid), Some(scene)) => {
-                let o = scene.waterline_origin_m(time_s);
-                let u = scene.speed_m_s();
-                answer.extend(states.iter().map(|p| pieces.force_in_grid(p, grid, o, u)));
-            }
-            _ => answer.extend(states.iter().map(|p| pieces.force(p))),
+        for p in states {
+            pieces.prepare(p.shape_id);
         }
+        let pieces = &*pieces;
+        let flow = match (&self.flow, &self.scene) {
+            (Some(grid), Some(scene)) => {
+                Some((grid, scene.waterline_origin_m(time_s), scene.speed_m_s()))
+            }
+            _ => None,
+        };
+        let force = |p: &ParticleState| match flow {
+            Some((grid, o, u)) => pieces.force_in_grid_prepared(p, grid, o, u),
+            None => pieces.force_prepared(p),
+        };
+        // Each piece's force is its own computation: the states cut into one contiguous part
+        // per thread (this one and scoped helpers that end with the call — nothing is left
+        // spinning beside the DEM between exchanges), each answered in order and the parts
+        // put back in order: the same bits for any thread count.
+        answer.clear();
+        answer.resize(states.len(), HydroForce::default());
+        let threads = self
+            .threads
+            .min(states.len().div_ceil(PIECES_PER_THREAD))
+            .max(1);
+        let per = states.len().div_ceil(threads);
+        std::thread::scope(|scope| {
+            let mut parts = states.chunks(per.max(1)).zip(answer.chunks_mut(per.max(1)));
+            let first = parts.next();
+            for (from, to) in parts {
+                scope.spawn(move || {
+                    for (p, f) in from.iter().zip(to) {
+                        *f = force(p);
+                    }
+                });
+            }
+            if let Some((from, to)) = first {
+                for (p, f) in from.iter().zip(to) {
+                    *f = force(p);
+                }
+            }
+        });
         self.exchanges += 1;
         Ok(())
     }
@@ -260,5 +306,65 @@ impl CouplerStage {
             worst_speed_loss: s.jam_check().map(|j| j.worst_speed_loss),
             jammed_at_s: self.jammed_at_s(),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::piece_forces::WaterModel;
+    use brash_schemas::messages::{SPHERE_SHAPE, plate_shape_id};
+
+    /// A thousand pieces of eight plate shapes and free spheres, at heights from dry to
+    /// submerged, tilted and turning.
+    fn states() -> Vec<ParticleState> {
+        (0..1000)
+            .map(|k| {
+                let shape_id = match k % 9 {
+                    8 => SPHERE_SHAPE,
+                    s => plate_shape_id(1 + s as u32 % 4, 1 + s as u32 / 4),
+                };
+                let (a, b) = (0.003 * k as f64, 0.7 * k as f64);
+                let (s, c) = (0.5 * a).sin_cos();
+                let axis = [b.cos(), b.sin(), 0.3];
+                let n = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
+                ParticleState {
+                    particle_id: k,
+                    shape_id,
+                    reserved: 0,
+                    position_m: [2.0 * k as f64, 0.5, -0.4 + 0.0016 * k as f64],
+                    orientation_wxyz: [c, s * axis[0] / n, s * axis[1] / n, s * axis[2] / n],
+                    velocity_m_s: [0.3, -0.1 * (k % 3) as f64, 0.05],
+                    angular_velocity_rad_s: [0.2, 0.0, 0.01 * (k % 7) as f64],
+                    equivalent_radius_m: 0.5,
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_waters_answer_is_each_pieces_own_force_on_any_number_of_threads() {
+        // The pieces are answered side by side: the answer must be, bit for bit, each piece's
+        // force computed alone, in the states' order, on 1, 2 and 3 threads (and on more
+        // threads than the pieces fill).
+        let states = states();
+        let mut alone = PieceForces::new(WaterModel::default(), 0.7);
+        let reference: Vec<HydroForce> = states.iter().map(|p| alone.force(p)).collect();
+        assert!(
+            reference.iter().any(|f| f.force_n[2] == 0.0)
+                && reference.iter().any(|f| f.force_n[2] > 1e3),
+            "not every piece dry or floating"
+        );
+        for threads in [1, 2, 3, 64] {
+            let params = CouplerParams {
+                ice_thickness_m: Some(0.7),
+                ..CouplerParams::default()
+            };
+            let mut stage = CouplerStage::new(params, FluidModel::Still, None).unwrap();
+            stage.set_threads(threads);
+            let mut answer = vec![HydroForce::default(); 3];
+            stage.on_particle_states(0.0, &states, &mut answer).unwrap();
+            assert!(answer == reference, "{threads} threads: another answer");
+        }
     }
 }
