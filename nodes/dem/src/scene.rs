@@ -121,6 +121,10 @@ pub struct WindowConfig {
     pub ahead_m: f64,
     /// Ice is removed this far behind the stern, m.
     pub behind_m: f64,
+    /// If given, ice is removed this far behind the bow (the stem at the waterline) instead, m:
+    /// a window that keeps only the ice about the forward part of the ship (what loads the bow)
+    /// and leaves out the ice along the aft body. Less than the ship's length plus `behind_m`.
+    pub behind_bow_m: Option<f64>,
     /// Length of the strips the window is filled by, m.
     pub strip_m: f64,
 }
@@ -130,6 +134,7 @@ impl Default for WindowConfig {
         WindowConfig {
             ahead_m: 30.0,
             behind_m: 10.0,
+            behind_bow_m: None,
             strip_m: 10.0,
         }
     }
@@ -293,6 +298,19 @@ impl ChannelSceneConfig {
                 w.strip_m,
                 2.0 * i.side_range_m[1]
             )));
+        }
+        if let Some(behind) = w.behind_bow_m {
+            let hull = self.hull_params()?;
+            let longest = hull.stem_x_m(hull.draught_m) + w.behind_m;
+            if !(behind > 0.0 && behind < longest) {
+                return bad(
+                    "window.behind_bow_m",
+                    behind,
+                    &format!(
+                        "> 0 and < {longest} m, the stem's distance from the stern plus behind_m; leave it out to cut behind the stern"
+                    ),
+                );
+            }
         }
         if let Some(dt) = self.dt_s
             && !(dt > 0.0 && dt.is_finite())
@@ -509,14 +527,17 @@ impl ChannelScene {
     }
 
     /// Seeds strips until the ice reaches `ahead_m` beyond the bow and removes what is more
-    /// than `behind_m` behind the stern. Call it every coupling interval (cheap when nothing is
-    /// due).
+    /// than `behind_m` behind the stern (or `behind_bow_m` behind the bow). Call it every
+    /// coupling interval (cheap when nothing is due).
     pub fn maintain_window(&mut self) -> Result<(), SceneError> {
         let front = self.bow_x_m() + self.config.window.ahead_m;
         while self.filled_to_m < front {
             self.add_strip()?;
         }
-        let tail = self.stern_x_m() - self.config.window.behind_m;
+        let tail = match self.config.window.behind_bow_m {
+            Some(behind) => self.bow_x_m() - behind,
+            None => self.stern_x_m() - self.config.window.behind_m,
+        };
         let any_behind = self.ice.spheres.position_m.iter().any(|p| p[0] < tail);
         if any_behind {
             self.stepper

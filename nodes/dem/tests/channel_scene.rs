@@ -30,6 +30,7 @@ fn small(speed_kn: f64) -> ChannelSceneConfig {
         window: WindowConfig {
             ahead_m: 8.0,
             behind_m: 2.0,
+            behind_bow_m: None,
             strip_m: 4.5,
         },
         mesh: brash_dem::scene::HullMeshConfig {
@@ -128,6 +129,66 @@ fn a_90_percent_field_pushed_by_the_bow_stays_outside_the_hull_and_gains_no_ener
                 .all(|p| p[0] > scene.stern_x_m() - 2.0)
     );
     assert!(max_spheres < 3000, "{max_spheres} spheres");
+}
+
+#[test]
+fn a_window_cut_behind_the_bow_keeps_only_the_ice_ahead_of_the_cut() {
+    // The 12 m ship through the field, the window cut 3 m behind the bow (11 m ahead of the
+    // stern's cut): after every upkeep no piece's centre lies behind the cut, and fewer spheres are
+    // stepped at the end than with the window behind the stern; the cut out of range is refused by name.
+    let run = |behind_bow_m: Option<f64>| {
+        let mut config = small(6.0);
+        config.start_gap_m = 0.0;
+        config.window.behind_bow_m = behind_bow_m;
+        let mut scene = ChannelScene::new(config, 1, false).unwrap();
+        for step in 0..6000 {
+            scene.step();
+            if step % 50 == 0 {
+                scene.maintain_window().unwrap();
+                if let Some(b) = behind_bow_m {
+                    let cut = scene.bow_x_m() - b;
+                    // Pieces are removed by their centres (a clump's, a free sphere's).
+                    let s = &scene.ice.spheres;
+                    let free =
+                        (0..s.len()).filter(|&i| s.clump_of[i] == brash_dem::particles::FREE);
+                    let last = scene
+                        .ice
+                        .clumps
+                        .iter()
+                        .map(|c| c.position_m[0])
+                        .chain(free.map(|i| s.position_m[i][0]))
+                        .fold(f64::INFINITY, f64::min);
+                    assert!(
+                        last >= cut,
+                        "a piece at x = {last} m behind the cut at {cut} m"
+                    );
+                }
+            }
+        }
+        if let Some(b) = behind_bow_m {
+            // The cut has moved into the ice (which starts at x = 0): ice was removed.
+            assert!(
+                scene.bow_x_m() - b > 1.0,
+                "the cut at {} m",
+                scene.bow_x_m() - b
+            );
+        }
+        scene.sphere_count()
+    };
+    let (cut, whole) = (run(Some(3.0)), run(None));
+    assert!(
+        (cut as f64) < 0.9 * whole as f64,
+        "{cut} spheres with the cut behind the bow, {whole} behind the stern"
+    );
+    for bad in [0.0, -1.0, 14.5] {
+        let mut config = small(6.0);
+        config.window.behind_bow_m = Some(bad);
+        let e = ChannelScene::new(config, 1, false)
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.starts_with("window.behind_bow_m"), "{bad}: {e}");
+    }
 }
 
 #[test]
