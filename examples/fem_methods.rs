@@ -280,6 +280,7 @@ fn main() {
                 loads.samples.len(),
                 dt * 1e3
             ),
+            brash::plots::SpeedErrorLabels::FEM,
             &svg,
         )
         .expect("plot");

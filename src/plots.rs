@@ -126,6 +126,26 @@ pub struct SpeedError {
     pub peak_error: Vec<f64>,
 }
 
+/// What a speed-against-error plot's axes and reference line say.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedErrorLabels<'a> {
+    /// The x axis: what wall time is measured.
+    pub wall: &'a str,
+    /// The y axis: what the error is measured against.
+    pub error: &'a str,
+    /// The reference, as the legend names its line.
+    pub reference: &'a str,
+}
+
+impl SpeedErrorLabels<'static> {
+    /// The FEM methods' plot: the FEM stage's wall time, errors against direct Newmark.
+    pub const FEM: SpeedErrorLabels<'static> = SpeedErrorLabels {
+        wall: "wall time of the FEM stage over the window, s (one core)",
+        error: "|error| against direct Newmark, fraction (filled: damage, open: peak stress)",
+        reference: "reference (direct Newmark)",
+    };
+}
+
 /// Wall time against the error in damage (filled) and peak stress (open) at each hot spot,
 /// log–log, one colour per method; errors below `floor` are drawn at it; the reference's wall
 /// time as a dashed vertical line.
@@ -133,6 +153,7 @@ pub fn speed_against_error(
     points: &[SpeedError],
     reference_wall_s: f64,
     title: &str,
+    labels: SpeedErrorLabels,
     path: &Path,
 ) -> Result<(), String> {
     let e = |e: &dyn std::fmt::Display| e.to_string();
@@ -141,7 +162,9 @@ pub fn speed_against_error(
         .iter()
         .flat_map(|p| p.damage_error.iter().chain(&p.peak_error))
         .map(|v| v.max(floor));
-    let y1 = all_errors.fold(floor * 10.0, f64::max) * 3.0;
+    let (smallest, largest) =
+        all_errors.fold((f64::MAX, floor * 10.0), |(a, b), v| (a.min(v), b.max(v)));
+    let (y0, y1) = (smallest.min(largest / 10.0) / 3.0, largest * 3.0);
     let walls = points.iter().map(|p| p.wall_s).chain([reference_wall_s]);
     let (x0, x1) = walls.fold((f64::MAX, f64::MIN), |(a, b), w| (a.min(w), b.max(w)));
     let root = SVGBackend::new(path, (900, 600)).into_drawing_area();
@@ -151,30 +174,25 @@ pub fn speed_against_error(
         .margin(15)
         .x_label_area_size(50)
         .y_label_area_size(80)
-        .build_cartesian_2d(
-            (x0 / 2.0..x1 * 2.0).log_scale(),
-            (floor / 2.0..y1).log_scale(),
-        )
+        .build_cartesian_2d((x0 / 2.0..x1 * 2.0).log_scale(), (y0..y1).log_scale())
         .map_err(|x| e(&x))?;
     chart
         .configure_mesh()
-        .x_desc("wall time of the FEM stage over the window, s (one core)")
-        .y_desc("|error| against direct Newmark, fraction (filled: damage, open: peak stress)")
+        .x_desc(labels.wall)
+        .y_desc(labels.error)
         .y_label_formatter(&|v| format!("{v:.0e}"))
         .x_label_formatter(&|v| format!("{v:.0}"))
         .draw()
         .map_err(|x| e(&x))?;
     chart
         .draw_series(DashedLineSeries::new(
-            [(reference_wall_s, floor / 2.0), (reference_wall_s, y1)],
+            [(reference_wall_s, y0), (reference_wall_s, y1)],
             6,
             4,
             BLACK.mix(0.6).into(),
         ))
         .map_err(|x| e(&x))?
-        .label(format!(
-            "reference (direct Newmark), {reference_wall_s:.0} s"
-        ))
+        .label(format!("{}, {reference_wall_s:.0} s", labels.reference))
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.6)));
     for (k, p) in points.iter().enumerate() {
         let colour = COLOURS[k % COLOURS.len()];
