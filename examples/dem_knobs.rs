@@ -84,8 +84,13 @@ fn run_from_output(label: &str, path: &Path) -> Run {
     }
 }
 
-fn relative(value: f64, reference: f64) -> f64 {
-    (value - reference) / reference
+/// Each of `values` relative to its `reference`: (value − reference) / reference.
+fn relative(values: &[f64], reference: &[f64]) -> Vec<f64> {
+    values
+        .iter()
+        .zip(reference)
+        .map(|(v, r)| (v - r) / r)
+        .collect()
 }
 
 fn main() {
@@ -125,18 +130,8 @@ fn main() {
             };
             let mut points = Vec::new();
             for run in t.runs.iter() {
-                let damage: Vec<f64> = run
-                    .life_damage
-                    .iter()
-                    .zip(&reference.life_damage)
-                    .map(|(d, r)| relative(*d, *r))
-                    .collect();
-                let peak: Vec<f64> = run
-                    .max_range_pa
-                    .iter()
-                    .zip(&reference.max_range_pa)
-                    .map(|(d, r)| relative(*d, *r))
-                    .collect();
+                let damage = relative(&run.life_damage, &reference.life_damage);
+                let peak = relative(&run.max_range_pa, &reference.max_range_pa);
                 println!(
                     "| {} | {:.0} | {} | {} | {} | {} |",
                     run.label,

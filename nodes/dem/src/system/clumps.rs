@@ -270,8 +270,8 @@ impl Stepper {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::material::Material;
     use crate::pieces::PlateLibrary;
+    use crate::system::test_settings;
     use nalgebra::UnitQuaternion;
 
     /// More clumps than one chunk holds, free spheres between them, each clump turning and
@@ -297,27 +297,9 @@ mod tests {
         ice
     }
 
-    fn settings() -> SceneSettings {
-        let m = Material {
-            young_pa: 5e7,
-            poisson: 0.3,
-            density_kg_m3: 910.0,
-        };
-        SceneSettings {
-            material: m,
-            wall: m,
-            restitution: 0.3,
-            friction: 0.2,
-            rolling_friction: 0.0,
-            gravity_m_s2: [0.0, 0.0, -9.81],
-            walls: Vec::new(),
-            dt_s: 4e-4,
-        }
-    }
-
     #[test]
     fn the_chunked_passes_move_every_clump_and_its_members_as_one_pass_over_all_would() {
-        let settings = settings();
+        let settings = test_settings();
         let clumps = 3 * CLUMP_CHUNK + 17;
         let ice0 = ice_with_clumps(clumps);
         let n = ice0.spheres.len();

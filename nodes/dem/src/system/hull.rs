@@ -3,7 +3,9 @@
 
 use super::Stepper;
 use super::energy::{Energy, StepSums};
+use super::hull_near::HullNearList;
 use crate::broad_phase::TriangleGrid;
+use crate::hertz_mindlin::ContactLaw;
 use crate::material::Material;
 use crate::particles::{Spheres, Vec3};
 use crate::step_common::{RigidContact, SceneSettings, SphereMotion, rigid_contact, surface_law};
@@ -197,64 +199,7 @@ impl Stepper {
             };
             near.build(s, m, margin_m, rebuilds, bound_m);
         }
-        // Fixed chunks of the near list, each with its own scratch (kept between steps).
-        let listed = near.spheres.len();
-        let mut work = Vec::with_capacity(listed.div_ceil(HULL_CHUNK));
-        for (c, start) in (0..listed).step_by(HULL_CHUNK).enumerate() {
-            let mut scratch = self
-                .hull_scratch
-                .get_mut(c)
-                .map(std::mem::take)
-                .unwrap_or_default();
-            scratch.hits.clear();
-            work.push((start..(start + HULL_CHUNK).min(listed), scratch));
-        }
-        let history = &self.mesh_history;
-        let near_ref = &near;
-        let done = team.run_queue(work, |(range, mut scratch)| {
-            let HullScratch {
-                hits,
-                nearby,
-                contacts,
-            } = &mut scratch;
-            for k in range {
-                let i = near_ref.spheres[k] as usize;
-                let (c, r) = (s.position_m[i], s.radius_m[i]);
-                let index = near_ref.triangles_of(k);
-                nearby.clear();
-                nearby.extend(index.iter().map(|&t| m.triangles[t as usize]));
-                contacts.clear();
-                crate::mesh_contact::sphere_mesh_contacts(c, r, nearby, contacts);
-                for contact in contacts.iter() {
-                    let tri = index[contact.triangle];
-                    let key = (i as u32, tri);
-                    let mut hist = find(history, key);
-                    let motion = SphereMotion {
-                        radius_m: s.radius_m[i],
-                        velocity_m_s: s.velocity_m_s[i],
-                        angular_velocity_rad_s: s.angular_velocity_rad_s[i],
-                    };
-                    let force = rigid_contact(
-                        &motion,
-                        mass[i],
-                        &hull_law,
-                        contact.normal,
-                        contact.overlap_m,
-                        m.velocity_m_s,
-                        &mut hist,
-                        settings,
-                    );
-                    hits.push(HullHit {
-                        key,
-                        point_m: contact.point_m,
-                        overlap_ratio: contact.overlap_m / r,
-                        force,
-                        history: hist,
-                    });
-                }
-            }
-            scratch
-        });
+        let done = self.find_hull_hits(s, mass, m, &near, &hull_law, settings, team);
         for scratch in &done {
             for hit in &scratch.hits {
                 let (i, tri) = (hit.key.0 as usize, hit.key.1);
@@ -298,30 +243,85 @@ impl Stepper {
         self.ledger.hull_work_j += work_j;
         (damping_j, friction_j)
     }
+
+    /// The hull stage's search: the contacts of the near list's spheres with their candidate
+    /// triangles and each contact's force and new history, in fixed chunks of [`HULL_CHUNK`]
+    /// spheres on the team (each chunk's scratch kept between steps); the chunks in list order.
+    #[allow(clippy::too_many_arguments)]
+    fn find_hull_hits(
+        &mut self,
+        s: &Spheres,
+        mass: &[f64],
+        m: &MovingMesh,
+        near: &HullNearList,
+        hull_law: &ContactLaw,
+        settings: &SceneSettings,
+        team: &Team,
+    ) -> Vec<HullScratch> {
+        // Fixed chunks of the near list, each with its own scratch (kept between steps).
+        let listed = near.spheres.len();
+        let mut work = Vec::with_capacity(listed.div_ceil(HULL_CHUNK));
+        for (c, start) in (0..listed).step_by(HULL_CHUNK).enumerate() {
+            let mut scratch = self
+                .hull_scratch
+                .get_mut(c)
+                .map(std::mem::take)
+                .unwrap_or_default();
+            scratch.hits.clear();
+            work.push((start..(start + HULL_CHUNK).min(listed), scratch));
+        }
+        let history = &self.mesh_history;
+        team.run_queue(work, |(range, mut scratch)| {
+            let HullScratch {
+                hits,
+                nearby,
+                contacts,
+            } = &mut scratch;
+            for k in range {
+                let i = near.spheres[k] as usize;
+                let (c, r) = (s.position_m[i], s.radius_m[i]);
+                let index = near.triangles_of(k);
+                nearby.clear();
+                nearby.extend(index.iter().map(|&t| m.triangles[t as usize]));
+                contacts.clear();
+                crate::mesh_contact::sphere_mesh_contacts(c, r, nearby, contacts);
+                for contact in contacts.iter() {
+                    let tri = index[contact.triangle];
+                    let key = (i as u32, tri);
+                    let mut hist = find(history, key);
+                    let motion = SphereMotion {
+                        radius_m: s.radius_m[i],
+                        velocity_m_s: s.velocity_m_s[i],
+                        angular_velocity_rad_s: s.angular_velocity_rad_s[i],
+                    };
+                    let force = rigid_contact(
+                        &motion,
+                        mass[i],
+                        hull_law,
+                        contact.normal,
+                        contact.overlap_m,
+                        m.velocity_m_s,
+                        &mut hist,
+                        settings,
+                    );
+                    hits.push(HullHit {
+                        key,
+                        point_m: contact.point_m,
+                        overlap_ratio: contact.overlap_m / r,
+                        force,
+                        history: hist,
+                    });
+                }
+            }
+            scratch
+        })
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::material::Material;
-
-    fn settings() -> SceneSettings {
-        let m = Material {
-            young_pa: 5e7,
-            poisson: 0.3,
-            density_kg_m3: 910.0,
-        };
-        SceneSettings {
-            material: m,
-            wall: m,
-            restitution: 0.3,
-            friction: 0.2,
-            rolling_friction: 0.0,
-            gravity_m_s2: [0.0, 0.0, -9.81],
-            walls: Vec::new(),
-            dt_s: 4e-4,
-        }
-    }
+    use crate::system::test_settings;
 
     /// A wavy strip of 2 × 200 triangles along x (z = 0.1 sin x), 8 panels, moving at 3 m/s.
     fn mesh() -> MovingMesh {
@@ -336,7 +336,7 @@ mod tests {
             triangles.push([a, c, d]);
             panel_of.extend([(k / 25) as u32; 2]);
         }
-        let m = settings().material;
+        let m = test_settings().material;
         MovingMesh::new(triangles, panel_of, [3.0, 0.0, 0.0], m)
     }
 
@@ -347,7 +347,7 @@ mod tests {
         // the contacts are found in several chunks. Two steps (the second with the first's
         // tangential histories) on teams of 1, 2 and 3: the same forces, torques, panel loads,
         // histories and energies, bit for bit.
-        let settings = settings();
+        let settings = test_settings();
         let mut spheres = Spheres::default();
         for i in 0..1200 {
             let x = 0.04 * i as f64 + 0.013;

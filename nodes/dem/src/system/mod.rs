@@ -423,3 +423,24 @@ impl Stepper {
         (!last).then_some(pass.next)
     }
 }
+
+/// Scene settings for the stages' unit tests: ice-like spheres (E 50 MPa, ν 0.3, 910 kg/m³),
+/// restitution 0.3, friction 0.2, gravity, no walls, a 0.4 ms step.
+#[cfg(test)]
+fn test_settings() -> SceneSettings {
+    let m = crate::material::Material {
+        young_pa: 5e7,
+        poisson: 0.3,
+        density_kg_m3: 910.0,
+    };
+    SceneSettings {
+        material: m,
+        wall: m,
+        restitution: 0.3,
+        friction: 0.2,
+        rolling_friction: 0.0,
+        gravity_m_s2: [0.0, 0.0, -9.81],
+        walls: Vec::new(),
+        dt_s: 4e-4,
+    }
+}
