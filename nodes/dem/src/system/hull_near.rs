@@ -13,7 +13,7 @@
 //! — and tests a few triangles per sphere near the hull instead of querying the grid for every
 //! sphere of the window every step.
 
-use super::hull::MovingMesh;
+use super::moving_mesh::MovingMesh;
 use crate::mesh_contact::closest_point_on_triangle;
 use crate::particles::{Spheres, Vec3};
 use crate::vec3::{dot, sub};

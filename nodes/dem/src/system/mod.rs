@@ -39,6 +39,7 @@ mod energy;
 mod hull;
 mod hull_near;
 mod integration;
+mod moving_mesh;
 mod removal;
 mod timings;
 mod walls;
@@ -59,7 +60,8 @@ use walls::WallNearFor;
 
 pub use crate::bond::BondFailure;
 pub use energy::{Energy, EnergyLedger};
-pub use hull::{MovingMesh, PanelLoad};
+pub use hull::PanelLoad;
+pub use moving_mesh::MovingMesh;
 pub use timings::StageTimes;
 
 /// Spheres per parallel work item; partial sums are formed per chunk and added in chunk order,
