@@ -68,3 +68,36 @@ fn the_paper_scenes_variants_differ_from_it_where_their_headers_say() {
         "the reference's scene differs elsewhere"
     );
 }
+
+#[test]
+fn every_shipped_study_file_resolves_its_runs() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("launch");
+    let mut studies: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .expect("launch/")
+        .map(|e| e.expect("a directory entry").path())
+        .filter(|p| {
+            let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
+            name.ends_with(".study.toml") && !name.starts_with('.')
+        })
+        .collect();
+    studies.sort();
+    assert!(
+        studies.len() >= 3,
+        "only {} study files found",
+        studies.len()
+    );
+    for path in &studies {
+        let name = path.display().to_string();
+        let study = brash::study::file::resolve(path).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(!study.runs.is_empty(), "{name}: no runs");
+        for run in &study.runs {
+            brash::check::check_plan(&run.plan, &run.name)
+                .unwrap_or_else(|e| panic!("{name}: {}: {e}", run.name));
+        }
+    }
+    // The paper's study at the preview setting: the twelve sub-conditions on the preview scene.
+    let preview = brash::study::file::resolve(&dir.join("table1-paper-preview.study.toml"))
+        .expect("the preview study resolves");
+    assert_eq!(preview.runs.len(), 12);
+    assert!(preview.base.ends_with("launch/channel-6kn-90-preview.toml"));
+}
