@@ -14,7 +14,7 @@
 //! and is skipped; `.ci/run` installs it.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::{Command, ExitStatus, Stdio};
 
 /// Every target in `fuzz/Cargo.toml`, and the regression inputs that belong to it.
 const TARGETS: [(&str, &[&str]); 5] = [
@@ -75,14 +75,16 @@ fn every_parser_of_a_users_bytes_survives_a_short_fuzz_pass() {
                 let run = FuzzRun::new(&fuzz, &work, name, regressions);
                 let child = run
                     .command(&fuzz, &target, seconds)
+                    .stdout(Stdio::null())
+                    .stderr(std::fs::File::create(&run.log).unwrap())
                     .spawn()
                     .expect("cargo fuzz run starts");
                 (run, child)
             })
             .collect();
-        for (run, child) in runs {
-            let out = child.wait_with_output().expect("cargo fuzz run ends");
-            run.check(&out);
+        for (run, mut child) in runs {
+            let status = child.wait().expect("cargo fuzz run ends");
+            run.check(status);
         }
     }
 }
@@ -96,11 +98,13 @@ fn cargo_fuzz(fuzz: &Path, target: &Path) -> Command {
     c
 }
 
-/// One target's run: its working corpus (a copy the fuzzer may grow), where its crash inputs go.
+/// One target's run: its working corpus (a copy the fuzzer may grow), where its crash inputs go,
+/// libFuzzer's log.
 struct FuzzRun {
     name: &'static str,
     corpus: PathBuf,
     artifacts: PathBuf,
+    log: PathBuf,
 }
 
 impl FuzzRun {
@@ -125,6 +129,7 @@ impl FuzzRun {
             name,
             corpus,
             artifacts,
+            log: work.join(name).join("fuzz.log"),
         }
     }
 
@@ -144,8 +149,8 @@ impl FuzzRun {
     }
 
     /// The run ended by its time limit, having run inputs, with no crash saved.
-    fn check(&self, out: &Output) {
-        let log = String::from_utf8_lossy(&out.stderr);
+    fn check(&self, status: ExitStatus) {
+        let log = std::fs::read_to_string(&self.log).unwrap_or_default();
         let crashes: Vec<_> = std::fs::read_dir(&self.artifacts)
             .unwrap()
             .flatten()
@@ -156,12 +161,13 @@ impl FuzzRun {
             lines[lines.len().saturating_sub(40)..].join("\n")
         };
         assert!(
-            out.status.success() && crashes.is_empty(),
+            status.success() && crashes.is_empty(),
             "fuzz target {}: libFuzzer found a failing input {crashes:?} (replay it with \
              `cargo +nightly fuzz run {} FILE` in fuzz/, then add it to fuzz/regressions and a \
-             regression test named after it):\n{tail}",
+             regression test named after it; the whole log: {}):\n{tail}",
             self.name,
-            self.name
+            self.name,
+            self.log.display()
         );
         let runs: u64 = log
             .lines()
