@@ -257,6 +257,15 @@ fn every_fuzz_seed_reads_and_every_regression_is_refused_natively() {
             resolved.unwrap_or_else(|err| panic!("{:?}: {err}", e.path()));
         }
     }
+    for e in std::fs::read_dir(repo().join("fuzz/seeds/study_file"))
+        .unwrap()
+        .flatten()
+    {
+        let text = std::fs::read_to_string(e.path()).unwrap();
+        let f = brash_launch::study::parse_study_text(&e.path().to_string_lossy(), &text)
+            .unwrap_or_else(|err| panic!("{:?}: {err}", e.path()));
+        assert!(!f.sub_condition_numbers().is_empty());
+    }
     for e in std::fs::read_dir(repo().join("fuzz/seeds/csv_series"))
         .unwrap()
         .flatten()

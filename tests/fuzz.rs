@@ -1,5 +1,5 @@
 //! A short fuzz pass over every parser that reads a user's bytes (issue 18): each target of
-//! `fuzz/` (the launch file, the recording reader and `brash recover`'s salvage, the CSV series,
+//! `fuzz/` (the launch file, the study file, the recording reader and `brash recover`'s salvage, the CSV series,
 //! the Nastran and Gmsh readers) run by libFuzzer for a bounded time from the repo's own seed
 //! corpus (`fuzz/seeds/TARGET`) and the inputs of the crashes found so far (`fuzz/regressions`).
 //! The test fails on any panic, abort, out-of-memory (`-rss_limit_mb`), slow input
@@ -17,8 +17,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, ExitStatus, Stdio};
 
 /// Every target in `fuzz/Cargo.toml`, and the regression inputs that belong to it.
-const TARGETS: [(&str, &[&str]); 5] = [
+const TARGETS: [(&str, &[&str]); 6] = [
     ("launch_file", &[]),
+    ("study_file", &[]),
     (
         "recording",
         &["recording-oom-chunk-compression-length.mcap"],

@@ -26,88 +26,13 @@
 //! because no launch file of a study states them twice — a base scene whose fatigue or fluid
 //! node sets its own speed or life distance is refused.
 
-use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 use brash_fatigue::damage::{SubCondition, table1};
-use serde::{Deserialize, Serialize};
+pub use brash_launch::study::{RuleHotSpot, RuleSection, StudyFile, StudySection};
 
 use crate::error::CliError;
 use crate::launch_edit::{node_param, set_node_param};
-
-/// A whole study file. Unknown keys are refused.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct StudyFile {
-    /// `[study]`: what to run.
-    pub study: StudySection,
-    /// `[fatigue]`: keys set on the fatigue node's parameters of every run (e.g. `user_curve`).
-    #[serde(default)]
-    pub fatigue: toml::Table,
-    /// `[rule]`: the rule-style method's inputs, for the report's comparison (Fig. 12).
-    #[serde(default)]
-    pub rule: Option<RuleSection>,
-}
-
-/// `[study]`.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct StudySection {
-    /// Name of the study (letters, digits, `-`, `_`): the runs are named `NAME-scNN`.
-    pub name: String,
-    /// The base scene: a launch file with a DEM node (its `scene`) and a fatigue node, relative
-    /// to the study file.
-    pub base: String,
-    /// The study's directory (resolved launch files, recordings, logs, study.json, the report),
-    /// relative to the study file. Default: `recordings/out/NAME` under the current directory.
-    pub dir: Option<String>,
-    /// Table 1's sub-conditions to run (1–12, each once). Default: all twelve.
-    pub sub_conditions: Option<Vec<u32>>,
-    /// Simulated duration of every run, s (default: the base's).
-    pub duration_s: Option<f64>,
-    /// Seed of every run (default: the base's).
-    pub seed: Option<u64>,
-}
-
-/// `[rule]`: inputs of the rule-style method ([`brash_fatigue::simplified`]), per hot spot.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RuleSection {
-    /// Weibull shape of the impact load amplitudes.
-    pub load_shape: f64,
-    /// Weibull scale of the impact load amplitudes, kN.
-    pub load_scale_kn: f64,
-    /// Impacts per nautical mile sailed in ice.
-    pub impacts_per_nmile: f64,
-    /// S–N curve name (default `D-air`).
-    #[serde(default = "default_curve")]
-    pub curve: String,
-    /// The hot spots' beam data.
-    pub hot_spots: Vec<RuleHotSpot>,
-}
-
-fn default_curve() -> String {
-    "D-air".into()
-}
-
-/// One hot spot of `[rule]`.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RuleHotSpot {
-    /// Hot-spot number (HS1 = 1).
-    pub id: u32,
-    /// Frame span l, m.
-    pub frame_span_m: f64,
-    /// Section modulus Z of the frame with its effective plating, cm³.
-    pub section_modulus_cm3: f64,
-    /// Structural stress concentration factor.
-    #[serde(default = "one")]
-    pub scf: f64,
-}
-
-fn one() -> f64 {
-    1.0
-}
 
 /// One sub-condition of a study, resolved.
 #[derive(Debug, Clone)]
@@ -202,30 +127,12 @@ pub fn resolve(path: &Path) -> Result<Study, CliError> {
     }
     let text = std::fs::read_to_string(path)
         .map_err(|e| input(format!("{shown}: cannot read the study file: {e}")))?;
-    let file: StudyFile = toml::from_str(&text).map_err(|e| {
-        let at = e
-            .span()
-            .map(|s| {
-                format!(
-                    "line {}: ",
-                    1 + text[..s.start.min(text.len())].matches('\n').count()
-                )
-            })
-            .unwrap_or_default();
-        input(format!("{shown}: {at}{}", e.message().trim()))
-    })?;
-    let s = &file.study;
-    if s.name.is_empty()
-        || !s
-            .name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
-    {
-        return Err(input(format!(
-            "{shown}: study.name = {:?} is not allowed (use letters, digits, '-' and '_')",
-            s.name
-        )));
+    let file = brash_launch::study::parse_study_text(&shown, &text).map_err(input)?;
+    if let Some(rule) = &file.rule {
+        crate::fatigue_cli::sn_curve(&rule.curve, false)
+            .map_err(|e| input(format!("{shown}: rule.curve: {e}")))?;
     }
+    let s = &file.study;
     let here = path.parent().unwrap_or(Path::new("."));
     let base = normalized(&here.join(&s.base));
     let dir = match &s.dir {
@@ -239,41 +146,7 @@ pub fn resolve(path: &Path) -> Result<Study, CliError> {
             dir.display()
         )));
     }
-    let numbers = match &s.sub_conditions {
-        Some(list) => {
-            let mut seen = BTreeSet::new();
-            for &n in list {
-                if !(1..=12).contains(&n) {
-                    return Err(input(format!(
-                        "{shown}: study.sub_conditions: {n} is not in Table 1 (allowed 1 ..= 12)"
-                    )));
-                }
-                if !seen.insert(n) {
-                    return Err(input(format!(
-                        "{shown}: study.sub_conditions: {n} is given twice (each sub-condition once)"
-                    )));
-                }
-            }
-            if list.is_empty() {
-                return Err(input(format!(
-                    "{shown}: study.sub_conditions is empty (leave it out for all twelve)"
-                )));
-            }
-            list.clone()
-        }
-        None => (1..=12).collect(),
-    };
-    if let Some(d) = s.duration_s
-        && !(d.is_finite() && d > 0.0)
-    {
-        return Err(input(format!(
-            "{shown}: study.duration_s = {d} must be > 0 s"
-        )));
-    }
-    if let Some(rule) = &file.rule {
-        check_rule(rule).map_err(|m| input(format!("{shown}: rule.{m}")))?;
-    }
-
+    let numbers = file.sub_condition_numbers();
     let base_shown = base.display().to_string();
     let base_text = std::fs::read_to_string(&base).map_err(|e| {
         input(format!(
@@ -395,37 +268,6 @@ pub fn resolve(path: &Path) -> Result<Study, CliError> {
         dir,
         runs,
     })
-}
-
-fn check_rule(r: &RuleSection) -> Result<(), String> {
-    let positive = |key: &str, v: f64| {
-        if v.is_finite() && v > 0.0 {
-            Ok(())
-        } else {
-            Err(format!("{key} = {v} must be > 0"))
-        }
-    };
-    positive("load_shape", r.load_shape)?;
-    positive("load_scale_kn", r.load_scale_kn)?;
-    positive("impacts_per_nmile", r.impacts_per_nmile)?;
-    if r.hot_spots.is_empty() {
-        return Err(
-            "hot_spots is empty: give each hot spot's frame_span_m and section_modulus_cm3".into(),
-        );
-    }
-    for h in &r.hot_spots {
-        positive(
-            &format!("hot_spots (id {}) frame_span_m", h.id),
-            h.frame_span_m,
-        )?;
-        positive(
-            &format!("hot_spots (id {}) section_modulus_cm3", h.id),
-            h.section_modulus_cm3,
-        )?;
-        positive(&format!("hot_spots (id {}) scf", h.id), h.scf)?;
-    }
-    crate::fatigue_cli::sn_curve(&r.curve, false).map_err(|e| format!("curve: {e}"))?;
-    Ok(())
 }
 
 /// The kinds a study replays from its recordings with `--replay-from fem`: everything after

@@ -36,6 +36,7 @@ mod file;
 mod kinds;
 mod plan;
 mod resolve;
+pub mod study;
 
 pub use error::LaunchError;
 pub use file::{ChannelSection, LaunchFile, NodeSection, RunSection};
