@@ -8,8 +8,9 @@
 //! The targets are built once with `cargo +nightly fuzz build -O --sanitizer none` (coverage
 //! guidance and libFuzzer's checks without AddressSanitizer: the parsers are safe Rust, and the
 //! sanitizer build of faer and nalgebra would cost CI minutes it does not have; the longer runs
-//! in BENCHMARKS.md's "Fuzzing" use AddressSanitizer) into their own target folder, then run two
-//! at a time on the two cores. `BRASH_FUZZ_SECONDS` sets each target's time (default 60 s).
+//! in BENCHMARKS.md's "Fuzzing" use AddressSanitizer) into their own target folder (`.ci/run`
+//! starts that build beside the main one, so this test usually finds it done), then run three at
+//! a time on the two cores. `BRASH_FUZZ_SECONDS` sets each target's time (default 60 s).
 //! Without the nightly toolchain's `cargo fuzz` (`cargo install cargo-fuzz`) the test says so
 //! and is skipped; `.ci/run` installs it.
 
@@ -32,6 +33,10 @@ const TARGETS: [(&str, &[&str]); 6] = [
 /// Memory any one input may take, MB (libFuzzer's `-rss_limit_mb`, also the largest single
 /// allocation, `-malloc_limit_mb`).
 const RSS_LIMIT_MB: u32 = 1024;
+
+/// Targets fuzzed at once: three on two cores, each for its whole time (a third of a core less
+/// each than alone, and a minute less of CI than two at a time).
+const AT_ONCE: usize = 3;
 
 /// Longest any one input may take, s (libFuzzer's `-timeout`).
 const INPUT_TIMEOUT_S: u32 = 10;
@@ -69,8 +74,8 @@ fn every_parser_of_a_users_bytes_survives_a_short_fuzz_pass() {
     );
     let work = target.join("runs");
     let _ = std::fs::remove_dir_all(&work);
-    for pair in TARGETS.chunks(2) {
-        let runs: Vec<_> = pair
+    for group in TARGETS.chunks(AT_ONCE) {
+        let runs: Vec<_> = group
             .iter()
             .map(|&(name, regressions)| {
                 let run = FuzzRun::new(&fuzz, &work, name, regressions);
