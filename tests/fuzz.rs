@@ -8,9 +8,9 @@
 //! The targets are built once with `cargo +nightly fuzz build -O --sanitizer none` (coverage
 //! guidance and libFuzzer's checks without AddressSanitizer: the parsers are safe Rust, and the
 //! sanitizer build of faer and nalgebra would cost CI minutes it does not have; the longer runs
-//! in BENCHMARKS.md's "Fuzzing" use AddressSanitizer) into their own target folder (`.ci/run`
-//! starts that build beside the main one, so this test usually finds it done), then run three at
-//! a time on the two cores. `BRASH_FUZZ_SECONDS` sets each target's time (default 60 s).
+//! in BENCHMARKS.md's "Fuzzing" use AddressSanitizer) into their own target folder, then run three
+//! at a time on the two cores. `BRASH_FUZZ_SECONDS` sets each target's time (default 30 s, which
+//! keeps CI under its 30 minutes: the build alone is 3.5 of them).
 //! Without the nightly toolchain's `cargo fuzz` (`cargo install cargo-fuzz`) the test says so
 //! and is skipped; `.ci/run` installs it.
 
@@ -34,8 +34,8 @@ const TARGETS: [(&str, &[&str]); 6] = [
 /// allocation, `-malloc_limit_mb`).
 const RSS_LIMIT_MB: u32 = 1024;
 
-/// Targets fuzzed at once: three on two cores, each for its whole time (a third of a core less
-/// each than alone, and a minute less of CI than two at a time).
+/// Targets fuzzed at once: three on two cores, each for its whole time (two thirds of a core
+/// each).
 const AT_ONCE: usize = 3;
 
 /// Longest any one input may take, s (libFuzzer's `-timeout`).
@@ -59,7 +59,7 @@ fn every_parser_of_a_users_bytes_survives_a_short_fuzz_pass() {
             s.parse()
                 .expect("BRASH_FUZZ_SECONDS: a whole number of seconds")
         })
-        .unwrap_or(60);
+        .unwrap_or(30);
     let fuzz = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz");
     // Its own target folder: the outer `cargo test` holds the build folder's lock.
     let target = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/fuzz-ci");
