@@ -252,7 +252,18 @@ fn kill_after(
     std::thread::sleep(Duration::from_millis(delay_ms));
     let killed_at = Instant::now();
     unsafe { libc::kill(pid, libc::SIGKILL) };
-    let status = child.wait().unwrap();
+    // Bounded: a launcher that never returns (as one did, asleep in iceoryx2's clean-up of the
+    // killed node's half-made segment) fails the test instead of stalling it.
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if killed_at.elapsed() > Duration::from_secs(20) {
+            let _ = child.kill();
+            panic!("brash run had not ended 20 s after the kill of pid {pid} ({delay_ms} ms in)");
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    };
     let took = killed_at.elapsed();
     let mut rest = String::new();
     std::io::Read::read_to_string(stderr, &mut rest).unwrap();

@@ -134,6 +134,7 @@ pub fn run_plan(plan: &Plan, options: &Options) -> Result<Outcome, CliError> {
                 }
                 Err(e) => {
                     stop_all(&link, &mut children);
+                    abandon(link);
                     return Err(e);
                 }
             }
@@ -147,8 +148,10 @@ pub fn run_plan(plan: &Plan, options: &Options) -> Result<Outcome, CliError> {
         let outcome = watch.run(&mut children, options);
         if outcome.is_err() {
             stop_all(&link, &mut children);
+            abandon(link);
+        } else {
+            drop(link);
         }
-        drop(link);
         outcome
     })();
 
@@ -215,6 +218,17 @@ fn incomplete_recording(plan: &Plan) -> Option<String> {
     } else {
         Some("nothing was recorded".into())
     }
+}
+
+/// Lets go of the launcher's ports after a failed run without iceoryx2's clean-up of dead
+/// nodes, which its drop runs: a node killed while it was creating a shared-memory segment leaves
+/// the segment at size zero, and iceoryx2 0.10's `DynamicStorage` open retries such a segment
+/// without its timeout (`MappingSizeIsZero`), so the drop spun for ever and `brash run` never
+/// returned (seen in `tests/dataflow.rs`' seeded kills: every node gone, the launcher asleep in
+/// `blocking_cleanup_dead_nodes`). The session's files are removed right after by
+/// `Session::remove_leftovers`, which needs no segment opened.
+fn abandon(link: LauncherLink) {
+    std::mem::forget(link);
 }
 
 fn stop_all(link: &LauncherLink, children: &mut [NodeProcess]) {

@@ -89,6 +89,19 @@ impl Session {
     /// then any shared-memory file with this run's prefix and the run's root directory. Call it
     /// once every process of the run has ended.
     pub fn remove_leftovers(&self) -> Result<(), RuntimeError> {
+        let prefix = self.file_prefix();
+        // A segment of size zero is one whose creator died before sizing it (a node killed in
+        // its start-up): iceoryx2 0.10 retries opening such a segment for ever, so the dead
+        // nodes' clean-up below would never return. Every node is gone by now; they go first.
+        if let Ok(entries) = std::fs::read_dir("/dev/shm") {
+            for e in entries.flatten() {
+                if e.file_name().to_string_lossy().starts_with(&prefix)
+                    && e.metadata().is_ok_and(|m| m.len() == 0)
+                {
+                    let _ = std::fs::remove_file(e.path());
+                }
+            }
+        }
         let config = self.iceoryx_config()?;
         let mut dead = Vec::new();
         let _ = Node::<ipc::Service>::list(&config, |state| {
@@ -100,7 +113,6 @@ impl Session {
         for view in dead {
             let _ = view.blocking_remove_stale_resources(Duration::from_millis(500));
         }
-        let prefix = self.file_prefix();
         if let Ok(entries) = std::fs::read_dir("/dev/shm") {
             for e in entries.flatten() {
                 if e.file_name().to_string_lossy().starts_with(&prefix) {
