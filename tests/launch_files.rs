@@ -5,18 +5,23 @@
 
 use std::path::{Path, PathBuf};
 
-fn launch_files() -> Vec<PathBuf> {
+/// The files of `launch/` whose names `keep` accepts (hidden ones never), sorted.
+fn shipped(keep: impl Fn(&str) -> bool) -> Vec<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("launch");
     let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
         .expect("launch/")
         .map(|e| e.expect("a directory entry").path())
         .filter(|p| {
             let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
-            name.ends_with(".toml") && !name.ends_with(".study.toml")
+            !name.starts_with('.') && keep(name)
         })
         .collect();
     files.sort();
     files
+}
+
+fn launch_files() -> Vec<PathBuf> {
+    shipped(|name| name.ends_with(".toml") && !name.ends_with(".study.toml"))
 }
 
 fn dem_scene(file: &str) -> serde_json::Value {
@@ -72,15 +77,7 @@ fn the_paper_scenes_variants_differ_from_it_where_their_headers_say() {
 #[test]
 fn every_shipped_study_file_resolves_its_runs() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("launch");
-    let mut studies: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .expect("launch/")
-        .map(|e| e.expect("a directory entry").path())
-        .filter(|p| {
-            let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
-            name.ends_with(".study.toml") && !name.starts_with('.')
-        })
-        .collect();
-    studies.sort();
+    let studies = shipped(|name| name.ends_with(".study.toml"));
     assert!(
         studies.len() >= 3,
         "only {} study files found",

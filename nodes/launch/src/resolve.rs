@@ -31,23 +31,35 @@ pub fn read_text(path: &Path) -> Result<String, LaunchError> {
         .map_err(|e| LaunchError::new(path, format!("cannot read launch file: {e}")))
 }
 
+/// A TOML parse error as `line N: message`, the line counted in `text`.
+pub(crate) fn toml_error_at(text: &str, e: &toml::de::Error) -> String {
+    let at = e
+        .span()
+        .map(|s| {
+            let line = 1 + text[..s.start.min(text.len())].matches('\n').count();
+            format!("line {line}: ")
+        })
+        .unwrap_or_default();
+    format!("{at}{}", e.message().trim())
+}
+
+/// Whether `name` is allowed as a run's or a study's name: not empty, letters, digits, `-` and
+/// `_` only (it names files).
+pub(crate) fn is_plain_name(name: &str) -> bool {
+    !name.is_empty()
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+}
+
 /// Validates and resolves launch file text; `path` names the file in errors and anchors relative
 /// paths.
 pub fn resolve_text(path: &Path, text: &str) -> Result<Plan, LaunchError> {
     if text.len() as u64 > MAX_LAUNCH_FILE_BYTES {
         return Err(too_large(path, text.len() as u64));
     }
-    let file: LaunchFile = toml::from_str(text).map_err(|e| {
-        let msg = e.message().trim().to_string();
-        let at = e
-            .span()
-            .map(|s| {
-                let line = 1 + text[..s.start.min(text.len())].matches('\n').count();
-                format!("line {line}: ")
-            })
-            .unwrap_or_default();
-        LaunchError::new(path, format!("{at}{msg}"))
-    })?;
+    let file: LaunchFile =
+        toml::from_str(text).map_err(|e| LaunchError::new(path, toml_error_at(text, &e)))?;
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let base = if base.as_os_str().is_empty() {
         PathBuf::from(".")
@@ -114,12 +126,7 @@ impl Resolver<'_> {
 
     fn resolve(&self, file: LaunchFile, text: &str) -> Result<Plan, LaunchError> {
         let run = &file.run;
-        if run.name.is_empty()
-            || !run
-                .name
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
-        {
+        if !is_plain_name(&run.name) {
             return Err(self.err(format!(
                 "run.name = {:?} is not allowed (use letters, digits, '-' and '_')",
                 run.name

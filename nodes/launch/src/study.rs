@@ -87,25 +87,10 @@ fn one() -> f64 {
 /// Parses and checks a study file's text; `shown` names the file in the messages. The S–N
 /// curve named in `[rule]` is checked by the caller, who knows the curves.
 pub fn parse_study_text(shown: &str, text: &str) -> Result<StudyFile, String> {
-    let file: StudyFile = toml::from_str(text).map_err(|e| {
-        let at = e
-            .span()
-            .map(|s| {
-                format!(
-                    "line {}: ",
-                    1 + text[..s.start.min(text.len())].matches('\n').count()
-                )
-            })
-            .unwrap_or_default();
-        format!("{shown}: {at}{}", e.message().trim())
-    })?;
+    let file: StudyFile = toml::from_str(text)
+        .map_err(|e| format!("{shown}: {}", crate::resolve::toml_error_at(text, &e)))?;
     let s = &file.study;
-    if s.name.is_empty()
-        || !s
-            .name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
-    {
+    if !crate::resolve::is_plain_name(&s.name) {
         return Err(format!(
             "{shown}: study.name = {:?} is not allowed (use letters, digits, '-' and '_')",
             s.name
