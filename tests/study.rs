@@ -362,6 +362,9 @@ fn a_small_study_is_consistent_resumes_after_an_interruption_and_reports() {
         "rule-style",
         "FSICR R_CH",
         "Weibull",
+        // 6 and 9 kn at 50 %: the damage's rise with speed taken apart.
+        "rise with speed is made of",
+        "damage of a cycle",
     ] {
         assert!(html.contains(must), "report lacks {must:?}");
     }

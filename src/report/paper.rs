@@ -45,6 +45,8 @@ pub struct TrendCheck {
     pub holds: usize,
     /// Pairs (or sub-conditions) compared.
     pub of: usize,
+    /// Why the check cannot be decided (a run outside the models' validity), if so.
+    pub not_established: Option<String>,
     /// The numbers behind it, in words.
     pub detail: String,
 }

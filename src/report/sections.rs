@@ -10,6 +10,7 @@ use super::{Block, Document};
 use crate::error::CliError;
 use crate::study::file::{RuleSection, StudyFile};
 use crate::study::{RunResult, StudyResult};
+use brash_schemas::messages::DamageSummary;
 
 /// Points per plotted time history (the SVGs stay small; every sample is in the recordings).
 const PLOT_POINTS: usize = 3000;
@@ -123,6 +124,7 @@ pub fn build(dir: &Path, r: &StudyResult, runs: &[RunData]) -> Result<Document, 
         .map_or(1, |t| t.hot_spot_id);
     fig9(&mut doc, dir, r, runs, worst);
     fig10(&mut doc, dir, r, runs, &ids, worst);
+    speed_scaling(&mut doc, r, runs, &ids);
     table2(&mut doc, dir, r, &ids);
     fig11(&mut doc, dir, r, &ids);
     let rule = study_file.as_ref().and_then(|f| f.rule.clone());
@@ -543,6 +545,143 @@ fn fig10(doc: &mut Document, dir: &Path, r: &StudyResult, runs: &[RunData], ids:
     doc.push(Block::Table(header, rows));
 }
 
+/// Standard deviation of a stress series, Pa.
+fn standard_deviation(x: &[(f64, f64)]) -> f64 {
+    let mean = mean_by(x, |v| v);
+    mean_by(x, |v| (v - mean).powi(2)).sqrt()
+}
+
+/// One hot spot's damage between the slowest and the fastest run at one ice concentration,
+/// taken apart: life damage = (cycles per nautical mile) × (mean damage of a cycle) × the life's
+/// distance, the same for every sub-condition of Table 1.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct SpeedRise {
+    /// Stress standard deviation, fast over slow.
+    stress_sd: f64,
+    /// Cycles counted per nautical mile sailed, fast over slow.
+    cycles_per_mile: f64,
+    /// Mean damage of a counted cycle, fast over slow.
+    damage_per_cycle: f64,
+    /// Life damage, fast over slow (the product of the two before).
+    life_damage: f64,
+}
+
+impl SpeedRise {
+    /// The rise from `slow` to `fast` at one hot spot: the stress s.d. of each run and its
+    /// damage summary. Cycles per mile from the life scale S/L (L the window's distance, S the
+    /// same for both): cycles / L = cycles · (S/L) / S.
+    fn of(slow: (f64, &DamageSummary), fast: (f64, &DamageSummary)) -> SpeedRise {
+        let per_mile = |d: &DamageSummary| d.cycle_count * d.life_scale;
+        let per_cycle = |d: &DamageSummary| d.window_damage / d.cycle_count;
+        SpeedRise {
+            stress_sd: fast.0 / slow.0,
+            cycles_per_mile: per_mile(fast.1) / per_mile(slow.1),
+            damage_per_cycle: per_cycle(fast.1) / per_cycle(slow.1),
+            life_damage: fast.1.life_damage / slow.1.life_damage,
+        }
+    }
+}
+
+/// Why the damage rises as it does with speed: at each ice concentration, the slowest run
+/// against the fastest, per hot spot, the life damage's rise taken apart into cycles per
+/// nautical mile and the mean damage of a cycle, beside the stress standard deviation's rise
+/// and what that rise alone gives on the S–N curve (r^m for its inverse slopes m). An
+/// implausible rise is then seen to come from the loads' amplitudes or from their count.
+fn speed_scaling(doc: &mut Document, r: &StudyResult, runs: &[RunData], ids: &[u32]) {
+    let mut by_concentration: BTreeMap<u32, Vec<usize>> = BTreeMap::new();
+    for (i, x) in r.runs.iter().enumerate() {
+        by_concentration
+            .entry(concentration_percent(x))
+            .or_default()
+            .push(i);
+    }
+    let slopes: Vec<f64> = brash_fatigue::sn_curve::SnCurve::by_name(
+        &r.curve,
+        brash_fatigue::sn_curve::KneeConvention::Tabulated,
+    )
+    .map(|c| c.segments.iter().map(|s| s.m).collect())
+    .unwrap_or_default();
+    let mut rows = Vec::new();
+    for (percent, members) in by_concentration {
+        let speed = |i: &usize| r.runs[*i].speed_kn;
+        let (Some(slow), Some(fast)) = (
+            members.iter().min_by(|a, b| speed(a).total_cmp(&speed(b))),
+            members.iter().max_by(|a, b| speed(a).total_cmp(&speed(b))),
+        ) else {
+            continue;
+        };
+        if speed(slow) >= speed(fast) {
+            continue;
+        }
+        let mut row = vec![
+            format!("{percent}"),
+            format!(
+                "{} → {} (sub-conditions {} → {})",
+                speed(slow),
+                speed(fast),
+                r.runs[*slow].sub_condition,
+                r.runs[*fast].sub_condition
+            ),
+        ];
+        for id in ids {
+            let side = |i: usize| {
+                let d = r.runs[i].damage.iter().find(|d| d.hot_spot_id == *id)?;
+                let sd = standard_deviation(runs.get(i)?.stress.get(id)?);
+                (sd > 0.0 && d.cycle_count > 0.0 && d.window_damage > 0.0).then_some((sd, d))
+            };
+            row.push(match (side(*slow), side(*fast)) {
+                (Some(a), Some(b)) => {
+                    let rise = SpeedRise::of(a, b);
+                    let by_slopes: Vec<String> = slopes
+                        .iter()
+                        .map(|m| format!("{:.3}", rise.stress_sd.powf(*m)))
+                        .collect();
+                    let slopes_text = if by_slopes.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" (r^m: {})", by_slopes.join(" … "))
+                    };
+                    format!(
+                        "damage ×{:.3} = cycles/nmile ×{:.3} · damage of a cycle ×{:.3}; stress s.d. r = {:.3}{slopes_text}",
+                        rise.life_damage, rise.cycles_per_mile, rise.damage_per_cycle, rise.stress_sd
+                    )
+                }
+                _ => "-".into(),
+            });
+        }
+        rows.push(row);
+    }
+    if rows.is_empty() {
+        return;
+    }
+    doc.push(Block::Heading(
+        3,
+        "What the damage's rise with speed is made of".into(),
+    ));
+    let mut header = vec!["ice, %".to_string(), "speed, kn".to_string()];
+    header.extend(ids.iter().map(|id| format!("HS{id}")));
+    doc.push(Block::Table(header, rows));
+    let slopes_words = if slopes.is_empty() {
+        format!(
+            "the S-N curve {} (its slopes not known to the report)",
+            r.curve
+        )
+    } else {
+        format!(
+            "{}'s inverse slopes m = {}",
+            r.curve,
+            slopes
+                .iter()
+                .map(|m| format!("{m}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    };
+    doc.push(Block::Text(format!(
+        "Each sub-condition's life damage is its cycles per nautical mile times the mean damage of a cycle times the same life distance, so the rise from the slowest to the fastest run is the product of those two rises. A stress history r times larger in amplitude, its cycles unchanged, has each cycle's damage r^m times larger, m between the S-N curve's slopes (below the knee the steeper one holds): {slopes_words}. A cycle's damage rising as r^m says the rise comes from the loads' amplitudes, not from more cycles."
+    )));
+}
+
 fn table2(doc: &mut Document, dir: &Path, r: &StudyResult, ids: &[u32]) {
     doc.push(Block::Heading(
         2,
@@ -843,6 +982,7 @@ fn trends(doc: &mut Document, r: &StudyResult, ids: &[u32], rule: Vec<(u32, f64,
             statement: statement.into(),
             holds,
             of,
+            not_established: None,
             detail: if of > 0 {
                 format!("smallest ratio of the higher to the lower {worst:.3}")
             } else {
@@ -870,6 +1010,7 @@ fn trends(doc: &mut Document, r: &StudyResult, ids: &[u32], rule: Vec<(u32, f64,
             statement: format!("{} in every sub-condition", names.join(" > ")),
             holds: ordered,
             of: r.runs.len(),
+            not_established: None,
             detail: format!("totals {}", totals.join(", ")),
         });
     }
@@ -886,24 +1027,35 @@ fn trends(doc: &mut Document, r: &StudyResult, ids: &[u32], rule: Vec<(u32, f64,
             ),
             holds: conservative,
             of: rule.len(),
+            not_established: None,
             detail: format!("rule / direct: {}", ratios.join(", ")),
         });
     }
-    let met = r.totals.iter().filter(|t| t.criterion_met).count();
+    let below = r.totals.iter().filter(|t| t.total_damage < r.limit).count();
+    let invalid = r.totals.iter().filter(|t| t.flags != 0).count();
+    let smallest_margin = sci(r
+        .totals
+        .iter()
+        .map(|t| t.margin)
+        .fold(f64::INFINITY, f64::min));
     checks.push(TrendCheck {
         statement: format!(
             "every hot spot meets D < {} (the paper: all four do)",
             r.limit
         ),
-        holds: met,
+        holds: r.totals.iter().filter(|t| t.criterion_met).count(),
         of: r.totals.len(),
+        // A total from a flagged run neither meets nor fails the criterion: its number is below
+        // or above the limit, but the model was outside its validity.
+        not_established: (invalid > 0).then(|| {
+            format!(
+                "{invalid} of {} totals INVALID (a run outside the models' validity)",
+                r.totals.len()
+            )
+        }),
         detail: format!(
-            "smallest margin {} (limit / total)",
-            sci(r
-                .totals
-                .iter()
-                .map(|t| t.margin)
-                .fold(f64::INFINITY, f64::min))
+            "{below} of {} totals below the limit; smallest margin {smallest_margin} (limit / total)",
+            r.totals.len()
         ),
     });
     doc.push(Block::Table(
@@ -915,6 +1067,8 @@ fn trends(doc: &mut Document, r: &StudyResult, ids: &[u32], rule: Vec<(u32, f64,
                     c.statement.clone(),
                     if c.of == 0 {
                         "not checked".into()
+                    } else if let Some(why) = &c.not_established {
+                        format!("not established: {why}")
                     } else if c.holds_fully() {
                         format!("holds ({} of {})", c.holds, c.of)
                     } else {
@@ -926,6 +1080,29 @@ fn trends(doc: &mut Document, r: &StudyResult, ids: &[u32], rule: Vec<(u32, f64,
             .collect(),
     ));
     doc.push(Block::Text("Where brash disagrees with the paper the table says so and by how much; the scene, the structure and the S-N curve are brash's own, and no parameter was tuned to the paper's results.".into()));
+}
+
+/// The FEM report's `error_against_direct` (the worst |method − direct| over the validation
+/// window, relative to direct Newmark's peak, per hot spot) in words: the worst hot spot's, in
+/// percent, and the window's length in samples.
+fn reduced_model_error(errors: &serde_json::Value, validation_samples: Option<u64>) -> String {
+    let worst = errors
+        .as_array()
+        .into_iter()
+        .flatten()
+        .enumerate()
+        .filter_map(|(i, e)| e.as_f64().map(|e| (i + 1, e)))
+        .max_by(|a, b| a.1.total_cmp(&b.1));
+    let samples = validation_samples.map_or(String::new(), |n| format!(" over {n} samples"));
+    match worst {
+        Some((hot_spot, e)) => {
+            format!(
+                "at most {:.2e} % of direct's peak (HS{hot_spot}){samples}",
+                e * 100.0
+            )
+        }
+        None => "not validated".into(),
+    }
 }
 
 fn settings(doc: &mut Document, r: &StudyResult, runs: &[RunData]) {
@@ -962,7 +1139,12 @@ fn settings(doc: &mut Document, r: &StudyResult, runs: &[RunData]) {
                     } else {
                         "not validated".to_string()
                     },
-                    |v| v.to_string(),
+                    |v| {
+                        let samples = report
+                            .and_then(|j| j.get("validation_samples"))
+                            .and_then(|n| n.as_u64());
+                        reduced_model_error(v, samples)
+                    },
                 );
             let interval = plan
                 .and_then(|p| crate::scene::with_scene(p).ok())
@@ -1008,4 +1190,115 @@ fn settings(doc: &mut Document, r: &StudyResult, runs: &[RunData]) {
         ],
         rows,
     ));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::study::HotSpotTotal;
+
+    fn result(totals: Vec<HotSpotTotal>) -> StudyResult {
+        StudyResult {
+            name: "t".into(),
+            study_file: "t.study.toml".into(),
+            base: "t.toml".into(),
+            study_text: String::new(),
+            limit: 0.5,
+            runs: Vec::new(),
+            missing: Vec::new(),
+            totals,
+            curve: "D-air".into(),
+            wall_s: 0.0,
+            jobs: 1,
+        }
+    }
+
+    fn total(id: u32, damage: f64, flags: u32) -> HotSpotTotal {
+        HotSpotTotal {
+            hot_spot_id: id,
+            total_damage: damage,
+            margin: 0.5 / damage,
+            criterion_met: damage < 0.5 && flags == 0,
+            flags,
+        }
+    }
+
+    /// The row of the D < 0.5 check in the trends table.
+    fn criterion_row(r: &StudyResult) -> Vec<String> {
+        let mut doc = Document::default();
+        trends(&mut doc, r, &[1, 2], Vec::new());
+        let Some(Block::Table(_, rows)) = doc.blocks.iter().find(|b| matches!(b, Block::Table(..)))
+        else {
+            panic!("no trends table")
+        };
+        rows.iter()
+            .find(|row| row[0].contains("meets D < 0.5"))
+            .expect("the criterion's row")
+            .clone()
+    }
+
+    #[test]
+    fn a_flagged_total_below_the_limit_neither_meets_nor_fails_the_criterion() {
+        // Both totals below 0.5, one from a run outside the models' validity: not established,
+        // and the numbers still say both are below.
+        let row = criterion_row(&result(vec![total(1, 0.04, 0), total(2, 0.01, 18)]));
+        assert!(
+            row[1].starts_with("not established: 1 of 2 totals INVALID"),
+            "{row:?}"
+        );
+        assert!(
+            row[2].starts_with("2 of 2 totals below the limit"),
+            "{row:?}"
+        );
+        // Valid and below: holds; valid and one above: disagrees.
+        let row = criterion_row(&result(vec![total(1, 0.04, 0), total(2, 0.01, 0)]));
+        assert_eq!(row[1], "holds (2 of 2)");
+        let row = criterion_row(&result(vec![total(1, 0.7, 0), total(2, 0.01, 0)]));
+        assert_eq!(row[1], "DISAGREES (1 of 2 hold)");
+        assert!(
+            row[2].starts_with("1 of 2 totals below the limit"),
+            "{row:?}"
+        );
+    }
+
+    #[test]
+    fn a_speed_rise_is_taken_apart_into_cycles_per_mile_and_damage_per_cycle() {
+        let summary = |cycles: f64, window: f64, life: f64| DamageSummary {
+            hot_spot_id: 1,
+            sub_condition: 0,
+            flags: 0,
+            reserved: 0,
+            window_damage: window,
+            life_scale: life / window,
+            life_damage: life,
+            cycle_count: cycles,
+            max_range_pa: 0.0,
+            ci95_relative: 0.0,
+        };
+        // 6 kn: 100 cycles, window damage 1e-6, over a life of scale S/L = 1000; 12 kn over the
+        // same time sails twice as far (its S/L half): 150 cycles, window damage 6e-6.
+        let slow = summary(100.0, 1e-6, 1e-3);
+        let fast = summary(150.0, 6e-6, 3e-3);
+        let rise = SpeedRise::of((2.0, &slow), (5.0, &fast));
+        // Cycles per mile: (150/12)/(100/6) = 0.75; per cycle (6e-6/150)/(1e-6/100) = 4;
+        // the life damage 3x = 0.75 x 4: the decomposition is exact.
+        assert!((rise.cycles_per_mile - 0.75).abs() < 1e-12, "{rise:?}");
+        assert!((rise.damage_per_cycle - 4.0).abs() < 1e-12, "{rise:?}");
+        assert!((rise.life_damage - 3.0).abs() < 1e-12, "{rise:?}");
+        assert!((rise.cycles_per_mile * rise.damage_per_cycle - rise.life_damage).abs() < 1e-12);
+        assert!((rise.stress_sd - 2.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_reduced_models_error_is_stated_in_percent_at_its_worst_hot_spot() {
+        let errors = serde_json::json!([5.06e-10, 4.7e-11, 1.2e-3, 4.2e-11]);
+        assert_eq!(
+            reduced_model_error(&errors, Some(501)),
+            "at most 1.20e-1 % of direct's peak (HS3) over 501 samples"
+        );
+        assert_eq!(
+            reduced_model_error(&serde_json::json!([]), None),
+            "not validated"
+        );
+    }
 }
