@@ -932,22 +932,27 @@ fn fig12(
 
 /// Pairs (lower, higher) of runs that differ in one of speed / concentration only, ordered by
 /// it, with the damage of hot spot `id` in both.
+/// Neighbouring runs along one variable with the other held (`key`: (held, along)), at hot spot
+/// `id`: (lower's damage, higher's damage, either flagged outside the models' validity).
 fn pairs_along(
     r: &StudyResult,
     id: u32,
     key: impl Fn(&RunResult) -> (u32, u32),
-) -> Vec<(f64, f64)> {
-    let mut groups: BTreeMap<u32, Vec<(u32, f64)>> = BTreeMap::new();
+) -> Vec<(f64, f64, bool)> {
+    let mut groups: BTreeMap<u32, Vec<(u32, f64, bool)>> = BTreeMap::new();
     for x in &r.runs {
-        if let Some(d) = damage_of(x, id) {
+        if let Some(d) = x.damage.iter().find(|d| d.hot_spot_id == id) {
             let (group, along) = key(x);
-            groups.entry(group).or_default().push((along, d));
+            groups
+                .entry(group)
+                .or_default()
+                .push((along, d.life_damage, d.flags != 0));
         }
     }
     let mut pairs = Vec::new();
     for mut g in groups.into_values() {
         g.sort_by_key(|e| e.0);
-        pairs.extend(g.windows(2).map(|w| (w[0].1, w[1].1)));
+        pairs.extend(g.windows(2).map(|w| (w[0].1, w[1].1, w[0].2 || w[1].2)));
     }
     pairs
 }
@@ -966,10 +971,11 @@ fn trends(doc: &mut Document, r: &StudyResult, ids: &[u32], rule: Vec<(u32, f64,
             |x: &RunResult| (concentration_percent(x), (x.speed_kn * 10.0) as u32),
         ),
     ] {
-        let (mut holds, mut of, mut worst) = (0, 0, f64::INFINITY);
+        let (mut holds, mut of, mut flagged, mut worst) = (0, 0, 0, f64::INFINITY);
         for &id in ids {
-            for (lo, hi) in pairs_along(r, id, key) {
+            for (lo, hi, invalid) in pairs_along(r, id, key) {
                 of += 1;
+                flagged += usize::from(invalid);
                 if hi > lo {
                     holds += 1;
                 }
@@ -984,7 +990,12 @@ fn trends(doc: &mut Document, r: &StudyResult, ids: &[u32], rule: Vec<(u32, f64,
             of,
             not_established: None,
             detail: if of > 0 {
-                format!("smallest ratio of the higher to the lower {worst:.3}")
+                let invalid = if flagged > 0 {
+                    format!("; {flagged} of the {of} pairs include an INVALID run")
+                } else {
+                    String::new()
+                };
+                format!("smallest ratio of the higher to the lower {worst:.3}{invalid}")
             } else {
                 "no pair of runs differing in it alone".into()
             },
@@ -1258,6 +1269,55 @@ mod tests {
         assert!(
             row[2].starts_with("1 of 2 totals below the limit"),
             "{row:?}"
+        );
+    }
+
+    #[test]
+    fn a_trend_over_an_invalid_run_says_so() {
+        let run = |n: u32, speed_kn: f64, damage: f64, flags: u32| RunResult {
+            sub_condition: n,
+            speed_kn,
+            concentration: 0.9,
+            probability: 1.0 / 12.0,
+            life_distance_nmile: 21_130.0,
+            launch: "sc.toml".into(),
+            recording: "sc.mcap".into(),
+            run_id: 0,
+            wall_s: 1.0,
+            reused: false,
+            damage: vec![DamageSummary {
+                hot_spot_id: 1,
+                sub_condition: n,
+                flags,
+                reserved: 0,
+                window_damage: damage,
+                life_scale: 1.0,
+                life_damage: damage,
+                cycle_count: 1.0,
+                max_range_pa: 0.0,
+                ci95_relative: 0.0,
+            }],
+        };
+        let mut r = result(vec![total(1, 0.03, 18)]);
+        r.runs = vec![
+            run(6, 6.0, 1e-3, 0),
+            run(9, 9.0, 2e-3, 0),
+            run(12, 12.0, 4e-2, 18),
+        ];
+        let mut doc = Document::default();
+        trends(&mut doc, &r, &[1], Vec::new());
+        let Some(Block::Table(_, rows)) = doc.blocks.iter().find(|b| matches!(b, Block::Table(..)))
+        else {
+            panic!("no trends table")
+        };
+        let speed = rows
+            .iter()
+            .find(|row| row[0].contains("rises with speed"))
+            .unwrap();
+        assert_eq!(speed[1], "holds (2 of 2)");
+        assert!(
+            speed[2].ends_with("; 1 of the 2 pairs include an INVALID run"),
+            "{speed:?}"
         );
     }
 
