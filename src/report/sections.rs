@@ -545,6 +545,15 @@ fn fig10(doc: &mut Document, dir: &Path, r: &StudyResult, runs: &[RunData], ids:
     doc.push(Block::Table(header, rows));
 }
 
+/// A ratio to three significant figures (`×154`, `×2.70`, `×0.524`).
+fn ratio3(x: f64) -> String {
+    if !x.is_finite() || x <= 0.0 {
+        return format!("{x}");
+    }
+    let decimals = (2 - x.log10().floor() as i32).max(0) as usize;
+    format!("{x:.decimals$}")
+}
+
 /// Standard deviation of a stress series, Pa.
 fn standard_deviation(x: &[(f64, f64)]) -> f64 {
     let mean = mean_by(x, |v| v);
@@ -634,7 +643,7 @@ fn speed_scaling(doc: &mut Document, r: &StudyResult, runs: &[RunData], ids: &[u
                     let rise = SpeedRise::of(a, b);
                     let by_slopes: Vec<String> = slopes
                         .iter()
-                        .map(|m| format!("{:.3}", rise.stress_sd.powf(*m)))
+                        .map(|m| ratio3(rise.stress_sd.powf(*m)))
                         .collect();
                     let slopes_text = if by_slopes.is_empty() {
                         String::new()
@@ -642,8 +651,11 @@ fn speed_scaling(doc: &mut Document, r: &StudyResult, runs: &[RunData], ids: &[u
                         format!(" (r^m: {})", by_slopes.join(" … "))
                     };
                     format!(
-                        "damage ×{:.3} = cycles/nmile ×{:.3} · damage of a cycle ×{:.3}; stress s.d. r = {:.3}{slopes_text}",
-                        rise.life_damage, rise.cycles_per_mile, rise.damage_per_cycle, rise.stress_sd
+                        "damage ×{} = cycles/nmile ×{} · damage of a cycle ×{}; stress s.d. r = {}{slopes_text}",
+                        ratio3(rise.life_damage),
+                        ratio3(rise.cycles_per_mile),
+                        ratio3(rise.damage_per_cycle),
+                        ratio3(rise.stress_sd)
                     )
                 }
                 _ => "-".into(),
@@ -1270,6 +1282,15 @@ mod tests {
             row[2].starts_with("1 of 2 totals below the limit"),
             "{row:?}"
         );
+    }
+
+    #[test]
+    fn ratios_are_given_to_three_significant_figures() {
+        assert_eq!(ratio3(154.23), "154");
+        assert_eq!(ratio3(80.84), "80.8");
+        assert_eq!(ratio3(2.699), "2.70");
+        assert_eq!(ratio3(0.5238), "0.524");
+        assert_eq!(ratio3(1234.4), "1234");
     }
 
     #[test]
