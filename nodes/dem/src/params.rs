@@ -7,7 +7,7 @@
 //! | `load_interval_s` | hull panel loads averaged and published every … s | 0.005 |
 //! | `max_overlap_ratio` | blow-up monitor: deepest overlap / radius before the run stops | 0.5 |
 //! | `overlap_validity_ratio` | deepest overlap / radius within Hertz's small-overlap validity: beyond it the loads are flagged ([`brash_schemas::validity::OVERLAP`]) from the next coupling interval on | 0.1 |
-//! | `scene` | the channel scene: hull, speed, ice, level ice, window, mesh, `dt_s` ([`ChannelSceneConfig`]) | 120 m cargo ship, 6 kn, 0.7 m ice at 90 % |
+//! | `scene` | the channel scene: hull, speed, ice, level ice, window, mesh, `dt_s`, `steps_per_contact` ([`ChannelSceneConfig`]) | 120 m cargo ship, 6 kn, 0.7 m ice at 90 % |
 //!
 //! The DEM time step is the largest that is within the stable bound (or `scene.dt_s`) and
 //! divides both intervals into whole steps ([`align_time_step`]).

@@ -187,6 +187,12 @@ pub struct ChannelSceneConfig {
     pub mesh: HullMeshConfig,
     /// Time step, s (default: the stable bound).
     pub dt_s: Option<f64>,
+    /// Time steps over the Hertz contact time of a sphere meeting the hull at the ship's speed
+    /// plus 1 m/s: the stable step's contact bound is t_c / `steps_per_contact`. 20 by default
+    /// (DEM practice: 10–20 or more); 10 ..= 100 allowed — fewer resolve an impact's force
+    /// pulse in too few steps. A speed knob: the step (and the DEM's cost) goes as its inverse
+    /// where the contacts set the step (BENCHMARKS.md, "DEM: steps per contact").
+    pub steps_per_contact: f64,
     /// Distance from the bow to the ice edge at the start, m.
     pub start_gap_m: f64,
 }
@@ -203,6 +209,7 @@ impl Default for ChannelSceneConfig {
             window: WindowConfig::default(),
             mesh: HullMeshConfig::default(),
             dt_s: None,
+            steps_per_contact: 20.0,
             start_gap_m: 2.0,
         }
     }
@@ -317,6 +324,13 @@ impl ChannelSceneConfig {
         {
             return bad("dt_s", dt, "> 0");
         }
+        if !(self.steps_per_contact >= 10.0 && self.steps_per_contact <= 100.0) {
+            return bad(
+                "steps_per_contact",
+                self.steps_per_contact,
+                "10 ..= 100: fewer steps than 10 over a contact resolve its force too coarsely",
+            );
+        }
         Ok(())
     }
 }
@@ -411,7 +425,14 @@ impl ChannelScene {
         // at the ship's speed plus 1 m/s, and the bonds' axial period.
         let sphere_mass = material.sphere_mass_kg(r);
         let contact = Effective::sphere_wall(&material, r, sphere_mass, &steel);
-        let mut bound = stable_time_step_s(&material, r, &contact, speed_m_s + 1.0, 0.2, 20.0);
+        let mut bound = stable_time_step_s(
+            &material,
+            r,
+            &contact,
+            speed_m_s + 1.0,
+            0.2,
+            config.steps_per_contact,
+        );
         let edge_bond = config.level_ice.enabled.then(|| {
             let kn = ice_cfg.young_pa / (2.0 * r);
             BondProperties {

@@ -210,6 +210,54 @@ fn an_unsafe_time_step_is_refused_with_its_bound() {
 }
 
 #[test]
+fn fewer_steps_per_contact_give_a_longer_step_and_too_few_are_refused() {
+    use brash_dem::material::{Effective, Material};
+    use brash_dem::timestep::{hertz_contact_time_s, rayleigh_time_s};
+    // The small scene's step is the Hertz contact time of a sphere meeting the steel hull at
+    // the ship's speed + 1 m/s over `steps_per_contact`, unless 0.2 x the Rayleigh time is
+    // smaller: each computed here from the formulas (to 1e-12).
+    let ice = Material {
+        young_pa: 5e7,
+        poisson: 0.3,
+        density_kg_m3: 910.0,
+    };
+    let steel = Material {
+        young_pa: 2.06e11,
+        poisson: 0.3,
+        density_kg_m3: 7850.0,
+    };
+    let r = 0.2;
+    let contact = Effective::sphere_wall(&ice, r, ice.sphere_mass_kg(r), &steel);
+    let t_c = hertz_contact_time_s(&contact, 6.0 * brash_dem::scene::KNOT_M_S + 1.0);
+    let rayleigh = 0.2 * rayleigh_time_s(&ice, r);
+    for steps in [20.0, 15.0, 10.0] {
+        let mut config = small(6.0);
+        config.level_ice.model = brash_dem::scene::EdgeModel::Rigid;
+        config.steps_per_contact = steps;
+        let bound = ChannelScene::new(config, 1, false).unwrap().time_step_bound;
+        let want = (t_c / steps).min(rayleigh);
+        assert!(
+            (bound.0 - want).abs() < 1e-12 * want,
+            "{steps} steps: {bound:?}, want {want:e}"
+        );
+    }
+    for steps in [9.9, 0.0, 101.0, f64::NAN] {
+        let mut config = small(6.0);
+        config.steps_per_contact = steps;
+        let e = ChannelScene::new(config, 1, false)
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(
+            e.starts_with(&format!(
+                "steps_per_contact = {steps} is out of range (allowed 10 ..= 100"
+            )),
+            "{e}"
+        );
+    }
+}
+
+#[test]
 fn the_same_seed_gives_the_same_scene_after_many_steps() {
     let run = |seed| {
         let mut scene = ChannelScene::new(small(4.0), seed, false).unwrap();
