@@ -420,6 +420,59 @@ fn render_in_chromium(page: &Path) {
 }
 
 #[test]
+fn a_study_runs_on_when_its_executable_is_replaced_under_it() {
+    // A long study outlives a `cargo build` or `cargo install` of brash: every run of it (and
+    // every node of a run) is started from the image the study itself was started from, not
+    // from whatever file now has its path. The study runs from a copy; once its first run has
+    // started, the copy is replaced by a script that fails — the second run must not be it.
+    let a = scratch();
+    let exe = a.path().join("brash");
+    std::fs::copy(brash(), &exe).unwrap();
+    let file = study_file(a.path(), "[4, 5]");
+    let mut study = Command::new(&exe)
+        .args([
+            "study",
+            file.to_str().unwrap(),
+            "--jobs",
+            "1",
+            "--no-report",
+        ])
+        .current_dir(a.path())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let first_log = a.path().join("out/sc04.log");
+    let start = Instant::now();
+    while !first_log.exists() {
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "the first run never started"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    std::fs::remove_file(&exe).unwrap();
+    std::fs::write(
+        &exe,
+        "#!/bin/sh\necho 'the replaced executable ran' >&2\nexit 7\n",
+    )
+    .unwrap();
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&exe, std::fs::Permissions::from_mode(0o755)).unwrap();
+    }
+    let out = study.wait_with_output().unwrap();
+    let err = assert_ok(&out);
+    assert!(!err.contains("replaced executable"), "{err}");
+    let runs = study_json(a.path())["runs"].as_array().unwrap().clone();
+    assert_eq!(runs.len(), 2, "{err}");
+    for r in &runs {
+        assert_eq!(r["reused"], false);
+        assert!(!r["damage"].as_array().unwrap().is_empty(), "{r}");
+    }
+}
+
+#[test]
 fn bad_study_files_are_refused_before_anything_runs() {
     let dir = scratch();
     let base = repo().join("launch/study-small.toml");

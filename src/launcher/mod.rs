@@ -19,6 +19,7 @@ use brash_schemas::messages::NodeStatus;
 
 use crate::error::CliError;
 use process::NodeProcess;
+pub use process::own_executable;
 use progress::Progress;
 
 /// How long nodes may take to open their ports and report ready.

@@ -18,6 +18,31 @@ pub struct NodeProcess {
     times: Option<(f64, f64)>,
 }
 
+/// A command that runs this brash executable again — the very file this process was started
+/// from, even when it has been replaced or removed since (a `cargo build` or `cargo install`
+/// during a long run or study): on Linux through `/proc/self/exe`, which names the running
+/// process's own image, with the executable's path as the child's `argv[0]` (so `ps` shows
+/// it); elsewhere by its path. A study's runs and a run's nodes are then all one binary.
+pub fn own_executable() -> Result<Command, String> {
+    let path =
+        std::env::current_exe().map_err(|e| format!("cannot find the brash executable: {e}"))?;
+    let own_image = Path::new("/proc/self/exe");
+    if cfg!(target_os = "linux") && own_image.exists() {
+        use std::os::unix::process::CommandExt;
+        // current_exe reads that link: "PATH (deleted)" once the file is gone.
+        let shown = path.to_string_lossy();
+        let shown = shown
+            .strip_suffix(" (deleted)")
+            .unwrap_or(&shown)
+            .to_string();
+        let mut c = Command::new(own_image);
+        c.arg0(shown);
+        Ok(c)
+    } else {
+        Ok(Command::new(path))
+    }
+}
+
 /// CPU time (user + system) of every child process reaped so far, s.
 fn children_cpu_s() -> f64 {
     // SAFETY: getrusage(2) writes into the struct we pass.
@@ -46,12 +71,10 @@ impl NodeProcess {
             NodeLaunch::Builtin(kind) => {
                 // Built-in nodes run as `brash node KIND`; BRASH_EXE overrides which executable
                 // (for programs that embed the launcher, such as the benchmarks).
-                let exe = match std::env::var_os("BRASH_EXE") {
-                    Some(p) => std::path::PathBuf::from(p),
-                    None => std::env::current_exe()
-                        .map_err(|e| format!("cannot find the brash executable: {e}"))?,
+                let mut c = match std::env::var_os("BRASH_EXE") {
+                    Some(p) => Command::new(p),
+                    None => own_executable()?,
                 };
-                let mut c = Command::new(exe);
                 c.arg("node").arg(kind);
                 c
             }

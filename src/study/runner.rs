@@ -4,7 +4,7 @@
 //! recording.
 
 use std::path::Path;
-use std::process::{Child, Command, Stdio};
+use std::process::{Child, Stdio};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -82,15 +82,14 @@ pub fn plan_state(study: &Study) -> Vec<Option<RunRecord>> {
 }
 
 fn spawn(run: &ResolvedRun) -> Result<Child, CliError> {
-    let exe = std::env::current_exe()
-        .map_err(|e| CliError::Failed(format!("cannot find the brash executable: {e}")))?;
+    let mut command = crate::launcher::own_executable().map_err(CliError::Failed)?;
     let log_path = run.recording.with_extension("log");
     let log = std::fs::File::create(&log_path)
         .map_err(|e| CliError::Failed(format!("cannot write {}: {e}", log_path.display())))?;
     let err = log
         .try_clone()
         .map_err(|e| CliError::Failed(format!("{}: {e}", log_path.display())))?;
-    Command::new(exe)
+    command
         .arg("run")
         .arg(&run.launch_path)
         .stdin(Stdio::null())
