@@ -429,7 +429,7 @@ fn a_study_runs_on_when_its_executable_is_replaced_under_it() {
     let exe = a.path().join("brash");
     std::fs::copy(brash(), &exe).unwrap();
     let file = study_file(a.path(), "[4, 5]");
-    let mut study = Command::new(&exe)
+    let study = Command::new(&exe)
         .args([
             "study",
             file.to_str().unwrap(),
