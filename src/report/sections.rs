@@ -1107,8 +1107,23 @@ fn trends(doc: &mut Document, r: &StudyResult, ids: &[u32], rule: Vec<(u32, f64,
 
 /// The FEM report's `error_against_direct` (the worst |method − direct| over the validation
 /// window, relative to direct Newmark's peak, per hot spot) in words: the worst hot spot's, in
-/// percent, and the window's length in samples.
-fn reduced_model_error(errors: &serde_json::Value, validation_samples: Option<u64>) -> String {
+/// percent, and the window's length in samples. Where direct Newmark's peak over the window
+/// (`direct_peaks`) was zero at every hot spot, no load reached the structure in it and the
+/// comparison says nothing: "not validated".
+fn reduced_model_error(
+    errors: &serde_json::Value,
+    validation_samples: Option<u64>,
+    direct_peaks: Option<&serde_json::Value>,
+) -> String {
+    let unloaded = direct_peaks
+        .and_then(|p| p.as_array())
+        .is_some_and(|p| !p.is_empty() && p.iter().all(|v| v.as_f64() == Some(0.0)));
+    if unloaded {
+        return format!(
+            "not validated: no load reached the structure in the validation window ({} samples)",
+            validation_samples.map_or("-".into(), |n| n.to_string())
+        );
+    }
     let worst = errors
         .as_array()
         .into_iter()
@@ -1166,7 +1181,8 @@ fn settings(doc: &mut Document, r: &StudyResult, runs: &[RunData]) {
                         let samples = report
                             .and_then(|j| j.get("validation_samples"))
                             .and_then(|n| n.as_u64());
-                        reduced_model_error(v, samples)
+                        let peaks = report.and_then(|j| j.get("validation_direct_peak_pa"));
+                        reduced_model_error(v, samples, peaks)
                     },
                 );
             let interval = plan
@@ -1374,12 +1390,21 @@ mod tests {
     fn the_reduced_models_error_is_stated_in_percent_at_its_worst_hot_spot() {
         let errors = serde_json::json!([5.06e-10, 4.7e-11, 1.2e-3, 4.2e-11]);
         assert_eq!(
-            reduced_model_error(&errors, Some(501)),
+            reduced_model_error(&errors, Some(501), Some(&serde_json::json!([1e6, 2e6]))),
             "at most 1.20e-1 % of direct's peak (HS3) over 501 samples"
         );
         assert_eq!(
-            reduced_model_error(&serde_json::json!([]), None),
+            reduced_model_error(&serde_json::json!([]), None, None),
             "not validated"
+        );
+        // At 3 kn the bow meets no ice in the first second: a window of zeros proves nothing.
+        assert_eq!(
+            reduced_model_error(
+                &serde_json::json!([0.0, 0.0]),
+                Some(501),
+                Some(&serde_json::json!([0.0, 0.0]))
+            ),
+            "not validated: no load reached the structure in the validation window (501 samples)"
         );
     }
 }
