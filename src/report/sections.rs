@@ -1262,18 +1262,23 @@ mod tests {
         }
     }
 
-    /// The row of the D < 0.5 check in the trends table.
-    fn criterion_row(r: &StudyResult) -> Vec<String> {
+    /// The row of the trends table whose statement contains `statement`, for hot spots `ids`.
+    fn trend_row(r: &StudyResult, ids: &[u32], statement: &str) -> Vec<String> {
         let mut doc = Document::default();
-        trends(&mut doc, r, &[1, 2], Vec::new());
+        trends(&mut doc, r, ids, Vec::new());
         let Some(Block::Table(_, rows)) = doc.blocks.iter().find(|b| matches!(b, Block::Table(..)))
         else {
             panic!("no trends table")
         };
         rows.iter()
-            .find(|row| row[0].contains("meets D < 0.5"))
-            .expect("the criterion's row")
+            .find(|row| row[0].contains(statement))
+            .unwrap_or_else(|| panic!("no row {statement:?}"))
             .clone()
+    }
+
+    /// The row of the D < 0.5 check in the trends table.
+    fn criterion_row(r: &StudyResult) -> Vec<String> {
+        trend_row(r, &[1, 2], "meets D < 0.5")
     }
 
     #[test]
@@ -1341,16 +1346,7 @@ mod tests {
             run(9, 9.0, 2e-3, 0),
             run(12, 12.0, 4e-2, 18),
         ];
-        let mut doc = Document::default();
-        trends(&mut doc, &r, &[1], Vec::new());
-        let Some(Block::Table(_, rows)) = doc.blocks.iter().find(|b| matches!(b, Block::Table(..)))
-        else {
-            panic!("no trends table")
-        };
-        let speed = rows
-            .iter()
-            .find(|row| row[0].contains("rises with speed"))
-            .unwrap();
+        let speed = trend_row(&r, &[1], "rises with speed");
         assert_eq!(speed[1], "holds (2 of 2)");
         assert!(
             speed[2].ends_with("; 1 of the 2 pairs include an INVALID run"),
