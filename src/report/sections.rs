@@ -1107,13 +1107,15 @@ fn trends(doc: &mut Document, r: &StudyResult, ids: &[u32], rule: Vec<(u32, f64,
 
 /// The FEM report's `error_against_direct` (the worst |method − direct| over the validation
 /// window, relative to direct Newmark's peak, per hot spot) in words: the worst hot spot's, in
-/// percent, and the window's length in samples. Where direct Newmark's peak over the window
-/// (`direct_peaks`) was zero at every hot spot, no load reached the structure in it and the
-/// comparison says nothing: "not validated".
+/// percent, the window's length in samples and where it began (`start_s`, the first loaded
+/// sample; absent in reports written before it was recorded). Where direct Newmark's peak over
+/// the window (`direct_peaks`) was zero at every hot spot, no load reached the structure in it
+/// and the comparison says nothing: "not validated".
 fn reduced_model_error(
     errors: &serde_json::Value,
     validation_samples: Option<u64>,
     direct_peaks: Option<&serde_json::Value>,
+    start_s: Option<f64>,
 ) -> String {
     let unloaded = direct_peaks
         .and_then(|p| p.as_array())
@@ -1131,13 +1133,39 @@ fn reduced_model_error(
         .enumerate()
         .filter_map(|(i, e)| e.as_f64().map(|e| (i + 1, e)))
         .max_by(|a, b| a.1.total_cmp(&b.1));
-    let samples = validation_samples.map_or(String::new(), |n| format!(" over {n} samples"));
+    let samples = validation_samples.map_or(String::new(), |n| format!(" over {n} samples"))
+        + &start_s.map_or(String::new(), |t| format!(" from t = {t:.3} s"));
     match worst {
         Some((hot_spot, e)) => {
             format!(
                 "at most {:.2e} % of direct's peak (HS{hot_spot}){samples}",
                 e * 100.0
             )
+        }
+        None => "not validated".into(),
+    }
+}
+
+/// What a run's FEM report (`NAME.fem.json`, absent for a run without one) says of its
+/// reduced model's check against direct Newmark, in words for the settings table.
+fn fem_validation_words(method: &str, report: Option<&serde_json::Value>) -> String {
+    let samples = report
+        .and_then(|j| j.get("validation_samples"))
+        .and_then(|n| n.as_u64());
+    match report
+        .and_then(|j| j.get("error_against_direct"))
+        .filter(|v| !v.is_null())
+    {
+        Some(errors) => {
+            let peaks = report.and_then(|j| j.get("validation_direct_peak_pa"));
+            let start = report
+                .and_then(|j| j.get("validation_start_s"))
+                .and_then(|t| t.as_f64());
+            reduced_model_error(errors, samples, peaks, start)
+        }
+        None if method == "direct" => "(direct: none)".into(),
+        None if samples == Some(0) => {
+            "not validated: no load reached the structure during the run".into()
         }
         None => "not validated".into(),
     }
@@ -1168,23 +1196,7 @@ fn settings(doc: &mut Document, r: &StudyResult, runs: &[RunData]) {
             let dofs = report
                 .and_then(|j| j.get("free_dofs"))
                 .map_or("-".into(), |v| v.to_string());
-            let error = report
-                .and_then(|j| j.get("error_against_direct"))
-                .filter(|v| !v.is_null())
-                .map_or(
-                    if method == "direct" {
-                        "(direct: none)".to_string()
-                    } else {
-                        "not validated".to_string()
-                    },
-                    |v| {
-                        let samples = report
-                            .and_then(|j| j.get("validation_samples"))
-                            .and_then(|n| n.as_u64());
-                        let peaks = report.and_then(|j| j.get("validation_direct_peak_pa"));
-                        reduced_model_error(v, samples, peaks)
-                    },
-                );
+            let error = fem_validation_words(&method, report);
             let interval = plan
                 .and_then(|p| crate::scene::with_scene(p).ok())
                 .and_then(|p| p.scene.as_ref().map(|s| s.load_interval_s * 1e3));
@@ -1386,11 +1398,16 @@ mod tests {
     fn the_reduced_models_error_is_stated_in_percent_at_its_worst_hot_spot() {
         let errors = serde_json::json!([5.06e-10, 4.7e-11, 1.2e-3, 4.2e-11]);
         assert_eq!(
-            reduced_model_error(&errors, Some(501), Some(&serde_json::json!([1e6, 2e6]))),
+            reduced_model_error(
+                &errors,
+                Some(501),
+                Some(&serde_json::json!([1e6, 2e6])),
+                None
+            ),
             "at most 1.20e-1 % of direct's peak (HS3) over 501 samples"
         );
         assert_eq!(
-            reduced_model_error(&serde_json::json!([]), None, None),
+            reduced_model_error(&serde_json::json!([]), None, None, None),
             "not validated"
         );
         // At 3 kn the bow meets no ice in the first second: a window of zeros proves nothing.
@@ -1398,9 +1415,44 @@ mod tests {
             reduced_model_error(
                 &serde_json::json!([0.0, 0.0]),
                 Some(501),
-                Some(&serde_json::json!([0.0, 0.0]))
+                Some(&serde_json::json!([0.0, 0.0])),
+                None
             ),
             "not validated: no load reached the structure in the validation window (501 samples)"
+        );
+    }
+
+    #[test]
+    fn the_settings_table_says_where_the_validation_window_began_and_when_it_had_no_load() {
+        let report = serde_json::json!({
+            "error_against_direct": [1.2e-3, 4.0e-4],
+            "validation_samples": 501,
+            "validation_start_s": 12.25,
+            "validation_direct_peak_pa": [1e6, 2e6],
+        });
+        assert_eq!(
+            fem_validation_words("impulse", Some(&report)),
+            "at most 1.20e-1 % of direct's peak (HS1) over 501 samples from t = 12.250 s"
+        );
+        let unloaded = serde_json::json!({
+            "error_against_direct": null,
+            "validation_samples": 0,
+            "validation_start_s": null,
+        });
+        assert_eq!(
+            fem_validation_words("impulse", Some(&unloaded)),
+            "not validated: no load reached the structure during the run"
+        );
+        assert_eq!(fem_validation_words("direct", Some(&unloaded)), "(direct: none)");
+        assert_eq!(fem_validation_words("impulse", None), "not validated");
+        // A report written before the window's start was recorded reads as before.
+        let older = serde_json::json!({
+            "error_against_direct": [1.2e-3],
+            "validation_samples": 201,
+        });
+        assert_eq!(
+            fem_validation_words("modal", Some(&older)),
+            "at most 1.20e-1 % of direct's peak (HS1) over 201 samples"
         );
     }
 }

@@ -210,8 +210,9 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), FemNodeError> {
             .error_against_direct
             .as_ref()
             .map(|e| format!(
-                "; against direct Newmark over the first {} samples: {} % of the peak",
+                "; against direct Newmark over {} samples from the first load (t = {} s): {} % of the peak",
                 report.validation_samples,
+                report.validation_start_s.map_or("-".into(), |t| format!("{t:.3}")),
                 e.iter()
                     .map(|v| format!("{:.3}", 100.0 * v))
                     .collect::<Vec<_>>()

@@ -22,7 +22,7 @@
 //! | `damping_band_hz` | `[f1, f2]`: the two frequencies of the Rayleigh damping ratio, Hz, so that the damping does not move with `modes` | the first and the last kept mode |
 //! | `lumped_mass` | lumped (true) or consistent mass | true |
 //! | `dt_s` | load step, s | the run's scene (the DEM node's `load_interval_s`), else the spacing of the first two samples |
-//! | `validation_s` | direct Newmark runs alongside a reduced method for the first … s; must end before the run's last sample (the launcher refuses a longer window: the verdict would come after the stresses were published) | 1.0 |
+//! | `validation_s` | direct Newmark runs alongside a reduced method for … s from the first sample that carries a load (before it both are at rest); must end before the run's last sample (the launcher refuses a longer window: the verdict would come after the stresses were published; a load that first comes later is compared for what is left of the run) | 1.0 |
 //! | `validation_budget` | a reduced method's largest error there (relative to the direct peak) before its stresses are flagged | 0.10 |
 //! | `yield_pa` | the material's yield stress: a hot-spot stress above it is flagged (linear elasticity no longer holds) | 355 MPa (AH36) |
 //! | `max_panel_distance_m` | how far a panel may lie from the shell | 5 % of the depth |
@@ -81,7 +81,7 @@ pub struct FemParams {
     pub lumped_mass: bool,
     /// Load step, s.
     pub dt_s: Option<f64>,
-    /// Validation window, s.
+    /// Validation window from the first loaded sample, s.
     pub validation_s: f64,
     /// A reduced method's error budget over the validation window.
     pub validation_budget: f64,

@@ -102,7 +102,8 @@ pub struct FemSettings {
     pub lumped_mass: bool,
     /// The load step, s.
     pub dt_s: f64,
-    /// Direct Newmark runs alongside a reduced method for the first … s.
+    /// Direct Newmark runs alongside a reduced method for … s from the first sample that carries
+    /// a load (before it both answers are at rest: comparing them would say nothing).
     pub validation_s: f64,
     /// A reduced method's error budget against direct Newmark over the validation window
     /// (relative to the direct peak); above it the run's stresses are flagged.
@@ -305,6 +306,9 @@ pub struct FemReport {
     pub error_against_direct: Option<Vec<f64>>,
     /// Samples in the validation window.
     pub validation_samples: usize,
+    /// Where the validation window began: the first sample that carried a load, s (absent when
+    /// no load came, or the method is direct).
+    pub validation_start_s: Option<f64>,
     /// Peak |stress| of direct Newmark over the validation window, per hot spot, Pa.
     pub validation_direct_peak_pa: Option<Vec<f64>>,
     /// The validity flags raised ([`validity`]), OR-ed over the run.
@@ -341,7 +345,8 @@ pub struct FemStage<'m> {
     reference_peak: Vec<f64>,
     samples: u64,
     validation_samples: usize,
-    first_t: Option<f64>,
+    /// The first sample that carried a load: the validation window's start, s.
+    window_start: Option<f64>,
     last_t: Option<f64>,
     step_time_s: f64,
     flags: u32,
@@ -407,7 +412,7 @@ impl<'m> FemStage<'m> {
             reference_peak: vec![0.0; n],
             samples: 0,
             validation_samples: 0,
-            first_t: None,
+            window_start: None,
             last_t: None,
             step_time_s: 0.0,
             flags: 0,
@@ -503,8 +508,8 @@ impl<'m> FemStage<'m> {
                 dt,
             });
         }
+        let first_sample = self.last_t.is_none();
         self.last_t = Some(time_s);
-        let t0 = *self.first_t.get_or_insert(time_s);
         let clock = Instant::now();
         let mut input_flags = 0;
         for p in items {
@@ -545,7 +550,19 @@ impl<'m> FemStage<'m> {
             };
             self.peak[k] = self.peak[k].max(y[k].abs());
         }
+        if self.window_start.is_none() && self.amplitudes.iter().any(|a| *a != 0.0) {
+            self.window_start = Some(time_s);
+            // Direct Newmark has stood at rest under no load since the first sample; one step
+            // under no load puts it there (the first step is the state at rest under its load,
+            // zero here, and every later unloaded step keeps it zero), so what follows is
+            // exactly direct Newmark run from the first sample.
+            if !first_sample && let Some(r) = self.reference.as_mut() {
+                let at_rest = vec![0.0; self.amplitudes.len()];
+                r.step(&at_rest).map_err(|e| model.singular(e.row))?;
+            }
+        }
         if let Some(r) = self.reference.as_mut()
+            && let Some(t0) = self.window_start
             && time_s - t0 <= self.setup.settings.validation_s + 1e-9
         {
             let yr = r
@@ -586,7 +603,7 @@ impl<'m> FemStage<'m> {
         let s = &self.setup.settings;
         let window_done = self
             .last_t
-            .zip(self.first_t)
+            .zip(self.window_start)
             .is_some_and(|(l, f)| l - f >= s.validation_s - 1e-9);
         if !window_done {
             return None;
@@ -641,6 +658,7 @@ impl<'m> FemStage<'m> {
             peak_stress_pa: self.peak.clone(),
             error_against_direct: self.errors(),
             validation_samples: self.validation_samples,
+            validation_start_s: self.reference.as_ref().and(self.window_start),
             validation_direct_peak_pa: (self.validation_samples > 0)
                 .then(|| self.reference_peak.clone()),
             flags,

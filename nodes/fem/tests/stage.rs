@@ -124,8 +124,8 @@ fn a_stress_above_yield_is_flagged_and_one_below_is_not() {
 fn a_reduced_model_over_its_budget_is_flagged_after_its_window() {
     // Three modes with their static correction against direct Newmark for a suddenly applied
     // load: a small error (the modes above the third ring a little), here over a budget set at
-    // 0.2 % to see the check work: the stresses are flagged from the end of the 50 ms window on,
-    // not before.
+    // 0.2 % to see the check work: the stresses are flagged from the end of the 50 ms window on
+    // (it starts at the first load, 5 ms in), not before.
     let (ship, mesh) = strip();
     let hull = brash_hull::HullParams::ice_class_cargo_120m();
     let model = FemModel::new(settings(Method::Modal, 0.002), &hull, Some(ship)).unwrap();
@@ -148,9 +148,9 @@ fn a_reduced_model_over_its_budget_is_flagged_after_its_window() {
         100.0 * error
     );
     assert!(error > 0.002 && error < 0.05, "{error}");
-    assert!(flags[..50].iter().all(|f| *f == 0), "{flags:?}");
+    assert!(flags[..55].iter().all(|f| *f == 0), "{flags:?}");
     assert!(
-        flags[51..]
+        flags[56..]
             .iter()
             .all(|f| *f & validity::REDUCED_MODEL != 0),
         "{flags:?}"
@@ -295,17 +295,19 @@ fn a_damping_band_in_hz_keeps_the_damping_when_the_modes_kept_change() {
     assert!(err.to_string().contains("damping_band_hz"), "{err}");
 }
 
-/// The stresses of `samples` samples of [`step_load`]'s load, and the stage's report.
+/// The stresses of `samples` samples of a 1 kN downward force on panel 7 applied from sample
+/// `first_loaded` on (1 ms apart), and the stage's report.
 fn step_load_history(
     model: &FemModel,
     mesh: &[HullTriangle],
     samples: usize,
+    first_loaded: usize,
 ) -> (Vec<f64>, brash_fem::stage::FemReport) {
     let mut stage = FemStage::new(model).unwrap();
     stage.set_hull_mesh(mesh);
     let stresses = (0..samples)
         .map(|k| {
-            let f = if k >= 5 { 1e3 } else { 0.0 };
+            let f = if k >= first_loaded { 1e3 } else { 0.0 };
             let load = PanelIceLoad {
                 panel_id: 7,
                 force_n: [0.0, 0.0, -f],
@@ -344,13 +346,15 @@ fn the_impulse_method_is_direct_newmark_on_the_strip_and_reports_the_error_it_ha
     let (ship, mesh) = strip();
     let hull = brash_hull::HullParams::ice_class_cargo_120m();
     let direct = FemModel::new(settings(Method::Direct, 0.10), &hull, Some(ship.clone())).unwrap();
-    let (reference, _) = step_load_history(&direct, &mesh, 100);
+    let (reference, _) = step_load_history(&direct, &mesh, 100, 5);
     let window_error = |stresses: &[f64]| {
-        let n = 51; // the samples of the 50 ms window
-        let peak = reference[..n].iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let worst = stresses[..n]
+        let window = 5..56; // the 50 ms window from the first load (the sixth sample) on
+        let peak = reference[window.clone()]
             .iter()
-            .zip(&reference[..n])
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        let worst = stresses[window.clone()]
+            .iter()
+            .zip(&reference[window])
             .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
         worst / peak
     };
@@ -358,7 +362,7 @@ fn the_impulse_method_is_direct_newmark_on_the_strip_and_reports_the_error_it_ha
         let budget = if exact { 0.10 } else { 0.002 };
         let model =
             FemModel::new(impulse_settings(max_s, budget), &hull, Some(ship.clone())).unwrap();
-        let (stresses, report) = step_load_history(&model, &mesh, 100);
+        let (stresses, report) = step_load_history(&model, &mesh, 100, 5);
         let reported = report.error_against_direct.as_ref().unwrap()[0];
         let measured = window_error(&stresses);
         let kernel = report
@@ -388,4 +392,44 @@ fn the_impulse_method_is_direct_newmark_on_the_strip_and_reports_the_error_it_ha
             assert!(report.flags & validity::REDUCED_MODEL != 0);
         }
     }
+}
+
+#[test]
+fn the_validation_window_starts_at_the_first_load_and_measures_what_it_reports() {
+    // The ice reaches the bow well after the run starts (at 3 kn, seconds in): a window from the
+    // first sample would compare two answers at rest. Here the load comes at 60 ms, after a
+    // 50 ms window from the first sample would have ended: the window runs 60-110 ms, and the
+    // error it reports is the one measured by hand against direct Newmark run on its own from
+    // the first sample — the direct answer beside the reduced one is exactly that one. With no
+    // load at all nothing is compared, and the report says so (no error, no start).
+    let (ship, mesh) = strip();
+    let hull = brash_hull::HullParams::ice_class_cargo_120m();
+    let direct = FemModel::new(settings(Method::Direct, 0.10), &hull, Some(ship.clone())).unwrap();
+    let modal = FemModel::new(settings(Method::Modal, 0.10), &hull, Some(ship)).unwrap();
+    let (reference, direct_report) = step_load_history(&direct, &mesh, 150, 60);
+    assert!(direct_report.validation_start_s.is_none());
+    let (stresses, report) = step_load_history(&modal, &mesh, 150, 60);
+    let window = 60..111;
+    let peak = reference[window.clone()]
+        .iter()
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    let worst = stresses[window.clone()]
+        .iter()
+        .zip(&reference[window])
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    let reported = report.error_against_direct.as_ref().unwrap()[0];
+    println!(
+        "3 modes, load from 60 ms: error reported {reported:.6e}, measured {:.6e}",
+        worst / peak
+    );
+    assert_eq!(report.validation_start_s, Some(0.060));
+    assert_eq!(report.validation_samples, 51);
+    assert!(peak > 0.0 && reported > 0.0);
+    assert_eq!(reported, worst / peak, "the same bits as direct Newmark on its own");
+    assert_eq!(report.validation_direct_peak_pa.as_ref().unwrap()[0], peak);
+
+    let (_, unloaded) = step_load_history(&modal, &mesh, 150, 150);
+    assert_eq!(unloaded.validation_samples, 0);
+    assert!(unloaded.error_against_direct.is_none());
+    assert!(unloaded.validation_start_s.is_none());
 }
