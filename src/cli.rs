@@ -36,6 +36,11 @@ enum Command {
     /// recording is kept as NAME.incomplete.mcap. If a node dies, brash stops the others within
     /// 2 s, names the node and exits with 1; a good recording from an earlier run is never
     /// overwritten by a failed one.
+    ///
+    /// Once the run starts, the nodes downstream of the DEM-coupler loop (FEM, fatigue,
+    /// recorder) run at nice 19, so that on a machine with few cores they take what the loop
+    /// leaves idle instead of preempting it; BRASH_BACKGROUND_NICE=N sets another value
+    /// (0 ..= 19, 0 for none). Only the speed depends on it.
     Run {
         /// The launch file (TOML).
         #[arg(default_value = DEFAULT_SCENE)]
@@ -55,7 +60,7 @@ enum Command {
         verbose: bool,
         /// Print the result as JSON on standard output (progress stays on standard error):
         /// {"scene", "recording", "sim_time_s", "wall_s", "nodes": [{"name", "cpu_s",
-        /// "wall_s"}], "damage": [{"hot_spot_id", "sub_condition", "cycle_count",
+        /// "wall_s", "nice"}], "damage": [{"hot_spot_id", "sub_condition", "cycle_count",
         /// "max_range_pa", "window_damage", "life_scale", "life_damage", "ci95_relative",
         /// "flags", "valid", "validity", "criterion_met"}] (empty without a fatigue node)}.
         #[arg(long)]

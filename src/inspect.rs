@@ -531,8 +531,8 @@ pub fn run_json(outcome: &crate::launcher::Outcome) -> Value {
         "recording": outcome.recording,
         "sim_time_s": outcome.sim_time_s,
         "wall_s": outcome.wall_s,
-        "nodes": outcome.nodes.iter().map(|(name, cpu, wall)| serde_json::json!({
-            "name": name, "cpu_s": cpu, "wall_s": wall,
+        "nodes": outcome.nodes.iter().map(|n| serde_json::json!({
+            "name": n.name, "cpu_s": n.cpu_s, "wall_s": n.wall_s, "nice": n.nice,
         })).collect::<Vec<_>>(),
         "damage": damage,
     })

@@ -688,3 +688,27 @@ fn a_run_set_with_a_typo_or_a_bad_value_is_refused_before_anything_starts() {
     );
     refuses(dir.path(), &["run", &scene, "--set", "method"], "KEY=VALUE");
 }
+
+/// The nodes off the DEM-coupler loop run at a lower priority; BRASH_BACKGROUND_NICE sets it,
+/// and a value the kernel would not take (or a typo) is refused before anything starts.
+#[test]
+fn a_background_priority_out_of_range_is_refused_before_anything_starts() {
+    let dir = scratch();
+    let scene = repo().join("launch/synthetic-stress.toml");
+    for bad in ["20", "-1", "low"] {
+        let out = std::process::Command::new(brash())
+            .args(["run", scene.to_str().unwrap(), "--output", "x.mcap"])
+            .env("BRASH_BACKGROUND_NICE", bad)
+            .current_dir(dir.path())
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{bad}: {err}");
+        assert!(
+            err.starts_with("brash: BRASH_BACKGROUND_NICE=")
+                && err.contains("must be a whole number in 0 ..= 19"),
+            "{bad}: {err}"
+        );
+        assert!(!dir.path().join("x.mcap").exists());
+    }
+}

@@ -21,8 +21,19 @@ fn the_small_chain_runs_to_damage_and_its_stages_replay_bit_exactly() {
         );
     let launch = dir.path().join("chain.toml");
     std::fs::write(&launch, text).unwrap();
-    let run = run_brash(dir.path(), &["run", launch.to_str().unwrap()]);
-    assert_ok(&run);
+    let run = run_brash(dir.path(), &["run", launch.to_str().unwrap(), "--verbose"]);
+    let log = assert_ok(&run);
+    // The nodes downstream of the DEM-coupler loop went to the background once the run
+    // started; the loop's own nodes did not.
+    for node in ["fem", "fatigue", "recorder"] {
+        assert!(
+            log.contains(&format!("brash: node '{node}' in the background (nice 19)")),
+            "{node}: {log}"
+        );
+    }
+    for node in ["dem", "coupler"] {
+        assert!(!log.contains(&format!("node '{node}' in the background")), "{log}");
+    }
     let out = dir.path().join("chain.mcap");
     // 1 s at the 0.5 ms load interval: 2000 samples of the four hot spots.
     let stresses = payloads(&out, "/hot_spot_stress");

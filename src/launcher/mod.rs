@@ -32,6 +32,30 @@ const POLL: Duration = Duration::from_millis(25);
 /// node holds up every node it feeds and every node feeding it.
 const STOPPED_LIMIT: Duration = Duration::from_millis(500);
 
+/// The nice value of the nodes downstream of a run's feedback loop
+/// ([`Plan::downstream_of_loops`]) once the run starts, unless `BRASH_BACKGROUND_NICE` gives
+/// another (0 ..= 19; 0 keeps every node at the launcher's priority). On the paper's scene on
+/// two cores it took 5 % off the wall time (BENCHMARKS.md, "Nodes off the loop in the
+/// background"); the results are the same bits.
+pub const BACKGROUND_NICE: i32 = 19;
+
+/// The environment variable that overrides [`BACKGROUND_NICE`].
+pub const BACKGROUND_NICE_VAR: &str = "BRASH_BACKGROUND_NICE";
+
+/// The nice value for the nodes off the loop: [`BACKGROUND_NICE_VAR`] where set, else
+/// [`BACKGROUND_NICE`]; a value that is not a whole number in 0 ..= 19 is refused, naming it.
+pub fn background_nice() -> Result<i32, CliError> {
+    match std::env::var(BACKGROUND_NICE_VAR) {
+        Err(_) => Ok(BACKGROUND_NICE),
+        Ok(v) => match v.trim().parse::<i32>() {
+            Ok(n) if (0..=19).contains(&n) => Ok(n),
+            _ => Err(CliError::Input(format!(
+                "{BACKGROUND_NICE_VAR}={v:?}: must be a whole number in 0 ..= 19, the nice value of the nodes downstream of the DEM-coupler loop (0: every node at the launcher's priority; default {BACKGROUND_NICE})"
+            ))),
+        },
+    }
+}
+
 /// Options of a launch.
 #[derive(Debug, Clone, Default)]
 pub struct Options {
@@ -39,6 +63,19 @@ pub struct Options {
     pub verbose: bool,
     /// Show a progress bar (only on a terminal).
     pub progress: bool,
+}
+
+/// One node process of a finished run.
+#[derive(Debug, Clone)]
+pub struct NodeRun {
+    /// The node's name.
+    pub name: String,
+    /// CPU time (user + system), s.
+    pub cpu_s: f64,
+    /// Wall time from its start to its exit, s.
+    pub wall_s: f64,
+    /// The nice value it ran at once the run started (0: the launcher's priority).
+    pub nice: i32,
 }
 
 /// A run that ended well.
@@ -52,9 +89,8 @@ pub struct Outcome {
     pub wall_s: f64,
     /// The recording, if the scene records.
     pub recording: Option<PathBuf>,
-    /// Each node process: name, CPU time (user + system) and wall time from its start to its
-    /// exit, s.
-    pub nodes: Vec<(String, f64, f64)>,
+    /// Each node process: its times and priority.
+    pub nodes: Vec<NodeRun>,
 }
 
 impl Outcome {
@@ -72,7 +108,7 @@ impl Outcome {
         let split: Vec<String> = self
             .nodes
             .iter()
-            .map(|(name, cpu, _)| format!("{name} {cpu:.2}"))
+            .map(|n| format!("{} {:.2}", n.name, n.cpu_s))
             .collect();
         format!(
             "run '{}' finished: {:.3} s simulated in {:.2} s wall ({rtf:.2}x real time){rec}\n  CPU s per node: {}",
@@ -87,6 +123,7 @@ impl Outcome {
 /// Runs `plan` to its end. Errors: [`CliError::Input`] when nothing could be started,
 /// [`CliError::Failed`] when the run failed or was interrupted.
 pub fn run_plan(plan: &Plan, options: &Options) -> Result<Outcome, CliError> {
+    let background_nice = background_nice()?;
     // The shared scene, resolved from its owner before any process starts.
     let plan = &*crate::scene::with_scene(plan).map_err(CliError::Input)?;
     // The output checked and claimed for this run until it ends.
@@ -142,6 +179,7 @@ pub fn run_plan(plan: &Plan, options: &Options) -> Result<Outcome, CliError> {
         }
         let watch = Watch {
             plan,
+            background_nice,
             link: &link,
             interrupted: &interrupted,
             stopped_since: std::cell::RefCell::new(vec![None; plan.nodes.len()]),
@@ -250,6 +288,8 @@ fn stop_all(link: &LauncherLink, children: &mut [NodeProcess]) {
 
 struct Watch<'a> {
     plan: &'a Plan,
+    /// The nice value of the nodes downstream of the loop once the run starts.
+    background_nice: i32,
     link: &'a LauncherLink,
     interrupted: &'a AtomicBool,
     /// Since when each node has been seen stopped (the watchdog), by index.
@@ -269,10 +309,28 @@ impl Watch<'_> {
             .map_err(|e| CliError::Failed(e.to_string()))?;
         self.wait_for_all(NodeStatus::CONNECTED, children, &mut state, &mut sim_time)?;
 
-        // 2. Start and watch.
+        // 2. Start (the nodes off the loop to the background: their set-up, before, ran at
+        //    full priority beside the others') and watch.
         self.link
             .start()
             .map_err(|e| CliError::Failed(e.to_string()))?;
+        if self.background_nice > 0 {
+            let downstream = self.plan.downstream_of_loops();
+            for c in children.iter_mut() {
+                if downstream.contains(&c.name()) {
+                    if let Err(e) = c.set_nice(self.background_nice) {
+                        // Only the speed depends on it: say so and go on.
+                        eprintln!("brash: {e}; it runs at full priority");
+                    } else if options.verbose {
+                        eprintln!(
+                            "brash: node '{}' in the background (nice {})",
+                            c.name(),
+                            self.background_nice
+                        );
+                    }
+                }
+            }
+        }
         let started = Instant::now();
         let mut bar = Progress::new(self.plan, options.progress);
         let mut exit_sent = false;
@@ -309,8 +367,13 @@ impl Watch<'_> {
             nodes: children
                 .iter()
                 .map(|c| {
-                    let (cpu, wall) = c.times().unwrap_or_default();
-                    (c.name().to_string(), cpu, wall)
+                    let (cpu_s, wall_s) = c.times().unwrap_or_default();
+                    NodeRun {
+                        name: c.name().to_string(),
+                        cpu_s,
+                        wall_s,
+                        nice: c.nice(),
+                    }
                 })
                 .collect(),
         })

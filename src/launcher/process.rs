@@ -16,6 +16,8 @@ pub struct NodeProcess {
     started: std::time::Instant,
     /// CPU time (user + system) and wall time of the process, s, once it has ended.
     times: Option<(f64, f64)>,
+    /// Its nice value as the launcher set it (0: the launcher's own priority).
+    nice: i32,
 }
 
 /// A command that runs this brash executable again — the very file this process was started
@@ -117,7 +119,31 @@ impl NodeProcess {
             exit: None,
             started: std::time::Instant::now(),
             times: None,
+            nice: 0,
         })
+    }
+
+    /// Lowers the process's CPU priority to nice value `nice` (0 ..= 19; higher yields more):
+    /// the kernel then gives it only what processes of the launcher's priority leave. Its
+    /// results do not change — scheduling moves no bit of a run.
+    pub fn set_nice(&mut self, nice: i32) -> Result<(), String> {
+        // SAFETY: setpriority reads only its arguments; the pid is this launcher's own child,
+        // not yet reaped (it is reaped only in `poll`, after which no one calls this).
+        let r = unsafe { libc::setpriority(libc::PRIO_PROCESS, self.child.id(), nice) };
+        if r != 0 {
+            return Err(format!(
+                "cannot lower the priority of node '{}': {}",
+                self.name,
+                std::io::Error::last_os_error()
+            ));
+        }
+        self.nice = nice;
+        Ok(())
+    }
+
+    /// The nice value the launcher gave the process (0 unless [`NodeProcess::set_nice`]).
+    pub fn nice(&self) -> i32 {
+        self.nice
     }
 
     /// The node's name.

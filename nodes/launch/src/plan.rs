@@ -178,6 +178,46 @@ impl Plan {
     pub fn channel(&self, name: &str) -> Option<&ChannelPlan> {
         self.channels.iter().find(|c| c.name == name)
     }
+
+    /// The nodes downstream of the run's feedback loops, in plan order: where channels close
+    /// a loop (the DEM and the coupler answering each other every coupling interval), every
+    /// node whose outputs reach no node of a loop — the FEM, the fatigue node, the recorder —
+    /// so that nothing the loop waits for is theirs. The launcher runs them at a lower CPU
+    /// priority once the run starts: on a machine with fewer cores than busy threads they then
+    /// take the cores the loop leaves idle instead of preempting its threads, while lossless
+    /// backpressure still holds the loop to their pace should they fall behind. Empty where no
+    /// channels form a loop (every stage of a pipeline sets its pace alike).
+    pub fn downstream_of_loops(&self) -> Vec<&str> {
+        let n = self.nodes.len();
+        let index = |name: &str| self.node_index(name);
+        let mut next: Vec<Vec<usize>> = vec![Vec::new(); n];
+        for c in &self.channels {
+            if let Some(from) = index(&c.producer) {
+                next[from].extend(c.consumers.iter().filter_map(|to| index(to)));
+            }
+        }
+        // The nodes each node reaches through one or more channels.
+        let reach: Vec<Vec<bool>> = (0..n)
+            .map(|start| {
+                let mut seen = vec![false; n];
+                let mut stack = next[start].clone();
+                while let Some(k) = stack.pop() {
+                    if !std::mem::replace(&mut seen[k], true) {
+                        stack.extend(&next[k]);
+                    }
+                }
+                seen
+            })
+            .collect();
+        let in_loop: Vec<bool> = (0..n).map(|k| reach[k][k]).collect();
+        if !in_loop.iter().any(|&l| l) {
+            return Vec::new();
+        }
+        (0..n)
+            .filter(|&k| !in_loop[k] && !(0..n).any(|j| reach[k][j] && in_loop[j]))
+            .map(|k| self.nodes[k].name.as_str())
+            .collect()
+    }
 }
 
 mod message_type_by_name {

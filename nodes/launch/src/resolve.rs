@@ -670,6 +670,34 @@ from = "feed"
         );
     }
 
+    #[test]
+    fn the_nodes_downstream_of_the_loop_are_those_the_loop_does_not_wait_for() {
+        let here = std::env::current_dir().unwrap();
+        let launch = |name: &str| load(&here.join("../../launch").join(name)).unwrap();
+        // The paper's chain: the DEM and the coupler answer each other; the fluid feeds the
+        // coupler; the FEM, the fatigue node and the recorder only consume.
+        let plan = launch("channel-6kn-90.toml");
+        let mut downstream = plan.downstream_of_loops();
+        downstream.sort();
+        assert_eq!(downstream, ["fatigue", "fem", RECORDER_NODE]);
+        // A pipeline without a loop: every stage sets its pace, none goes to the background.
+        let plan = resolve(GOOD).unwrap();
+        assert!(plan.downstream_of_loops().is_empty());
+        // A node that feeds the loop stays in the foreground however far upstream it is.
+        let mut plan = launch("channel-6kn-90.toml");
+        plan.channels.push(ChannelPlan {
+            name: "fem_back_into_the_loop".into(),
+            consumers: vec!["coupler".into()],
+            producer: "fem".into(),
+            ..plan.channels[0].clone()
+        });
+        // (the FEM is then in a loop itself: it feeds the coupler, which answers the DEM,
+        // which feeds the FEM)
+        let mut downstream = plan.downstream_of_loops();
+        downstream.sort();
+        assert_eq!(downstream, ["fatigue", RECORDER_NODE]);
+    }
+
     fn error_of(text: &str) -> String {
         resolve(text).unwrap_err().to_string()
     }
