@@ -55,14 +55,21 @@ fn the_paper_scenes_variants_differ_from_it_where_their_headers_say() {
     let reference = dem_scene("channel-6kn-90-reference.toml");
     assert_eq!(base["level_ice"]["model"], "rigid");
     assert!(base["window"].get("behind_bow_m").is_none());
-    // The preview: the window cut 60 m behind the bow, nothing else of the scene changed.
+    // The preview: the window cut 60 m behind the bow and 14 steps per contact, nothing else
+    // of the scene changed.
     assert_eq!(preview["window"]["behind_bow_m"], 60.0);
+    assert_eq!(preview["steps_per_contact"], 14);
+    assert!(base.get("steps_per_contact").is_none(), "the base takes the default, 20");
     let mut preview_rest = preview.clone();
     preview_rest["window"]
         .as_object_mut()
         .unwrap()
         .remove("behind_bow_m");
     preview_rest["window"]["behind_m"] = base["window"]["behind_m"].clone();
+    preview_rest
+        .as_object_mut()
+        .unwrap()
+        .remove("steps_per_contact");
     assert_eq!(preview_rest, base, "the preview's scene differs elsewhere");
     // The reference: bonded edges, nothing else of the scene changed.
     assert_eq!(reference["level_ice"]["model"], "bonded");
