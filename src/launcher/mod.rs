@@ -35,8 +35,8 @@ const STOPPED_LIMIT: Duration = Duration::from_millis(500);
 /// The nice value of the nodes downstream of a run's feedback loop
 /// ([`Plan::downstream_of_loops`]) once the run starts, unless `BRASH_BACKGROUND_NICE` gives
 /// another (0 ..= 19; 0 keeps every node at the launcher's priority). On the paper's scene on
-/// two cores it took 5 % off the wall time (BENCHMARKS.md, "Nodes off the loop in the
-/// background"); the results are the same bits.
+/// two cores it took 5 % off the wall time (BENCHMARKS.md, "The preview at 14 steps per
+/// contact, and the nodes off the loop in the background"); the results are the same bits.
 pub const BACKGROUND_NICE: i32 = 19;
 
 /// The environment variable that overrides [`BACKGROUND_NICE`].
