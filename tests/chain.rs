@@ -32,7 +32,10 @@ fn the_small_chain_runs_to_damage_and_its_stages_replay_bit_exactly() {
         );
     }
     for node in ["dem", "coupler"] {
-        assert!(!log.contains(&format!("node '{node}' in the background")), "{log}");
+        assert!(
+            !log.contains(&format!("node '{node}' in the background")),
+            "{log}"
+        );
     }
     let out = dir.path().join("chain.mcap");
     // 1 s at the 0.5 ms load interval: 2000 samples of the four hot spots.

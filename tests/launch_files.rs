@@ -59,7 +59,10 @@ fn the_paper_scenes_variants_differ_from_it_where_their_headers_say() {
     // of the scene changed.
     assert_eq!(preview["window"]["behind_bow_m"], 60.0);
     assert_eq!(preview["steps_per_contact"], 14);
-    assert!(base.get("steps_per_contact").is_none(), "the base takes the default, 20");
+    assert!(
+        base.get("steps_per_contact").is_none(),
+        "the base takes the default, 20"
+    );
     let mut preview_rest = preview.clone();
     preview_rest["window"]
         .as_object_mut()

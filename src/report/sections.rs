@@ -1443,7 +1443,10 @@ mod tests {
             fem_validation_words("impulse", Some(&unloaded)),
             "not validated: no load reached the structure during the run"
         );
-        assert_eq!(fem_validation_words("direct", Some(&unloaded)), "(direct: none)");
+        assert_eq!(
+            fem_validation_words("direct", Some(&unloaded)),
+            "(direct: none)"
+        );
         assert_eq!(fem_validation_words("impulse", None), "not validated");
         // A report written before the window's start was recorded reads as before.
         let older = serde_json::json!({

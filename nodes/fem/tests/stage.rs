@@ -319,6 +319,19 @@ fn step_load_history(
     (stresses, stage.report())
 }
 
+/// The worst |stress − reference| over the samples `window`, relative to the reference's peak
+/// there, and that peak (Pa): what the stage's validation reports, measured by hand.
+fn error_over(stresses: &[f64], reference: &[f64], window: std::ops::Range<usize>) -> (f64, f64) {
+    let peak = reference[window.clone()]
+        .iter()
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    let worst = stresses[window.clone()]
+        .iter()
+        .zip(&reference[window])
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    (worst / peak, peak)
+}
+
 /// The impulse method on the strip: its kernel at most `max_s` long, no cache.
 fn impulse_settings(max_s: f64, budget: f64) -> brash_fem::stage::FemSettings {
     let hull = brash_hull::HullParams::ice_class_cargo_120m();
@@ -347,17 +360,8 @@ fn the_impulse_method_is_direct_newmark_on_the_strip_and_reports_the_error_it_ha
     let hull = brash_hull::HullParams::ice_class_cargo_120m();
     let direct = FemModel::new(settings(Method::Direct, 0.10), &hull, Some(ship.clone())).unwrap();
     let (reference, _) = step_load_history(&direct, &mesh, 100, 5);
-    let window_error = |stresses: &[f64]| {
-        let window = 5..56; // the 50 ms window from the first load (the sixth sample) on
-        let peak = reference[window.clone()]
-            .iter()
-            .fold(0.0f64, |m, v| m.max(v.abs()));
-        let worst = stresses[window.clone()]
-            .iter()
-            .zip(&reference[window])
-            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-        worst / peak
-    };
+    // The 50 ms window from the first load (the sixth sample) on.
+    let window_error = |stresses: &[f64]| error_over(stresses, &reference, 5..56).0;
     for (max_s, exact) in [(1.0, true), (0.005, false)] {
         let budget = if exact { 0.10 } else { 0.002 };
         let model =
@@ -409,23 +413,16 @@ fn the_validation_window_starts_at_the_first_load_and_measures_what_it_reports()
     let (reference, direct_report) = step_load_history(&direct, &mesh, 150, 60);
     assert!(direct_report.validation_start_s.is_none());
     let (stresses, report) = step_load_history(&modal, &mesh, 150, 60);
-    let window = 60..111;
-    let peak = reference[window.clone()]
-        .iter()
-        .fold(0.0f64, |m, v| m.max(v.abs()));
-    let worst = stresses[window.clone()]
-        .iter()
-        .zip(&reference[window])
-        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    let (measured, peak) = error_over(&stresses, &reference, 60..111);
     let reported = report.error_against_direct.as_ref().unwrap()[0];
-    println!(
-        "3 modes, load from 60 ms: error reported {reported:.6e}, measured {:.6e}",
-        worst / peak
-    );
+    println!("3 modes, load from 60 ms: error reported {reported:.6e}, measured {measured:.6e}");
     assert_eq!(report.validation_start_s, Some(0.060));
     assert_eq!(report.validation_samples, 51);
     assert!(peak > 0.0 && reported > 0.0);
-    assert_eq!(reported, worst / peak, "the same bits as direct Newmark on its own");
+    assert_eq!(
+        reported, measured,
+        "the same bits as direct Newmark on its own"
+    );
     assert_eq!(report.validation_direct_peak_pa.as_ref().unwrap()[0], peak);
 
     let (_, unloaded) = step_load_history(&modal, &mesh, 150, 150);
