@@ -125,10 +125,15 @@ impl NodeProcess {
 
     /// Lowers the process's CPU priority to nice value `nice` (0 ..= 19; higher yields more):
     /// the kernel then gives it only what processes of the launcher's priority leave. Its
-    /// results do not change — scheduling moves no bit of a run.
+    /// results do not change — scheduling moves no bit of a run. A process that has already
+    /// ended is left as it was.
     pub fn set_nice(&mut self, nice: i32) -> Result<(), String> {
+        if self.poll().is_some() {
+            return Ok(());
+        }
         // SAFETY: setpriority reads only its arguments; the pid is this launcher's own child,
-        // not yet reaped (it is reaped only in `poll`, after which no one calls this).
+        // not yet reaped (`poll` just found it running, and only `poll` reaps it), so it names
+        // no other process.
         let r = unsafe { libc::setpriority(libc::PRIO_PROCESS, self.child.id(), nice) };
         if r != 0 {
             return Err(format!(
