@@ -10,10 +10,15 @@
 //! | out `hot_spot_stress` | `HotSpotStress` | every hot spot's stress (HS1 = 1 …), one message per load step |
 //! | out `hot_spots` (optional) | `HotSpotSite` | once, after the set-up: where each hot spot is (hull frame) |
 //!
-//! Parameters: [`crate::params`]. The model is built, assembled and its modes found after the
-//! start (the launcher waits a limited time for every node to be ready, while the coupler simply
-//! blocks on this node's input until it reads); each bow panel's six load patterns are mapped
-//! onto the shell the first time the panel appears.
+//! Parameters: [`crate::params`]. The model is built, assembled and its modes found (or read
+//! from the cache, [`crate::dynamics::mode_cache`]) after the start (the launcher waits a
+//! limited time for every node to be ready, while the coupler simply blocks on this node's
+//! input until it reads); each bow panel's six load patterns are mapped onto the shell the
+//! first time the panel appears. Once running, the node takes every load off its channel as
+//! it comes and computes one sample between takes, so that a slow stretch (the validation
+//! window's direct Newmark) queues here instead of stalling the DEM–coupler loop.
+
+use std::collections::VecDeque;
 
 use brash_hull::HullParams;
 use brash_runtime::{CloseOutput, Input, NodeContext, RuntimeError, Wake, close_all};
@@ -144,7 +149,15 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), FemNodeError> {
         setup.settings.method,
         setup
             .mode_range_hz()
-            .map(|[a, b]| format!(" ({} modes, {a:.2}–{b:.2} Hz)", setup.settings.modes))
+            .map(|[a, b]| format!(
+                " ({} modes, {a:.2}–{b:.2} Hz{})",
+                setup.settings.modes,
+                if setup.modes_from_cache {
+                    ", from the cache"
+                } else {
+                    ""
+                }
+            ))
             .unwrap_or_default(),
         setup.setup_s
     );
@@ -168,8 +181,16 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), FemNodeError> {
     }
     let setup = setup;
     let mut stage = FemStage::new(&setup)?;
+    // The loads are taken off the channel as they come, one sample computed between takes: a
+    // slow sample (direct Newmark's over the validation window, about 0.1 s on the paper's
+    // ship) must not hold the coupler, and with it the DEM, at the channel's buffer.
+    let mut pending: VecDeque<_> = pending.into();
     while !(loads.is_finished() && pending.is_empty()) {
-        if ctx.wait()? == Wake::Stop {
+        let ready = stage.has_hull_mesh() && !pending.is_empty();
+        if !ready && ctx.wait()? == Wake::Stop {
+            return Ok(());
+        }
+        if ready && ctx.stop_requested() {
             return Ok(());
         }
         while let Some(msg) = mesh.try_recv()? {
@@ -183,13 +204,13 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), FemNodeError> {
         while let Some(msg) = loads.try_recv()? {
             if !msg.is_end_of_stream() {
                 let h = msg.header();
-                pending.push((h.step, h.sim_time_s, msg.items().to_vec()));
+                pending.push_back((h.step, h.sim_time_s, msg.items().to_vec()));
             }
         }
         if !stage.has_hull_mesh() {
             continue;
         }
-        for (step, t, items) in pending.drain(..) {
+        if let Some((step, t, items)) = pending.pop_front() {
             out.send(step, t, stage.on_loads(t, &items)?)?;
             ctx.progress(step, t)?;
         }

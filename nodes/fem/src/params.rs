@@ -11,7 +11,7 @@
 //! | `gmsh_fixed` | with a Gmsh `model`: the physical groups whose nodes are clamped | `[]` |
 //! | `method` | `"quasi_static"`, `"modal"`, `"ritz"` (load-dependent Ritz vectors, [`crate::dynamics::ritz`]), `"impulse"` (direct Newmark as a convolution with its own impulse response: the `modes` by the scheme, the rest by a kernel, [`crate::dynamics::impulse`]) or `"direct"` | `"modal"` |
 //! | `impulse_tolerance` | the impulse method's kernel ends where every significant entry has fallen below this fraction of its peak | 1e-3 |
-//! | `kernel_cache` | where the impulse method keeps its kernels between runs (a directory, relative to the launch file), `true` for the user's cache (`$BRASH_CACHE_DIR`, else `$XDG_CACHE_HOME/brash`, else `~/.cache/brash`, then `fem-kernels/`), `false` to compute every time | `true` |
+//! | `kernel_cache` | where the FEM keeps what it computes once per structure between runs — the impulse method's kernels and the lowest modes (a directory, relative to the launch file), `true` for the user's cache (`$BRASH_CACHE_DIR`, else `$XDG_CACHE_HOME/brash`, else `~/.cache/brash`, then `fem-kernels/`), `false` to compute every time | `true` |
 //! | `impulse_max_s` | the impulse method's kernel is at most this long, s (the report says whether the tolerance was met) | 10 |
 //! | `ritz_blocks` | Krylov blocks per load pattern of the Ritz method (1: each pattern's static response only) | 2 |
 //! | `ritz_modes` | the lowest eigenmodes put into the Ritz basis before the load patterns' blocks (at most `modes`) | 0 |
@@ -71,7 +71,7 @@ pub struct FemParams {
     pub impulse_tolerance: f64,
     /// The impulse method's longest kernel, s.
     pub impulse_max_s: f64,
-    /// Where the impulse method keeps its kernels.
+    /// Where the impulse method's kernels and the lowest modes are kept between runs.
     pub kernel_cache: KernelCache,
     /// Rayleigh damping ratio.
     pub damping_ratio: f64,

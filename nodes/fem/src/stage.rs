@@ -13,7 +13,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::dynamics::direct::NewmarkParams;
 use crate::dynamics::impulse::{KernelLength, KernelSummary};
-use crate::dynamics::lanczos::{Modes, ModesError, lowest_modes};
+use crate::dynamics::lanczos::{Modes, ModesError};
+use crate::dynamics::mode_cache::{ModesSource, lowest_modes_cached};
 use crate::dynamics::stream::{Method, StreamingResponse};
 use crate::dynamics::{LinearSystem, OutputMap, Rayleigh, SparseVector};
 use crate::hotspot::HotSpot;
@@ -184,6 +185,8 @@ pub struct FemModel {
     pub modes: Option<Modes>,
     /// Seconds to build, assemble and find the modes.
     pub setup_s: f64,
+    /// Whether the modes were read from the cache (`kernel_cache_dir`) instead of solved for.
+    pub modes_from_cache: bool,
     /// Nodes, shells and beams of the structure.
     pub counts: [usize; 3],
 }
@@ -219,8 +222,16 @@ impl FemModel {
             None
         } else {
             let count = settings.modes.min(model.free_dofs);
-            Some(lowest_modes(&system, count, 0.0, 1e-8)?)
+            Some(lowest_modes_cached(
+                settings.kernel_cache_dir.as_deref(),
+                &system,
+                count,
+                0.0,
+                1e-8,
+            )?)
         };
+        let modes_from_cache = matches!(modes, Some((_, ModesSource::Cache)));
+        let modes = modes.map(|(m, _)| m);
         if let Some([f1, f2]) = settings.damping_band_hz {
             let tau = std::f64::consts::TAU;
             system.damping =
@@ -244,6 +255,7 @@ impl FemModel {
             outputs: OutputMap { rows },
             modes,
             setup_s: clock.elapsed().as_secs_f64(),
+            modes_from_cache,
             counts,
         })
     }
@@ -293,6 +305,8 @@ pub struct FemReport {
     pub damping: [f64; 2],
     /// Seconds to build, assemble, factor and find the modes.
     pub setup_s: f64,
+    /// Whether the modes were read from the cache instead of solved for.
+    pub modes_from_cache: bool,
     /// Load samples processed.
     pub samples: u64,
     /// Mean wall time per sample, s.
@@ -652,6 +666,7 @@ impl<'m> FemStage<'m> {
                 setup.system.damping.stiffness_s,
             ],
             setup_s: setup.setup_s,
+            modes_from_cache: setup.modes_from_cache,
             samples: self.samples,
             seconds_per_sample: self.step_time_s / self.samples.max(1) as f64,
             panels: self.column_of.len(),

@@ -5,7 +5,8 @@
 
 use brash_fem::dynamics::history::{DirectResponse, ModalResponse, QuasiStatic, RitzResponse};
 use brash_fem::dynamics::impulse::{KernelLength, KernelSummary};
-use brash_fem::dynamics::lanczos::lowest_modes;
+use brash_fem::dynamics::lanczos::{Modes, lowest_modes};
+use brash_fem::dynamics::mode_cache::{ModesSource, lowest_modes_cached};
 use brash_fem::dynamics::stream::{Method, StreamingResponse};
 use brash_fem::dynamics::{LoadBasis, LoadHistory, OutputMap, Rayleigh, direct};
 use brash_fem::problems;
@@ -669,5 +670,77 @@ fn a_cached_kernel_gives_the_same_bits_and_a_damaged_one_is_computed_again() {
     });
     assert!(!s4.from_cache);
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 2);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Every bit of a set of modes: the frequencies, then the shapes.
+fn mode_bits(m: &Modes) -> Vec<u64> {
+    m.omega_rad_s
+        .iter()
+        .chain(m.shapes.iter().flatten())
+        .map(|v| v.to_bits())
+        .collect()
+}
+
+#[test]
+fn cached_modes_are_the_solved_bits_and_a_damaged_file_is_solved_again() {
+    let sys = plate(8).linear_system(true, Rayleigh::NONE);
+    let dir = std::env::temp_dir().join(format!("brash-modes-cache-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let solve = |count| lowest_modes_cached(Some(&dir), &sys, count, 0.0, 1e-10).unwrap();
+    let plain = lowest_modes(&sys, 6, 0.0, 1e-10).unwrap();
+    let (first, s1) = solve(6);
+    assert_eq!(s1, ModesSource::Solved, "an empty cache solves");
+    assert_eq!(
+        mode_bits(&first),
+        mode_bits(&plain),
+        "and solves as without one"
+    );
+    let files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(
+        files.len(),
+        1,
+        "one modes file, no temporary left: {files:?}"
+    );
+    let (second, s2) = solve(6);
+    assert_eq!(
+        s2,
+        ModesSource::Cache,
+        "the same structure and count read the cache"
+    );
+    assert_eq!(mode_bits(&second), mode_bits(&plain), "the same bits");
+    assert_eq!(second.steps, plain.steps);
+    // One flipped bit in a shape: refused, solved again (the same bits), the file replaced.
+    let mut bytes = std::fs::read(&files[0]).unwrap();
+    let at = bytes.len() - 100;
+    bytes[at] ^= 0x01;
+    std::fs::write(&files[0], &bytes).unwrap();
+    let (third, s3) = solve(6);
+    assert_eq!(s3, ModesSource::Solved, "a damaged file is not used");
+    assert_eq!(mode_bits(&third), mode_bits(&plain));
+    assert_eq!(
+        solve(6).1,
+        ModesSource::Cache,
+        "and it was replaced by a good one"
+    );
+    // Another count is another solve (another file); a changed stiffness another structure.
+    assert_eq!(solve(4).1, ModesSource::Solved);
+    let mut stiffer = sys.clone();
+    stiffer.stiffness.iter_mut().for_each(|k| *k *= 1.5);
+    let (modes, source) = lowest_modes_cached(Some(&dir), &stiffer, 6, 0.0, 1e-10).unwrap();
+    assert_eq!(
+        source,
+        ModesSource::Solved,
+        "a stiffer plate is not read from the other's file"
+    );
+    let ratio = modes.omega_rad_s[0] / plain.omega_rad_s[0];
+    assert!(
+        (ratio - 1.5f64.sqrt()).abs() < 1e-9,
+        "its frequencies are its own: {ratio}"
+    );
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 3);
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -22,9 +22,11 @@
 //! Damping is Rayleigh's, C = a M + b K ([`Rayleigh`]), diagonal in the modes.
 
 pub mod direct;
+mod disk_cache;
 pub mod history;
 pub mod impulse;
 pub mod lanczos;
+pub mod mode_cache;
 pub mod ritz;
 pub mod stream;
 

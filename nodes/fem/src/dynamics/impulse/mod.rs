@@ -38,7 +38,8 @@ use std::time::Instant;
 mod cache;
 mod window;
 
-use cache::{cache_key, decode, encode, store};
+use crate::dynamics::disk_cache::{key_hex, store};
+use cache::{cache_key, decode, encode};
 use window::LoadWindow;
 
 use super::direct::{Newmark, NewmarkParams};
@@ -249,8 +250,7 @@ impl ImpulseKernel {
         let (outputs, patterns) = (inputs.outputs, inputs.patterns);
         let clock = Instant::now();
         let key = cache_key(inputs);
-        let hex: String = key.iter().take(16).map(|b| format!("{b:02x}")).collect();
-        let path = dir.join(format!("kernel-{hex}.bin"));
+        let path = dir.join(format!("kernel-{}.bin", key_hex(&key)));
         if let Ok(bytes) = std::fs::read(&path) {
             if let Some(mut kernel) = decode(&bytes, &key, outputs.len(), patterns.len()) {
                 kernel.summary.from_cache = true;
