@@ -153,6 +153,94 @@ fn the_coupled_channel_scene_floats_the_ice_and_sums_the_ice_load() {
     );
 }
 
+/// The coupled small scene with `extra` settings: (the bow's ice load messages' payloads, the
+/// coupler's report, the median sphere height of the last 3D view, m).
+fn coupled_small(
+    dir: &std::path::Path,
+    name: &str,
+    extra: &[&str],
+) -> (Vec<Vec<u8>>, serde_json::Value, f64) {
+    let out = dir.join(format!("{name}.mcap"));
+    let scene = repo().join("launch/channel-small.toml");
+    let mut args = vec![
+        "run",
+        scene.to_str().unwrap(),
+        "--output",
+        out.to_str().unwrap(),
+    ];
+    for e in extra {
+        args.extend(["--set", e]);
+    }
+    assert_ok(&run_brash(dir, &args));
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join(format!("{name}.coupler.json"))).unwrap())
+            .unwrap();
+    let views = payloads(&out, "/view/ice");
+    let last: serde_json::Value = serde_json::from_slice(views.last().unwrap()).unwrap();
+    let mut z: Vec<f64> = last["entities"][0]["spheres"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["pose"]["position"]["z"].as_f64().unwrap())
+        .collect();
+    z.sort_by(f64::total_cmp);
+    (payloads(&out, "/ice_load"), report, z[z.len() / 2])
+}
+
+#[test]
+fn pipelined_coupling_floats_the_ice_as_lock_step_does_and_repeats_bit_for_bit() {
+    // The DEM steps each interval with the water's answer to the last interval's states while
+    // the coupler works on these: the same exchanges, the forces one interval later.
+    let dir = scratch();
+    let pipelined = "dem.coupling=\"pipelined\"";
+    let floating = 0.2 - 0.4 * 910.0 / 1025.0;
+    let resistance = |v: &serde_json::Value| v["mean_ice_resistance_n"].as_f64().unwrap();
+    let (mut lock_sum, mut pipelined_sum) = (0.0, 0.0);
+    for seed in [7, 8, 9] {
+        let seed_key = format!("run.seed={seed}");
+        let (lock_loads, lock, lock_z) =
+            coupled_small(dir.path(), &format!("lock{seed}"), &[&seed_key]);
+        let (loads, report, z) = coupled_small(
+            dir.path(),
+            &format!("pipelined{seed}"),
+            &[&seed_key, pipelined],
+        );
+        assert_eq!(report["exchanges"], 200, "every interval's states answered");
+        assert_eq!(loads.len(), lock_loads.len());
+        assert!(
+            loads != lock_loads,
+            "the lag is another scheme, not the same bits"
+        );
+        if seed == 7 {
+            let (again, _, _) = coupled_small(dir.path(), "again", &[&seed_key, pipelined]);
+            assert!(
+                loads == again,
+                "the same settings and seed give the same bits"
+            );
+        }
+        // The ice floats at a 0.4 m plate's height (h/2 − ρ_i h / ρ_w = −0.155 m), as in
+        // lock-step to 5 mm.
+        assert!(
+            (z - floating).abs() < 0.03,
+            "seed {seed}: median height {z} m, floating {floating} m"
+        );
+        assert!(
+            (z - lock_z).abs() < 0.005,
+            "seed {seed}: median height {z} m, lock-step {lock_z} m"
+        );
+        lock_sum += resistance(&lock);
+        pipelined_sum += resistance(&report);
+    }
+    // A 2 s window's mean ice resistance moves by a factor of two from seed to seed (7 to 17
+    // kN here); over the three seeds pipelined's mean is lock-step's within 10 % (2.5 % when
+    // written).
+    let ratio = pipelined_sum / lock_sum;
+    assert!(
+        (ratio - 1.0).abs() < 0.10,
+        "mean ice resistance over the seeds: pipelined {pipelined_sum} N against lock-step {lock_sum} N"
+    );
+}
+
 #[test]
 fn the_channel_scene_in_the_potential_flow_runs_fluid_dem_and_coupler_together() {
     let (dir, out, run) = run_launch("launch/channel-small-potential.toml", "potential.mcap");

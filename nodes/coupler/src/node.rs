@@ -14,7 +14,10 @@
 //! | out `ice_load_panels` | `PanelIceLoad` | every bow panel's load and pressure, same rate |
 //!
 //! Parameters: [`crate::params`]. The ship's track and speed and the ice's thickness come from
-//! the run's scene (the plan's, resolved from the DEM node by the launcher).
+//! the run's scene (the plan's, resolved from the DEM node by the launcher). The water's answer
+//! to each `particle_states` message is computed on every core while the DEM waits for it
+//! (lock-step), on one beside a DEM that steps on without it (`coupling = "pipelined"` on the
+//! DEM node feeding the states, read from the plan).
 
 use brash_runtime::{CloseOutput, Input, NodeContext, RuntimeError, Wake, close_all};
 use brash_schemas::messages::{
@@ -33,6 +36,21 @@ pub enum CouplerNodeError {
     /// The stage.
     #[error(transparent)]
     Stage(#[from] CouplerError),
+}
+
+/// Whether this node's `particle_states` come from a DEM node stepping pipelined
+/// ([`brash_dem::params::Coupling::Pipelined`]): it then does not wait for the answer.
+fn states_from_a_pipelined_dem(ctx: &NodeContext) -> bool {
+    let plan = ctx.plan();
+    let me = &ctx.node_plan().name;
+    plan.channels
+        .iter()
+        .filter(|c| c.name == "particle_states" && c.consumers.contains(me))
+        .filter_map(|c| plan.nodes.iter().find(|n| n.name == c.producer))
+        .filter_map(|n| {
+            serde_json::from_value::<brash_dem::params::DemParams>(n.params.clone()).ok()
+        })
+        .any(|p| p.coupling == brash_dem::params::Coupling::Pipelined)
 }
 
 /// Runs the coupler node.
@@ -57,6 +75,11 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), CouplerNodeError> {
     let mut panels_out = ctx.output_if_wired::<PanelIceLoad>("ice_load_panels")?;
     let report_path = ctx.report_path(params.report.as_deref(), "coupler.json");
     let mut stage = CouplerStage::new(params, fluid, ctx.plan().scene.clone())?;
+    if states_from_a_pipelined_dem(ctx) {
+        // The answer is computed beside the DEM's steps, not between them: one thread leaves
+        // the DEM's team the other core (two here held its joins up and cost 8 % of the wall).
+        stage.set_threads(1);
+    }
     if ctx.start()? == Wake::Stop {
         return Ok(());
     }

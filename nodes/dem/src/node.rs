@@ -13,12 +13,16 @@
 //! | out `dem_energy` | `DemEnergy` | every coupling interval: energies now, dissipated and supplied so far |
 //! | out `dem_stage_times` | `DemStageTimes` | every coupling interval: wall time per stage of the step so far |
 //!
-//! Coupled (`hydro_forces` wired): lock-step. At each coupling step the node publishes the
-//! states, waits for the forces that answer them, and sub-cycles the DEM steps of the interval
-//! with those forces held; gravity is on. Dry (not wired): no fluid, no gravity — the ice stays
+//! Coupled (`hydro_forces` wired): at each coupling step the node publishes the states, takes
+//! the forces that answer them — in lock-step (`coupling = "lock_step"`, the default) at once,
+//! waiting for them; pipelined (`"pipelined"`) one interval later, stepping this interval with
+//! the answer to the last states while the coupler works on these — and sub-cycles the DEM
+//! steps of the interval with those forces held; gravity is on. Dry (not wired): no fluid, no gravity — the ice stays
 //! at its floating height unless the hull pushes it (for tests and quick load estimates).
 //!
 //! Parameters: [`crate::params`].
+
+use std::collections::VecDeque;
 
 use brash_runtime::{CloseOutput, Input, NodeContext, RuntimeError, Wake, close_all};
 use brash_schemas::messages::{
@@ -50,6 +54,33 @@ pub enum DemNodeError {
         /// The step received.
         got: u64,
     },
+}
+
+/// Waits for the coupler's answer to the states of step `expected` and applies it.
+fn receive_answer(
+    ctx: &mut NodeContext,
+    input: &mut Input<HydroForce>,
+    expected: u64,
+    stage: &mut DemStage,
+) -> Result<Wake, DemNodeError> {
+    loop {
+        if let Some(msg) = input.try_recv()? {
+            if msg.is_end_of_stream() {
+                return Err(DemNodeError::InputEnded);
+            }
+            if msg.header().step != expected {
+                return Err(DemNodeError::OutOfStep {
+                    expected,
+                    got: msg.header().step,
+                });
+            }
+            stage.apply_hydro_forces(msg.items());
+            return Ok(Wake::Woken);
+        }
+        if ctx.wait()? == Wake::Stop {
+            return Ok(Wake::Stop);
+        }
+    }
 }
 
 /// Runs the DEM node.
@@ -87,6 +118,8 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), DemNodeError> {
         out.end_of_stream()?;
     }
     let mut states = Vec::new();
+    // Steps whose states were sent and whose answer has not been taken yet.
+    let mut in_flight: VecDeque<u64> = VecDeque::new();
     while !stage.is_finished() {
         if ctx.stop_requested() {
             return Ok(());
@@ -99,24 +132,20 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), DemNodeError> {
             }
         }
         if let Some(input) = hydro.as_mut() {
-            // Lock-step: the forces answering these states.
-            loop {
-                if let Some(msg) = input.try_recv()? {
-                    if msg.is_end_of_stream() {
-                        return Err(DemNodeError::InputEnded);
-                    }
-                    if msg.header().step != step {
-                        return Err(DemNodeError::OutOfStep {
-                            expected: step,
-                            got: msg.header().step,
-                        });
-                    }
-                    stage.apply_hydro_forces(msg.items());
-                    break;
-                }
-                if ctx.wait()? == Wake::Stop {
+            // The forces answering the states sent longest ago, until no more are outstanding
+            // than the coupling allows (the first interval always waits for its own).
+            in_flight.push_back(step);
+            let allowed = if step == 0 {
+                0
+            } else {
+                params.coupling.answers_in_flight()
+            };
+            while in_flight.len() > allowed {
+                let expected = in_flight[0];
+                if receive_answer(ctx, input, expected, &mut stage)? == Wake::Stop {
                     return Ok(());
                 }
+                in_flight.pop_front();
             }
         }
         let flags_before = stage.flags();
@@ -145,6 +174,15 @@ pub fn run(ctx: &mut NodeContext) -> Result<(), DemNodeError> {
             out.send(stage.step(), stage.time_s(), &[stage.stage_times()])?;
         }
         ctx.progress(stage.step(), stage.time_s())?;
+    }
+    // The answers still on their way (pipelined) are taken, so the coupler's last sends land.
+    if let Some(input) = hydro.as_mut() {
+        while let Some(&expected) = in_flight.front() {
+            if receive_answer(ctx, input, expected, &mut stage)? == Wake::Stop {
+                return Ok(());
+            }
+            in_flight.pop_front();
+        }
     }
     close_all(&mut [
         states_out.as_mut().map(|o| o as &mut dyn CloseOutput),

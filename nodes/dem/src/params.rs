@@ -4,6 +4,7 @@
 //! | key | meaning | default |
 //! |---|---|---|
 //! | `coupling_interval_s` | exchange with the coupler (and state output) every … s | 0.01 |
+//! | `coupling` | `"lock_step"`: each interval stepped with the water's forces on its own start states (the DEM waits for them); `"pipelined"`: with the forces on the last interval's start states, so that the coupler computes while the DEM steps ([`Coupling`]) | `"lock_step"` |
 //! | `load_interval_s` | hull panel loads averaged and published every … s | 0.005 |
 //! | `max_overlap_ratio` | blow-up monitor: deepest overlap / radius before the run stops | 0.5 |
 //! | `overlap_validity_ratio` | deepest overlap / radius within Hertz's small-overlap validity: beyond it the loads are flagged ([`brash_schemas::validity::OVERLAP`]) from the next coupling interval on | 0.1 |
@@ -23,6 +24,8 @@ use crate::scene::ChannelSceneConfig;
 pub struct DemParams {
     /// Coupling (and state output) interval, s.
     pub coupling_interval_s: f64,
+    /// Which states the water's forces over an interval answer.
+    pub coupling: Coupling,
     /// Hull panel load interval, s.
     pub load_interval_s: f64,
     /// Deepest overlap over radius the monitor allows.
@@ -35,10 +38,37 @@ pub struct DemParams {
     pub scene: ChannelSceneConfig,
 }
 
+/// The DEM–coupler exchange: which states the water's forces held over a coupling interval
+/// were computed on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Coupling {
+    /// The interval's own start states: the DEM sends them and waits for the answer (the
+    /// forces are a zero-order hold of the states at the interval's start).
+    LockStep,
+    /// The previous interval's start states (the first interval's own): the DEM sends its
+    /// states and steps on at once with the answer to the last ones, so the coupler's work
+    /// runs beside the DEM's instead of between its intervals. The forces lag the ice by one
+    /// interval more than in lock-step; its cost in error is measured (BENCHMARKS.md).
+    Pipelined,
+}
+
+impl Coupling {
+    /// Answers the DEM may leave outstanding after sending an interval's states: 0 in
+    /// lock-step, 1 pipelined.
+    pub fn answers_in_flight(self) -> usize {
+        match self {
+            Coupling::LockStep => 0,
+            Coupling::Pipelined => 1,
+        }
+    }
+}
+
 impl Default for DemParams {
     fn default() -> Self {
         DemParams {
             coupling_interval_s: 0.01,
+            coupling: Coupling::LockStep,
             load_interval_s: 0.005,
             max_overlap_ratio: 0.5,
             overlap_validity_ratio: 0.1,
