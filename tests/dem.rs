@@ -136,7 +136,17 @@ fn the_coupled_channel_scene_floats_the_ice_and_sums_the_ice_load() {
     assert_eq!(v["counts"]["/ice_load"], 400, "{v}");
     // With gravity and buoyancy, the pieces float: in the last view most sphere centres sit at
     // the floating height of a 0.4 m plate, h/2 − ρ_i h / ρ_w = −0.155 m (within 3 cm).
-    let views = payloads(&out, "/view/ice");
+    let median = median_sphere_height(&out);
+    let floating = 0.2 - 0.4 * 910.0 / 1025.0;
+    assert!(
+        (median - floating).abs() < 0.03,
+        "median height {median} m, floating {floating} m"
+    );
+}
+
+/// The median height of the sphere centres in a recording's last 3D view of the ice, m.
+fn median_sphere_height(recording: &std::path::Path) -> f64 {
+    let views = payloads(recording, "/view/ice");
     let last: serde_json::Value = serde_json::from_slice(views.last().unwrap()).unwrap();
     let mut z: Vec<f64> = last["entities"][0]["spheres"]
         .as_array()
@@ -145,12 +155,7 @@ fn the_coupled_channel_scene_floats_the_ice_and_sums_the_ice_load() {
         .map(|s| s["pose"]["position"]["z"].as_f64().unwrap())
         .collect();
     z.sort_by(f64::total_cmp);
-    let median = z[z.len() / 2];
-    let floating = 0.2 - 0.4 * 910.0 / 1025.0;
-    assert!(
-        (median - floating).abs() < 0.03,
-        "median height {median} m, floating {floating} m"
-    );
+    z[z.len() / 2]
 }
 
 /// The coupled small scene with `extra` settings: (the bow's ice load messages' payloads, the
@@ -175,16 +180,11 @@ fn coupled_small(
     let report: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.join(format!("{name}.coupler.json"))).unwrap())
             .unwrap();
-    let views = payloads(&out, "/view/ice");
-    let last: serde_json::Value = serde_json::from_slice(views.last().unwrap()).unwrap();
-    let mut z: Vec<f64> = last["entities"][0]["spheres"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|s| s["pose"]["position"]["z"].as_f64().unwrap())
-        .collect();
-    z.sort_by(f64::total_cmp);
-    (payloads(&out, "/ice_load"), report, z[z.len() / 2])
+    (
+        payloads(&out, "/ice_load"),
+        report,
+        median_sphere_height(&out),
+    )
 }
 
 #[test]

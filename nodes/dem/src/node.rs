@@ -17,8 +17,9 @@
 //! the forces that answer them — in lock-step (`coupling = "lock_step"`, the default) at once,
 //! waiting for them; pipelined (`"pipelined"`) one interval later, stepping this interval with
 //! the answer to the last states while the coupler works on these — and sub-cycles the DEM
-//! steps of the interval with those forces held; gravity is on. Dry (not wired): no fluid, no gravity — the ice stays
-//! at its floating height unless the hull pushes it (for tests and quick load estimates).
+//! steps of the interval with those forces held; gravity is on. Dry (not wired): no fluid, no
+//! gravity — the ice stays at its floating height unless the hull pushes it (for tests and
+//! quick load estimates).
 //!
 //! Parameters: [`crate::params`].
 

@@ -8,6 +8,8 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use sha2::{Digest, Sha256};
 
+use super::LinearSystem;
+
 /// A SHA-256 over labelled runs of 64-bit words (each run's length goes in after it, so two
 /// runs cannot be read as one): the cache keys.
 pub(crate) struct KeyHasher {
@@ -39,6 +41,15 @@ impl KeyHasher {
         }
         self.hasher.update(&self.block);
         self.hasher.update(count.to_le_bytes());
+    }
+
+    /// Adds the structure's matrices: K's and M's shared sparsity pattern and values.
+    pub(crate) fn matrices(&mut self, system: &LinearSystem) {
+        let (cols, rows) = system.pattern.raw();
+        self.words(b"col_ptr", cols.iter().map(|&c| c as u64));
+        self.words(b"row_idx", rows.iter().map(|&r| r as u64));
+        self.words(b"stiffness", system.stiffness.iter().map(|x| x.to_bits()));
+        self.words(b"mass", system.mass.iter().map(|x| x.to_bits()));
     }
 
     /// The key.

@@ -69,13 +69,8 @@ pub fn lowest_modes_cached(
 /// What the modes depend on, hashed.
 fn key(system: &LinearSystem, count: usize, shift: f64, tolerance: f64) -> [u8; 32] {
     let mut h = KeyHasher::new();
-    let f = |x: &f64| x.to_bits();
     h.words(b"format", [FORMAT]);
-    let (cols, rows) = system.pattern.raw();
-    h.words(b"col_ptr", cols.iter().map(|&c| c as u64));
-    h.words(b"row_idx", rows.iter().map(|&r| r as u64));
-    h.words(b"stiffness", system.stiffness.iter().map(f));
-    h.words(b"mass", system.mass.iter().map(f));
+    h.matrices(system);
     h.words(
         b"solve",
         [count as u64, shift.to_bits(), tolerance.to_bits()],

@@ -21,11 +21,7 @@ pub(super) fn cache_key(inputs: &KernelInputs) -> [u8; 32] {
     let mut h = KeyHasher::new();
     let f = |x: &f64| x.to_bits();
     h.words(b"format", [CACHE_VERSION as u64]);
-    let (cols, rows) = system.pattern.raw();
-    h.words(b"col_ptr", cols.iter().map(|&c| c as u64));
-    h.words(b"row_idx", rows.iter().map(|&r| r as u64));
-    h.words(b"stiffness", system.stiffness.iter().map(f));
-    h.words(b"mass", system.mass.iter().map(f));
+    h.matrices(system);
     h.words(
         b"damping",
         [system.damping.mass_per_s, system.damping.stiffness_s]
