@@ -638,10 +638,7 @@ fn a_cached_kernel_gives_the_same_bits_and_a_damaged_one_is_computed_again() {
     };
     let (first, s1) = run(length);
     assert!(!s1.from_cache, "an empty cache computes");
-    let files: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .collect();
+    let files = files_in(&dir);
     assert_eq!(
         files.len(),
         1,
@@ -673,6 +670,14 @@ fn a_cached_kernel_gives_the_same_bits_and_a_damaged_one_is_computed_again() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The files in a cache directory.
+fn files_in(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect()
+}
+
 /// Every bit of a set of modes: the frequencies, then the shapes.
 fn mode_bits(m: &Modes) -> Vec<u64> {
     m.omega_rad_s
@@ -696,10 +701,7 @@ fn cached_modes_are_the_solved_bits_and_a_damaged_file_is_solved_again() {
         mode_bits(&plain),
         "and solves as without one"
     );
-    let files: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .collect();
+    let files = files_in(&dir);
     assert_eq!(
         files.len(),
         1,
