@@ -5,7 +5,9 @@
 //! * at the start of the step ([`Stepper::clumps_first_half`]): half kick with the last loads,
 //!   drift and turn, the members placed (positions and velocities);
 //! * at the end ([`Stepper::clumps_second_half`]): the members' loads gathered, the second half
-//!   kick, the members' velocities placed.
+//!   kick, and — on the last step of a call — the members' velocities placed. (Inside a call
+//!   nothing reads the members' velocities before the next step's first half places them
+//!   again: the energies are the clumps' own, so placing them there would be work thrown away.)
 //!
 //! Each clump's arithmetic is its own and in the same order whoever runs it, so the ice is the
 //! same bits for any thread count; only the external loads' work (a ledger sum) is summed per
@@ -195,14 +197,15 @@ impl Stepper {
 
     /// The clumps' second half: their members' loads gathered onto them — F = Σ F_i + M g
     /// (+ the external loads and the added mass), τ = Σ (x_i − x) × F_i + τ_i — their second
-    /// half kick, their members' velocities placed; the external loads' work added to
-    /// `external_j`.
+    /// half kick, and when `place_velocities` (the last step of a call) their members'
+    /// velocities placed; the external loads' work added to `external_j`.
     pub(super) fn clumps_second_half(
         &mut self,
         ice: &mut Ice,
         settings: &SceneSettings,
         team: &Team,
         external_j: &mut f64,
+        place_velocities: bool,
     ) {
         if ice.clumps.is_empty() {
             return;
@@ -251,14 +254,16 @@ impl Stepper {
                 force_n[j] = f;
                 torque_nm[j] = t;
                 half_kick(c, f, t, dt);
-                place_members_of(
-                    c,
-                    first_sphere,
-                    position_m,
-                    velocity_m_s,
-                    angular_velocity_rad_s,
-                    false,
-                );
+                if place_velocities {
+                    place_members_of(
+                        c,
+                        first_sphere,
+                        position_m,
+                        velocity_m_s,
+                        angular_velocity_rad_s,
+                        false,
+                    );
+                }
             }
             work_j
         });
@@ -332,7 +337,7 @@ mod tests {
             s.force = stepper.force.clone();
             s.torque = stepper.torque.clone();
             let mut external_j = 0.0;
-            s.clumps_second_half(&mut ice, &settings, &team, &mut external_j);
+            s.clumps_second_half(&mut ice, &settings, &team, &mut external_j, true);
             let mut second = reference.clone();
             for (k, c) in second.clumps.iter_mut().enumerate() {
                 let mut f = scale(settings.gravity_m_s2, c.mass_kg);

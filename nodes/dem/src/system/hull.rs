@@ -116,7 +116,7 @@ impl Stepper {
             } else {
                 HULL_MARGIN_SKINS * self.pair_list.skin_m()
             };
-            near.build(s, m, margin_m, rebuilds, bound_m);
+            near.build(s, m, margin_m, (rebuilds, bound_m), team);
         }
         let done = self.find_hull_hits(s, mass, m, &near, &hull_law, settings, team);
         for scratch in &done {

@@ -16,7 +16,22 @@
 use super::moving_mesh::MovingMesh;
 use crate::mesh_contact::closest_point_on_triangle;
 use crate::particles::{Spheres, Vec3};
+use crate::team::Team;
 use crate::vec3::{dot, sub};
+
+/// Spheres per work item of the list's build on the team.
+const BUILD_CHUNK: usize = 2048;
+
+/// One work item's part of a build: its listed spheres, how many triangles each keeps, and
+/// those triangles (kept between builds, as is its scratch).
+#[derive(Debug, Default)]
+struct BuildPart {
+    spheres: Vec<u32>,
+    counts: Vec<u32>,
+    triangles: Vec<u32>,
+    /// The grid's candidates of one sphere.
+    scratch: Vec<u32>,
+}
 
 /// The spheres near the hull and their candidate triangles (CSR), and what the list's validity
 /// is measured from.
@@ -41,8 +56,8 @@ pub(super) struct HullNearList {
     counts: (usize, usize),
     /// Builds so far.
     pub builds: u64,
-    /// The grid's candidates of one sphere (scratch).
-    scratch: Vec<u32>,
+    /// The build's parts, one per chunk of [`BUILD_CHUNK`] spheres.
+    parts: Vec<BuildPart>,
 }
 
 impl HullNearList {
@@ -68,48 +83,68 @@ impl HullNearList {
     }
 
     /// Builds the list for spheres `s` and `mesh` with `margin_m` (kinematic spheres left out:
-    /// the hull stage skips them).
+    /// the hull stage skips them), in fixed chunks of spheres on `team`, put together in
+    /// sphere order: the same list for any thread count.
     pub fn build(
         &mut self,
         s: &Spheres,
         mesh: &MovingMesh,
         margin_m: f64,
-        pair_rebuilds: u64,
-        sphere_bound_m: f64,
+        (pair_rebuilds, sphere_bound_m): (u64, f64),
+        team: &Team,
     ) {
+        let n = s.len();
+        let chunks = n.div_ceil(BUILD_CHUNK);
+        if self.parts.len() < chunks {
+            self.parts.resize_with(chunks, BuildPart::default);
+        }
+        let work: Vec<(usize, &mut BuildPart)> =
+            self.parts[..chunks].iter_mut().enumerate().collect();
+        team.run_queue(work, |(c, part)| {
+            part.spheres.clear();
+            part.counts.clear();
+            part.triangles.clear();
+            for i in c * BUILD_CHUNK..n.min((c + 1) * BUILD_CHUNK) {
+                if s.kinematic[i] {
+                    continue;
+                }
+                let (centre, r) = (s.position_m[i], s.radius_m[i]);
+                let reach = r + margin_m;
+                part.scratch.clear();
+                mesh.candidates(centre, reach, &mut part.scratch);
+                let before = part.triangles.len();
+                for &k in &part.scratch {
+                    let t = &mesh.triangles[k as usize];
+                    let (q, _) = closest_point_on_triangle(centre, t[0], t[1], t[2]);
+                    let d = sub(centre, q);
+                    if dot(d, d) < reach * reach {
+                        part.triangles.push(k);
+                    }
+                }
+                if part.triangles.len() > before {
+                    part.spheres.push(i as u32);
+                    part.counts.push((part.triangles.len() - before) as u32);
+                }
+            }
+        });
         self.spheres.clear();
         self.triangles.clear();
         self.starts.clear();
         self.starts.push(0);
-        let mut scratch = std::mem::take(&mut self.scratch);
-        for i in 0..s.len() {
-            if s.kinematic[i] {
-                continue;
-            }
-            let (c, r) = (s.position_m[i], s.radius_m[i]);
-            let reach = r + margin_m;
-            scratch.clear();
-            mesh.candidates(c, reach, &mut scratch);
-            let before = self.triangles.len();
-            for &k in &scratch {
-                let t = &mesh.triangles[k as usize];
-                let (q, _) = closest_point_on_triangle(c, t[0], t[1], t[2]);
-                let d = sub(c, q);
-                if dot(d, d) < reach * reach {
-                    self.triangles.push(k);
-                }
-            }
-            if self.triangles.len() > before {
-                self.spheres.push(i as u32);
-                self.starts.push(self.triangles.len() as u32);
+        for part in &self.parts[..chunks] {
+            self.spheres.extend_from_slice(&part.spheres);
+            self.triangles.extend_from_slice(&part.triangles);
+            let mut end = *self.starts.last().expect("starts begins with 0");
+            for &count in &part.counts {
+                end += count;
+                self.starts.push(end);
             }
         }
-        self.scratch = scratch;
         self.margin_m = margin_m;
         self.pair_rebuilds = Some(pair_rebuilds);
         self.sphere_bound_at_build_m = sphere_bound_m;
         self.hull_at_build_m = mesh.displacement_m;
-        self.counts = (s.len(), mesh.triangles.len());
+        self.counts = (n, mesh.triangles.len());
         self.builds += 1;
     }
 

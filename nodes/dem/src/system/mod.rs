@@ -18,7 +18,8 @@
 //!    and — when another step of the same call follows ([`Stepper::advance_steps`]) — that
 //!    step's pass 2 for it right there (the spheres cut into blocks per thread anew each step,
 //!    a thread done with its block computing contacts for another);
-//! 6. member loads onto their clumps, the clumps' second half kick; their energies when due.
+//! 6. member loads onto their clumps, the clumps' second half kick (their members' velocities
+//!    placed on a call's last step only); their energies when due.
 //!
 //! State apart from the stepper: the ice is plain data ([`Ice`]) passed in on every step; the
 //! stepper owns only its scratch buffers, the contact histories, the energy ledger and its
@@ -413,8 +414,9 @@ impl Stepper {
         sums.add_pass(&pass.step);
         self.touching = pass.step.touching_pairs;
         clock.lap(&mut times.contact_forces_s);
-        // 8. Clumps: their members' loads gathered, their second half kick.
-        self.clumps_second_half(ice, settings, team, &mut sums.external_j);
+        // 8. Clumps: their members' loads gathered, their second half kick (their members'
+        //    velocities placed on the last step: the next step's first half places them).
+        self.clumps_second_half(ice, settings, team, &mut sums.external_j, last);
         clock.lap(&mut times.clumps_s);
         // 9. Energy: the energies (when due) and the ledger.
         self.book_energy(ice, settings, sums, energy_due.then_some(&pass.step));
