@@ -369,6 +369,11 @@ fn bad_node_parameters_are_refused_before_anything_starts() {
         ),
         (
             "load_interval_s = 0.0005",
+            "load_interval_s = 0.0005\nstep_divides = \"coupling\"",
+            "nodes.dem.params: unknown variant `coupling`, expected `load_interval` or `coupling_interval`",
+        ),
+        (
+            "load_interval_s = 0.0005",
             "load_interval_s = 0.0007",
             "nodes.dem.params: load_interval_s = 0.0007 and coupling_interval_s = 0.01: one must be a whole multiple of the other",
         ),

@@ -6,12 +6,14 @@
 //! | `coupling_interval_s` | exchange with the coupler (and state output) every … s | 0.01 |
 //! | `coupling` | `"lock_step"`: each interval stepped with the water's forces on its own start states (the DEM waits for them); `"pipelined"`: with the forces on the last interval's start states, so that the coupler computes while the DEM steps ([`Coupling`]) | `"lock_step"` |
 //! | `load_interval_s` | hull panel loads averaged and published every … s | 0.005 |
+//! | `step_divides` | `"load_interval"`: the time step divides the load interval (and so the coupling interval) into whole steps; `"coupling_interval"`: only the coupling interval, a load interval's edge may then fall inside a step, whose loads are shared between the two intervals by the time on each side ([`StepDivides`]) | `"load_interval"` |
 //! | `max_overlap_ratio` | blow-up monitor: deepest overlap / radius before the run stops | 0.5 |
 //! | `overlap_validity_ratio` | deepest overlap / radius within Hertz's small-overlap validity: beyond it the loads are flagged ([`brash_schemas::validity::OVERLAP`]) from the next coupling interval on | 0.1 |
 //! | `scene` | the channel scene: hull, speed, ice, level ice, window, mesh, `dt_s`, `steps_per_contact` ([`ChannelSceneConfig`]) | 120 m cargo ship, 6 kn, 0.7 m ice at 90 % |
 //!
 //! The DEM time step is the largest that is within the stable bound (or `scene.dt_s`) and
-//! divides both intervals into whole steps ([`align_time_step`]).
+//! divides both intervals into whole steps ([`align_time_step`]), or — with `step_divides =
+//! "coupling_interval"` — the coupling interval only ([`step_plan`]).
 
 use brash_schemas::ParamError;
 use serde::{Deserialize, Serialize};
@@ -28,6 +30,8 @@ pub struct DemParams {
     pub coupling: Coupling,
     /// Hull panel load interval, s.
     pub load_interval_s: f64,
+    /// Which interval the time step divides into whole steps.
+    pub step_divides: StepDivides,
     /// Deepest overlap over radius the monitor allows.
     pub max_overlap_ratio: f64,
     /// Deepest overlap over radius within the contact law's validity (Hertz's theory assumes
@@ -64,12 +68,90 @@ impl Coupling {
     }
 }
 
+/// Which interval the DEM's time step divides into whole steps.
+///
+/// The stable bound is rounded down to a step that divides the interval: the shorter the
+/// interval, the further it may fall. On the paper's scene (6 kn, 20 steps per contact) the
+/// bound is 0.82 ms: a divisor of the 2 ms load interval is 0.667 ms (2 ms / 3), a divisor of the
+/// 10 ms coupling interval 0.769 ms (10 ms / 13), 1.15× fewer steps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StepDivides {
+    /// Whole steps per load interval (and so per coupling interval, a multiple of it — or the
+    /// coupling interval's, when the load interval is the longer one): each load is the mean
+    /// of whole steps.
+    #[default]
+    LoadInterval,
+    /// Whole steps per coupling interval only. A load interval's edge may fall inside a step:
+    /// the step's loads (held over the step, as its force is in the velocity-Verlet kick) are
+    /// then shared between the two load intervals in proportion to the time on each side, so
+    /// each load is still the mean force over its own interval.
+    CouplingInterval,
+}
+
+/// The DEM's stepping against its intervals: the time step, the steps per coupling interval,
+/// and where the load intervals' edges fall, counted in `units_per_step` parts of a step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepPlan {
+    /// The time step, s.
+    pub dt_s: f64,
+    /// Steps per coupling interval.
+    pub per_coupling: u64,
+    /// Parts of a step in which the load intervals' edges are counted (1 when a step divides
+    /// the load interval).
+    pub units_per_step: u64,
+    /// Length of a load interval in those parts.
+    pub units_per_load: u64,
+}
+
+impl StepPlan {
+    /// Whether every load interval is a whole number of steps.
+    pub fn loads_on_steps(&self) -> bool {
+        self.units_per_load.is_multiple_of(self.units_per_step)
+    }
+}
+
+/// The step plan of `dt_max` (the stable bound, s) and the two intervals (s): the largest dt ≤
+/// `dt_max` that divides the interval `divides` names — the load interval as
+/// [`align_time_step`] does, or the coupling interval alone.
+pub fn step_plan(
+    dt_max: f64,
+    coupling_s: f64,
+    load_s: f64,
+    divides: StepDivides,
+) -> Result<StepPlan, ParamError> {
+    let (dt, per_coupling, per_load) = align_time_step(dt_max, coupling_s, load_s)?;
+    if divides == StepDivides::LoadInterval || load_s >= coupling_s {
+        // A step dividing the load interval, or a load interval no shorter than the coupling
+        // interval (which the step divides, and so it too).
+        return Ok(StepPlan {
+            dt_s: dt,
+            per_coupling,
+            units_per_step: 1,
+            units_per_load: per_load,
+        });
+    }
+    let loads_per_coupling = (coupling_s / load_s).round() as u64;
+    let per_coupling = (coupling_s / dt_max).ceil().max(1.0) as u64;
+    if per_coupling == loads_per_coupling * per_load {
+        // The steps divide the load interval anyway: the load interval's plan, to the bit.
+        return step_plan(dt_max, coupling_s, load_s, StepDivides::LoadInterval);
+    }
+    Ok(StepPlan {
+        dt_s: coupling_s / per_coupling as f64,
+        per_coupling,
+        units_per_step: loads_per_coupling,
+        units_per_load: per_coupling,
+    })
+}
+
 impl Default for DemParams {
     fn default() -> Self {
         DemParams {
             coupling_interval_s: 0.01,
             coupling: Coupling::LockStep,
             load_interval_s: 0.005,
+            step_divides: StepDivides::LoadInterval,
             max_overlap_ratio: 0.5,
             overlap_validity_ratio: 0.1,
             scene: ChannelSceneConfig::default(),
@@ -172,5 +254,49 @@ mod tests {
         let e = align_time_step(3e-4, 0.01, 0.0033).unwrap_err();
         assert_eq!(e.key, "load_interval_s");
         assert!(e.to_string().contains("load_interval_s = 0.0033"), "{e}");
+    }
+
+    #[test]
+    fn a_step_dividing_the_coupling_interval_counts_the_load_edges_in_parts_of_a_step() {
+        // The paper's scene: a bound of 0.82 ms, loads every 2 ms, coupling every 10 ms.
+        let load = step_plan(8.2e-4, 0.01, 0.002, StepDivides::LoadInterval).unwrap();
+        assert_eq!(
+            (load.per_coupling, load.units_per_step, load.units_per_load),
+            (15, 1, 3)
+        );
+        assert!(load.loads_on_steps());
+        let coupling = step_plan(8.2e-4, 0.01, 0.002, StepDivides::CouplingInterval).unwrap();
+        // 10 ms / 0.82 ms = 12.2: 13 steps of 0.769 ms; a load interval is 2.6 steps, 13
+        // fifths of a step.
+        assert_eq!(
+            (
+                coupling.per_coupling,
+                coupling.units_per_step,
+                coupling.units_per_load
+            ),
+            (13, 5, 13)
+        );
+        assert!((coupling.dt_s * 13.0 - 0.01).abs() < 1e-15 && coupling.dt_s <= 8.2e-4);
+        assert!(!coupling.loads_on_steps());
+        // Where the bound divides the load interval anyway, or the load interval is the
+        // longer one, both plans are the same steps.
+        let a = step_plan(4.1e-4, 0.01, 0.002, StepDivides::CouplingInterval).unwrap();
+        assert_eq!(
+            (a.per_coupling, a.units_per_step, a.units_per_load),
+            (25, 1, 5)
+        );
+        assert!(a.loads_on_steps());
+        let a_load = step_plan(4.1e-4, 0.01, 0.002, StepDivides::LoadInterval).unwrap();
+        assert_eq!((a_load.per_coupling, a_load.units_per_load), (25, 5));
+        assert_eq!(a.dt_s.to_bits(), a_load.dt_s.to_bits());
+        let b = step_plan(8.2e-4, 0.01, 0.02, StepDivides::CouplingInterval).unwrap();
+        assert_eq!(
+            b,
+            step_plan(8.2e-4, 0.01, 0.02, StepDivides::LoadInterval).unwrap()
+        );
+        assert_eq!(
+            (b.per_coupling, b.units_per_step, b.units_per_load),
+            (13, 1, 26)
+        );
     }
 }

@@ -11,7 +11,7 @@ use brash_schemas::messages::{
 };
 
 use crate::monitor::{Blowup, Monitor};
-use crate::params::{DemParams, align_time_step};
+use crate::params::{DemParams, StepPlan, step_plan};
 use crate::particles::{FREE, Vec3};
 use crate::pieces::SPHERE_SHAPE;
 use crate::scene::{ChannelScene, SceneError};
@@ -36,29 +36,33 @@ pub enum DemError {
     },
 }
 
-/// Accumulates the per-step panel loads over an interval (impulse), to publish their mean.
+/// Accumulates the per-step panel loads over a load interval (their impulse), to publish their
+/// mean. Each step counts with the share of it that lies in the interval (1 but for a step an
+/// interval's edge falls inside: [`crate::params::StepDivides::CouplingInterval`]).
 #[derive(Debug, Default)]
 struct PanelAccumulator {
     sums: std::collections::BTreeMap<u32, (u32, Vec3, Vec3)>,
-    steps: u64,
+    /// The steps' shares summed: the interval's length in steps.
+    steps: f64,
 }
 
 impl PanelAccumulator {
-    fn add(&mut self, loads: &[crate::system::PanelLoad]) {
+    /// Adds one step's loads, weighted by `share` (the part of the step inside the interval).
+    fn add(&mut self, loads: &[crate::system::PanelLoad], share: f64) {
         for l in loads {
             let e = self.sums.entry(l.panel_id).or_default();
             e.0 = e.0.max(l.contacts);
             for k in 0..3 {
-                e.1[k] += l.force_n[k];
-                e.2[k] += l.moment_nm[k];
+                e.1[k] += share * l.force_n[k];
+                e.2[k] += share * l.moment_nm[k];
             }
         }
-        self.steps += 1;
+        self.steps += share;
     }
 
     fn drain(&mut self, out: &mut Vec<HullPanelLoad>, flags: u32) {
         out.clear();
-        let n = self.steps.max(1) as f64;
+        let n = if self.steps > 0.0 { self.steps } else { 1.0 };
         out.extend(self.sums.iter().map(|(&id, &(c, f, m))| HullPanelLoad {
             panel_id: id,
             contact_count: c,
@@ -68,8 +72,24 @@ impl PanelAccumulator {
             moment_nm: m.map(|v| v / n),
         }));
         self.sums.clear();
-        self.steps = 0;
+        self.steps = 0.0;
     }
+}
+
+/// The steps up to the next load interval's edge from step `step` of plan `plan`: how many,
+/// and — when the edge falls inside the last of them — the share of that step before the edge
+/// (else 1).
+fn steps_to_load_edge(plan: &StepPlan, step: u64) -> (u64, f64) {
+    let at = step * plan.units_per_step;
+    let edge = (at / plan.units_per_load + 1) * plan.units_per_load;
+    let steps = (edge - at).div_ceil(plan.units_per_step);
+    let before_edge = edge - (at + (steps - 1) * plan.units_per_step);
+    let share = if before_edge == plan.units_per_step {
+        1.0
+    } else {
+        before_edge as f64 / plan.units_per_step as f64
+    };
+    (steps, share)
 }
 
 /// The state of every particle (free spheres, then clumps), for `particle_states`.
@@ -177,8 +197,7 @@ pub struct DemStage {
     accumulator: PanelAccumulator,
     panel_buffer: Vec<HullPanelLoad>,
     dt_s: f64,
-    per_coupling: u64,
-    per_load: u64,
+    plan: StepPlan,
     total_steps: u64,
     step: u64,
     /// Wall time spent in [`DemStage::advance`] so far, s.
@@ -196,14 +215,16 @@ impl DemStage {
     ) -> Result<DemStage, DemError> {
         params.check()?;
         let mut scene = ChannelScene::new(params.scene.clone(), seed, coupled)?;
-        let (dt, per_coupling, per_load) = align_time_step(
+        let plan = step_plan(
             scene.settings.dt_s,
             params.coupling_interval_s,
             params.load_interval_s,
+            params.step_divides,
         )?;
+        let dt = plan.dt_s;
         scene.settings.dt_s = dt;
         // Energies are published (and checked) once per coupling interval.
-        scene.stepper.energy_interval = per_coupling;
+        scene.stepper.energy_interval = plan.per_coupling;
         let mut monitor = Monitor::default();
         monitor.max_overlap_ratio = params.max_overlap_ratio;
         Ok(DemStage {
@@ -214,8 +235,7 @@ impl DemStage {
             accumulator: PanelAccumulator::default(),
             panel_buffer: Vec::new(),
             dt_s: dt,
-            per_coupling,
-            per_load,
+            plan,
             total_steps: (duration_s / dt).round() as u64,
             step: 0,
             advance_s: 0.0,
@@ -229,7 +249,12 @@ impl DemStage {
 
     /// DEM steps per coupling interval.
     pub fn steps_per_coupling(&self) -> u64 {
-        self.per_coupling
+        self.plan.per_coupling
+    }
+
+    /// The stepping against the coupling and load intervals.
+    pub fn step_plan(&self) -> StepPlan {
+        self.plan
     }
 
     /// Steps done.
@@ -278,16 +303,22 @@ impl DemStage {
         mut on_load: impl FnMut(u64, f64, &[HullPanelLoad], &HullPose) -> Result<(), E>,
     ) -> Result<DemEnergy, E> {
         let started = std::time::Instant::now();
-        let interval_end = self.step + self.per_coupling.min(self.total_steps - self.step);
+        let interval_end = self.step + self.plan.per_coupling.min(self.total_steps - self.step);
         while self.step < interval_end {
             // The steps up to the next load output, on the thread pool in one go (the stepper's
             // parallel loops then run without a hand-over to the pool each).
-            let burst = (self.per_load - self.step % self.per_load).min(interval_end - self.step);
+            let (to_edge, last_share) = steps_to_load_edge(&self.plan, self.step);
+            let burst = to_edge.min(interval_end - self.step);
+            let reaches_edge = burst == to_edge;
+            let last_share = if reaches_edge { last_share } else { 1.0 };
             let (scene, accumulator) = (&mut self.scene, &mut self.accumulator);
             let mut edge_load_n = [0.0f64; 3];
+            let mut stepped = 0u64;
             rayon::scope(|_| {
                 scene.steps(burst as usize, |stepper| {
-                    accumulator.add(&stepper.panel_loads);
+                    stepped += 1;
+                    let share = if stepped == burst { last_share } else { 1.0 };
+                    accumulator.add(&stepper.panel_loads, share);
                     let load = stepper.energy.max_kinematic_load_n;
                     for k in 0..3 {
                         edge_load_n[k] = edge_load_n[k].max(load[k]);
@@ -300,15 +331,30 @@ impl DemStage {
                 self.flags |= brash_schemas::validity::RIGID_EDGE;
             }
             self.step += burst;
-            if self.step.is_multiple_of(self.per_load) {
-                let t = self.step as f64 * self.dt_s;
+            if reaches_edge {
+                let mut t = self.step as f64 * self.dt_s;
+                let mut position_m = self.scene.hull_origin_m();
+                let velocity_m_s = self.scene.mesh.velocity_m_s;
+                if last_share < 1.0 {
+                    // The edge falls inside the last step: the loads and the pose at the edge.
+                    let after_edge_s = (1.0 - last_share) * self.dt_s;
+                    t -= after_edge_s;
+                    for k in 0..3 {
+                        position_m[k] -= velocity_m_s[k] * after_edge_s;
+                    }
+                }
                 self.accumulator.drain(&mut self.panel_buffer, self.flags);
                 let pose = HullPose {
-                    position_m: self.scene.hull_origin_m(),
+                    position_m,
                     orientation_wxyz: [1.0, 0.0, 0.0, 0.0],
-                    velocity_m_s: self.scene.mesh.velocity_m_s,
+                    velocity_m_s,
                 };
                 on_load(self.step, t, &self.panel_buffer, &pose)?;
+                if last_share < 1.0 {
+                    // The rest of that step belongs to the next interval.
+                    self.accumulator
+                        .add(&self.scene.stepper.panel_loads, 1.0 - last_share);
+                }
             }
         }
         if self.scene.stepper.energy.max_overlap_ratio > self.overlap_validity_ratio {

@@ -483,3 +483,138 @@ fn rigid_level_ice_edges_let_the_contacts_set_the_time_step_and_flag_a_load_thei
     assert_eq!(bonded_weak & RIGID_EDGE, 0, "bonded edges break instead");
     eprintln!("rigid edges flagged at {at:?} s (1 Pa), {real_at:?} s (0.6 MPa)");
 }
+
+/// The panel loads published over a run of `params` for `duration_s`: each load interval's
+/// (time, panel id → force) and every step's panel forces, as the stepper had them.
+type PanelForces = std::collections::BTreeMap<u32, [f64; 3]>;
+
+fn loads_and_steps(
+    params: &brash_dem::params::DemParams,
+    duration_s: f64,
+) -> (f64, Vec<(f64, PanelForces)>, Vec<PanelForces>) {
+    use brash_dem::stage::{DemError, DemStage};
+    let mut stage = DemStage::new(params, 1, false, duration_s).unwrap();
+    let (mut loads, mut steps) = (Vec::new(), Vec::new());
+    while !stage.is_finished() {
+        stage
+            .advance(
+                |stepper| {
+                    steps.push(
+                        stepper
+                            .panel_loads
+                            .iter()
+                            .map(|l| (l.panel_id, l.force_n))
+                            .collect::<PanelForces>(),
+                    );
+                },
+                |_, t, panels, _| {
+                    loads.push((
+                        t,
+                        panels
+                            .iter()
+                            .map(|p| (p.panel_id, p.force_n))
+                            .collect::<PanelForces>(),
+                    ));
+                    Ok::<(), DemError>(())
+                },
+            )
+            .unwrap();
+    }
+    (stage.dt_s(), loads, steps)
+}
+
+#[test]
+fn a_step_dividing_only_the_coupling_interval_shares_the_step_a_load_edge_falls_in() {
+    use brash_dem::params::{DemParams, StepDivides};
+    // The bow 0.5 m before the ice: in it from 0.16 s on.
+    let mut config = small(6.0);
+    let (coupling_s, load_s) = (0.01, 0.002);
+    // A step of 10 ms / n with n not a multiple of 5 (the loads per coupling interval), within
+    // the stable bound: the load edges fall inside steps.
+    let bound = ChannelScene::new(config.clone(), 1, false)
+        .unwrap()
+        .time_step_bound
+        .0;
+    let mut n = (coupling_s / bound + 0.5).ceil() as u64;
+    while n.is_multiple_of(5) {
+        n += 1;
+    }
+    config.dt_s = Some(coupling_s / (n as f64 - 0.5));
+    let params = |divides| DemParams {
+        coupling_interval_s: coupling_s,
+        load_interval_s: load_s,
+        step_divides: divides,
+        scene: config.clone(),
+        ..DemParams::default()
+    };
+    let duration_s = 1.0;
+    let (dt, loads, steps) = loads_and_steps(&params(StepDivides::CouplingInterval), duration_s);
+    assert!(
+        (dt * n as f64 - coupling_s).abs() < 1e-15,
+        "dt {dt:e}, n {n}"
+    );
+    assert_eq!(steps.len() as u64, n * 100);
+    assert_eq!(loads.len(), 500);
+    // Each load: the mean over its interval of the steps' forces, each step (held over
+    // ((j − 1) dt, j dt]) weighted by the time it spends in the interval.
+    let mut loaded = 0;
+    for (k, (t, panels)) in loads.iter().enumerate() {
+        let (lo, hi) = (k as f64 * load_s, (k + 1) as f64 * load_s);
+        assert!((t - hi).abs() < 1e-12, "load {k} at {t} s, want {hi} s");
+        let mut want = PanelForces::new();
+        let mut weight = 0.0;
+        for (j, step) in steps.iter().enumerate() {
+            let (a, b) = (j as f64 * dt, (j + 1) as f64 * dt);
+            let w = ((b.min(hi) - a.max(lo)) / dt).max(0.0);
+            if w < 1e-9 {
+                continue;
+            }
+            weight += w;
+            for (&id, f) in step {
+                let e = want.entry(id).or_insert([0.0; 3]);
+                for c in 0..3 {
+                    e[c] += w * f[c];
+                }
+            }
+        }
+        assert!(
+            (weight - load_s / dt).abs() < 1e-9,
+            "load {k}: {weight} steps"
+        );
+        assert_eq!(
+            panels.keys().collect::<Vec<_>>(),
+            want.keys().collect::<Vec<_>>(),
+            "load {k}'s panels"
+        );
+        for (id, f) in panels {
+            let scale = want.values().flatten().fold(1.0f64, |m, v| m.max(v.abs()));
+            for c in 0..3 {
+                let w = want[id][c] / weight;
+                assert!(
+                    (f[c] - w).abs() <= 1e-12 * scale,
+                    "load {k}, panel {id}: {f:?} against {:?}",
+                    want[id].map(|v| v / weight)
+                );
+            }
+            if f.iter().any(|&v| v != 0.0) {
+                loaded += 1;
+            }
+        }
+    }
+    assert!(loaded > 100, "only {loaded} panel loads were nonzero");
+    // Where a step divides the load interval anyway, both settings are the same steps and
+    // loads, bit for bit.
+    let mut whole = config.clone();
+    whole.dt_s = Some(coupling_s / ((5 * (n / 5 + 1)) as f64 - 0.5));
+    let on_steps = |divides| {
+        let p = DemParams {
+            scene: whole.clone(),
+            ..params(divides)
+        };
+        loads_and_steps(&p, 0.1)
+    };
+    let (dt_c, loads_c, _) = on_steps(StepDivides::CouplingInterval);
+    let (dt_l, loads_l, _) = on_steps(StepDivides::LoadInterval);
+    assert_eq!(dt_c.to_bits(), dt_l.to_bits());
+    assert!(loads_c == loads_l, "the same steps gave other loads");
+}
