@@ -24,7 +24,8 @@ fn launch_files() -> Vec<PathBuf> {
     shipped(|name| name.ends_with(".toml") && !name.ends_with(".study.toml"))
 }
 
-fn dem_scene(file: &str) -> serde_json::Value {
+/// The DEM node's parameters of launch file `file`.
+fn dem_params(file: &str) -> serde_json::Value {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("launch")
         .join(file);
@@ -34,7 +35,11 @@ fn dem_scene(file: &str) -> serde_json::Value {
         .iter()
         .find(|n| n.name == "dem")
         .unwrap_or_else(|| panic!("{file}: no dem node"));
-    dem.params["scene"].clone()
+    dem.params.clone()
+}
+
+fn dem_scene(file: &str) -> serde_json::Value {
+    dem_params(file)["scene"].clone()
 }
 
 #[test]
@@ -50,6 +55,11 @@ fn every_shipped_launch_file_loads_and_passes_the_parameter_checks() {
 
 #[test]
 fn the_paper_scenes_variants_differ_from_it_where_their_headers_say() {
+    // The launch file's step divides the coupling interval only (its header's figures).
+    assert_eq!(
+        dem_params("channel-6kn-90.toml")["step_divides"],
+        "coupling_interval"
+    );
     let base = dem_scene("channel-6kn-90.toml");
     let preview = dem_scene("channel-6kn-90-preview.toml");
     let reference = dem_scene("channel-6kn-90-reference.toml");
