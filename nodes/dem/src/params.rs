@@ -120,22 +120,23 @@ pub fn step_plan(
     load_s: f64,
     divides: StepDivides,
 ) -> Result<StepPlan, ParamError> {
-    let (dt, per_coupling, per_load) = align_time_step(dt_max, coupling_s, load_s)?;
+    let (dt, per_coupling_whole, per_load) = align_time_step(dt_max, coupling_s, load_s)?;
+    let whole_loads = StepPlan {
+        dt_s: dt,
+        per_coupling: per_coupling_whole,
+        units_per_step: 1,
+        units_per_load: per_load,
+    };
     if divides == StepDivides::LoadInterval || load_s >= coupling_s {
         // A step dividing the load interval, or a load interval no shorter than the coupling
         // interval (which the step divides, and so it too).
-        return Ok(StepPlan {
-            dt_s: dt,
-            per_coupling,
-            units_per_step: 1,
-            units_per_load: per_load,
-        });
+        return Ok(whole_loads);
     }
     let loads_per_coupling = (coupling_s / load_s).round() as u64;
     let per_coupling = (coupling_s / dt_max).ceil().max(1.0) as u64;
     if per_coupling == loads_per_coupling * per_load {
         // The steps divide the load interval anyway: the load interval's plan, to the bit.
-        return step_plan(dt_max, coupling_s, load_s, StepDivides::LoadInterval);
+        return Ok(whole_loads);
     }
     Ok(StepPlan {
         dt_s: coupling_s / per_coupling as f64,

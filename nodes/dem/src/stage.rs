@@ -196,7 +196,6 @@ pub struct DemStage {
     flags: u32,
     accumulator: PanelAccumulator,
     panel_buffer: Vec<HullPanelLoad>,
-    dt_s: f64,
     plan: StepPlan,
     total_steps: u64,
     step: u64,
@@ -234,7 +233,6 @@ impl DemStage {
             flags: 0,
             accumulator: PanelAccumulator::default(),
             panel_buffer: Vec::new(),
-            dt_s: dt,
             plan,
             total_steps: (duration_s / dt).round() as u64,
             step: 0,
@@ -244,17 +242,12 @@ impl DemStage {
 
     /// The DEM time step, s.
     pub fn dt_s(&self) -> f64 {
-        self.dt_s
+        self.plan.dt_s
     }
 
     /// DEM steps per coupling interval.
     pub fn steps_per_coupling(&self) -> u64 {
         self.plan.per_coupling
-    }
-
-    /// The stepping against the coupling and load intervals.
-    pub fn step_plan(&self) -> StepPlan {
-        self.plan
     }
 
     /// Steps done.
@@ -269,7 +262,7 @@ impl DemStage {
 
     /// Simulated time now, s.
     pub fn time_s(&self) -> f64 {
-        self.step as f64 * self.dt_s
+        self.step as f64 * self.plan.dt_s
     }
 
     /// Whether the run is done.
@@ -332,12 +325,12 @@ impl DemStage {
             }
             self.step += burst;
             if reaches_edge {
-                let mut t = self.step as f64 * self.dt_s;
+                let mut t = self.step as f64 * self.plan.dt_s;
                 let mut position_m = self.scene.hull_origin_m();
                 let velocity_m_s = self.scene.mesh.velocity_m_s;
                 if last_share < 1.0 {
                     // The edge falls inside the last step: the loads and the pose at the edge.
-                    let after_edge_s = (1.0 - last_share) * self.dt_s;
+                    let after_edge_s = (1.0 - last_share) * self.plan.dt_s;
                     t -= after_edge_s;
                     for k in 0..3 {
                         position_m[k] -= velocity_m_s[k] * after_edge_s;
